@@ -1,0 +1,3 @@
+//! Back ends: IR out to text other tools read.
+
+pub mod pddl;

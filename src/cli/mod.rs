@@ -1,0 +1,201 @@
+//! The `castl` command line: argument parsing, file loading, output and exit codes.
+//!
+//! Exit codes for the whole tool: 0 success, 1 a negative verdict (an invalid plan, no plan),
+//! 2 bad input or usage.
+
+mod check;
+mod fmt;
+
+use crate::diag::{self, Diagnostic, Diagnostics, FileId, SourceMap, codes};
+use clap::{Parser, Subcommand, ValueEnum};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Exit code: success.
+pub const EXIT_OK: u8 = 0;
+/// Exit code: a negative verdict (an invalid plan, no plan within the bound).
+pub const EXIT_NEGATIVE: u8 = 1;
+/// Exit code: bad input or usage.
+pub const EXIT_BAD_INPUT: u8 = 2;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "castl",
+    version,
+    about = "Compile task constraints for planning to solver input, and check plans.",
+    long_about = "castl reads a PDDL domain and problem (and, later, a constraint spec), checks them, \
+and lowers them to solver input.\n\nExit codes: 0 success, 1 a negative verdict, 2 bad input or usage.",
+    after_help = "Examples:\n  castl check domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl\n  castl fmt domains/blocksworld/domain.pddl"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
+pub enum Format {
+    /// Human-readable text; diagnostics rendered like rustc's.
+    #[default]
+    Text,
+    /// One JSON object on stdout.
+    Json,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Check a PDDL domain (and problem) and print a summary of what castl understood.
+    #[command(
+        after_help = "Examples:\n  castl check domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl\n  \
+castl check domain.pddl problem.pddl --format json\n  castl check both-in-one-file.pddl\n\n\
+Exit codes: 0 no errors (warnings allowed), 2 errors in the input."
+    )]
+    Check {
+        /// The domain file (it may hold the problem too).
+        domain: PathBuf,
+        /// The problem file.
+        problem: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// Print a PDDL file in castl's canonical form (parse, check, print).
+    #[command(
+        after_help = "Examples:\n  castl fmt domains/blocksworld/domain.pddl\n  \
+castl fmt domains/blocksworld/p01.pddl --domain domains/blocksworld/domain.pddl\n\n\
+A problem is read against its domain, so a problem file alone needs --domain.\n\
+Exit codes: 0 printed, 2 errors in the input."
+    )]
+    Fmt {
+        /// The file to print: a domain, a problem (with --domain), or both in one file.
+        file: PathBuf,
+        /// The domain a problem file belongs to.
+        #[arg(long)]
+        domain: Option<PathBuf>,
+        /// Write to this file instead of stdout.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+}
+
+/// Runs the command line and returns the process exit code.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() {
+                EXIT_BAD_INPUT
+            } else {
+                EXIT_OK
+            });
+        }
+    };
+    ExitCode::from(run(cli))
+}
+
+/// Runs a parsed command; returns the exit code.
+pub fn run(cli: Cli) -> u8 {
+    match cli.command {
+        Command::Check {
+            domain,
+            problem,
+            format,
+        } => check::run(&domain, problem.as_deref(), format),
+        Command::Fmt {
+            file,
+            domain,
+            output,
+        } => fmt::run(&file, domain.as_deref(), output.as_deref()),
+    }
+}
+
+/// Files loaded for one run, and the diagnostics so far.
+#[derive(Debug, Default)]
+pub struct Session {
+    pub map: SourceMap,
+    pub diags: Diagnostics,
+}
+
+impl Session {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Reads a file into the source map; an unreadable file is an E0901 diagnostic.
+    pub fn load(&mut self, path: &Path) -> Option<FileId> {
+        match std::fs::read(path) {
+            Ok(bytes) => {
+                let text = match String::from_utf8(bytes) {
+                    Ok(t) => t,
+                    Err(e) => {
+                        // Keep going with the valid text; say which bytes were replaced.
+                        let at = e.utf8_error().valid_up_to();
+                        let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
+                        let id = self.map.add(display_path(path), text);
+                        self.diags.push(
+                            Diagnostic::error(
+                                codes::IO,
+                                diag::Span::new(id, at, at + 1),
+                                "this file is not valid UTF-8",
+                            )
+                            .with_label("invalid byte here"),
+                        );
+                        return None;
+                    }
+                };
+                Some(self.map.add(display_path(path), text))
+            }
+            Err(e) => {
+                self.diags.push(
+                    Diagnostic::error_nowhere(
+                        codes::IO,
+                        format!("cannot read `{}`: {e}", display_path(path)),
+                    )
+                    .with_help("check the path"),
+                );
+                None
+            }
+        }
+    }
+
+    /// Writes the diagnostics to stderr as text (colour only on a terminal, never with NO_COLOR).
+    pub fn print_diagnostics(&mut self) {
+        self.diags.coalesce();
+        if self.diags.is_empty() {
+            return;
+        }
+        let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
+        eprint!("{}", diag::render_text(&self.map, &self.diags, color));
+    }
+
+    pub fn diagnostics_json(&mut self) -> serde_json::Value {
+        self.diags.coalesce();
+        diag::render_json(&self.map, &self.diags)
+    }
+}
+
+/// A path as the user gave it, with `/` separators, so output is the same on every machine.
+pub fn display_path(p: &Path) -> String {
+    p.to_string_lossy().replace('\\', "/")
+}
+
+/// Writes a string to a file or stdout.
+pub fn write_output(path: Option<&Path>, text: &str, session: &mut Session) -> bool {
+    match path {
+        Some(p) => match std::fs::write(p, text) {
+            Ok(()) => true,
+            Err(e) => {
+                session.diags.push(Diagnostic::error_nowhere(
+                    codes::IO,
+                    format!("cannot write `{}`: {e}", display_path(p)),
+                ));
+                false
+            }
+        },
+        None => {
+            print!("{text}");
+            true
+        }
+    }
+}

@@ -1,0 +1,64 @@
+//! The registry of diagnostic codes. Each phase owns a range:
+//! `E00xx` syntax, `E01xx` PDDL meaning, `E02xx` constraint specs and scenes,
+//! `E03xx` plans, `E09xx` input/output; warnings are `W` with the same ranges.
+//! A code, once given out, keeps its meaning: scripts and the LLM loop match on it.
+
+use std::fmt;
+
+/// A stable diagnostic code such as `E0102`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Code(&'static str);
+
+impl Code {
+    pub const fn as_str(self) -> &'static str {
+        self.0
+    }
+    /// The one-line explanation of a code, from [`ALL`].
+    pub fn explain(self) -> &'static str {
+        ALL.iter().find(|(c, _)| *c == self).map_or("", |(_, e)| e)
+    }
+}
+
+impl fmt::Display for Code {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.0)
+    }
+}
+
+macro_rules! codes {
+    ($($name:ident = $code:literal : $what:literal;)*) => {
+        $(#[doc = $what] pub const $name: Code = Code($code);)*
+        /// Every code with its explanation, in order.
+        pub const ALL: &[(Code, &str)] = &[$(($name, $what)),*];
+    };
+}
+
+codes! {
+    // Syntax.
+    UNCLOSED = "E0001": "a `(` is never closed";
+    UNEXPECTED_CLOSE = "E0002": "a `)` closes nothing";
+    SYNTAX = "E0003": "text that is not an s-expression, or a token in the wrong place";
+    MALFORMED = "E0004": "a form does not have the shape its keyword requires";
+    UNKNOWN_SECTION = "E0005": "an unknown section or field keyword (`:typs`)";
+    UNKNOWN_REQUIREMENT = "E0006": "an unknown requirement flag";
+    DUPLICATE_SECTION = "E0007": "a section given twice";
+    NO_DEFINE = "E0008": "a file without a domain or problem, or with one too many";
+    UNSUPPORTED = "E0010": "a PDDL feature castl parses but does not support (durative actions, numeric conditions)";
+    // Meaning.
+    UNDEFINED_TYPE = "E0101": "a type that is not declared";
+    UNDEFINED_PREDICATE = "E0102": "a predicate that is not declared";
+    UNDEFINED_OBJECT = "E0103": "an object or constant that is not declared";
+    UNDEFINED_VARIABLE = "E0104": "a variable that no parameter or quantifier binds";
+    WRONG_ARITY = "E0105": "a predicate, function or action given the wrong number of arguments";
+    WRONG_TYPE = "E0106": "an argument whose type can never match the parameter's";
+    DUPLICATE = "E0107": "a name defined twice";
+    UNDEFINED_FUNCTION = "E0108": "a function that is not declared";
+    UNDEFINED_ACTION = "E0109": "an action that is not declared";
+    CYCLIC_TYPES = "E0110": "a type hierarchy with a cycle";
+    DOMAIN_MISMATCH = "W0101": "a problem names another domain than the one given";
+    MISSING_REQUIREMENT = "W0102": "a feature used whose requirement is not declared";
+    REDECLARED = "W0103": "a name declared again with the same meaning (harmless, but likely a slip)";
+    NO_EFFECT = "W0104": "something that has no effect (a negative literal in `:init`)";
+    // Input and output.
+    IO = "E0901": "a file that cannot be read or written";
+}

@@ -1,0 +1,472 @@
+//! Diagnostics for every phase: source files, spans, collected diagnostics, rendering.
+//!
+//! A phase never stops at its first mistake: it pushes [`Diagnostic`]s into a [`Diagnostics`]
+//! sink and carries on where it can. Rendering (rustc-like text or JSON) happens in one place,
+//! [`render_text`] and [`render_json`], at the edge of the program.
+
+pub mod codes;
+
+use codespan_reporting::diagnostic as cs;
+use codespan_reporting::files::SimpleFiles;
+use codespan_reporting::term;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+pub use codes::Code;
+
+/// Which loaded file a span points into.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
+pub struct FileId(pub u32);
+
+/// A byte range in one loaded file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Span {
+    pub file: FileId,
+    pub start: u32,
+    pub end: u32,
+}
+
+impl Span {
+    pub fn new(file: FileId, start: usize, end: usize) -> Span {
+        Span {
+            file,
+            start: start as u32,
+            end: end as u32,
+        }
+    }
+    /// The smallest span covering both.
+    pub fn to(self, other: Span) -> Span {
+        debug_assert_eq!(self.file, other.file);
+        Span {
+            file: self.file,
+            start: self.start.min(other.start),
+            end: self.end.max(other.end),
+        }
+    }
+    pub fn range(self) -> std::ops::Range<usize> {
+        self.start as usize..self.end as usize
+    }
+}
+
+/// One loaded file.
+#[derive(Debug, Clone)]
+pub struct SourceFile {
+    pub name: String,
+    pub text: String,
+    line_starts: Vec<usize>,
+}
+
+/// A line/column position, both 1-based; the column counts characters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct LineCol {
+    pub line: usize,
+    pub column: usize,
+}
+
+impl SourceFile {
+    fn new(name: String, text: String) -> SourceFile {
+        let mut line_starts = vec![0];
+        line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        SourceFile {
+            name,
+            text,
+            line_starts,
+        }
+    }
+
+    /// The 1-based line and character column of a byte offset.
+    pub fn line_col(&self, offset: usize) -> LineCol {
+        let offset = offset.min(self.text.len());
+        let line = self.line_starts.partition_point(|&s| s <= offset) - 1;
+        let start = self.line_starts[line];
+        let column = self
+            .text
+            .get(start..offset)
+            .map_or(offset - start, |s| s.chars().count());
+        LineCol {
+            line: line + 1,
+            column: column + 1,
+        }
+    }
+}
+
+/// All files loaded in one run; spans index into it.
+#[derive(Debug, Clone, Default)]
+pub struct SourceMap {
+    files: Vec<SourceFile>,
+}
+
+impl SourceMap {
+    pub fn new() -> SourceMap {
+        SourceMap::default()
+    }
+    /// Adds a file's text under a display name and returns its id.
+    pub fn add(&mut self, name: impl Into<String>, text: impl Into<String>) -> FileId {
+        self.files.push(SourceFile::new(name.into(), text.into()));
+        FileId(self.files.len() as u32 - 1)
+    }
+    pub fn get(&self, id: FileId) -> &SourceFile {
+        &self.files[id.0 as usize]
+    }
+    pub fn text(&self, id: FileId) -> &str {
+        &self.get(id).text
+    }
+    /// The text a span covers.
+    pub fn snippet(&self, span: Span) -> &str {
+        self.text(span.file).get(span.range()).unwrap_or("")
+    }
+    /// `file:line:col` of the start of a span.
+    pub fn locate(&self, span: Span) -> String {
+        let f = self.get(span.file);
+        let lc = f.line_col(span.start as usize);
+        format!("{}:{}:{}", f.name, lc.line, lc.column)
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    Error,
+    Warning,
+}
+
+/// A secondary place that a diagnostic points at.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Label {
+    pub span: Span,
+    pub message: String,
+}
+
+/// One finding: a code, a severity, a message, where, and what to do about it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Diagnostic {
+    pub severity: Severity,
+    pub code: Code,
+    pub message: String,
+    /// Where it is. `None` only for findings about no particular place (a missing file).
+    pub span: Option<Span>,
+    /// The text under the primary caret.
+    pub label: String,
+    pub labels: Vec<Label>,
+    pub help: Option<String>,
+    pub notes: Vec<String>,
+}
+
+impl Diagnostic {
+    fn new(severity: Severity, code: Code, span: Option<Span>, message: impl Into<String>) -> Self {
+        Diagnostic {
+            severity,
+            code,
+            message: message.into(),
+            span,
+            label: String::new(),
+            labels: Vec::new(),
+            help: None,
+            notes: Vec::new(),
+        }
+    }
+    pub fn error(code: Code, span: Span, message: impl Into<String>) -> Self {
+        Self::new(Severity::Error, code, Some(span), message)
+    }
+    pub fn warning(code: Code, span: Span, message: impl Into<String>) -> Self {
+        Self::new(Severity::Warning, code, Some(span), message)
+    }
+    /// An error tied to no place in any file (a file that cannot be read).
+    pub fn error_nowhere(code: Code, message: impl Into<String>) -> Self {
+        Self::new(Severity::Error, code, None, message)
+    }
+    /// The text under the primary caret.
+    pub fn with_label(mut self, label: impl Into<String>) -> Self {
+        self.label = label.into();
+        self
+    }
+    pub fn with_secondary(mut self, span: Span, message: impl Into<String>) -> Self {
+        self.labels.push(Label {
+            span,
+            message: message.into(),
+        });
+        self
+    }
+    pub fn with_help(mut self, help: impl Into<String>) -> Self {
+        self.help = Some(help.into());
+        self
+    }
+    pub fn with_note(mut self, note: impl Into<String>) -> Self {
+        self.notes.push(note.into());
+        self
+    }
+    /// Adds `help` only when there is something to say.
+    pub fn with_help_opt(self, help: Option<String>) -> Self {
+        match help {
+            Some(h) => self.with_help(h),
+            None => self,
+        }
+    }
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+}
+
+/// The sink every phase pushes into.
+#[derive(Debug, Clone, Default)]
+pub struct Diagnostics {
+    items: Vec<Diagnostic>,
+}
+
+impl Diagnostics {
+    pub fn new() -> Self {
+        Self::default()
+    }
+    pub fn push(&mut self, d: Diagnostic) {
+        self.items.push(d);
+    }
+    pub fn has_errors(&self) -> bool {
+        self.items.iter().any(Diagnostic::is_error)
+    }
+    pub fn error_count(&self) -> usize {
+        self.items.iter().filter(|d| d.is_error()).count()
+    }
+    pub fn warning_count(&self) -> usize {
+        self.items.len() - self.error_count()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+    pub fn iter(&self) -> impl Iterator<Item = &Diagnostic> {
+        self.items.iter()
+    }
+    pub fn extend(&mut self, other: Diagnostics) {
+        self.items.extend(other.items);
+    }
+    /// The diagnostics in a stable order: by file, then position, then code; pass order breaks ties.
+    pub fn sorted(&self) -> Vec<&Diagnostic> {
+        let mut v: Vec<&Diagnostic> = self.items.iter().collect();
+        v.sort_by_key(|d| (d.span.map(|s| (s.file, s.start)), d.code));
+        v
+    }
+    /// Merges diagnostics that say the same thing (same severity, code and message) into the
+    /// first, the others becoming "also here" labels: one undefined type used eleven times is
+    /// one mistake, not eleven.
+    pub fn coalesce(&mut self) {
+        const SHOWN: usize = 8;
+        let mut out: Vec<(Diagnostic, usize)> = Vec::with_capacity(self.items.len());
+        for d in std::mem::take(&mut self.items) {
+            let same = out.iter_mut().find(|(o, _)| {
+                o.severity == d.severity && o.code == d.code && o.message == d.message
+            });
+            match (same, d.span) {
+                (Some((first, more)), Some(span)) => {
+                    if *more < SHOWN {
+                        first.labels.push(Label {
+                            span,
+                            message: "also here".to_string(),
+                        });
+                    }
+                    *more += 1;
+                }
+                _ => out.push((d, 0)),
+            }
+        }
+        self.items = out
+            .into_iter()
+            .map(|(mut d, more)| {
+                if more > SHOWN {
+                    let n = more - SHOWN;
+                    d.notes.push(format!(
+                        "and {n} more place{}",
+                        if n == 1 { "" } else { "s" }
+                    ));
+                }
+                d
+            })
+            .collect();
+    }
+
+    pub fn into_vec(self) -> Vec<Diagnostic> {
+        self.items
+    }
+}
+
+/// Renders diagnostics like rustc does. Colour only when `color` is set (a terminal).
+pub fn render_text(map: &SourceMap, diags: &Diagnostics, color: bool) -> String {
+    let mut files = SimpleFiles::new();
+    for f in &map.files {
+        files.add(f.name.clone(), f.text.clone());
+    }
+    let config = term::Config::default();
+    let mut out = String::new();
+    let styles = term::Styles::default();
+    for d in diags.sorted() {
+        let cd = to_codespan(d);
+        let rendered = if color {
+            let mut buf = term::termcolor::Buffer::ansi();
+            let mut w = term::StylesWriter::new(&mut buf, &styles);
+            term::emit_to_write_style(&mut w, &config, &files, &cd)
+                .map(|()| String::from_utf8_lossy(buf.as_slice()).into_owned())
+        } else {
+            term::emit_into_string(&config, &files, &cd)
+        };
+        match rendered {
+            Ok(text) => out.push_str(&text),
+            // A span outside its file is a bug in a phase; still say what we know.
+            Err(_) => {
+                let _ = writeln!(
+                    out,
+                    "{}[{}]: {}",
+                    severity_word(d.severity),
+                    d.code,
+                    d.message
+                );
+            }
+        }
+    }
+    out
+}
+
+fn severity_word(s: Severity) -> &'static str {
+    match s {
+        Severity::Error => "error",
+        Severity::Warning => "warning",
+    }
+}
+
+fn to_codespan(d: &Diagnostic) -> cs::Diagnostic<usize> {
+    let sev = match d.severity {
+        Severity::Error => cs::Severity::Error,
+        Severity::Warning => cs::Severity::Warning,
+    };
+    let mut labels = Vec::new();
+    if let Some(span) = d.span {
+        labels.push(cs::Label::primary(span.file.0 as usize, span.range()).with_message(&d.label));
+    }
+    for l in &d.labels {
+        labels.push(
+            cs::Label::secondary(l.span.file.0 as usize, l.span.range()).with_message(&l.message),
+        );
+    }
+    let mut notes: Vec<String> = d.notes.clone();
+    if let Some(h) = &d.help {
+        notes.push(format!("help: {h}"));
+    }
+    cs::Diagnostic::new(sev)
+        .with_code(d.code.as_str())
+        .with_message(&d.message)
+        .with_labels(labels)
+        .with_notes(notes)
+}
+
+/// A place in JSON output.
+#[derive(Debug, Clone, Serialize)]
+pub struct JsonPlace {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    pub end_line: usize,
+    pub end_column: usize,
+}
+
+fn place(map: &SourceMap, span: Span) -> JsonPlace {
+    let f = map.get(span.file);
+    let a = f.line_col(span.start as usize);
+    let b = f.line_col(span.end as usize);
+    JsonPlace {
+        file: f.name.clone(),
+        line: a.line,
+        column: a.column,
+        end_line: b.line,
+        end_column: b.column,
+    }
+}
+
+/// One diagnostic as JSON: severity, code, message, file, line, column, end, labels, help, notes.
+pub fn diagnostic_json(map: &SourceMap, d: &Diagnostic) -> serde_json::Value {
+    let mut o = serde_json::Map::new();
+    o.insert(
+        "severity".into(),
+        serde_json::json!(severity_word(d.severity)),
+    );
+    o.insert("code".into(), serde_json::json!(d.code.as_str()));
+    o.insert("message".into(), serde_json::json!(d.message));
+    match d.span {
+        Some(span) => {
+            let p = place(map, span);
+            o.insert("file".into(), serde_json::json!(p.file));
+            o.insert("line".into(), serde_json::json!(p.line));
+            o.insert("column".into(), serde_json::json!(p.column));
+            o.insert("end_line".into(), serde_json::json!(p.end_line));
+            o.insert("end_column".into(), serde_json::json!(p.end_column));
+        }
+        None => {
+            for k in ["file", "line", "column", "end_line", "end_column"] {
+                o.insert(k.into(), serde_json::Value::Null);
+            }
+        }
+    }
+    o.insert("label".into(), serde_json::json!(d.label));
+    let labels: Vec<serde_json::Value> = d
+        .labels
+        .iter()
+        .map(|l| {
+            let mut v = serde_json::to_value(place(map, l.span)).unwrap_or_default();
+            v["message"] = serde_json::json!(l.message);
+            v
+        })
+        .collect();
+    o.insert("labels".into(), serde_json::Value::Array(labels));
+    o.insert("help".into(), serde_json::json!(d.help));
+    o.insert("notes".into(), serde_json::json!(d.notes));
+    serde_json::Value::Object(o)
+}
+
+/// All diagnostics as a JSON array, in the stable order of [`Diagnostics::sorted`].
+pub fn render_json(map: &SourceMap, diags: &Diagnostics) -> serde_json::Value {
+    serde_json::Value::Array(
+        diags
+            .sorted()
+            .into_iter()
+            .map(|d| diagnostic_json(map, d))
+            .collect(),
+    )
+}
+
+/// "did you mean `x`?" for the closest of `candidates`, if one is close enough.
+pub fn did_you_mean<'a>(
+    wanted: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<String> {
+    closest(wanted, candidates).map(|c| format!("did you mean `{c}`?"))
+}
+
+/// The candidate closest to `wanted` by edit distance, if it is close enough to be a likely typo.
+pub fn closest<'a>(wanted: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let mut best: Option<(f64, &str)> = None;
+    for c in candidates {
+        let score = strsim::normalized_damerau_levenshtein(wanted, c);
+        // A name contained in the other (`table` vs `on-table`) counts as close too.
+        let score = if c.contains(wanted) || wanted.contains(c) {
+            score.max(0.7)
+        } else {
+            score
+        };
+        if score >= 0.6 && best.is_none_or(|(b, _)| score > b) {
+            best = Some((score, c));
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+/// A short list of names for a hint: "a, b, c" or "a, b, c, … (12 in all)".
+pub fn list_names<'a>(names: impl IntoIterator<Item = &'a str>, max: usize) -> String {
+    let all: Vec<&str> = names.into_iter().collect();
+    if all.is_empty() {
+        return "none".to_string();
+    }
+    if all.len() <= max {
+        all.join(", ")
+    } else {
+        format!("{}, … ({} in all)", all[..max].join(", "), all.len())
+    }
+}

@@ -1,0 +1,3 @@
+//! Front ends: text in, IR out. One folder per input language.
+
+pub mod pddl;

@@ -1,0 +1,11 @@
+//! castl: compiles task constraints for planning to solver input, and checks plans.
+//!
+//! The pipeline is the module tree: [`front`] (text to IR) → [`ir`] → [`back`] (IR to text);
+//! [`diag`] carries the diagnostics of every phase, and [`cli`] is the `castl` command.
+//! See ARCHITECTURE.md for the code map and the invariants.
+
+pub mod back;
+pub mod cli;
+pub mod diag;
+pub mod front;
+pub mod ir;

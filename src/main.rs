@@ -1,0 +1,5 @@
+//! The `castl` command.
+
+fn main() -> std::process::ExitCode {
+    castl::cli::main()
+}

@@ -1,0 +1,216 @@
+//! Shared test helpers: finding the corpus, pairing its problems with their domains, loading.
+#![allow(dead_code)]
+
+use castl::diag::{Diagnostics, SourceMap, render_text};
+use castl::front::pddl;
+use std::path::{Path, PathBuf};
+
+/// The shared corpus: `$CASTL_CORPUS`, or `../shared/corpus` beside the clone. `None` (and a
+/// note on stderr) when it is absent, so that a clone elsewhere still passes.
+pub fn corpus() -> Option<PathBuf> {
+    let p = std::env::var_os("CASTL_CORPUS")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/corpus"));
+    if p.join("INDEX.md").is_file() {
+        Some(p)
+    } else {
+        eprintln!(
+            "note: corpus not found at {} (set CASTL_CORPUS); skipping",
+            p.display()
+        );
+        None
+    }
+}
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Every file under `dir` with the extension, sorted.
+pub fn files_with_ext(dir: &Path, ext: &str) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let Ok(rd) = std::fs::read_dir(&d) else {
+            continue;
+        };
+        for e in rd.flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == ext) {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// What a PDDL file holds, read from its text (not from castl).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Kind {
+    pub domain: Option<String>,
+    pub problem_for: Option<String>,
+}
+
+fn squash(text: &str) -> String {
+    // Lower case, comments dropped, white space folded: enough to find `(define (domain x)`.
+    let mut out = String::new();
+    for line in text.lines() {
+        let line = line.split(';').next().unwrap_or("");
+        out.push_str(&line.to_lowercase());
+        out.push(' ');
+    }
+    out.split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+        .replace("( ", "(")
+        .replace(" )", ")")
+}
+
+fn word_after<'a>(s: &'a str, pat: &str) -> Option<&'a str> {
+    let i = s.find(pat)? + pat.len();
+    s[i..]
+        .split(|c: char| c.is_whitespace() || c == ')' || c == '(')
+        .find(|w| !w.is_empty())
+}
+
+pub fn kind(path: &Path) -> Kind {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let s = squash(&text);
+    Kind {
+        domain: word_after(&s, "(define (domain").map(str::to_string),
+        problem_for: word_after(&s, "(:domain").map(str::to_string),
+    }
+}
+
+/// The requirement flags a file declares, from its text.
+pub fn declared_requirements(path: &Path) -> Vec<String> {
+    let s = squash(&std::fs::read_to_string(path).unwrap_or_default());
+    let mut out = Vec::new();
+    let mut rest = s.as_str();
+    while let Some(i) = rest.find("(:requirements") {
+        let tail = &rest[i + 14..];
+        let end = tail.find(')').unwrap_or(tail.len());
+        out.extend(tail[..end].split_whitespace().map(str::to_string));
+        rest = &tail[end..];
+    }
+    out
+}
+
+/// A problem and the domain it belongs to.
+#[derive(Debug, Clone)]
+pub struct Pair {
+    pub domain: PathBuf,
+    pub problem: PathBuf,
+}
+
+/// Pairs every problem file under `root` with its domain: a `domain-<stem>.pddl` beside it, else
+/// the domain file nearest above it (same folder, then parents) whose declared name matches the
+/// problem's `(:domain ...)`, else the only domain file there. Files holding both come paired
+/// with themselves.
+pub fn pairs(root: &Path) -> Vec<Pair> {
+    let files = files_with_ext(root, "pddl");
+    let kinds: Vec<(PathBuf, Kind)> = files.iter().map(|f| (f.clone(), kind(f))).collect();
+    let domains: Vec<&(PathBuf, Kind)> = kinds.iter().filter(|(_, k)| k.domain.is_some()).collect();
+    let mut out = Vec::new();
+    for (p, k) in &kinds {
+        let Some(want) = &k.problem_for else { continue };
+        if k.domain.is_some() {
+            out.push(Pair {
+                domain: p.clone(),
+                problem: p.clone(),
+            });
+            continue;
+        }
+        let stem = p.file_stem().and_then(|s| s.to_str()).unwrap_or_default();
+        let special = p.with_file_name(format!("domain-{stem}.pddl"));
+        if special.is_file() {
+            out.push(Pair {
+                domain: special,
+                problem: p.clone(),
+            });
+            continue;
+        }
+        let mut dir = p.parent();
+        let mut found = None;
+        while let Some(d) = dir {
+            if !d.starts_with(root) {
+                break;
+            }
+            let here: Vec<&&(PathBuf, Kind)> = domains
+                .iter()
+                .filter(|(f, _)| f.parent() == Some(d))
+                .collect();
+            if !here.is_empty() {
+                found = here
+                    .iter()
+                    .find(|(_, dk)| dk.domain.as_deref() == Some(want.as_str()))
+                    .or_else(|| {
+                        here.iter()
+                            .find(|(f, _)| f.file_name().is_some_and(|n| n == "domain.pddl"))
+                    })
+                    .or(if here.len() == 1 { here.first() } else { None })
+                    .map(|(f, _)| f.clone());
+                break;
+            }
+            dir = d.parent();
+        }
+        if let Some(d) = found {
+            out.push(Pair {
+                domain: d,
+                problem: p.clone(),
+            });
+        }
+    }
+    out
+}
+
+/// A path relative to `root`, with `/`.
+pub fn rel(root: &Path, p: &Path) -> String {
+    p.strip_prefix(root)
+        .unwrap_or(p)
+        .to_string_lossy()
+        .replace('\\', "/")
+}
+
+/// Loads files into a source map under display names relative to `root`, and parses them.
+pub fn parse_files(root: &Path, paths: &[&Path]) -> (SourceMap, Diagnostics, pddl::Parsed) {
+    let mut map = SourceMap::new();
+    let mut ids = Vec::new();
+    let mut seen: Vec<&Path> = Vec::new();
+    for p in paths {
+        if seen.contains(p) {
+            continue;
+        }
+        seen.push(p);
+        let text =
+            std::fs::read_to_string(p).unwrap_or_else(|e| panic!("reading {}: {e}", p.display()));
+        ids.push(map.add(rel(root, p), text));
+    }
+    let mut diags = Diagnostics::new();
+    let parsed = pddl::parse(&map, &ids, &mut diags);
+    diags.coalesce();
+    (map, diags, parsed)
+}
+
+pub fn render(map: &SourceMap, diags: &Diagnostics) -> String {
+    render_text(map, diags, false)
+}
+
+/// INDEX.md's "requirements / features" column for each file (path relative to the corpus).
+pub fn index_features(root: &Path) -> std::collections::BTreeMap<String, String> {
+    let text = std::fs::read_to_string(root.join("INDEX.md")).unwrap_or_default();
+    let mut out = std::collections::BTreeMap::new();
+    for line in text.lines() {
+        let cols: Vec<&str> = line.split(" | ").collect();
+        if cols.len() >= 6 && cols[0].starts_with("| ") && cols[0].contains(".pddl") {
+            out.insert(
+                cols[0].trim_start_matches("| ").trim().to_string(),
+                cols[5].to_string(),
+            );
+        }
+    }
+    out
+}
