@@ -247,6 +247,41 @@ fn write_tree(out: &mut String, t: &Tree<'_>, indent: usize) {
         out.push_str(&one);
         return;
     }
+    // A typed list of atoms (`a b - t c - u`): one type group per line.
+    if xs.iter().all(|x| matches!(x, Tree::Atom(_)))
+        && xs.iter().any(|x| matches!(x, Tree::Atom("-")))
+    {
+        let Tree::Atom(head) = &xs[0] else { return };
+        out.push('(');
+        out.push_str(head);
+        let mut line = String::new();
+        let mut k = 1;
+        while k < xs.len() {
+            let Tree::Atom(a) = &xs[k] else { break };
+            if !line.is_empty() {
+                line.push(' ');
+            }
+            line.push_str(a);
+            if *a == "-" && k + 1 < xs.len() {
+                if let Tree::Atom(t) = &xs[k + 1] {
+                    line.push(' ');
+                    line.push_str(t);
+                }
+                k += 1;
+                out.push('\n');
+                out.push_str(&" ".repeat(indent + 2));
+                out.push_str(&std::mem::take(&mut line));
+            }
+            k += 1;
+        }
+        if !line.is_empty() {
+            out.push('\n');
+            out.push_str(&" ".repeat(indent + 2));
+            out.push_str(&line);
+        }
+        out.push(')');
+        return;
+    }
     // Keep the head and the atoms (and a quantifier's variable list) that follow it on the first line.
     out.push('(');
     let mut i = 0;

@@ -445,12 +445,15 @@ pub fn closest<'a>(wanted: &str, candidates: impl IntoIterator<Item = &'a str>) 
     let mut best: Option<(f64, &str)> = None;
     for c in candidates {
         let score = strsim::normalized_damerau_levenshtein(wanted, c);
-        // A name contained in the other (`table` vs `on-table`) counts as close too.
-        let score = if c.contains(wanted) || wanted.contains(c) {
-            score.max(0.7)
+        // A name contained in the other (`table` vs `on-table`) counts as close too, unless the
+        // shorter is a mere fragment of the longer (`on` in `ontable`, `?r` in `?robot`).
+        let (short, long) = if c.len() <= wanted.len() {
+            (c, wanted)
         } else {
-            score
+            (wanted, c)
         };
+        let contained = long.contains(short) && short.len() >= 4 && 2 * short.len() >= long.len();
+        let score = if contained { score.max(0.7) } else { score };
         if score >= 0.6 && best.is_none_or(|(b, _)| score > b) {
             best = Some((score, c));
         }

@@ -301,7 +301,6 @@ impl<'a, 'd> FormReader<'a, 'd> {
         what: &str,
         name: &str,
         params: &[Param],
-        head_span: Span,
         args: &[Sexp],
         whole: Span,
     ) -> Option<Vec<Term>> {
@@ -337,7 +336,6 @@ impl<'a, 'd> FormReader<'a, 'd> {
                     args.len(),
                     if args.len() == 1 { "" } else { "s" }
                 ))
-                .with_secondary(head_span, format!("{what} `{name}`"))
                 .with_help(format!("`{name}` takes: {sig}")),
             );
             return None;
@@ -427,7 +425,7 @@ impl<'a, 'd> FormReader<'a, 'd> {
             return None;
         };
         let params = self.domain().pred(pred).params.clone();
-        let args = self.args("predicate", &name, &params, head.span, &xs[1..], s.span)?;
+        let args = self.args("predicate", &name, &params, &xs[1..], s.span)?;
         Some(Atom { pred, args })
     }
 
@@ -487,6 +485,8 @@ impl<'a, 'd> FormReader<'a, 'd> {
             .unwrap_or_default();
         let span = s.span;
         match head.as_str() {
+            // `(and)` is the empty conjunction: true, the same as a missing precondition.
+            "and" if xs.len() == 1 => Some(Formula::True),
             "and" => Some(Formula::And(
                 xs[1..].iter().map(|x| self.formula(x, place)).collect(),
             )),
@@ -896,7 +896,7 @@ impl<'a, 'd> FormReader<'a, 'd> {
         };
         let params = self.domain().func(f).params.clone();
         let name = name.to_string();
-        let args = self.args("function", &name, &params, xs[0].span, &xs[1..], s.span)?;
+        let args = self.args("function", &name, &params, &xs[1..], s.span)?;
         Some((f, args))
     }
 
@@ -960,6 +960,18 @@ impl<'a, 'd> FormReader<'a, 'd> {
             }
             "preference" => {
                 self.features.note(Requirement::Preferences, xs[0].span);
+                if in_preference {
+                    self.err(
+                        Diagnostic::error(
+                            codes::MALFORMED,
+                            xs[0].span,
+                            "a preference cannot hold another preference",
+                        )
+                        .with_label("nested preference")
+                        .with_help("write the inner constraint without `preference`"),
+                    );
+                    return None;
+                }
                 let (name, body) = match xs.len() {
                     2 => (None, &xs[1]),
                     3 if xs[1].name().is_some() => (xs[1].name().map(str::to_string), &xs[2]),

@@ -636,15 +636,10 @@ fn read_functions(
             i += 2;
             continue;
         }
+        // Declaring a function needs no flag by itself: a static function used as an action
+        // cost is `:action-costs`, one that actions change or test is `:numeric-fluents`, and
+        // those are noted where they are used.
         if let Some(sig) = read_signature(dom, it, "function", features, diags) {
-            features.note(
-                if sig.0.0 == "total-cost" {
-                    Requirement::ActionCosts
-                } else {
-                    Requirement::NumericFluents
-                },
-                sig.1,
-            );
             pending.push(sig);
         }
         i += 1;

@@ -52,7 +52,19 @@ pub fn parse(map: &SourceMap, files: &[FileId], diags: &mut Diagnostics) -> Pars
     }
     let mut domains: Vec<&Sexp> = Vec::new();
     let mut problems: Vec<&Sexp> = Vec::new();
-    for (_, items) in &trees {
+    for (f, items) in &trees {
+        if items.is_empty() {
+            let text = map.text(*f);
+            diags.push(
+                Diagnostic::error(
+                    codes::NO_DEFINE,
+                    crate::diag::Span::new(*f, text.len(), text.len()),
+                    "this file holds no domain and no problem",
+                )
+                .with_label("end of the file")
+                .with_help("a PDDL file holds `(define (domain NAME) ...)` or `(define (problem NAME) ...)`"),
+            );
+        }
         for item in items {
             match define_kind(item, diags) {
                 Some(DefineKind::Domain) => domains.push(item),
@@ -140,6 +152,27 @@ fn define_kind(item: &Sexp, diags: &mut Diagnostics) -> Option<DefineKind> {
 }
 
 /// Parses PDDL source text held in memory: a convenience for tests and tools.
+///
+/// ```
+/// use castl::diag::{Diagnostics, SourceMap};
+/// use castl::front::pddl::parse_str;
+///
+/// let text = "(define (domain d) (:predicates (p ?x)) (:action a :parameters (?x) :precondition (p ?x) :effect (not (p ?x))))
+///             (define (problem q) (:domain d) (:objects o) (:init (p o)) (:goal (not (p o))))";
+/// let (mut map, mut diags) = (SourceMap::new(), Diagnostics::new());
+/// let task = parse_str(&mut map, "both.pddl", text, &mut diags).into_task().unwrap();
+/// assert_eq!(task.domain.actions[0].name, "a");
+/// assert_eq!(task.problem.init.len(), 1);
+/// assert!(!diags.has_errors());
+///
+/// // A mistake is a located diagnostic, not a panic.
+/// let bad = "(define (domain d) (:predicates (p ?x)) (:action a :parameters (?x) :precondition (q ?x) :effect (p ?x)))";
+/// let mut diags = Diagnostics::new();
+/// parse_str(&mut map, "bad.pddl", bad, &mut diags);
+/// let d = diags.iter().next().unwrap();
+/// assert_eq!(d.code.as_str(), "E0102");
+/// assert_eq!(map.locate(d.span.unwrap()), "bad.pddl:1:84");
+/// ```
 pub fn parse_str(map: &mut SourceMap, name: &str, text: &str, diags: &mut Diagnostics) -> Parsed {
     let f = map.add(name, text);
     parse(map, &[f], diags)

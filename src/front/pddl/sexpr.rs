@@ -175,18 +175,16 @@ fn check_brackets(file: FileId, text: &str) -> Option<Diagnostic> {
                 }
                 stack.push(Open { at: i, line, col });
             }
-            ')' => {
-                if stack.pop().is_none() {
-                    return Some(
-                        Diagnostic::error(
-                            codes::UNEXPECTED_CLOSE,
-                            Span::new(file, i, i + 1),
-                            "unexpected `)`",
-                        )
-                        .with_label("this closes nothing")
-                        .with_help("remove it, or add the `(` it was meant to close"),
-                    );
-                }
+            ')' if stack.pop().is_none() => {
+                return Some(
+                    Diagnostic::error(
+                        codes::UNEXPECTED_CLOSE,
+                        Span::new(file, i, i + 1),
+                        "unexpected `)`",
+                    )
+                    .with_label("this closes nothing")
+                    .with_help("remove it, or add the `(` it was meant to close"),
+                );
             }
             _ => {}
         }

@@ -1,0 +1,221 @@
+//! The `castl` binary: exit codes, output formats, help, determinism.
+
+mod common;
+use common::*;
+use std::process::{Command, Output};
+
+fn castl(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_castl"))
+        .current_dir(repo())
+        .args(args)
+        .output()
+        .expect("run castl")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn snap(name: &str, text: &str) {
+    insta::with_settings!({snapshot_path => "../snapshots", prepend_module_to_snapshot => false}, {
+        insta::assert_snapshot!(name.to_string(), text);
+    });
+}
+
+#[test]
+fn check_bundled_blocksworld_prints_a_summary() {
+    let o = castl(&[
+        "check",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p01.pddl",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    snap("check@blocksworld-p01", &stdout(&o));
+}
+
+#[test]
+fn check_bundled_kitchen_prints_a_summary() {
+    let o = castl(&[
+        "check",
+        "domains/kitchen/domain.pddl",
+        "domains/kitchen/p01.pddl",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    snap("check@kitchen-p01", &stdout(&o));
+}
+
+#[test]
+fn check_json_is_one_stable_object() {
+    let args = [
+        "check",
+        "domains/kitchen/domain.pddl",
+        "domains/kitchen/p01.pddl",
+        "--format",
+        "json",
+    ];
+    let a = castl(&args);
+    let b = castl(&args);
+    assert_eq!(a.status.code(), Some(0));
+    assert_eq!(a.stdout, b.stdout, "same input, same bytes");
+    let v: serde_json::Value = serde_json::from_slice(&a.stdout).expect("JSON");
+    assert_eq!(v["ok"], true);
+    assert_eq!(v["domain"]["name"], "child-snack");
+    assert_eq!(v["problem"]["name"], "prob-snack");
+    assert_eq!(v["domain"]["actions"].as_array().map(Vec::len), Some(6));
+    snap("check-json@kitchen-p01", &stdout(&a));
+}
+
+#[test]
+fn check_json_with_errors_has_located_diagnostics_and_exit_2() {
+    let o = castl(&[
+        "check",
+        "tests/pddl/fail/many-mistakes.pddl",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON even on errors");
+    assert_eq!(v["ok"], false);
+    let ds = v["diagnostics"].as_array().expect("array");
+    assert!(ds.len() >= 4);
+    for d in ds {
+        for k in [
+            "file",
+            "line",
+            "column",
+            "end_line",
+            "end_column",
+            "code",
+            "message",
+            "severity",
+        ] {
+            assert!(!d[k].is_null(), "{k} missing in {d}");
+        }
+    }
+    snap("check-json@many-mistakes", &stdout(&o));
+}
+
+#[test]
+fn missing_file_is_bad_input() {
+    let o = castl(&["check", "no/such/domain.pddl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("E0901") && stderr(&o).contains("no/such/domain.pddl"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn problem_without_domain_is_bad_input_with_a_hint() {
+    let o = castl(&["check", "domains/blocksworld/p01.pddl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("without its domain"), "{}", stderr(&o));
+}
+
+#[test]
+fn usage_errors_exit_2_and_help_has_examples() {
+    assert_eq!(castl(&["frobnicate"]).status.code(), Some(2));
+    assert_eq!(castl(&["check"]).status.code(), Some(2));
+    let h = castl(&["--help"]);
+    assert_eq!(h.status.code(), Some(0));
+    assert!(stdout(&h).contains("Examples:"));
+    for sub in ["check", "fmt"] {
+        let h = castl(&[sub, "--help"]);
+        assert_eq!(h.status.code(), Some(0));
+        assert!(
+            stdout(&h).contains("Examples:"),
+            "{sub} --help has no example"
+        );
+    }
+}
+
+#[test]
+fn fmt_prints_canonical_pddl() {
+    let o = castl(&["fmt", "domains/blocksworld/domain.pddl"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    snap("fmt@blocksworld-domain", &stdout(&o));
+    let o = castl(&[
+        "fmt",
+        "domains/kitchen/p01.pddl",
+        "--domain",
+        "domains/kitchen/domain.pddl",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    snap("fmt@kitchen-p01", &stdout(&o));
+    let o = castl(&["fmt", "tests/pddl/pass/adl-features.pddl"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    snap("fmt@adl-features", &stdout(&o));
+}
+
+#[test]
+fn fmt_output_checks_and_formats_to_itself() {
+    let dir = std::env::temp_dir().join(format!("castl-fmt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let once = dir.join("once.pddl");
+    let o = castl(&[
+        "fmt",
+        "tests/pddl/pass/adl-features.pddl",
+        "-o",
+        once.to_str().expect("utf-8"),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let again = castl(&["fmt", once.to_str().expect("utf-8")]);
+    assert_eq!(again.status.code(), Some(0));
+    assert_eq!(
+        std::fs::read_to_string(&once).expect("written"),
+        stdout(&again)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn fmt_of_a_problem_alone_asks_for_the_domain() {
+    let o = castl(&["fmt", "domains/blocksworld/p01.pddl"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("domain"), "{}", stderr(&o));
+}
+
+#[test]
+fn binary_checks_one_pair_of_every_corpus_folder() {
+    let Some(root) = corpus() else { return };
+    let mut seen = std::collections::BTreeSet::new();
+    let mut n = 0;
+    for pair in pairs(&root) {
+        let folder = pair.problem.parent().map(|p| p.to_path_buf());
+        if !seen.insert(folder) || rel(&root, &pair.problem).contains("pddl4j-negative") {
+            continue;
+        }
+        let mut args = vec![
+            "check".to_string(),
+            pair.domain.to_string_lossy().into_owned(),
+        ];
+        if pair.problem != pair.domain {
+            args.push(pair.problem.to_string_lossy().into_owned());
+        }
+        let o = Command::new(env!("CARGO_BIN_EXE_castl"))
+            .args(&args)
+            .output()
+            .expect("run castl");
+        let code = o.status.code();
+        let err = stderr(&o);
+        // 0 for what castl supports, 2 with an `unsupported:` or located error otherwise; never a panic.
+        assert!(
+            code == Some(0) || code == Some(2),
+            "{args:?}: {code:?}\n{err}"
+        );
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        if code == Some(2) {
+            assert!(
+                err.contains("error["),
+                "{args:?}: exit 2 without a diagnostic"
+            );
+        }
+        n += 1;
+    }
+    assert!(n > 50, "only {n} folders");
+}

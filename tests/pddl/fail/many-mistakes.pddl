@@ -1,0 +1,10 @@
+; expect: E0102 E0103 E0105 E0104
+(define (domain bw)
+  (:requirements :strips :typing)
+  (:types block)
+  (:predicates (on ?x ?y - block) (clear ?x - block)))
+(define (problem bw-2)
+  (:domain bw)
+  (:objects a b c - block)
+  (:init (clear a) (clear d) (on a b c) (ontable c))
+  (:goal (forall (?x - block) (clear ?y))))

@@ -1,0 +1,4 @@
+; expect: E0006
+(define (domain mini)
+  (:requirements :strips :negative-precondition)
+  (:predicates (p)))

@@ -1,0 +1,10 @@
+; expect: E0105
+(define (domain bw)
+  (:requirements :strips :typing)
+  (:types block)
+  (:predicates (on ?x ?y - block) (clear ?x - block)))
+(define (problem bw-1)
+  (:domain bw)
+  (:objects a b - block)
+  (:init (on a) (clear a b))
+  (:goal (on a b)))
