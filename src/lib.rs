@@ -5,6 +5,7 @@
 //! See ARCHITECTURE.md for the code map and the invariants.
 
 pub mod back;
+pub mod check;
 pub mod cli;
 pub mod diag;
 pub mod front;

@@ -1,5 +1,6 @@
 //! Back ends: IR out to text other tools read.
 
 pub mod pddl;
+pub mod spec;
 #[cfg(feature = "z3")]
 pub mod z3;

@@ -1,37 +1,126 @@
 //! `castl check`: parse and check, then print what castl understood.
 
 use super::{EXIT_BAD_INPUT, EXIT_OK, Format, Session};
-use crate::diag::list_names;
-use crate::front::pddl;
-use crate::ir::{Domain, FormulaDisplay, Problem};
+use crate::back::spec::{statement_dsl, unlower_one};
+use crate::check::{self, ConstraintReport};
+use crate::diag::{Diagnostic, codes, list_names};
+use crate::front::{pddl, scene, spec};
+use crate::ir::scene::Scene;
+use crate::ir::spec::Spec;
+use crate::ir::{Domain, FormulaDisplay, Problem, Task};
 use serde_json::{Value, json};
 use std::fmt::Write;
 use std::path::Path;
 
-pub fn run(domain: &Path, problem: Option<&Path>, format: Format) -> u8 {
-    let mut s = Session::new();
+/// Everything `castl check` read and checked.
+#[derive(Debug, Default)]
+pub struct Checked {
+    pub parsed: pddl::Parsed,
+    /// The problem's PDDL3 constraints followed by the spec's, when there is a problem.
+    pub spec: Option<Spec>,
+    pub scene: Scene,
+    pub reports: Vec<ConstraintReport>,
+}
+
+/// Loads and checks a domain, a problem, a spec and a scene; every mistake goes to the session.
+pub fn load_checked(
+    s: &mut Session,
+    domain: &Path,
+    problem: Option<&Path>,
+    spec: Option<&Path>,
+    scene: Option<&Path>,
+) -> Checked {
     let mut files = Vec::new();
     files.extend(s.load(domain));
     if let Some(p) = problem {
         files.extend(s.load(p));
     }
-    let parsed = if s.diags.has_errors() {
-        pddl::Parsed::default()
-    } else {
-        pddl::parse(&s.map, &files, &mut s.diags)
+    let spec_file = spec.and_then(|p| s.load(p));
+    let scene_file = scene.and_then(|p| s.load(p));
+    let mut out = Checked::default();
+    if s.diags.has_errors() {
+        return out;
+    }
+    out.parsed = pddl::parse(&s.map, &files, &mut s.diags);
+    // The spec's syntax is checked even when the PDDL has errors.
+    let ast = spec_file.and_then(|f| spec::parse(&s.map, f, &mut s.diags));
+    let Some(task) = (!s.diags.has_errors())
+        .then(|| task_of(&out.parsed))
+        .flatten()
+    else {
+        if (spec.is_some() || scene.is_some())
+            && out.parsed.problems.is_empty()
+            && !s.diags.has_errors()
+        {
+            s.diags.push(
+                Diagnostic::error_nowhere(
+                    codes::NO_DEFINE,
+                    "a spec or a scene is checked against a problem, and none was given",
+                )
+                .with_help("pass the problem: `castl check DOMAIN PROBLEM --spec SPEC`"),
+            );
+        }
+        return out;
     };
+    if let Some(f) = scene_file {
+        match scene::parse(f, s.map.text(f), &task, &mut s.diags) {
+            Some(sc) => out.scene = sc,
+            None => return out,
+        }
+    }
+    let mut constraints = check::from_pddl3(&task);
+    if let Some(ast) = &ast {
+        let errs = s.diags.error_count();
+        let mut local = crate::diag::Diagnostics::new();
+        let checked = check::check_spec(&task, &out.scene, ast, &mut local);
+        if let Some(f) = spec_file.filter(|&f| spec::form_of(s.map.text(f)) == spec::Form::Json) {
+            spec::json::attach_pointers(f, s.map.text(f), &mut local);
+        }
+        s.diags.extend(local);
+        match checked {
+            Some(sp) if s.diags.error_count() == errs => constraints.extend(sp.constraints),
+            _ => return out,
+        }
+    } else if spec_file.is_some() {
+        return out;
+    }
+    let spec = Spec { constraints };
+    out.reports = check::report(&task, &out.scene, &spec);
+    out.spec = Some(spec);
+    out
+}
+
+fn task_of(p: &pddl::Parsed) -> Option<Task> {
+    match (&p.domain, p.problems.as_slice()) {
+        (Some(d), [pr]) => Some(Task {
+            domain: d.clone(),
+            problem: pr.clone(),
+        }),
+        _ => None,
+    }
+}
+
+pub fn run(
+    domain: &Path,
+    problem: Option<&Path>,
+    spec: Option<&Path>,
+    scene: Option<&Path>,
+    format: Format,
+) -> u8 {
+    let mut s = Session::new();
+    let checked = load_checked(&mut s, domain, problem, spec, scene);
     let ok = !s.diags.has_errors();
     match format {
         Format::Text => {
             s.print_diagnostics();
             if ok {
-                print!("{}", summary_text(&s, &parsed));
+                print!("{}", summary_text(&s, &checked));
             } else {
                 eprintln!("{}", verdict_line(&s));
             }
         }
         Format::Json => {
-            let mut v = summary_json(&mut s, &parsed);
+            let mut v = summary_json(&mut s, &checked);
             v["ok"] = json!(ok);
             println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         }
@@ -50,12 +139,13 @@ fn verdict_line(s: &Session) -> String {
 }
 
 /// The one-screen text summary of a checked domain and problem.
-pub fn summary_text(s: &Session, parsed: &pddl::Parsed) -> String {
+pub fn summary_text(s: &Session, checked: &Checked) -> String {
     let mut out = String::new();
+    let parsed = &checked.parsed;
     if let Some(d) = &parsed.domain {
         domain_text(&mut out, d);
         for p in &parsed.problems {
-            problem_text(&mut out, d, p);
+            problem_text(&mut out, d, p, checked);
         }
     }
     let _ = writeln!(out, "{}", verdict_line(s));
@@ -140,7 +230,7 @@ fn shorten(s: String, max: usize) -> String {
     }
 }
 
-fn problem_text(out: &mut String, d: &Domain, p: &Problem) {
+fn problem_text(out: &mut String, d: &Domain, p: &Problem, checked: &Checked) {
     let fd = FormulaDisplay::new(d, Some(p));
     let _ = writeln!(out, "problem {} (domain {})", p.name, p.domain_name);
     row(
@@ -155,19 +245,7 @@ fn problem_text(out: &mut String, d: &Domain, p: &Problem) {
     };
     row(out, "init", format!("{} atoms{numeric}", p.init.len()));
     row(out, "goal", shorten(fd.formula(&p.goal), 90));
-    match &p.constraints {
-        None => row(out, "constraints", "none"),
-        Some(c) => {
-            let cs = c.conjuncts();
-            row(out, "constraints", cs.len());
-            for c in cs.iter().take(8) {
-                let _ = writeln!(out, "    {}", shorten(fd.constraint(c), 96));
-            }
-            if cs.len() > 8 {
-                let _ = writeln!(out, "    … and {} more", cs.len() - 8);
-            }
-        }
-    }
+    constraints_text(out, d, p, checked);
     if let Some(m) = &p.metric {
         let o = match m.optimization {
             crate::ir::Optimization::Minimize => "minimize",
@@ -181,8 +259,84 @@ fn problem_text(out: &mut String, d: &Domain, p: &Problem) {
     }
 }
 
+fn constraints_text(out: &mut String, d: &Domain, p: &Problem, checked: &Checked) {
+    let (Some(spec), true) = (&checked.spec, !checked.reports.is_empty()) else {
+        row(out, "constraints", "none");
+        return;
+    };
+    let task = Task {
+        domain: d.clone(),
+        problem: p.clone(),
+    };
+    let from_problem = spec
+        .constraints
+        .iter()
+        .filter(|c| c.source != crate::ir::spec::Source::Spec)
+        .count();
+    row(
+        out,
+        "constraints",
+        format!(
+            "{} ({} from the PDDL, {} from the spec)",
+            spec.constraints.len(),
+            from_problem,
+            spec.constraints.len() - from_problem
+        ),
+    );
+    for (c, r) in spec.constraints.iter().zip(&checked.reports).take(40) {
+        let mut head = r.class.to_string();
+        if let Some(rd) = r.reading {
+            head = format!("{head}, {rd}");
+        }
+        if r.soft {
+            head = format!("{head}, soft");
+        }
+        let _ = writeln!(
+            out,
+            "    {:<34} {} grounding{}",
+            format!("[{}]", head),
+            r.groundings,
+            if r.groundings == 1 { "" } else { "s" }
+        );
+        let _ = writeln!(
+            out,
+            "      {}",
+            shorten(statement_dsl(&unlower_one(&task, c)), 110)
+        );
+        for (vars, n) in &r.quantifiers {
+            let _ = writeln!(
+                out,
+                "      quantifier {vars}: {n} binding{}",
+                if *n == 1 { "" } else { "s" }
+            );
+        }
+    }
+    if spec.constraints.len() > 40 {
+        let _ = writeln!(out, "    … and {} more", spec.constraints.len() - 40);
+    }
+}
+
+/// One constraint report as JSON.
+pub fn report_json(
+    task: &Task,
+    c: &crate::ir::spec::SpecConstraint,
+    r: &ConstraintReport,
+) -> Value {
+    json!({
+        "label": r.label,
+        "class": r.class,
+        "source": r.source.name(),
+        "soft": r.soft,
+        "reading": r.reading,
+        "groundings": r.groundings,
+        "quantifiers": r.quantifiers.iter().map(|(v, n)| json!({"vars": v, "bindings": n})).collect::<Vec<_>>(),
+        "text": statement_dsl(&unlower_one(task, c)),
+    })
+}
+
 /// The JSON summary: the domain, the problems and the diagnostics in one object.
-pub fn summary_json(s: &mut Session, parsed: &pddl::Parsed) -> Value {
+pub fn summary_json(s: &mut Session, checked: &Checked) -> Value {
+    let parsed = &checked.parsed;
     let domain = parsed.domain.as_ref().map(|d| {
         json!({
             "name": d.name,
@@ -200,7 +354,11 @@ pub fn summary_json(s: &mut Session, parsed: &pddl::Parsed) -> Value {
         })
     });
     let problems: Vec<Value> = match &parsed.domain {
-        Some(d) => parsed.problems.iter().map(|p| problem_json(d, p)).collect(),
+        Some(d) => parsed
+            .problems
+            .iter()
+            .map(|p| problem_json(d, p, checked))
+            .collect(),
         None => vec![],
     };
     let diagnostics = s.diagnostics_json();
@@ -214,21 +372,21 @@ pub fn summary_json(s: &mut Session, parsed: &pddl::Parsed) -> Value {
     })
 }
 
-fn problem_json(d: &Domain, p: &Problem) -> Value {
+fn problem_json(d: &Domain, p: &Problem, checked: &Checked) -> Value {
     let fd = FormulaDisplay::new(d, Some(p));
-    let constraints: Vec<Value> = p.constraints.as_ref().map_or(vec![], |c| {
-        c.conjuncts()
+    let task = Task {
+        domain: d.clone(),
+        problem: p.clone(),
+    };
+    let constraints: Vec<Value> = match &checked.spec {
+        Some(spec) => spec
+            .constraints
             .iter()
-            .map(|c| {
-                let (pref, inner) = match c {
-                    crate::ir::Constraint::Preference(n, x) => (n.clone(), x.as_ref()),
-                    other => (None, *other),
-                };
-                let class = strip_forall(inner).keyword();
-                json!({"label": pref, "class": class, "soft": matches!(c, crate::ir::Constraint::Preference(..)), "text": fd.constraint(c)})
-            })
-            .collect()
-    });
+            .zip(&checked.reports)
+            .map(|(c, r)| report_json(&task, c, r))
+            .collect(),
+        None => vec![],
+    };
     json!({
         "name": p.name,
         "domain": p.domain_name,
@@ -239,13 +397,4 @@ fn problem_json(d: &Domain, p: &Problem) -> Value {
         "constraints": constraints,
         "metric": p.metric.as_ref().map(|m| fd.num_expr(&m.expr)),
     })
-}
-
-fn strip_forall(c: &crate::ir::Constraint) -> &crate::ir::Constraint {
-    match c {
-        crate::ir::Constraint::Forall(_, x) | crate::ir::Constraint::Preference(_, x) => {
-            strip_forall(x)
-        }
-        other => other,
-    }
 }

@@ -1,13 +1,63 @@
 //! `castl fmt`: print a PDDL file in canonical form.
 
-use super::{EXIT_BAD_INPUT, EXIT_OK, Session, write_output};
+use super::{EXIT_BAD_INPUT, EXIT_OK, Session, SpecForm, write_output};
 use crate::back::pddl::{print_domain, print_problem};
+use crate::back::spec::{to_dsl, to_json};
 use crate::diag::{Diagnostic, codes};
 use crate::front::pddl;
+use crate::front::spec;
 use std::path::Path;
 
-pub fn run(file: &Path, domain: Option<&Path>, output: Option<&Path>) -> u8 {
+/// Whether a file is PDDL: its first character after white space and `;` comments is `(`.
+fn looks_like_pddl(text: &str) -> bool {
+    text.lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with(';'))
+        .is_some_and(|l| l.starts_with('('))
+}
+
+fn run_spec(
+    mut s: Session,
+    file: crate::diag::FileId,
+    to: Option<SpecForm>,
+    output: Option<&Path>,
+) -> u8 {
+    let Some(ast) = spec::parse(&s.map, file, &mut s.diags) else {
+        s.print_diagnostics();
+        return EXIT_BAD_INPUT;
+    };
+    let own = match spec::form_of(s.map.text(file)) {
+        spec::Form::Dsl => SpecForm::Dsl,
+        spec::Form::Json => SpecForm::Json,
+    };
+    let text = match to.unwrap_or(own) {
+        SpecForm::Dsl => to_dsl(&ast),
+        SpecForm::Json => format!(
+            "{}\n",
+            serde_json::to_string_pretty(&to_json(&ast)).unwrap_or_default()
+        ),
+    };
+    s.print_diagnostics();
+    if write_output(output, &text, &mut s) {
+        EXIT_OK
+    } else {
+        s.print_diagnostics();
+        EXIT_BAD_INPUT
+    }
+}
+
+pub fn run(file: &Path, to: Option<SpecForm>, domain: Option<&Path>, output: Option<&Path>) -> u8 {
     let mut s = Session::new();
+    if domain.is_none() {
+        let Some(f) = s.load(file) else {
+            s.print_diagnostics();
+            return EXIT_BAD_INPUT;
+        };
+        if to.is_some() || !looks_like_pddl(s.map.text(f)) {
+            return run_spec(s, f, to, output);
+        }
+        s = Session::new();
+    }
     let mut files = Vec::new();
     if let Some(d) = domain {
         files.extend(s.load(d));

@@ -3,7 +3,7 @@
 //! Exit codes for the whole tool: 0 success, 1 a negative verdict (an invalid plan, no plan),
 //! 2 bad input or usage.
 
-mod check;
+pub mod check;
 mod fmt;
 
 use crate::diag::{self, Diagnostic, Diagnostics, FileId, SourceMap, codes};
@@ -26,7 +26,7 @@ pub const EXIT_BAD_INPUT: u8 = 2;
     about = "Compile task constraints for planning to solver input, and check plans.",
     long_about = "castl reads a PDDL domain and problem (and, later, a constraint spec), checks them, \
 and lowers them to solver input.\n\nExit codes: 0 success, 1 a negative verdict, 2 bad input or usage.",
-    after_help = "Examples:\n  castl check domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl\n  castl fmt domains/blocksworld/domain.pddl"
+    after_help = "Examples:\n  castl check domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl\n  castl check domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl --spec domains/blocksworld/specs/p04-impl.spec\n  castl fmt domains/blocksworld/domain.pddl\n\nThe constraint language: docs/constraints.md"
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -42,12 +42,20 @@ pub enum Format {
     Json,
 }
 
+/// The surface forms of a constraint spec.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SpecForm {
+    Dsl,
+    Json,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Check a PDDL domain (and problem) and print a summary of what castl understood.
     #[command(
         after_help = "Examples:\n  castl check domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl\n  \
-castl check domain.pddl problem.pddl --format json\n  castl check both-in-one-file.pddl\n\n\
+castl check domain.pddl problem.pddl --format json\n  castl check both-in-one-file.pddl\n  \
+castl check domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl \\\n      --spec domains/blocksworld/specs/p04-impl-glob-attr.spec --scene domains/blocksworld/scene-p04.json\n\n\
 Exit codes: 0 no errors (warnings allowed), 2 errors in the input."
     )]
     Check {
@@ -55,20 +63,31 @@ Exit codes: 0 no errors (warnings allowed), 2 errors in the input."
         domain: PathBuf,
         /// The problem file.
         problem: Option<PathBuf>,
+        /// A constraint spec (DSL or JSON) to check against the problem.
+        #[arg(long)]
+        spec: Option<PathBuf>,
+        /// A scene: static attributes of the problem's objects (JSON).
+        #[arg(long)]
+        scene: Option<PathBuf>,
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
         format: Format,
     },
-    /// Print a PDDL file in castl's canonical form (parse, check, print).
+    /// Print a PDDL file or a constraint spec in canonical form; convert specs between DSL and JSON.
     #[command(
         after_help = "Examples:\n  castl fmt domains/blocksworld/domain.pddl\n  \
-castl fmt domains/blocksworld/p01.pddl --domain domains/blocksworld/domain.pddl\n\n\
-A problem is read against its domain, so a problem file alone needs --domain.\n\
+castl fmt domains/blocksworld/p01.pddl --domain domains/blocksworld/domain.pddl\n  \
+castl fmt domains/blocksworld/specs/p04-impl.spec --to json\n\n\
+A problem is read against its domain, so a problem file alone needs --domain. A spec is\n\
+converted as written (no domain needed); check it with `castl check ... --spec`.\n\
 Exit codes: 0 printed, 2 errors in the input."
     )]
     Fmt {
-        /// The file to print: a domain, a problem (with --domain), or both in one file.
+        /// The file to print: a domain, a problem (with --domain), both in one file, or a spec.
         file: PathBuf,
+        /// Print a spec in this form (by default, in its own form).
+        #[arg(long, value_enum)]
+        to: Option<SpecForm>,
         /// The domain a problem file belongs to.
         #[arg(long)]
         domain: Option<PathBuf>,
@@ -100,13 +119,22 @@ pub fn run(cli: Cli) -> u8 {
         Command::Check {
             domain,
             problem,
+            spec,
+            scene,
             format,
-        } => check::run(&domain, problem.as_deref(), format),
+        } => check::run(
+            &domain,
+            problem.as_deref(),
+            spec.as_deref(),
+            scene.as_deref(),
+            format,
+        ),
         Command::Fmt {
             file,
+            to,
             domain,
             output,
-        } => fmt::run(&file, domain.as_deref(), output.as_deref()),
+        } => fmt::run(&file, to, domain.as_deref(), output.as_deref()),
     }
 }
 

@@ -59,6 +59,17 @@ codes! {
     MISSING_REQUIREMENT = "W0102": "a feature used whose requirement is not declared";
     REDECLARED = "W0103": "a name declared again with the same meaning (harmless, but likely a slip)";
     NO_EFFECT = "W0104": "something that has no effect (a negative literal in `:init`)";
+    // Constraint specs and scenes.
+    SPEC_SYNTAX = "E0201": "text that is not the constraint language";
+    SPEC_JSON = "E0202": "JSON that is not a constraint spec or a scene (a missing, unknown or mistyped field)";
+    UNKNOWN_ATTRIBUTE = "E0203": "an attribute that no object of the scene has";
+    ATTRIBUTE_VALUE = "E0204": "a value that an attribute never takes, or of the wrong kind";
+    UNSOLVABLE = "E0205": "a constraint that no plan can satisfy (`always φ` false in the initial state)";
+    SCENE = "E0206": "a scene that names an unknown object or gives a value of no supported kind";
+    AMBIGUOUS = "E0207": "a name that is both a predicate and an attribute";
+    NOT_STATIC = "E0208": "a `where` filter that tests something the plan changes (filters are evaluated at compile time)";
+    EMPTY_QUANTIFIER = "W0201": "a quantifier over no object, after filters";
+    TRIVIAL = "W0202": "a constraint that is always true or always false once attributes are evaluated";
     // Input and output.
     IO = "E0901": "a file that cannot be read or written";
 }

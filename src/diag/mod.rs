@@ -150,6 +150,8 @@ pub struct Diagnostic {
     pub labels: Vec<Label>,
     pub help: Option<String>,
     pub notes: Vec<String>,
+    /// The JSON pointer of the place, when it is in a JSON input.
+    pub pointer: Option<String>,
 }
 
 impl Diagnostic {
@@ -163,6 +165,7 @@ impl Diagnostic {
             labels: Vec::new(),
             help: None,
             notes: Vec::new(),
+            pointer: None,
         }
     }
     pub fn error(code: Code, span: Span, message: impl Into<String>) -> Self {
@@ -285,6 +288,10 @@ impl Diagnostics {
             .collect();
     }
 
+    pub fn iter_mut(&mut self) -> std::slice::IterMut<'_, Diagnostic> {
+        self.items.iter_mut()
+    }
+
     pub fn into_vec(self) -> Vec<Diagnostic> {
         self.items
     }
@@ -348,6 +355,9 @@ fn to_codespan(d: &Diagnostic) -> cs::Diagnostic<usize> {
         );
     }
     let mut notes: Vec<String> = d.notes.clone();
+    if let Some(p) = &d.pointer {
+        notes.insert(0, format!("at JSON pointer {p}"));
+    }
     if let Some(h) = &d.help {
         notes.push(format!("help: {h}"));
     }
@@ -416,6 +426,7 @@ pub fn diagnostic_json(map: &SourceMap, d: &Diagnostic) -> serde_json::Value {
         })
         .collect();
     o.insert("labels".into(), serde_json::Value::Array(labels));
+    o.insert("pointer".into(), serde_json::json!(d.pointer));
     o.insert("help".into(), serde_json::json!(d.help));
     o.insert("notes".into(), serde_json::json!(d.notes));
     serde_json::Value::Object(o)

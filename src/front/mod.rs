@@ -1,3 +1,5 @@
 //! Front ends: text in, IR out. One folder per input language.
 
 pub mod pddl;
+pub mod scene;
+pub mod spec;

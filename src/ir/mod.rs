@@ -9,6 +9,8 @@
 //! - every atom has its predicate's arity; init atoms are ground.
 
 mod display;
+pub mod scene;
+pub mod spec;
 
 pub use display::{FormulaDisplay, fmt_number};
 

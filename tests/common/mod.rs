@@ -214,3 +214,48 @@ pub fn index_features(root: &Path) -> std::collections::BTreeMap<String, String>
     }
     out
 }
+
+/// A spec file's task, from its `# task: DOMAIN PROBLEM [SCENE]` line (for JSON, from a
+/// `NAME.json.task` beside it or the `NAME.spec` of the same name): paths under `domains/`.
+pub fn spec_task(path: &Path) -> (PathBuf, PathBuf, Option<PathBuf>) {
+    let candidates = [
+        path.to_path_buf(),
+        PathBuf::from(format!("{}.task", path.display())),
+        path.with_extension("spec"),
+    ];
+    for c in candidates {
+        let Ok(text) = std::fs::read_to_string(&c) else {
+            continue;
+        };
+        if let Some(line) = text.lines().find_map(|l| l.trim().strip_prefix("# task:")) {
+            let w: Vec<&str> = line.split_whitespace().collect();
+            let dir = repo().join("domains").join(w[0]);
+            let scene = w.get(2).map(|s| dir.join(format!("{s}.json")));
+            return (
+                dir.join("domain.pddl"),
+                dir.join(format!("{}.pddl", w[1])),
+                scene,
+            );
+        }
+    }
+    panic!("{}: no `# task:` line", path.display());
+}
+
+/// `# expect: E0102 E0105` codes of a fixture (in the file or its `.task` companion).
+pub fn expected_codes(path: &Path) -> Vec<String> {
+    for c in [
+        path.to_path_buf(),
+        PathBuf::from(format!("{}.task", path.display())),
+    ] {
+        let Ok(text) = std::fs::read_to_string(&c) else {
+            continue;
+        };
+        if let Some(line) = text
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("# expect:"))
+        {
+            return line.split_whitespace().map(str::to_string).collect();
+        }
+    }
+    Vec::new()
+}

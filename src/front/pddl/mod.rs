@@ -65,11 +65,27 @@ pub fn parse(map: &SourceMap, files: &[FileId], diags: &mut Diagnostics) -> Pars
                 .with_help("a PDDL file holds `(define (domain NAME) ...)` or `(define (problem NAME) ...)`"),
             );
         }
+        // One stray item is reported; a file of many (not PDDL at all) says so once.
+        let mut stray = 0;
         for item in items {
-            match define_kind(item, diags) {
+            let mut local = Diagnostics::new();
+            match define_kind(item, &mut local) {
                 Some(DefineKind::Domain) => domains.push(item),
                 Some(DefineKind::Problem) => problems.push(item),
-                None => {}
+                None => {
+                    stray += 1;
+                    if stray == 1 {
+                        diags.extend(local);
+                    }
+                }
+            }
+        }
+        if stray > 1 {
+            if let Some(d) = diags.iter_mut().rev().find(|d| d.code == codes::NO_DEFINE) {
+                d.notes.push(format!(
+                    "{} more items of this file are not definitions either; is it a PDDL file?",
+                    stray - 1
+                ));
             }
         }
     }

@@ -1,0 +1,2 @@
+# task: kitchen p01 scene-p01
+goal forall ?t: tray . at(?t, kitchen)

@@ -1,0 +1,440 @@
+//! Compile-time evaluation of spec formulas: attribute tests, equality, static predicates and
+//! (for the unsolvability check) the initial state. Kleene three-valued: what depends on a
+//! fluent is [`Tri::Unknown`] in static mode.
+
+use super::ConstraintReport;
+use crate::ir::scene::{AttrValue, Scene};
+use crate::ir::spec::{AttrTest, Body, CmpOp, Operand, Quant, SFormula, SpecConstraint};
+use crate::ir::{Effect, FormulaDisplay, GroundAtom, ObjId, Param, PredId, Task, Term};
+use std::collections::HashSet;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tri {
+    True,
+    False,
+    Unknown,
+}
+
+impl Tri {
+    fn from(b: bool) -> Tri {
+        if b { Tri::True } else { Tri::False }
+    }
+    fn not(self) -> Tri {
+        match self {
+            Tri::True => Tri::False,
+            Tri::False => Tri::True,
+            Tri::Unknown => Tri::Unknown,
+        }
+    }
+}
+
+/// Variable bindings, innermost last.
+pub type Binding = Vec<(String, ObjId)>;
+
+/// What evaluation needs of a task, computed once.
+#[derive(Debug)]
+pub struct Ctx<'a> {
+    pub task: &'a Task,
+    pub scene: &'a Scene,
+    init: HashSet<GroundAtom>,
+    /// Per predicate: does an action (or a derived rule) change it?
+    fluent: Vec<bool>,
+    /// In init mode, fluent atoms are read from the initial state instead of being unknown.
+    init_mode: bool,
+    /// Evaluation steps left before answers become [`Tri::Unknown`]: the compile-time checks
+    /// are best effort, and nested quantifiers over large problems must not make them slow.
+    budget: std::cell::Cell<usize>,
+}
+
+/// Evaluation steps one statement's compile-time checks may take.
+pub const BUDGET: usize = 200_000;
+
+impl<'a> Ctx<'a> {
+    pub fn new(task: &'a Task, scene: &'a Scene) -> Self {
+        let mut fluent = vec![false; task.domain.predicates.len()];
+        fn mark(e: &Effect, fluent: &mut [bool]) {
+            match e {
+                Effect::Add(a) | Effect::Del(a) => fluent[a.pred.0 as usize] = true,
+                Effect::And(es) => es.iter().for_each(|x| mark(x, fluent)),
+                Effect::Forall(_, x) | Effect::When(_, x) => mark(x, fluent),
+                Effect::IncreaseCost(_) => {}
+            }
+        }
+        for a in &task.domain.actions {
+            mark(&a.effect, &mut fluent);
+        }
+        for d in &task.domain.derived {
+            fluent[d.pred.0 as usize] = true;
+        }
+        let init = task.problem.init.iter().cloned().collect();
+        Ctx {
+            task,
+            scene,
+            init,
+            fluent,
+            init_mode: false,
+            budget: std::cell::Cell::new(BUDGET),
+        }
+    }
+
+    pub fn is_fluent(&self, p: PredId) -> bool {
+        self.fluent[p.0 as usize]
+    }
+
+    fn obj(&self, t: &Term, env: &Binding) -> Option<ObjId> {
+        match t {
+            Term::Obj(o) => Some(*o),
+            Term::Var(v) => env.iter().rev().find(|(n, _)| n == v).map(|(_, o)| *o),
+        }
+    }
+
+    fn operand(&self, o: &Operand, env: &Binding) -> Option<AttrValue> {
+        match o {
+            Operand::Value(v) => Some(v.clone()),
+            Operand::Attr { attr, of } => self
+                .obj(of, env)
+                .and_then(|x| self.scene.get(x, attr))
+                .cloned(),
+        }
+    }
+
+    fn attr(&self, t: &AttrTest, env: &Binding) -> bool {
+        match t {
+            AttrTest::Flag { attr, of } => {
+                self.obj(of, env).and_then(|o| self.scene.get(o, attr))
+                    == Some(&AttrValue::Bool(true))
+            }
+            AttrTest::Has { attr, of, value } => {
+                match self.obj(of, env).and_then(|o| self.scene.get(o, attr)) {
+                    Some(AttrValue::List(xs)) => xs.contains(value),
+                    Some(x) => x == value,
+                    None => false,
+                }
+            }
+            AttrTest::Compare { left, op, right } => {
+                let (Some(a), Some(b)) = (self.operand(left, env), self.operand(right, env)) else {
+                    // An object without the attribute: only `!=` holds.
+                    return *op == CmpOp::Ne;
+                };
+                compare(&a, *op, &b)
+            }
+        }
+    }
+
+    /// The bindings of a quantifier's variables that pass its filter (filters are static).
+    pub fn bindings(&self, q: &Quant, env: &Binding) -> Vec<Binding> {
+        self.enumerate(q, env, usize::MAX).unwrap_or_default()
+    }
+
+    /// Like [`Ctx::bindings`], within the evaluation budget: `None` when it would run out.
+    pub fn bindings_capped(&self, q: &Quant, env: &Binding) -> Option<Vec<Binding>> {
+        let r = self.enumerate(q, env, self.budget.get());
+        match &r {
+            Some(v) => self.budget.set(self.budget.get().saturating_sub(v.len())),
+            None => self.budget.set(0),
+        }
+        r
+    }
+
+    /// How many bindings a quantifier has, `None` past the budget. Without a filter it is the
+    /// product of the types' sizes.
+    pub fn count_capped(&self, q: &Quant, env: &Binding) -> Option<usize> {
+        if q.filter.is_none() {
+            return Some(
+                q.params
+                    .iter()
+                    .map(|p| self.task.objects_of(&p.ty).count())
+                    .product(),
+            );
+        }
+        self.bindings_capped(q, env).map(|v| v.len())
+    }
+
+    fn enumerate(&self, q: &Quant, env: &Binding, cap: usize) -> Option<Vec<Binding>> {
+        let domains: Vec<Vec<ObjId>> = q
+            .params
+            .iter()
+            .map(|p| self.task.objects_of(&p.ty).collect())
+            .collect();
+        let total = domains
+            .iter()
+            .try_fold(1usize, |acc, d| acc.checked_mul(d.len()))?;
+        if total > cap {
+            return None;
+        }
+        let mut out = Vec::with_capacity(total);
+        let mut idx = vec![0usize; domains.len()];
+        if domains.iter().any(Vec::is_empty) {
+            return Some(out);
+        }
+        loop {
+            let mut b = env.clone();
+            for (p, (d, &i)) in q.params.iter().zip(domains.iter().zip(&idx)) {
+                b.push((p.name.clone(), d[i]));
+            }
+            let keep = match &q.filter {
+                Some(f) => self.eval(f, &b) == Tri::True,
+                None => true,
+            };
+            if keep {
+                out.push(b);
+            }
+            // next index, odometer style
+            let mut k = idx.len();
+            loop {
+                if k == 0 {
+                    return Some(out);
+                }
+                k -= 1;
+                idx[k] += 1;
+                if idx[k] < domains[k].len() {
+                    break;
+                }
+                idx[k] = 0;
+            }
+        }
+    }
+
+    /// Gives the full budget back (before each statement's checks).
+    pub fn reset_budget(&self) {
+        self.budget.set(BUDGET);
+    }
+
+    pub fn eval(&self, f: &SFormula, env: &Binding) -> Tri {
+        let left = self.budget.get();
+        if left == 0 {
+            return Tri::Unknown;
+        }
+        self.budget.set(left - 1);
+        match f {
+            SFormula::True => Tri::True,
+            SFormula::False => Tri::False,
+            SFormula::Atom(a) => {
+                if self.is_fluent(a.pred) && !self.init_mode {
+                    return Tri::Unknown;
+                }
+                if self.task.domain.derived.iter().any(|d| d.pred == a.pred) {
+                    return Tri::Unknown;
+                }
+                let args: Option<Vec<ObjId>> = a.args.iter().map(|t| self.obj(t, env)).collect();
+                match args {
+                    Some(args) => Tri::from(self.init.contains(&GroundAtom { pred: a.pred, args })),
+                    None => Tri::Unknown,
+                }
+            }
+            SFormula::Eq(a, b) => match (self.obj(a, env), self.obj(b, env)) {
+                (Some(x), Some(y)) => Tri::from(x == y),
+                _ => Tri::Unknown,
+            },
+            SFormula::Attr(t) => Tri::from(self.attr(t, env)),
+            SFormula::Not(x) => self.eval(x, env).not(),
+            SFormula::And(xs) => {
+                let mut r = Tri::True;
+                for x in xs {
+                    match self.eval(x, env) {
+                        Tri::False => return Tri::False,
+                        Tri::Unknown => r = Tri::Unknown,
+                        Tri::True => {}
+                    }
+                }
+                r
+            }
+            SFormula::Or(xs) => {
+                let mut r = Tri::False;
+                for x in xs {
+                    match self.eval(x, env) {
+                        Tri::True => return Tri::True,
+                        Tri::Unknown => r = Tri::Unknown,
+                        Tri::False => {}
+                    }
+                }
+                r
+            }
+            SFormula::Imply(a, b) => match (self.eval(a, env), self.eval(b, env)) {
+                (Tri::False, _) | (_, Tri::True) => Tri::True,
+                (Tri::True, Tri::False) => Tri::False,
+                _ => Tri::Unknown,
+            },
+            SFormula::Forall(q, body) => {
+                let mut r = Tri::True;
+                let Some(bs) = self.bindings_capped(q, env) else {
+                    return Tri::Unknown;
+                };
+                for b in bs {
+                    match self.eval(body, &b) {
+                        Tri::False => return Tri::False,
+                        Tri::Unknown => r = Tri::Unknown,
+                        Tri::True => {}
+                    }
+                }
+                r
+            }
+            SFormula::Exists(q, body) => {
+                let mut r = Tri::False;
+                let Some(bs) = self.bindings_capped(q, env) else {
+                    return Tri::Unknown;
+                };
+                for b in bs {
+                    match self.eval(body, &b) {
+                        Tri::True => return Tri::True,
+                        Tri::Unknown => r = Tri::Unknown,
+                        Tri::False => {}
+                    }
+                }
+                r
+            }
+        }
+    }
+
+    /// The same context, reading fluents from the initial state.
+    pub fn in_init(&self) -> Ctx<'a> {
+        Ctx {
+            task: self.task,
+            scene: self.scene,
+            init: self.init.clone(),
+            fluent: self.fluent.clone(),
+            init_mode: true,
+            budget: std::cell::Cell::new(BUDGET),
+        }
+    }
+}
+
+/// Compares two attribute values (numbers by value, strings by text; lists by membership for `=`).
+pub fn compare(a: &AttrValue, op: CmpOp, b: &AttrValue) -> bool {
+    use std::cmp::Ordering;
+    let ord = match (a, b) {
+        (AttrValue::Num(x), AttrValue::Num(y)) => x.partial_cmp(y),
+        (AttrValue::Str(x), AttrValue::Str(y)) => Some(x.cmp(y)),
+        (AttrValue::Bool(x), AttrValue::Bool(y)) => Some(x.cmp(y)),
+        (AttrValue::List(xs), y) | (y, AttrValue::List(xs))
+            if matches!(op, CmpOp::Eq | CmpOp::Ne) =>
+        {
+            let has = xs.contains(y);
+            return if op == CmpOp::Eq { has } else { !has };
+        }
+        _ => None,
+    };
+    match (ord, op) {
+        (None, CmpOp::Ne) => true,
+        (None, _) => false,
+        (Some(o), CmpOp::Eq) => o == Ordering::Equal,
+        (Some(o), CmpOp::Ne) => o != Ordering::Equal,
+        (Some(o), CmpOp::Lt) => o == Ordering::Less,
+        (Some(o), CmpOp::Le) => o != Ordering::Greater,
+        (Some(o), CmpOp::Gt) => o == Ordering::Greater,
+        (Some(o), CmpOp::Ge) => o != Ordering::Less,
+    }
+}
+
+/// Evaluates a formula at compile time: attributes, equality, static predicates.
+pub fn eval_static(task: &Task, scene: &Scene, f: &SFormula, env: &Binding) -> Tri {
+    Ctx::new(task, scene).eval(f, env)
+}
+
+/// Evaluates a formula in the initial state.
+pub fn eval_init(task: &Task, scene: &Scene, f: &SFormula, env: &Binding) -> Tri {
+    Ctx::new(task, scene).in_init().eval(f, env)
+}
+
+/// How many bindings a quantifier has under `env`.
+pub fn count_bindings(task: &Task, scene: &Scene, q: &Quant, env: &Binding) -> usize {
+    Ctx::new(task, scene).bindings(q, env).len()
+}
+
+/// The bindings of a statement's prefix.
+pub fn prefix_bindings(ctx: &Ctx<'_>, prefix: &[Quant]) -> Vec<Binding> {
+    let mut out = vec![Binding::new()];
+    for q in prefix {
+        out = out.iter().flat_map(|b| ctx.bindings(q, b)).collect();
+    }
+    out
+}
+
+/// The bindings of a statement's prefix, within the budget.
+pub fn prefix_bindings_capped(ctx: &Ctx<'_>, prefix: &[Quant]) -> Option<Vec<Binding>> {
+    let mut out = vec![Binding::new()];
+    for q in prefix {
+        let mut next = Vec::new();
+        for b in &out {
+            next.extend(ctx.bindings_capped(q, b)?);
+        }
+        out = next;
+    }
+    Some(out)
+}
+
+/// The ground actions an implication's pattern and filter match, under `env`.
+pub fn ground_actions(
+    ctx: &Ctx<'_>,
+    params: &[Param],
+    filter: Option<&SFormula>,
+    env: &Binding,
+) -> Vec<Binding> {
+    let q = Quant {
+        params: params.to_vec(),
+        filter: filter.map(|f| Box::new(f.clone())),
+    };
+    ctx.bindings(&q, env)
+}
+
+fn quantifiers(ctx: &Ctx<'_>, f: &SFormula, envs: &[Binding], out: &mut Vec<(String, usize)>) {
+    match f {
+        SFormula::Not(x) => quantifiers(ctx, x, envs, out),
+        SFormula::And(xs) | SFormula::Or(xs) => {
+            xs.iter().for_each(|x| quantifiers(ctx, x, envs, out))
+        }
+        SFormula::Imply(a, b) => {
+            quantifiers(ctx, a, envs, out);
+            quantifiers(ctx, b, envs, out);
+        }
+        SFormula::Forall(q, body) | SFormula::Exists(q, body) => {
+            let inner: Vec<Binding> = envs.iter().flat_map(|e| ctx.bindings(q, e)).collect();
+            let fd = FormulaDisplay::for_task(ctx.task);
+            out.push((fd.params(&q.params), inner.len()));
+            quantifiers(ctx, body, &inner, out);
+        }
+        _ => {}
+    }
+}
+
+pub(super) fn report_one(task: &Task, scene: &Scene, c: &SpecConstraint) -> ConstraintReport {
+    let ctx = Ctx::new(task, scene);
+    let envs = prefix_bindings(&ctx, &c.prefix);
+    let (groundings, reading, envs) = match &c.body {
+        Body::Implication {
+            params,
+            filter,
+            condition,
+            ..
+        } => {
+            let all: Vec<Binding> = envs
+                .iter()
+                .flat_map(|e| ground_actions(&ctx, params, filter.as_ref(), e))
+                .collect();
+            let reading = Some(condition.as_ref().map_or("never", |(r, _)| r.name()));
+            (all.len(), reading, all)
+        }
+        _ => (envs.len(), None, envs),
+    };
+    let mut qs = Vec::new();
+    match &c.body {
+        Body::Implication {
+            condition: Some((_, f)),
+            ..
+        } => quantifiers(&ctx, f, &envs, &mut qs),
+        Body::Implication { .. } => {}
+        b => b
+            .formulas()
+            .into_iter()
+            .for_each(|f| quantifiers(&ctx, f, &envs, &mut qs)),
+    }
+    ConstraintReport {
+        label: c.label.clone(),
+        class: c.body.class(),
+        source: c.source,
+        soft: c.soft,
+        reading,
+        groundings,
+        quantifiers: qs,
+    }
+}
