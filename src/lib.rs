@@ -10,3 +10,4 @@ pub mod cli;
 pub mod diag;
 pub mod front;
 pub mod ir;
+pub mod validate;

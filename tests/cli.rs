@@ -219,3 +219,40 @@ fn binary_checks_one_pair_of_every_corpus_folder() {
     }
     assert!(n > 50, "only {n} folders");
 }
+
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    use std::io::Read;
+    let Some(root) = corpus() else { return };
+    let big = root.join("01-blocksworld/classical-domains-large-untyped");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_castl"))
+        .args([
+            "fmt",
+            big.join("probblocks-500-0.pddl").to_str().expect("utf-8"),
+            "--domain",
+            big.join("domain.pddl").to_str().expect("utf-8"),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let mut first = [0u8; 16];
+    child
+        .stdout
+        .take()
+        .expect("stdout")
+        .read_exact(&mut first)
+        .expect("some output");
+    // stdout is now closed.
+    let out = child.wait_with_output().expect("wait");
+    assert!(
+        !String::from_utf8_lossy(&out.stderr).contains("panicked"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        matches!(out.status.code(), Some(0) | Some(141)),
+        "{:?}",
+        out.status
+    );
+}

@@ -114,7 +114,7 @@ pub fn run(
         Format::Text => {
             s.print_diagnostics();
             if ok {
-                print!("{}", summary_text(&s, &checked));
+                out!("{}", summary_text(&s, &checked));
             } else {
                 eprintln!("{}", verdict_line(&s));
             }
@@ -122,7 +122,7 @@ pub fn run(
         Format::Json => {
             let mut v = summary_json(&mut s, &checked);
             v["ok"] = json!(ok);
-            println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+            outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         }
     }
     if ok { EXIT_OK } else { EXIT_BAD_INPUT }

@@ -3,8 +3,19 @@
 //! Exit codes for the whole tool: 0 success, 1 a negative verdict (an invalid plan, no plan),
 //! 2 bad input or usage.
 
+/// `print!` for the CLI: a closed stdout (`castl ... | head`) ends the program quietly with
+/// status 141, as Unix tools do, instead of a panic.
+macro_rules! out {
+    ($($t:tt)*) => { $crate::cli::emit(&format!($($t)*)) };
+}
+macro_rules! outln {
+    ($($t:tt)*) => { $crate::cli::emit(&format!("{}\n", format!($($t)*))) };
+}
+
+mod bench;
 pub mod check;
 mod fmt;
+pub mod validate;
 
 use crate::diag::{self, Diagnostic, Diagnostics, FileId, SourceMap, codes};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -42,6 +53,26 @@ pub enum Format {
     Json,
 }
 
+#[derive(Debug, Subcommand)]
+pub enum BenchCommand {
+    /// Validate the corpus's longest plans with castl and with unified-planning's validator.
+    #[command(
+        after_help = "Example:\n  python3 -m venv /tmp/up && /tmp/up/bin/pip install unified-planning\n  \
+cargo run --release -- bench validate --python /tmp/up/bin/python"
+    )]
+    Validate {
+        /// The benchmark corpus (default: $CASTL_CORPUS or ../shared/corpus).
+        #[arg(long)]
+        corpus: Option<PathBuf>,
+        /// Runs per plan (the median is reported).
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// A Python interpreter with `unified-planning` installed, to time it too.
+        #[arg(long)]
+        python: Option<String>,
+    },
+}
+
 /// The surface forms of a constraint spec.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SpecForm {
@@ -73,6 +104,37 @@ Exit codes: 0 no errors (warnings allowed), 2 errors in the input."
         #[arg(long, value_enum, default_value_t)]
         format: Format,
     },
+    /// Validate a plan against a task, its PDDL3 constraints and a spec: `Plan valid` or the first failure.
+    #[command(
+        after_help = "Examples:\n  castl validate domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl domains/blocksworld/p01.plan\n  \
+castl validate domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl domains/blocksworld/p04.plan \\\n      \
+--spec domains/blocksworld/specs/p04-impl.spec --format json --all\n\n\
+Plans: one `(action arg ...)` per line, `;` comments, or `TIME: (action ...) [DUR]` lines.\n\
+Exit codes: 0 valid, 1 invalid, 2 bad input (an unknown action or object, a malformed line)."
+    )]
+    Validate {
+        /// The domain file.
+        domain: PathBuf,
+        /// The problem file.
+        problem: PathBuf,
+        /// The plan file.
+        plan: PathBuf,
+        /// A constraint spec (DSL or JSON) the plan must satisfy too.
+        #[arg(long)]
+        spec: Option<PathBuf>,
+        /// A scene: static attributes of the problem's objects (JSON).
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Report every failure, not only the first.
+        #[arg(long)]
+        all: bool,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
+    /// Benchmarks: time castl against a peer on the same files, in one run.
+    #[command(subcommand)]
+    Bench(BenchCommand),
     /// Print a PDDL file or a constraint spec in canonical form; convert specs between DSL and JSON.
     #[command(
         after_help = "Examples:\n  castl fmt domains/blocksworld/domain.pddl\n  \
@@ -129,6 +191,35 @@ pub fn run(cli: Cli) -> u8 {
             scene.as_deref(),
             format,
         ),
+        Command::Validate {
+            domain,
+            problem,
+            plan,
+            spec,
+            scene,
+            all,
+            format,
+        } => validate::run(
+            validate::Inputs {
+                domain: &domain,
+                problem: &problem,
+                plan: &plan,
+                spec: spec.as_deref(),
+                scene: scene.as_deref(),
+            },
+            format,
+            all,
+        ),
+        Command::Bench(BenchCommand::Validate {
+            corpus,
+            runs,
+            python,
+        }) => {
+            let corpus = corpus
+                .or_else(|| std::env::var_os("CASTL_CORPUS").map(PathBuf::from))
+                .unwrap_or_else(|| PathBuf::from("../shared/corpus"));
+            bench::run(&corpus, runs, python.as_deref())
+        }
         Command::Fmt {
             file,
             to,
@@ -203,6 +294,17 @@ impl Session {
     }
 }
 
+/// Writes to stdout; see [`out!`].
+pub fn emit(text: &str) {
+    use std::io::Write;
+    let mut o = std::io::stdout().lock();
+    if let Err(e) = o.write_all(text.as_bytes()).and_then(|()| o.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(141);
+        }
+    }
+}
+
 /// A path as the user gave it, with `/` separators, so output is the same on every machine.
 pub fn display_path(p: &Path) -> String {
     p.to_string_lossy().replace('\\', "/")
@@ -222,7 +324,7 @@ pub fn write_output(path: Option<&Path>, text: &str, session: &mut Session) -> b
             }
         },
         None => {
-            print!("{text}");
+            out!("{text}");
             true
         }
     }

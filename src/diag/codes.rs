@@ -70,6 +70,11 @@ codes! {
     NOT_STATIC = "E0208": "a `where` filter that tests something the plan changes (filters are evaluated at compile time)";
     EMPTY_QUANTIFIER = "W0201": "a quantifier over no object, after filters";
     TRIVIAL = "W0202": "a constraint that is always true or always false once attributes are evaluated";
+    // Plans.
+    PLAN_SYNTAX = "E0301": "a plan line that is not `(action arg ...)` (optionally time-stamped)";
+    PLAN_ACTION = "E0302": "a plan step naming an action the domain does not have";
+    PLAN_ARITY = "E0303": "a plan step with the wrong number of arguments";
+    PLAN_OBJECT = "E0304": "a plan step naming an object the problem does not have";
     // Input and output.
     IO = "E0901": "a file that cannot be read or written";
 }
