@@ -8,6 +8,8 @@ pub mod back;
 pub mod check;
 pub mod cli;
 pub mod diag;
+pub mod encode;
 pub mod front;
+pub mod ground;
 pub mod ir;
 pub mod validate;

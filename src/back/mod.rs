@@ -1,6 +1,7 @@
 //! Back ends: IR out to text other tools read.
 
 pub mod pddl;
+pub mod smtlib;
 pub mod spec;
 #[cfg(feature = "z3")]
 pub mod z3;

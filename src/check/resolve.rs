@@ -1026,10 +1026,12 @@ impl R<'_, '_> {
                 }
             }
         }
-        // `always φ` (and `never φ`) must hold in the initial state.
+        // `always φ` (and `never φ`) must hold in the initial state; `sometime-before φ, ψ`
+        // must not have φ there (nothing comes before the initial state).
         let (f, want) = match &c.body {
             Body::Always(f) => (f, Tri::True),
             Body::Never(f) => (f, Tri::False),
+            Body::SometimeBefore(f, _) => (f, Tri::False),
             _ => return,
         };
         let init = self.ctx.in_init();
@@ -1049,10 +1051,29 @@ impl R<'_, '_> {
                     )
                 };
                 let what = if want == Tri::True { "false" } else { "true" };
+                let (message, caret) = if matches!(c.body, Body::SometimeBefore(..)) {
+                    (
+                        format!(
+                            "the first formula of {label} holds in the initial state{binding}, so no plan can satisfy it"
+                        ),
+                        "true in the initial state, with nothing before it".to_string(),
+                    )
+                } else {
+                    (
+                        format!(
+                            "{label} is {what} in the initial state{binding}, so no plan can satisfy it"
+                        ),
+                        format!("{what} in the initial state"),
+                    )
+                };
                 self.diags.push(
-                    Diagnostic::error(codes::UNSOLVABLE, st.span, format!("{label} is {what} in the initial state{binding}, so no plan can satisfy it"))
-                        .with_label(format!("{what} in the initial state"))
-                        .with_help("a global constraint holds in every state, the initial one included; relax it or change the problem's `:init`"),
+                    Diagnostic::error(codes::UNSOLVABLE, st.span, message)
+                        .with_label(caret)
+                        .with_help(if matches!(c.body, Body::SometimeBefore(..)) {
+                            "`sometime-before φ, ψ` needs ψ strictly before every state where φ holds, and no state comes before the initial one"
+                        } else {
+                            "a global constraint holds in every state, the initial one included; relax it or change the problem's `:init`"
+                        }),
                 );
                 return;
             }

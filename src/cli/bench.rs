@@ -161,3 +161,117 @@ pub fn run(corpus: &Path, runs: usize, python: Option<&str>) -> u8 {
     }
     EXIT_OK
 }
+
+/// `castl bench solve`: grounding on growing blocksworld sizes, then ground / solve on IPC
+/// instances and the ICAPS-2021 constraint problems, with horizon, variables and assertions.
+pub fn run_solve(corpus: &Path, timeout: f64) -> u8 {
+    use crate::ground::ground;
+    println!(
+        "castl bench solve: corpus {}, {timeout} s per task",
+        corpus.display()
+    );
+    println!("\ngrounding (blocksworld, classical-domains-large-untyped)");
+    println!(
+        "{:<28} {:>8} {:>10} {:>10} {:>12} {:>14}",
+        "problem", "blocks", "fluents", "actions", "ground", "per action"
+    );
+    let big = corpus.join("01-blocksworld/classical-domains-large-untyped");
+    for (f, n) in [
+        ("probBLOCKS-60-0.pddl", 60),
+        ("probblocks-100-0.pddl", 100),
+        ("probblocks-200-0.pddl", 200),
+        ("probblocks-500-0.pddl", 500),
+    ] {
+        let mut s = Session::new();
+        let Some(task) = load(&mut s, &big.join("domain.pddl"), &big.join(f)) else {
+            println!("{f:<28} (not in this corpus)");
+            continue;
+        };
+        let t = Instant::now();
+        let g = ground(&task, None, &Scene::default(), &mut s.diags);
+        let dt = t.elapsed().as_secs_f64();
+        if let Some(g) = g {
+            println!(
+                "{f:<28} {n:>8} {:>10} {:>10} {:>9.1} ms {:>11.2} µs",
+                g.fluents.len(),
+                g.actions.len(),
+                dt * 1e3,
+                dt * 1e6 / g.actions.len().max(1) as f64
+            );
+        }
+    }
+    let mut tasks: Vec<(String, PathBuf, PathBuf)> = Vec::new();
+    let typed = corpus.join("01-blocksworld/ipc2000-4ops-typed");
+    for i in [4, 8, 10, 15, 20] {
+        tasks.push((
+            format!("blocksworld instance-{i}"),
+            typed.join("domain.pddl"),
+            typed.join(format!("instances/instance-{i}.pddl")),
+        ));
+    }
+    let icaps = corpus.join("03-ipc2006-pddl3/icaps2021-hard-constraints-classical");
+    for d in ["openstacks", "rovers", "storage", "tpp", "trucks"] {
+        let dir = icaps.join(d);
+        let dom = if dir.join("domain-p01.pddl").is_file() {
+            dir.join("domain-p01.pddl")
+        } else {
+            dir.join("domain.pddl")
+        };
+        tasks.push((format!("icaps2021 {d} p01"), dom, dir.join("p01.pddl")));
+    }
+    println!("\nsolving (step-optimal, sequential; z3)");
+    println!(
+        "{:<28} {:>9} {:>9} {:>10} {:>8} {:>10} {:>12} {:>10}",
+        "task", "fluents", "actions", "ground", "horizon", "vars", "assertions", "solve"
+    );
+    for (name, d, p) in tasks {
+        let mut s = Session::new();
+        let checked = super::check::load_checked(&mut s, &d, Some(&p), None, None);
+        let (Some(task), Some(spec)) = (checked.parsed.into_task(), checked.spec) else {
+            println!(
+                "{name:<28} (not readable: {} errors)",
+                s.diags.error_count()
+            );
+            continue;
+        };
+        let t = Instant::now();
+        let Some(g) = ground(&task, Some(&spec), &Scene::default(), &mut s.diags) else {
+            println!("{name:<28} (not groundable)");
+            continue;
+        };
+        let tg = t.elapsed().as_secs_f64();
+        let row = solve_row(&g, timeout);
+        println!(
+            "{name:<28} {:>9} {:>9} {:>7.1} ms {row}",
+            g.fluents.len(),
+            g.actions.len(),
+            tg * 1e3
+        );
+    }
+    EXIT_OK
+}
+
+#[cfg(feature = "z3")]
+fn solve_row(g: &crate::ground::Grounded, timeout: f64) -> String {
+    use crate::encode::Encoder;
+    let t = Instant::now();
+    let deadline = t + std::time::Duration::from_secs_f64(timeout);
+    let ms = (timeout * 1000.0) as u32;
+    let mut e = Encoder::new(g, crate::back::z3::Z3Outlet::new(Some(ms)));
+    let outcome = super::solve::search(&mut e, 200, Some(deadline), &mut |_, _, _| {});
+    let dt = t.elapsed().as_secs_f64();
+    let h = match outcome {
+        super::solve::Outcome::Plan { horizon, .. } => format!("{horizon}"),
+        super::solve::Outcome::Timeout { reached } => format!(">{reached}"),
+        super::solve::Outcome::NoPlan { bound, .. } => format!("none<={bound}"),
+    };
+    format!(
+        "{h:>8} {:>10} {:>12} {:>8.2} s",
+        e.size.vars, e.size.assertions, dt
+    )
+}
+
+#[cfg(not(feature = "z3"))]
+fn solve_row(_: &crate::ground::Grounded, _: f64) -> String {
+    "(build with --features z3 to solve)".to_string()
+}

@@ -14,7 +14,10 @@ macro_rules! outln {
 
 mod bench;
 pub mod check;
+mod compile;
 mod fmt;
+mod plan_task;
+pub mod solve;
 pub mod validate;
 
 use crate::diag::{self, Diagnostic, Diagnostics, FileId, SourceMap, codes};
@@ -55,6 +58,18 @@ pub enum Format {
 
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
+    /// Ground growing blocksworld tasks; ground and solve IPC and ICAPS-2021 constraint tasks.
+    #[command(
+        after_help = "Example:\n  cargo run --release --features z3 -- bench solve --timeout 60"
+    )]
+    Solve {
+        /// The benchmark corpus (default: $CASTL_CORPUS or ../shared/corpus).
+        #[arg(long)]
+        corpus: Option<PathBuf>,
+        /// Seconds per task.
+        #[arg(long, default_value_t = 60.0)]
+        timeout: f64,
+    },
     /// Validate the corpus's longest plans with castl and with unified-planning's validator.
     #[command(
         after_help = "Example:\n  python3 -m venv /tmp/up && /tmp/up/bin/pip install unified-planning\n  \
@@ -71,6 +86,13 @@ cargo run --release -- bench validate --python /tmp/up/bin/python"
         #[arg(long)]
         python: Option<String>,
     },
+}
+
+/// Compilation targets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Target {
+    /// SMT-LIB 2.6 (QF_UF), read by z3, cvc5 and yices.
+    Smtlib,
 }
 
 /// The surface forms of a constraint spec.
@@ -131,6 +153,71 @@ Exit codes: 0 valid, 1 invalid, 2 bad input (an unknown action or object, a malf
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
         format: Format,
+    },
+    /// Find the shortest plan that satisfies the goal and every constraint (bounded planning).
+    #[command(
+        after_help = "Examples:\n  castl solve domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl\n  \
+castl solve domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl \\\n      \
+--spec domains/blocksworld/specs/p04-impl-glob.spec --max-horizon 30 -o plan.txt\n\n\
+Prints the plan in IPC format with `; cost = N`, after validating it. With no plan up to the\n\
+bound it says whether the goal alone is reachable and which constraints rule every plan out.\n\
+Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
+    )]
+    Solve {
+        /// The domain file.
+        domain: PathBuf,
+        /// The problem file.
+        problem: PathBuf,
+        /// A constraint spec (DSL or JSON).
+        #[arg(long)]
+        spec: Option<PathBuf>,
+        /// A scene: static attributes of the problem's objects (JSON).
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// The solver.
+        #[arg(long, value_enum, default_value_t = solve::Backend::Z3)]
+        backend: solve::Backend,
+        /// The longest plan to look for, in steps.
+        #[arg(long, default_value_t = 40)]
+        max_horizon: usize,
+        /// Give up after this many seconds.
+        #[arg(long)]
+        timeout: Option<f64>,
+        /// Write the plan to this file instead of stdout.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
+    /// Write solver input: the bounded-planning encoding as SMT-LIB 2.6.
+    #[command(
+        after_help = "Examples:\n  castl compile domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl --target smtlib --horizon 6 -o p01.smt2\n  \
+castl compile domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl --target smtlib --horizon 6 --incremental\n\n\
+--horizon N means N steps (states 0..N, at most one action per step): satisfiable exactly when\n\
+a plan of at most N actions exists. --incremental checks every horizon 0..N in one script.\n\
+Exit codes: 0 written, 2 bad input."
+    )]
+    Compile {
+        /// The domain file.
+        domain: PathBuf,
+        /// The problem file.
+        problem: PathBuf,
+        /// A constraint spec (DSL or JSON).
+        #[arg(long)]
+        spec: Option<PathBuf>,
+        /// A scene: static attributes of the problem's objects (JSON).
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// What to write.
+        #[arg(long, value_enum)]
+        target: Target,
+        /// The number of steps.
+        #[arg(long)]
+        horizon: usize,
+        /// Check every horizon 0..N in one script.
+        #[arg(long)]
+        incremental: bool,
+        /// Write to this file instead of stdout.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
     },
     /// Benchmarks: time castl against a peer on the same files, in one run.
     #[command(subcommand)]
@@ -210,6 +297,53 @@ pub fn run(cli: Cli) -> u8 {
             format,
             all,
         ),
+        Command::Solve {
+            domain,
+            problem,
+            spec,
+            scene,
+            backend,
+            max_horizon,
+            timeout,
+            output,
+        } => solve::run(
+            &domain,
+            &problem,
+            spec.as_deref(),
+            scene.as_deref(),
+            solve::SolveOptions {
+                backend,
+                max_horizon,
+                timeout,
+            },
+            output.as_deref(),
+        ),
+        Command::Compile {
+            domain,
+            problem,
+            spec,
+            scene,
+            target: Target::Smtlib,
+            horizon,
+            incremental,
+            output,
+        } => compile::run_smtlib(
+            &domain,
+            &problem,
+            spec.as_deref(),
+            scene.as_deref(),
+            compile::Options {
+                horizon,
+                incremental,
+            },
+            output.as_deref(),
+        ),
+        Command::Bench(BenchCommand::Solve { corpus, timeout }) => {
+            let corpus = corpus
+                .or_else(|| std::env::var_os("CASTL_CORPUS").map(PathBuf::from))
+                .unwrap_or_else(|| PathBuf::from("../shared/corpus"));
+            bench::run_solve(&corpus, timeout)
+        }
         Command::Bench(BenchCommand::Validate {
             corpus,
             runs,

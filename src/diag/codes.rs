@@ -77,4 +77,5 @@ codes! {
     PLAN_OBJECT = "E0304": "a plan step naming an object the problem does not have";
     // Input and output.
     IO = "E0901": "a file that cannot be read or written";
+    NO_BACKEND = "E0902": "a solver backend this build of castl does not have";
 }

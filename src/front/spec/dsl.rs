@@ -18,7 +18,7 @@ pub fn parse(file: FileId, text: &str, diags: &mut Diagnostics) -> Option<SpecAs
     match SpecParser::parse(Rule::spec, text) {
         Ok(mut pairs) => {
             let spec = pairs.next()?;
-            let b = Builder { file };
+            let b = Builder { file, text };
             let statements = spec
                 .into_inner()
                 .filter(|p| p.as_rule() == Rule::statement)
@@ -138,11 +138,12 @@ pub const KEYWORDS: &[&str] = &[
     "false",
 ];
 
-struct Builder {
+struct Builder<'t> {
     file: FileId,
+    text: &'t str,
 }
 
-impl Builder {
+impl Builder<'_> {
     fn span(&self, p: &P<'_>) -> Span {
         let s = p.as_span();
         Span::new(self.file, s.start(), s.end())
@@ -163,7 +164,10 @@ impl Builder {
     }
 
     fn statement(&self, p: P<'_>) -> Statement {
-        let span = self.span(&p);
+        // A statement's span ends at its last character, not at the white space after it.
+        let mut span = self.span(&p);
+        let body = &self.text[span.start as usize..span.end as usize];
+        span.end = span.start + body.trim_end().len() as u32;
         let mut label = None;
         let mut prefix = Vec::new();
         let mut body = None;

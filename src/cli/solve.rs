@@ -1,0 +1,258 @@
+//! `castl solve`: the shortest plan, by bounded planning with growing horizons, validated
+//! before it is printed; or, when there is none within the bound, why.
+
+use super::plan_task::{Prepared, prepare};
+use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Session, write_output};
+use crate::back::spec::{statement_dsl, unlower_one};
+#[cfg(not(feature = "z3"))]
+use crate::diag::{Diagnostic, codes};
+use crate::encode::{Answer, Encoder, Outlet};
+use crate::front::plan::{Plan, Step};
+use crate::ir::fmt_number;
+use crate::validate::{Options, validate};
+use std::fmt::Write;
+use std::io::IsTerminal;
+use std::path::Path;
+use std::time::{Duration, Instant};
+
+/// Exit code: castl found a plan its own validator rejects (a bug in castl).
+pub const EXIT_INTERNAL: u8 = 3;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    /// Z3, in-process and incremental (cargo feature `z3`).
+    Z3,
+}
+
+#[derive(Debug, Clone)]
+pub struct SolveOptions {
+    pub backend: Backend,
+    pub max_horizon: usize,
+    pub timeout: Option<f64>,
+}
+
+pub fn run(
+    domain: &Path,
+    problem: &Path,
+    spec: Option<&Path>,
+    scene: Option<&Path>,
+    opts: SolveOptions,
+    output: Option<&Path>,
+) -> u8 {
+    let mut s = Session::new();
+    let Some(p) = prepare(&mut s, domain, problem, spec, scene) else {
+        s.print_diagnostics();
+        return EXIT_BAD_INPUT;
+    };
+    match opts.backend {
+        Backend::Z3 => {
+            #[cfg(feature = "z3")]
+            {
+                let ms = opts.timeout.map(|t| (t * 1000.0) as u32);
+                solve_with(
+                    &mut s,
+                    &p,
+                    crate::back::z3::Z3Outlet::new(ms),
+                    &opts,
+                    output,
+                )
+            }
+            #[cfg(not(feature = "z3"))]
+            {
+                let _ = (&p, output);
+                s.diags.push(
+                    Diagnostic::error_nowhere(codes::NO_BACKEND, "this castl was built without the Z3 backend")
+                        .with_help("rebuild with `cargo build --features z3` (needs the system libz3: `apt-get install libz3-dev`)"),
+                );
+                s.print_diagnostics();
+                EXIT_BAD_INPUT
+            }
+        }
+    }
+}
+
+/// The outcome of a search.
+#[derive(Debug)]
+pub enum Outcome {
+    Plan {
+        horizon: usize,
+        actions: Vec<usize>,
+    },
+    /// No plan up to the bound; whether the goal alone is reachable, and the core.
+    NoPlan {
+        bound: usize,
+        goal_reachable: Option<bool>,
+        core: Vec<usize>,
+    },
+    Timeout {
+        reached: usize,
+    },
+}
+
+/// Grows the horizon from 0 until a plan appears, the bound is reached or time runs out.
+pub fn search<O: Outlet>(
+    e: &mut Encoder<'_, O>,
+    max: usize,
+    deadline: Option<Instant>,
+    progress: &mut dyn FnMut(usize, Answer, &Encoder<'_, O>),
+) -> Outcome {
+    for h in 0..=max {
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            return Outcome::Timeout {
+                reached: h.saturating_sub(1),
+            };
+        }
+        let a = e.check(h);
+        progress(h, a, e);
+        match a {
+            Answer::Sat => {
+                return Outcome::Plan {
+                    horizon: h,
+                    actions: e.plan(h),
+                };
+            }
+            Answer::Unsat => {}
+            Answer::Unknown => {
+                return Outcome::Timeout {
+                    reached: h.saturating_sub(1),
+                };
+            }
+        }
+    }
+    // Why: a minimal core at the bound, and whether the goal alone is reachable there.
+    let core = e.minimal_core(max).unwrap_or_default();
+    let goal = match e.check_goal_only(max) {
+        Answer::Sat => Some(true),
+        Answer::Unsat => Some(false),
+        Answer::Unknown => None,
+    };
+    Outcome::NoPlan {
+        bound: max,
+        goal_reachable: goal,
+        core,
+    }
+}
+
+// Used by every backend; without the `z3` feature there is none yet (the SAT one is next).
+#[cfg_attr(not(feature = "z3"), allow(dead_code))]
+fn solve_with<O: Outlet>(
+    s: &mut Session,
+    p: &Prepared,
+    outlet: O,
+    opts: &SolveOptions,
+    output: Option<&Path>,
+) -> u8 {
+    let start = Instant::now();
+    let deadline = opts.timeout.map(|t| start + Duration::from_secs_f64(t));
+    let tty = std::io::stderr().is_terminal();
+    let mut e = Encoder::new(&p.grounded, outlet);
+    let mut progress = |h: usize, a: Answer, e: &Encoder<'_, O>| {
+        if tty {
+            eprintln!(
+                "horizon {h:>3}: {:<7} {} vars, {} assertions, {:.2}s",
+                format!("{a:?}").to_lowercase(),
+                e.size.vars,
+                e.size.assertions,
+                start.elapsed().as_secs_f64()
+            );
+        }
+    };
+    let outcome = search(&mut e, opts.max_horizon, deadline, &mut progress);
+    s.print_diagnostics();
+    match outcome {
+        Outcome::Plan { horizon, actions } => {
+            let g = &p.grounded;
+            let steps: Vec<Step> = actions
+                .iter()
+                .enumerate()
+                .map(|(i, &a)| {
+                    let ga = &g.actions[a];
+                    let k = p.task.domain.action(ga.schema).params.len();
+                    Step {
+                        action: ga.schema,
+                        args: ga.args[..k].to_vec(),
+                        text: ga.name.clone(),
+                        line: i + 1,
+                        span: crate::diag::Span::new(crate::diag::FileId(0), 0, 0),
+                    }
+                })
+                .collect();
+            let plan = Plan {
+                steps,
+                claimed_cost: None,
+            };
+            let v = validate(&p.task, Some(&p.spec), &p.scene, &plan, Options::default());
+            if !v.valid {
+                eprintln!(
+                    "internal error: castl found a plan that its own validator rejects; this is a bug in castl, please report it"
+                );
+                for f in &v.failures {
+                    eprintln!("  step {:?} {:?}: {}", f.step, f.action, f.message);
+                }
+                return EXIT_INTERNAL;
+            }
+            let mut text = String::new();
+            for st in &plan.steps {
+                let _ = writeln!(text, "{}", st.text);
+            }
+            let cost = if v.unit_cost {
+                format!("{} (unit cost)", fmt_number(v.cost))
+            } else {
+                fmt_number(v.cost)
+            };
+            let _ = writeln!(text, "; cost = {cost}");
+            let _ = writeln!(
+                text,
+                "; castl: horizon {horizon} (step-optimal), {} fluents, {} ground actions, validated: Plan valid",
+                g.fluents.len(),
+                g.actions.len()
+            );
+            if write_output(output, &text, s) {
+                if output.is_some() {
+                    eprintln!("Plan valid: {} steps, cost {cost}", v.steps);
+                }
+                EXIT_OK
+            } else {
+                s.print_diagnostics();
+                EXIT_BAD_INPUT
+            }
+        }
+        Outcome::Timeout { reached } => {
+            eprintln!(
+                "no plan found: the time limit ran out after horizon {reached} (no plan of {reached} steps or fewer exists)"
+            );
+            EXIT_NEGATIVE
+        }
+        Outcome::NoPlan {
+            bound,
+            goal_reachable,
+            core,
+        } => {
+            eprintln!("no plan of at most {bound} steps satisfies the goal and the constraints");
+            match goal_reachable {
+                Some(false) => eprintln!(
+                    "  the goal alone is not reachable within {bound} steps either: try a larger --max-horizon"
+                ),
+                Some(true) => {
+                    eprintln!(
+                        "  the goal alone is reachable within {bound} steps; these constraints together rule every plan out:"
+                    );
+                    for k in core {
+                        let gc = &p.grounded.constraints[k];
+                        let c = &p.spec.constraints[gc.index];
+                        let place = c
+                            .loc
+                            .0
+                            .map(|sp| format!("{}: ", s.map.locate(sp)))
+                            .unwrap_or_default();
+                        eprintln!("    {place}{}", statement_dsl(&unlower_one(&p.task, c)));
+                    }
+                }
+                None => eprintln!(
+                    "  (whether the goal alone is reachable is unknown: the solver gave up)"
+                ),
+            }
+            EXIT_NEGATIVE
+        }
+    }
+}

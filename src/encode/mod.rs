@@ -1,0 +1,595 @@
+//! The planning encoder: one emitter that drives any [`Outlet`] (SMT-LIB text, a live Z3
+//! session, ...), so that the text a user reads and the formula a solver solves cannot drift.
+//!
+//! Bounded planning, step by step: a Bool per ground fluent per state and per ground action
+//! per step; the initial state at 0 (closed world); an action implies its precondition at t
+//! and its effects at t+1 (conditional effects read at t; deletes before adds); explanatory
+//! frame axioms; at most one action per step (a ladder, linear in the actions), so horizon H
+//! is satisfiable exactly when a plan of at most H actions exists.
+//!
+//! Growing the horizon keeps every clause: what holds for all horizons is asserted at base
+//! level; what belongs to one horizon H (the goal at H, `sometime` up to H, ...) is guarded
+//! by an activation literal `horizon@H`. Each user constraint has its own activation literal,
+//! named after its label, so a failed check's assumptions give an unsat core of constraints.
+//! Lemmas ("never this action in a state where ...") are kept as templates and instantiated
+//! for every step, old and new.
+
+use crate::ground::{G, GKind, Grounded};
+use crate::ir::spec::Reading;
+
+/// A variable of the encoding.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Var(pub u32);
+
+/// A Boolean expression over variables.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Expr {
+    True,
+    False,
+    Var(Var),
+    Not(Box<Expr>),
+    And(Vec<Expr>),
+    Or(Vec<Expr>),
+    Implies(Box<Expr>, Box<Expr>),
+    Iff(Box<Expr>, Box<Expr>),
+}
+
+impl Expr {
+    pub fn negate(e: Expr) -> Expr {
+        match e {
+            Expr::True => Expr::False,
+            Expr::False => Expr::True,
+            Expr::Not(x) => *x,
+            x => Expr::Not(Box::new(x)),
+        }
+    }
+    pub fn and(v: Vec<Expr>) -> Expr {
+        let mut out = Vec::new();
+        for e in v {
+            match e {
+                Expr::True => {}
+                Expr::False => return Expr::False,
+                Expr::And(xs) => out.extend(xs),
+                x => out.push(x),
+            }
+        }
+        match out.len() {
+            0 => Expr::True,
+            1 => out.pop().unwrap_or(Expr::True),
+            _ => Expr::And(out),
+        }
+    }
+    pub fn or(v: Vec<Expr>) -> Expr {
+        let mut out = Vec::new();
+        for e in v {
+            match e {
+                Expr::False => {}
+                Expr::True => return Expr::True,
+                Expr::Or(xs) => out.extend(xs),
+                x => out.push(x),
+            }
+        }
+        match out.len() {
+            0 => Expr::False,
+            1 => out.pop().unwrap_or(Expr::False),
+            _ => Expr::Or(out),
+        }
+    }
+    pub fn implies(a: Expr, b: Expr) -> Expr {
+        match (&a, &b) {
+            (Expr::False, _) | (_, Expr::True) => Expr::True,
+            (Expr::True, _) => b,
+            (_, Expr::False) => Expr::negate(a),
+            _ => Expr::Implies(Box::new(a), Box::new(b)),
+        }
+    }
+    pub fn iff(a: Expr, b: Expr) -> Expr {
+        Expr::Iff(Box::new(a), Box::new(b))
+    }
+}
+
+/// A solver's answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Answer {
+    Sat,
+    Unsat,
+    Unknown,
+}
+
+/// Where the encoding goes: a text file, or a live solver.
+pub trait Outlet {
+    /// Declares a Boolean variable with a readable name.
+    fn declare(&mut self, v: Var, name: &str);
+    /// Asserts an expression (permanently).
+    fn assert(&mut self, e: &Expr);
+    /// Checks satisfiability under assumptions (activation literals).
+    fn check(&mut self, assumptions: &[Var]) -> Answer;
+    /// A variable's value in the last model (after `Sat`).
+    fn value(&mut self, v: Var) -> bool;
+    /// The assumptions of the last `Unsat` that are to blame.
+    fn core(&mut self) -> Vec<Var>;
+    /// A comment, for text outlets (others ignore it).
+    fn comment(&mut self, _text: &str) {}
+}
+
+/// A lemma: the action may not be taken in a state where all the literals hold.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lemma {
+    pub action: usize,
+    pub state: Vec<(crate::ground::FluentId, bool)>,
+}
+
+/// Counts of what was emitted.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Size {
+    pub vars: usize,
+    pub assertions: usize,
+}
+
+/// The encoder of one ground task, up to a growing horizon, over one outlet.
+pub struct Encoder<'g, O: Outlet> {
+    pub g: &'g Grounded,
+    pub out: O,
+    names: Vec<String>,
+    /// fluent var at state t: fluent_vars[t][f]
+    fluent_vars: Vec<Vec<Var>>,
+    action_vars: Vec<Vec<Var>>,
+    horizon_vars: Vec<Var>,
+    /// One activation literal per user constraint (index into `g.constraints`).
+    pub constraint_vars: Vec<Var>,
+    /// Per constraint, per part: monitor variables by state (seen-ψ chains, at-most-once).
+    monitors: Vec<Vec<Vec<Vec<Var>>>>,
+    lemmas: Vec<Lemma>,
+    /// The states introduced so far (0..=steps).
+    steps: usize,
+    pub size: Size,
+    /// Which hard constraints are active (soft ones never are).
+    pub active: Vec<bool>,
+}
+
+impl<O: Outlet> std::fmt::Debug for Encoder<'_, O> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Encoder")
+            .field("steps", &self.steps)
+            .field("size", &self.size)
+            .finish()
+    }
+}
+
+impl<'g, O: Outlet> Encoder<'g, O> {
+    /// Starts an encoding: state 0 with the initial state, and the constraints' literals.
+    pub fn new(g: &'g Grounded, out: O) -> Self {
+        let mut e = Encoder {
+            g,
+            out,
+            names: Vec::new(),
+            fluent_vars: Vec::new(),
+            action_vars: Vec::new(),
+            horizon_vars: Vec::new(),
+            constraint_vars: Vec::new(),
+            monitors: g
+                .constraints
+                .iter()
+                .map(|c| vec![Vec::new(); c.parts.len()])
+                .collect(),
+            lemmas: Vec::new(),
+            steps: 0,
+            size: Size::default(),
+            active: g.constraints.iter().map(|c| !c.soft).collect(),
+        };
+        e.out.comment(
+            "castl: bounded planning, one Bool per fluent per state and per action per step",
+        );
+        for c in &g.constraints {
+            let v = e.var(format!("constraint!{}", c.name));
+            e.constraint_vars.push(v);
+        }
+        e.new_state();
+        let init: Vec<Expr> = g
+            .init
+            .iter()
+            .enumerate()
+            .map(|(f, &b)| {
+                let x = Expr::Var(e.fluent_vars[0][f]);
+                if b { x } else { Expr::negate(x) }
+            })
+            .collect();
+        e.out.comment("initial state");
+        e.assert(&Expr::and(init));
+        e.state_constraints(0);
+        e
+    }
+
+    fn var(&mut self, name: String) -> Var {
+        let v = Var(self.names.len() as u32);
+        self.out.declare(v, &name);
+        self.names.push(name);
+        self.size.vars += 1;
+        v
+    }
+
+    fn assert(&mut self, e: &Expr) {
+        if *e != Expr::True {
+            self.out.assert(e);
+            self.size.assertions += 1;
+        }
+    }
+
+    pub fn name(&self, v: Var) -> &str {
+        &self.names[v.0 as usize]
+    }
+
+    /// The number of steps encoded so far.
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    fn new_state(&mut self) {
+        let t = self.fluent_vars.len();
+        let vars: Vec<Var> = (0..self.g.fluents.len())
+            .map(|f| self.var(format!("{}@{t}", self.g.fluent_names[f])))
+            .collect();
+        self.fluent_vars.push(vars);
+    }
+
+    /// The expression of a ground formula at state t.
+    pub fn at(&self, g: &G, t: usize) -> Expr {
+        match g {
+            G::True => Expr::True,
+            G::False => Expr::False,
+            G::Lit(f, pos) => {
+                let x = Expr::Var(self.fluent_vars[t][*f as usize]);
+                if *pos { x } else { Expr::negate(x) }
+            }
+            G::And(xs) => Expr::and(xs.iter().map(|x| self.at(x, t)).collect()),
+            G::Or(xs) => Expr::or(xs.iter().map(|x| self.at(x, t)).collect()),
+        }
+    }
+
+    fn guarded(&self, k: usize, e: Expr) -> Expr {
+        Expr::implies(Expr::Var(self.constraint_vars[k]), e)
+    }
+
+    /// Adds step `steps` → `steps + 1`: action variables, transitions, frame axioms, the
+    /// at-most-one ladder, base-level constraint parts and lemmas for the new step.
+    pub fn add_step(&mut self) {
+        let t = self.steps;
+        self.new_state();
+        let acts: Vec<Var> = (0..self.g.actions.len())
+            .map(|a| self.var(format!("{}@{t}", self.g.action_names[a])))
+            .collect();
+        self.action_vars.push(acts.clone());
+        self.out
+            .comment(&format!("step {t}: actions, effects, frame axioms"));
+        // Effects and the explanations of every change.
+        let nf = self.g.fluents.len();
+        let mut add_causes: Vec<Vec<Expr>> = vec![Vec::new(); nf];
+        let mut del_causes: Vec<Vec<Expr>> = vec![Vec::new(); nf];
+        for (ai, a) in self.g.actions.iter().enumerate() {
+            let av = Expr::Var(acts[ai]);
+            let pre = self.at(&a.pre, t);
+            self.assert(&Expr::implies(av.clone(), pre));
+            for e in &a.effects {
+                let cond = self.at(&e.cond, t);
+                let fire = Expr::and(vec![av.clone(), cond]);
+                let next = Expr::Var(self.fluent_vars[t + 1][e.fluent as usize]);
+                if e.add {
+                    self.assert(&Expr::implies(fire.clone(), next));
+                    add_causes[e.fluent as usize].push(fire);
+                } else {
+                    // Deletes before adds: a delete holds unless the same action adds it too.
+                    let adders: Vec<Expr> = a
+                        .effects
+                        .iter()
+                        .filter(|x| x.add && x.fluent == e.fluent)
+                        .map(|x| self.at(&x.cond, t))
+                        .collect();
+                    let fire_del = Expr::and(vec![fire, Expr::negate(Expr::or(adders))]);
+                    self.assert(&Expr::implies(fire_del.clone(), Expr::negate(next)));
+                    del_causes[e.fluent as usize].push(fire_del);
+                }
+            }
+        }
+        for f in 0..nf {
+            let (now, next) = (
+                Expr::Var(self.fluent_vars[t][f]),
+                Expr::Var(self.fluent_vars[t + 1][f]),
+            );
+            let became_true = Expr::and(vec![Expr::negate(now.clone()), next.clone()]);
+            let became_false = Expr::and(vec![now, Expr::negate(next)]);
+            let adds = std::mem::take(&mut add_causes[f]);
+            let dels = std::mem::take(&mut del_causes[f]);
+            self.assert(&Expr::implies(became_true, Expr::or(adds)));
+            self.assert(&Expr::implies(became_false, Expr::or(dels)));
+        }
+        // At most one action: s_i ⇔ s_{i-1} ∨ a_i, a_i ⇒ ¬s_{i-1}.
+        let mut prev: Option<Var> = None;
+        for (i, &a) in acts.iter().enumerate() {
+            if i + 1 == acts.len() {
+                if let Some(p) = prev {
+                    self.assert(&Expr::implies(Expr::Var(a), Expr::negate(Expr::Var(p))));
+                }
+                break;
+            }
+            let s = self.var(format!("amo!{t}.{i}"));
+            let mut parts = vec![Expr::Var(a)];
+            if let Some(p) = prev {
+                parts.push(Expr::Var(p));
+                self.assert(&Expr::implies(Expr::Var(a), Expr::negate(Expr::Var(p))));
+            }
+            self.assert(&Expr::iff(Expr::Var(s), Expr::or(parts)));
+            prev = Some(s);
+        }
+        self.steps += 1;
+        self.state_constraints(t + 1);
+        self.step_constraints(t);
+        for i in 0..self.lemmas.len() {
+            let l = self.lemmas[i].clone();
+            self.assert_lemma(&l, t);
+        }
+    }
+
+    /// Constraint parts that hold at state t whatever the horizon.
+    fn state_constraints(&mut self, t: usize) {
+        for k in 0..self.g.constraints.len() {
+            let c = &self.g.constraints[k];
+            for (pi, part) in c.parts.iter().enumerate() {
+                let mut out: Vec<Expr> = Vec::new();
+                match part {
+                    GKind::Always(f) => out.push(self.at(f, t)),
+                    GKind::SometimeBefore(f, g) => {
+                        // seen@t ⇔ seen@t-1 ∨ g@t;  f@t ⇒ seen@t-1 (strict)
+                        let prev = self.monitors[k][pi].first().and_then(|m| m.last()).copied();
+                        let seen = self.var(format!("seen!{}.{pi}@{t}", c.name));
+                        let gt = self.at(g, t);
+                        let prev_e = prev.map_or(Expr::False, Expr::Var);
+                        out.push(Expr::iff(
+                            Expr::Var(seen),
+                            Expr::or(vec![prev_e.clone(), gt]),
+                        ));
+                        out.push(Expr::implies(self.at(f, t), prev_e));
+                        if self.monitors[k][pi].is_empty() {
+                            self.monitors[k][pi].push(Vec::new());
+                        }
+                        self.monitors[k][pi][0].push(seen);
+                    }
+                    GKind::AtMostOnce(f) => {
+                        // p@t: f held at or before t; q@t: f held and then failed by t; never q ∧ f.
+                        if self.monitors[k][pi].is_empty() {
+                            self.monitors[k][pi] = vec![Vec::new(), Vec::new()];
+                        }
+                        let pp = self.monitors[k][pi][0].last().copied();
+                        let qp = self.monitors[k][pi][1].last().copied();
+                        let p = self.var(format!("held!{}.{pi}@{t}", c.name));
+                        let q = self.var(format!("fell!{}.{pi}@{t}", c.name));
+                        let ft = self.at(f, t);
+                        out.push(Expr::iff(
+                            Expr::Var(p),
+                            Expr::or(vec![pp.map_or(Expr::False, Expr::Var), ft.clone()]),
+                        ));
+                        let fell = Expr::and(vec![
+                            pp.map_or(Expr::False, Expr::Var),
+                            Expr::negate(ft.clone()),
+                        ]);
+                        out.push(Expr::iff(
+                            Expr::Var(q),
+                            Expr::or(vec![qp.map_or(Expr::False, Expr::Var), fell]),
+                        ));
+                        out.push(Expr::negate(Expr::and(vec![Expr::Var(q), ft])));
+                        self.monitors[k][pi][0].push(p);
+                        self.monitors[k][pi][1].push(q);
+                    }
+                    GKind::Implication(matches) => {
+                        // Latched conditions: a seen-chain per match.
+                        let matches = matches.clone();
+                        if self.monitors[k][pi].is_empty() {
+                            self.monitors[k][pi] = vec![Vec::new(); matches.len()];
+                        }
+                        for (mi, (_, cond)) in matches.iter().enumerate() {
+                            if let Some((Reading::Latched, f)) = cond {
+                                let prev = self.monitors[k][pi][mi].last().copied();
+                                let seen = self.var(format!("latched!{}.{pi}.{mi}@{t}", c.name));
+                                let ft = self.at(f, t);
+                                out.push(Expr::iff(
+                                    Expr::Var(seen),
+                                    Expr::or(vec![prev.map_or(Expr::False, Expr::Var), ft]),
+                                ));
+                                self.monitors[k][pi][mi].push(seen);
+                            }
+                        }
+                    }
+                    _ => {}
+                }
+                for e in out {
+                    let g = self.guarded(k, e);
+                    self.assert(&g);
+                }
+            }
+        }
+    }
+
+    /// Implications for the actions of step t (taken in state t).
+    fn step_constraints(&mut self, t: usize) {
+        for k in 0..self.g.constraints.len() {
+            for (pi, part) in self.g.constraints[k].parts.iter().enumerate() {
+                let GKind::Implication(matches) = part else {
+                    continue;
+                };
+                for (mi, (ai, cond)) in matches.iter().enumerate() {
+                    let a = Expr::Var(self.action_vars[t][*ai]);
+                    let e = match cond {
+                        None => Expr::negate(a),
+                        Some((Reading::State, f)) => Expr::implies(a, self.at(f, t)),
+                        Some((Reading::Latched, _)) => {
+                            Expr::implies(a, Expr::Var(self.monitors[k][pi][mi][t]))
+                        }
+                    };
+                    let g = self.guarded(k, e);
+                    self.assert(&g);
+                }
+            }
+        }
+    }
+
+    /// The literal that activates horizon `h` (the goal at h and the parts that depend on h).
+    pub fn horizon(&mut self, h: usize) -> Var {
+        while self.steps < h {
+            self.add_step();
+        }
+        while self.horizon_vars.len() <= h {
+            let hh = self.horizon_vars.len();
+            let v = self.var(format!("horizon@{hh}"));
+            self.horizon_vars.push(v);
+            self.out.comment(&format!(
+                "horizon {hh}: the goal and the parts that depend on the last state"
+            ));
+            let goal = self.at(&self.g.goal, hh);
+            self.assert(&Expr::implies(Expr::Var(v), goal));
+            for k in 0..self.g.constraints.len() {
+                let parts = self.g.constraints[k].parts.clone();
+                for part in &parts {
+                    let e = self.horizon_part(part, hh);
+                    let e = Expr::implies(Expr::Var(v), self.guarded(k, e));
+                    self.assert(&e);
+                }
+            }
+        }
+        self.horizon_vars[h]
+    }
+
+    /// The part of a constraint that depends on the final state H (which persists after it).
+    fn horizon_part(&self, part: &GKind, h: usize) -> Expr {
+        let at = |f: &G, i: usize| self.at(f, i.min(h));
+        match part {
+            GKind::AtEnd(f) => at(f, h),
+            GKind::Sometime(f) => Expr::or((0..=h).map(|i| at(f, i)).collect()),
+            GKind::SometimeAfter(f, g) => Expr::and(
+                (0..=h)
+                    .map(|i| Expr::implies(at(f, i), Expr::or((i..=h).map(|j| at(g, j)).collect())))
+                    .collect(),
+            ),
+            GKind::Within(n, f) => Expr::or((0..=(*n).min(h)).map(|i| at(f, i)).collect()),
+            GKind::AlwaysWithin(n, f, g) => Expr::and(
+                (0..=h)
+                    .map(|i| {
+                        Expr::implies(
+                            at(f, i),
+                            Expr::or((i..=(i + n).min(h)).map(|j| at(g, j)).collect()),
+                        )
+                    })
+                    .collect(),
+            ),
+            GKind::HoldDuring(a, b, f) => Expr::and((*a..*b).map(|i| at(f, i)).collect()),
+            GKind::HoldAfter(n, f) => {
+                Expr::and(((n + 1)..=(n + 1).max(h)).map(|i| at(f, i)).collect())
+            }
+            GKind::Always(_)
+            | GKind::SometimeBefore(..)
+            | GKind::AtMostOnce(_)
+            | GKind::Implication(_) => Expr::True,
+        }
+    }
+
+    /// The assumptions for checking horizon h: its literal and the active constraints'.
+    pub fn assumptions(&mut self, h: usize) -> Vec<Var> {
+        let hv = self.horizon(h);
+        let mut v = vec![hv];
+        v.extend(
+            self.constraint_vars
+                .iter()
+                .zip(&self.active)
+                .filter(|(_, a)| **a)
+                .map(|(v, _)| *v),
+        );
+        v
+    }
+
+    /// Checks horizon h (encoding up to it first).
+    pub fn check(&mut self, h: usize) -> Answer {
+        let a = self.assumptions(h);
+        self.out.check(&a)
+    }
+
+    /// Checks horizon h with no user constraint: is the goal alone reachable?
+    pub fn check_goal_only(&mut self, h: usize) -> Answer {
+        let hv = self.horizon(h);
+        self.out.check(&[hv])
+    }
+
+    /// The plan of the last `Sat` at horizon h: the ground actions, step by step.
+    pub fn plan(&mut self, h: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        for t in 0..h {
+            for a in 0..self.g.actions.len() {
+                if self.out.value(self.action_vars[t][a]) {
+                    out.push(a);
+                    break;
+                }
+            }
+        }
+        out
+    }
+
+    /// A minimal set of active constraints that is unsatisfiable at horizon h with the goal
+    /// (deletion-based: each constraint of the core is dropped in turn and kept only if the
+    /// rest becomes satisfiable). `None` when h is satisfiable.
+    pub fn minimal_core(&mut self, h: usize) -> Option<Vec<usize>> {
+        if self.check(h) != Answer::Unsat {
+            return None;
+        }
+        let mut core = self.core_constraints();
+        let hv = self.horizon(h);
+        let mut i = 0;
+        while i < core.len() {
+            let trial: Vec<usize> = core
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != i)
+                .map(|(_, &k)| k)
+                .collect();
+            let mut a = vec![hv];
+            a.extend(trial.iter().map(|&k| self.constraint_vars[k]));
+            if self.out.check(&a) == Answer::Unsat {
+                // Not needed: shrink to what this check blamed, within the trial set.
+                let blamed = self.core_constraints();
+                core = trial.into_iter().filter(|k| blamed.contains(k)).collect();
+                i = 0;
+                continue;
+            }
+            i += 1;
+        }
+        Some(core)
+    }
+
+    /// The constraints (indices into `g.constraints`) in the last unsat core.
+    pub fn core_constraints(&mut self) -> Vec<usize> {
+        let core = self.out.core();
+        let mut v: Vec<usize> = self
+            .constraint_vars
+            .iter()
+            .enumerate()
+            .filter(|(_, x)| core.contains(x))
+            .map(|(i, _)| i)
+            .collect();
+        v.sort();
+        v
+    }
+
+    /// Adds a lemma at base level: it holds at every step encoded so far and every later one.
+    pub fn add_lemma(&mut self, l: Lemma) {
+        for t in 0..self.steps {
+            self.assert_lemma(&l, t);
+        }
+        self.lemmas.push(l);
+    }
+
+    fn assert_lemma(&mut self, l: &Lemma, t: usize) {
+        let mut parts = vec![Expr::Var(self.action_vars[t][l.action])];
+        for &(f, pos) in &l.state {
+            let x = Expr::Var(self.fluent_vars[t][f as usize]);
+            parts.push(if pos { x } else { Expr::negate(x) });
+        }
+        let e = Expr::negate(Expr::and(parts));
+        self.assert(&e);
+    }
+}

@@ -1,0 +1,863 @@
+//! Grounding: action schemas, atoms and constraints instantiated over typed objects.
+//!
+//! Pruned by static predicates (those no action changes, read from `:init`) and by relaxed
+//! reachability (a fixpoint that ignores deletes): only reachable fluents and actions are kept.
+//! Bindings are enumerated by backtracking over the parameters, checking each positive
+//! precondition atom of the top-level conjunction as soon as its arguments are bound, so the
+//! work follows the output. Groundings that repeat an object are kept (PDDL allows them
+//! unless `=` forbids it). Quantifiers, equality, static atoms and attribute filters are all
+//! decided here: what comes out is propositional, over fluent ids.
+
+use crate::diag::{Diagnostic, Diagnostics, codes};
+use crate::ir::scene::{AttrValue, Scene};
+use crate::ir::spec::{AttrTest, Body, CmpOp, Operand, Quant, Reading, SFormula, Spec};
+use crate::ir::{
+    Atom, Effect, Formula, FormulaDisplay, GroundAtom, NumExpr, ObjId, Param, Task, Term, TypeSpec,
+};
+use std::collections::{HashMap, HashSet};
+
+pub type FluentId = u32;
+
+/// A propositional formula in negation normal form.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum G {
+    True,
+    False,
+    /// A fluent, positive or negated.
+    Lit(FluentId, bool),
+    And(Vec<G>),
+    Or(Vec<G>),
+}
+
+impl G {
+    pub fn and(parts: Vec<G>) -> G {
+        let mut out = Vec::new();
+        for p in parts {
+            match p {
+                G::True => {}
+                G::False => return G::False,
+                G::And(xs) => out.extend(xs),
+                x => out.push(x),
+            }
+        }
+        match out.len() {
+            0 => G::True,
+            1 => out.pop().unwrap_or(G::True),
+            _ => G::And(out),
+        }
+    }
+    pub fn or(parts: Vec<G>) -> G {
+        let mut out = Vec::new();
+        for p in parts {
+            match p {
+                G::False => {}
+                G::True => return G::True,
+                G::Or(xs) => out.extend(xs),
+                x => out.push(x),
+            }
+        }
+        match out.len() {
+            0 => G::False,
+            1 => out.pop().unwrap_or(G::False),
+            _ => G::Or(out),
+        }
+    }
+    pub fn negate(self) -> G {
+        match self {
+            G::True => G::False,
+            G::False => G::True,
+            G::Lit(f, p) => G::Lit(f, !p),
+            G::And(xs) => G::or(xs.into_iter().map(G::negate).collect()),
+            G::Or(xs) => G::and(xs.into_iter().map(G::negate).collect()),
+        }
+    }
+    pub fn implies(a: G, b: G) -> G {
+        G::or(vec![a.negate(), b])
+    }
+}
+
+/// One effect of a ground action: under `cond` (read in the state before), the fluent becomes
+/// true (`add`) or false.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GEffect {
+    pub cond: G,
+    pub fluent: FluentId,
+    pub add: bool,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroundAction {
+    pub schema: crate::ir::ActionId,
+    /// The objects of the parameters, then of the PDDL 1.2 `:vars`.
+    pub args: Vec<ObjId>,
+    /// `(stack c b)`, as a plan names it (parameters only).
+    pub name: String,
+    pub pre: G,
+    pub effects: Vec<GEffect>,
+    pub cost: f64,
+}
+
+/// A constraint, ground: what the encoder asserts, state by state.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GKind {
+    Always(G),
+    /// Holds in the final state.
+    AtEnd(G),
+    Sometime(G),
+    AtMostOnce(G),
+    SometimeBefore(G, G),
+    SometimeAfter(G, G),
+    Within(usize, G),
+    AlwaysWithin(usize, G, G),
+    HoldDuring(usize, usize, G),
+    HoldAfter(usize, G),
+    /// The matching ground actions (indices) with their conditions; `None` means forbidden.
+    Implication(Vec<(usize, Option<(Reading, G)>)>),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct GConstraint {
+    /// Index of the constraint in the spec.
+    pub index: usize,
+    /// A name for unsat cores: the label, or `constraint-N`.
+    pub name: String,
+    /// One entry per binding of the statement's prefix.
+    pub parts: Vec<GKind>,
+    pub soft: bool,
+}
+
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Stats {
+    pub fluents: usize,
+    pub actions: usize,
+    pub static_atoms: usize,
+}
+
+/// A ground task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grounded {
+    pub fluents: Vec<GroundAtom>,
+    /// Readable, unique names: `on_b1_b2`.
+    pub fluent_names: Vec<String>,
+    pub init: Vec<bool>,
+    pub actions: Vec<GroundAction>,
+    pub action_names: Vec<String>,
+    pub goal: G,
+    pub constraints: Vec<GConstraint>,
+    pub stats: Stats,
+}
+
+struct Ctx<'a> {
+    task: &'a Task,
+    scene: &'a Scene,
+    objects_of: HashMap<TypeSpec, Vec<ObjId>>,
+    static_pred: Vec<bool>,
+    init: HashSet<GroundAtom>,
+    index: HashMap<GroundAtom, FluentId>,
+}
+
+/// Grounds a task and its spec. Features the encoders cannot express are errors here.
+pub fn ground(
+    task: &Task,
+    spec: Option<&Spec>,
+    scene: &Scene,
+    diags: &mut Diagnostics,
+) -> Option<Grounded> {
+    if !task.domain.derived.is_empty() {
+        let span = task.domain.spans.derived.first().copied();
+        let msg = "unsupported by the planning encoders: derived predicates (:derived-predicates)";
+        diags.push(
+            match span {
+                Some(s) => {
+                    Diagnostic::error(codes::UNSUPPORTED, s, msg).with_label("a derived predicate")
+                }
+                None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
+            }
+            .with_help("`castl validate` handles them; compile them away first to plan with castl"),
+        );
+        return None;
+    }
+    let mut static_pred = vec![true; task.domain.predicates.len()];
+    fn mark(e: &Effect, s: &mut [bool]) {
+        match e {
+            Effect::Add(a) | Effect::Del(a) => s[a.pred.0 as usize] = false,
+            Effect::And(es) => es.iter().for_each(|x| mark(x, s)),
+            Effect::Forall(_, x) | Effect::When(_, x) => mark(x, s),
+            Effect::IncreaseCost(_) => {}
+        }
+    }
+    for a in &task.domain.actions {
+        mark(&a.effect, &mut static_pred);
+    }
+    let mut objects_of = HashMap::new();
+    let mut specs: Vec<TypeSpec> = Vec::new();
+    for a in &task.domain.actions {
+        specs.extend(a.params.iter().chain(&a.vars).map(|p| p.ty.clone()));
+    }
+    for (i, _) in task.domain.types.iter().enumerate() {
+        specs.push(TypeSpec(vec![crate::ir::TypeId(i as u32)]));
+    }
+    for s in specs {
+        objects_of
+            .entry(s.clone())
+            .or_insert_with(|| task.objects_of(&s).collect());
+    }
+    let init: HashSet<GroundAtom> = task.problem.init.iter().cloned().collect();
+    let mut c = Ctx {
+        task,
+        scene,
+        objects_of,
+        static_pred,
+        init,
+        index: HashMap::new(),
+    };
+
+    // Relaxed reachability, driven by a worklist: every atom that becomes reachable wakes only
+    // the schemas with a precondition atom of its predicate, with that atom's arguments fixed,
+    // so each ground action is found once, when its last precondition atom arrives.
+    let schemas: Vec<(Vec<Param>, Vec<Atom>)> = task
+        .domain
+        .actions
+        .iter()
+        .map(|a| {
+            (
+                a.params.iter().chain(&a.vars).cloned().collect(),
+                positive_atoms(&a.precondition)
+                    .into_iter()
+                    .cloned()
+                    .collect(),
+            )
+        })
+        .collect();
+    let mut reach: HashSet<GroundAtom> = c.init.clone();
+    let mut found: Vec<HashSet<Vec<ObjId>>> = vec![HashSet::new(); schemas.len()];
+    let mut bindings: Vec<Vec<Vec<ObjId>>> = vec![Vec::new(); schemas.len()];
+    let mut queue: Vec<GroundAtom> = Vec::new();
+    for (ai, (params, atoms)) in schemas.iter().enumerate() {
+        let atoms: Vec<&Atom> = atoms.iter().collect();
+        for b in c.enumerate(params, &atoms, &reach, &[]) {
+            c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut queue);
+        }
+    }
+    while let Some(atom) = queue.pop() {
+        for (ai, (params, atoms)) in schemas.iter().enumerate() {
+            for pat in atoms.iter().filter(|p| p.pred == atom.pred) {
+                // Unify the pattern with the new atom: fixed parameters, or no match.
+                let mut fixed: Vec<(usize, ObjId)> = Vec::new();
+                let mut ok = true;
+                for (t, &o) in pat.args.iter().zip(&atom.args) {
+                    match t {
+                        Term::Obj(x) => ok &= *x == o,
+                        Term::Var(v) => match params.iter().position(|p| &p.name == v) {
+                            Some(i) => match fixed.iter().find(|(j, _)| *j == i) {
+                                Some((_, y)) => ok &= *y == o,
+                                None => fixed.push((i, o)),
+                            },
+                            None => ok = false,
+                        },
+                    }
+                }
+                if !ok
+                    || fixed
+                        .iter()
+                        .any(|&(i, o)| !c.task.is_instance(o, &params[i].ty))
+                {
+                    continue;
+                }
+                let refs: Vec<&Atom> = atoms.iter().collect();
+                for b in c.enumerate(params, &refs, &reach, &fixed) {
+                    c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut queue);
+                }
+            }
+        }
+    }
+    for b in &mut bindings {
+        b.sort();
+    }
+    // Fluents: reachable atoms of predicates some action changes, in a stable order.
+    let mut fluents: Vec<GroundAtom> = reach
+        .iter()
+        .filter(|a| !c.static_pred[a.pred.0 as usize])
+        .cloned()
+        .collect();
+    fluents.sort();
+    for (i, f) in fluents.iter().enumerate() {
+        c.index.insert(f.clone(), i as FluentId);
+    }
+    let fd = FormulaDisplay::for_task(task);
+    let fluent_names = unique_names(fluents.iter().map(|f| {
+        let mut s = task.domain.pred(f.pred).name.clone();
+        for &o in &f.args {
+            s.push('_');
+            s.push_str(fd.object_name(o));
+        }
+        s
+    }));
+    let init_vec: Vec<bool> = fluents.iter().map(|f| c.init.contains(f)).collect();
+
+    // Ground actions.
+    let mut actions = Vec::new();
+    for (ai, a) in task.domain.actions.iter().enumerate() {
+        let params: Vec<Param> = a.params.iter().chain(&a.vars).cloned().collect();
+        for b in &bindings[ai] {
+            let env: Vec<(String, ObjId)> = params
+                .iter()
+                .map(|p| p.name.clone())
+                .zip(b.iter().copied())
+                .collect();
+            let pre = c.formula(&a.precondition, &env);
+            if pre == G::False {
+                continue;
+            }
+            let mut effects = Vec::new();
+            let mut cost = 0.0;
+            c.effects(&a.effect, &env, G::True, &mut effects, &mut cost);
+            let name = format!(
+                "({}{})",
+                a.name,
+                b[..a.params.len()]
+                    .iter()
+                    .map(|&o| format!(" {}", fd.object_name(o)))
+                    .collect::<String>()
+            );
+            actions.push(GroundAction {
+                schema: crate::ir::ActionId(ai as u32),
+                args: b.clone(),
+                name,
+                pre,
+                effects,
+                cost,
+            });
+        }
+    }
+    let action_names = unique_names(actions.iter().map(|a| {
+        let inner = a.name.trim_matches(|ch| ch == '(' || ch == ')');
+        inner.replace(' ', "_")
+    }));
+
+    // Goal and constraints.
+    let goal = c.formula(&task.problem.goal, &Vec::new());
+    let mut constraints = Vec::new();
+    if let Some(spec) = spec {
+        for (i, sc) in spec.constraints.iter().enumerate() {
+            let name = sc
+                .label
+                .clone()
+                .unwrap_or_else(|| format!("constraint-{}", i + 1));
+            let mut parts = Vec::new();
+            for env in c.prefix(&sc.prefix) {
+                parts.push(c.kind(&sc.body, &env, &actions));
+            }
+            if !parts.is_empty() {
+                constraints.push(GConstraint {
+                    index: i,
+                    name,
+                    parts,
+                    soft: sc.soft,
+                });
+            }
+        }
+    }
+    let stats = Stats {
+        fluents: fluents.len(),
+        actions: actions.len(),
+        static_atoms: c
+            .init
+            .iter()
+            .filter(|a| c.static_pred[a.pred.0 as usize])
+            .count(),
+    };
+    Some(Grounded {
+        fluents,
+        fluent_names,
+        init: init_vec,
+        actions,
+        action_names,
+        goal,
+        constraints,
+        stats,
+    })
+}
+
+/// Names made unique (a suffix `~2`, `~3` on repeats), and quoted-safe for SMT-LIB.
+fn unique_names(names: impl Iterator<Item = String>) -> Vec<String> {
+    let mut seen: HashMap<String, usize> = HashMap::new();
+    names
+        .map(|n| {
+            let n: String = n
+                .chars()
+                .map(|ch| {
+                    if ch.is_ascii_alphanumeric() || "_-.!$%&*+/<=>?^~".contains(ch) {
+                        ch
+                    } else {
+                        '_'
+                    }
+                })
+                .collect();
+            let k = seen.entry(n.clone()).or_insert(0);
+            *k += 1;
+            if *k == 1 { n } else { format!("{n}~{k}") }
+        })
+        .collect()
+}
+
+/// The atoms of a formula's top-level conjunction whose arguments are parameters or objects.
+fn positive_atoms(f: &Formula) -> Vec<&Atom> {
+    match f {
+        Formula::Atom(a) => vec![a],
+        Formula::And(xs) => xs.iter().flat_map(positive_atoms).collect(),
+        _ => vec![],
+    }
+}
+
+impl Ctx<'_> {
+    fn objects(&mut self, ty: &TypeSpec) -> Vec<ObjId> {
+        if let Some(v) = self.objects_of.get(ty) {
+            return v.clone();
+        }
+        let v: Vec<ObjId> = self.task.objects_of(ty).collect();
+        self.objects_of.insert(ty.clone(), v.clone());
+        v
+    }
+
+    /// Every binding of `params` under which the positive atoms hold (statics in `:init`,
+    /// fluents in `reach`).
+    /// Records a newly found ground action and makes its (relaxed) adds reachable.
+    fn discover(
+        &mut self,
+        ai: usize,
+        b: Vec<ObjId>,
+        found: &mut [HashSet<Vec<ObjId>>],
+        bindings: &mut [Vec<Vec<ObjId>>],
+        reach: &mut HashSet<GroundAtom>,
+        queue: &mut Vec<GroundAtom>,
+    ) {
+        if !found[ai].insert(b.clone()) {
+            return;
+        }
+        let task = self.task;
+        let a = &task.domain.actions[ai];
+        let env: Vec<(String, ObjId)> = a
+            .params
+            .iter()
+            .chain(&a.vars)
+            .map(|p| p.name.clone())
+            .zip(b.iter().copied())
+            .collect();
+        let mut adds = HashSet::new();
+        self.relaxed_adds(&a.effect, &env, &mut adds);
+        for g in adds {
+            if !self.static_pred[g.pred.0 as usize] && reach.insert(g.clone()) {
+                queue.push(g);
+            }
+        }
+        bindings[ai].push(b);
+    }
+
+    fn enumerate(
+        &mut self,
+        params: &[Param],
+        atoms: &[&Atom],
+        reach: &HashSet<GroundAtom>,
+        fixed: &[(usize, ObjId)],
+    ) -> Vec<Vec<ObjId>> {
+        let pos = |t: &Term| -> Option<usize> {
+            match t {
+                Term::Var(v) => params.iter().position(|p| &p.name == v),
+                Term::Obj(_) => Some(0),
+            }
+        };
+        // Each atom is checked once its last parameter is bound.
+        let mut at_level: Vec<Vec<&Atom>> = vec![Vec::new(); params.len().max(1)];
+        for a in atoms {
+            let levels: Option<Vec<usize>> = a.args.iter().map(pos).collect();
+            if let Some(ls) = levels {
+                at_level[ls.into_iter().max().unwrap_or(0)].push(a);
+            }
+        }
+        let domains: Vec<Vec<ObjId>> = params
+            .iter()
+            .enumerate()
+            .map(|(i, p)| match fixed.iter().find(|(j, _)| *j == i) {
+                Some(&(_, o)) => vec![o],
+                None => self.objects(&p.ty),
+            })
+            .collect();
+        let mut out = Vec::new();
+        let mut cur: Vec<ObjId> = Vec::with_capacity(params.len());
+        let mut probe = GroundAtom {
+            pred: crate::ir::PredId(0),
+            args: Vec::new(),
+        };
+        if params.is_empty() {
+            let ok = at_level[0].iter().all(|a| {
+                probe.pred = a.pred;
+                probe.args.clear();
+                probe.args.extend(
+                    a.args
+                        .iter()
+                        .map(|t| if let Term::Obj(o) = t { *o } else { ObjId(0) }),
+                );
+                self.holds_relaxed(&probe, reach)
+            });
+            if ok {
+                out.push(Vec::new());
+            }
+            return out;
+        }
+        self.search(
+            0, params, &domains, &at_level, reach, &mut cur, &mut probe, &mut out,
+        );
+        out
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn search(
+        &self,
+        i: usize,
+        params: &[Param],
+        domains: &[Vec<ObjId>],
+        at_level: &[Vec<&Atom>],
+        reach: &HashSet<GroundAtom>,
+        cur: &mut Vec<ObjId>,
+        probe: &mut GroundAtom,
+        out: &mut Vec<Vec<ObjId>>,
+    ) {
+        for &o in &domains[i] {
+            cur.push(o);
+            let ok = at_level[i].iter().all(|a| {
+                probe.pred = a.pred;
+                probe.args.clear();
+                for t in &a.args {
+                    probe.args.push(match t {
+                        Term::Obj(x) => *x,
+                        Term::Var(v) => cur[params.iter().position(|p| &p.name == v).unwrap_or(0)],
+                    });
+                }
+                self.holds_relaxed(probe, reach)
+            });
+            if ok {
+                if i + 1 == params.len() {
+                    out.push(cur.clone());
+                } else {
+                    self.search(i + 1, params, domains, at_level, reach, cur, probe, out);
+                }
+            }
+            cur.pop();
+        }
+    }
+
+    fn holds_relaxed(&self, a: &GroundAtom, reach: &HashSet<GroundAtom>) -> bool {
+        if self.static_pred[a.pred.0 as usize] {
+            self.init.contains(a)
+        } else {
+            reach.contains(a)
+        }
+    }
+
+    fn obj(&self, t: &Term, env: &[(String, ObjId)]) -> ObjId {
+        match t {
+            Term::Obj(o) => *o,
+            Term::Var(v) => env
+                .iter()
+                .rev()
+                .find(|(n, _)| n == v)
+                .map(|(_, o)| *o)
+                .unwrap_or_else(|| unreachable!("the checker binds {v}")),
+        }
+    }
+
+    fn ground_atom(&self, a: &Atom, env: &[(String, ObjId)]) -> GroundAtom {
+        GroundAtom {
+            pred: a.pred,
+            args: a.args.iter().map(|t| self.obj(t, env)).collect(),
+        }
+    }
+
+    fn relaxed_adds(
+        &mut self,
+        e: &Effect,
+        env: &[(String, ObjId)],
+        reach: &mut HashSet<GroundAtom>,
+    ) {
+        match e {
+            Effect::Add(a) => {
+                reach.insert(self.ground_atom(a, env));
+            }
+            Effect::And(es) => es.iter().for_each(|x| self.relaxed_adds(x, env, reach)),
+            Effect::Forall(ps, x) => {
+                for b in self.bindings(ps, env) {
+                    self.relaxed_adds(x, &b, reach);
+                }
+            }
+            Effect::When(_, x) => self.relaxed_adds(x, env, reach),
+            Effect::Del(_) | Effect::IncreaseCost(_) => {}
+        }
+    }
+
+    fn bindings(&mut self, ps: &[Param], env: &[(String, ObjId)]) -> Vec<Vec<(String, ObjId)>> {
+        let mut out = vec![env.to_vec()];
+        for p in ps {
+            let objs = self.objects(&p.ty);
+            out = out
+                .into_iter()
+                .flat_map(|b| {
+                    objs.iter().map(move |&o| {
+                        let mut b2 = b.clone();
+                        b2.push((p.name.clone(), o));
+                        b2
+                    })
+                })
+                .collect();
+        }
+        out
+    }
+
+    fn atom(&self, a: &Atom, env: &[(String, ObjId)]) -> G {
+        let g = self.ground_atom(a, env);
+        if self.static_pred[g.pred.0 as usize] {
+            return if self.init.contains(&g) {
+                G::True
+            } else {
+                G::False
+            };
+        }
+        match self.index.get(&g) {
+            Some(&f) => G::Lit(f, true),
+            None => G::False, // unreachable: never true
+        }
+    }
+
+    fn formula(&mut self, f: &Formula, env: &[(String, ObjId)]) -> G {
+        match f {
+            Formula::True | Formula::Preference(..) => G::True,
+            Formula::Atom(a) => self.atom(a, env),
+            Formula::Eq(a, b) => {
+                if self.obj(a, env) == self.obj(b, env) {
+                    G::True
+                } else {
+                    G::False
+                }
+            }
+            Formula::Not(x) => self.formula(x, env).negate(),
+            Formula::And(xs) => G::and(xs.iter().map(|x| self.formula(x, env)).collect()),
+            Formula::Or(xs) => G::or(xs.iter().map(|x| self.formula(x, env)).collect()),
+            Formula::Imply(a, b) => {
+                let (a, b) = (self.formula(a, env), self.formula(b, env));
+                G::implies(a, b)
+            }
+            Formula::Forall(ps, x) => {
+                let bs = self.bindings(ps, env);
+                G::and(bs.iter().map(|b| self.formula(x, b)).collect())
+            }
+            Formula::Exists(ps, x) => {
+                let bs = self.bindings(ps, env);
+                G::or(bs.iter().map(|b| self.formula(x, b)).collect())
+            }
+        }
+    }
+
+    fn effects(
+        &mut self,
+        e: &Effect,
+        env: &[(String, ObjId)],
+        cond: G,
+        out: &mut Vec<GEffect>,
+        cost: &mut f64,
+    ) {
+        match e {
+            Effect::Add(a) | Effect::Del(a) => {
+                let g = self.ground_atom(a, env);
+                if let Some(&f) = self.index.get(&g) {
+                    out.push(GEffect {
+                        cond,
+                        fluent: f,
+                        add: matches!(e, Effect::Add(_)),
+                    });
+                }
+            }
+            Effect::And(es) => es
+                .iter()
+                .for_each(|x| self.effects(x, env, cond.clone(), out, cost)),
+            Effect::Forall(ps, x) => {
+                for b in self.bindings(ps, env) {
+                    self.effects(x, &b, cond.clone(), out, cost);
+                }
+            }
+            Effect::When(c, x) => {
+                let g = G::and(vec![cond, self.formula(c, env)]);
+                if g != G::False {
+                    self.effects(x, env, g, out, cost);
+                }
+            }
+            Effect::IncreaseCost(x) => *cost += self.num(x, env),
+        }
+    }
+
+    fn num(&self, e: &NumExpr, env: &[(String, ObjId)]) -> f64 {
+        match e {
+            NumExpr::Number(x) => *x,
+            NumExpr::Fluent(f, args) => {
+                let objs: Vec<ObjId> = args.iter().map(|t| self.obj(t, env)).collect();
+                self.task
+                    .problem
+                    .numeric_init
+                    .iter()
+                    .find(|n| n.func == *f && n.args == objs)
+                    .map_or(0.0, |n| n.value)
+            }
+            NumExpr::Add(xs) => xs.iter().map(|x| self.num(x, env)).sum(),
+            NumExpr::Mul(xs) => xs.iter().map(|x| self.num(x, env)).product(),
+            NumExpr::Sub(a, b) => self.num(a, env) - self.num(b, env),
+            NumExpr::Div(a, b) => self.num(a, env) / self.num(b, env),
+            NumExpr::Neg(a) => -self.num(a, env),
+            NumExpr::IsViolated(_) | NumExpr::TotalTime => 0.0,
+        }
+    }
+
+    fn attr_value(&self, o: &Operand, env: &[(String, ObjId)]) -> Option<AttrValue> {
+        match o {
+            Operand::Value(v) => Some(v.clone()),
+            Operand::Attr { attr, of } => self.scene.get(self.obj(of, env), attr).cloned(),
+        }
+    }
+
+    fn attr(&self, t: &AttrTest, env: &[(String, ObjId)]) -> bool {
+        match t {
+            AttrTest::Flag { attr, of } => {
+                self.scene.get(self.obj(of, env), attr) == Some(&AttrValue::Bool(true))
+            }
+            AttrTest::Has { attr, of, value } => match self.scene.get(self.obj(of, env), attr) {
+                Some(AttrValue::List(xs)) => xs.contains(value),
+                Some(x) => x == value,
+                None => false,
+            },
+            AttrTest::Compare { left, op, right } => {
+                match (self.attr_value(left, env), self.attr_value(right, env)) {
+                    (Some(a), Some(b)) => crate::check::compare(&a, *op, &b),
+                    _ => *op == CmpOp::Ne,
+                }
+            }
+        }
+    }
+
+    fn quant(&mut self, q: &Quant, env: &[(String, ObjId)]) -> Vec<Vec<(String, ObjId)>> {
+        let all = self.bindings(&q.params, env);
+        match &q.filter {
+            Some(f) => all
+                .into_iter()
+                .filter(|b| self.sformula(f, b) == G::True)
+                .collect(),
+            None => all,
+        }
+    }
+
+    fn prefix(&mut self, prefix: &[Quant]) -> Vec<Vec<(String, ObjId)>> {
+        let mut out = vec![Vec::new()];
+        for q in prefix {
+            out = out.iter().flat_map(|e| self.quant(q, e)).collect();
+        }
+        out
+    }
+
+    fn sformula(&mut self, f: &SFormula, env: &[(String, ObjId)]) -> G {
+        match f {
+            SFormula::True => G::True,
+            SFormula::False => G::False,
+            SFormula::Atom(a) => self.atom(a, env),
+            SFormula::Eq(a, b) => {
+                if self.obj(a, env) == self.obj(b, env) {
+                    G::True
+                } else {
+                    G::False
+                }
+            }
+            SFormula::Attr(t) => {
+                if self.attr(t, env) {
+                    G::True
+                } else {
+                    G::False
+                }
+            }
+            SFormula::Not(x) => self.sformula(x, env).negate(),
+            SFormula::And(xs) => G::and(xs.iter().map(|x| self.sformula(x, env)).collect()),
+            SFormula::Or(xs) => G::or(xs.iter().map(|x| self.sformula(x, env)).collect()),
+            SFormula::Imply(a, b) => {
+                let (a, b) = (self.sformula(a, env), self.sformula(b, env));
+                G::implies(a, b)
+            }
+            SFormula::Forall(q, x) => {
+                let bs = self.quant(q, env);
+                G::and(bs.iter().map(|b| self.sformula(x, b)).collect())
+            }
+            SFormula::Exists(q, x) => {
+                let bs = self.quant(q, env);
+                G::or(bs.iter().map(|b| self.sformula(x, b)).collect())
+            }
+        }
+    }
+
+    fn kind(&mut self, b: &Body, env: &[(String, ObjId)], actions: &[GroundAction]) -> GKind {
+        let n = |x: f64| x.max(0.0) as usize;
+        match b {
+            Body::Goal(f) | Body::AtEnd(f) => GKind::AtEnd(self.sformula(f, env)),
+            Body::Always(f) => GKind::Always(self.sformula(f, env)),
+            Body::Never(f) => GKind::Always(self.sformula(f, env).negate()),
+            Body::Sometime(f) => GKind::Sometime(self.sformula(f, env)),
+            Body::AtMostOnce(f) => GKind::AtMostOnce(self.sformula(f, env)),
+            Body::SometimeBefore(a, b) => {
+                GKind::SometimeBefore(self.sformula(a, env), self.sformula(b, env))
+            }
+            Body::SometimeAfter(a, b) => {
+                GKind::SometimeAfter(self.sformula(a, env), self.sformula(b, env))
+            }
+            Body::Within(t, f) => GKind::Within(n(*t), self.sformula(f, env)),
+            Body::AlwaysWithin(t, a, b) => {
+                GKind::AlwaysWithin(n(*t), self.sformula(a, env), self.sformula(b, env))
+            }
+            Body::HoldDuring(a, b, f) => GKind::HoldDuring(n(*a), n(*b), self.sformula(f, env)),
+            Body::HoldAfter(t, f) => GKind::HoldAfter(n(*t), self.sformula(f, env)),
+            Body::Implication {
+                action,
+                args,
+                params,
+                filter,
+                condition,
+            } => {
+                let mut out = Vec::new();
+                let k = self.task.domain.action(*action).params.len();
+                for (i, ga) in actions.iter().enumerate() {
+                    if ga.schema != *action {
+                        continue;
+                    }
+                    // Match the pattern against the action's parameters.
+                    let mut e: Vec<(String, ObjId)> = env.to_vec();
+                    let mut ok = true;
+                    for (t, &o) in args.iter().zip(&ga.args[..k]) {
+                        match t {
+                            Term::Obj(x) => ok &= *x == o,
+                            Term::Var(v) => match e.iter().rev().find(|(n, _)| n == v) {
+                                Some((_, b)) => ok &= *b == o,
+                                None if params.iter().any(|p| &p.name == v) => {
+                                    e.push((v.clone(), o))
+                                }
+                                None => {}
+                            },
+                        }
+                    }
+                    if !ok {
+                        continue;
+                    }
+                    if let Some(fl) = filter {
+                        if self.sformula(fl, &e) != G::True {
+                            continue;
+                        }
+                    }
+                    let cond = condition.as_ref().map(|(r, f)| (*r, self.sformula(f, &e)));
+                    out.push((i, cond));
+                }
+                GKind::Implication(out)
+            }
+        }
+    }
+}

@@ -1,0 +1,403 @@
+//! `castl solve` with the live Z3 backend (cargo feature `z3`): step-optimal plans, every
+//! constraint class, unsat cores that name the constraints, lemmas kept across horizons, and
+//! the SMT-LIB text agreeing with the z3 and cvc5 command-line solvers at every horizon.
+#![cfg(feature = "z3")]
+
+mod common;
+use castl::back::smtlib::TextOutlet;
+use castl::back::z3::Z3Outlet;
+use castl::diag::{Diagnostics, SourceMap};
+use castl::encode::{Answer, Encoder, Lemma};
+use castl::front::plan::{Plan, Step};
+use castl::ground::{Grounded, ground};
+use castl::ir::Task;
+use castl::ir::scene::Scene;
+use castl::ir::spec::Spec;
+use castl::validate::{Options, validate};
+use common::*;
+use std::path::Path;
+use std::process::Command;
+
+struct Case {
+    task: Task,
+    spec: Spec,
+    scene: Scene,
+}
+
+fn case(domain: &Path, problem: &Path, spec_text: Option<&str>, scene: Option<&Path>) -> Case {
+    let (map0, d, parsed) = parse_files(&repo(), &[domain, problem]);
+    assert!(!d.has_errors(), "{}", render(&map0, &d));
+    let task = parsed.into_task().expect("task");
+    let scene = match scene {
+        Some(p) => {
+            let t = std::fs::read_to_string(p).expect("scene");
+            let mut m = SourceMap::new();
+            let f = m.add("scene.json", t.clone());
+            castl::front::scene::parse(f, &t, &task, &mut Diagnostics::new()).expect("scene")
+        }
+        None => Scene::default(),
+    };
+    let mut constraints = castl::check::from_pddl3(&task);
+    if let Some(text) = spec_text {
+        let mut m = SourceMap::new();
+        let f = m.add("spec", text);
+        let mut dg = Diagnostics::new();
+        let ast = castl::front::spec::parse(&m, f, &mut dg)
+            .unwrap_or_else(|| panic!("{}", render(&m, &dg)));
+        let s = castl::check::check_spec(&task, &scene, &ast, &mut dg)
+            .unwrap_or_else(|| panic!("{}", render(&m, &dg)));
+        constraints.extend(s.constraints);
+    }
+    Case {
+        task,
+        spec: Spec { constraints },
+        scene,
+    }
+}
+
+fn grounded(c: &Case) -> Grounded {
+    ground(&c.task, Some(&c.spec), &c.scene, &mut Diagnostics::new()).expect("grounds")
+}
+
+/// Solves; returns the plan (validated) or `None` when there is none up to `max`.
+fn solve(c: &Case, max: usize) -> Option<Plan> {
+    let g = grounded(c);
+    let mut e = Encoder::new(&g, Z3Outlet::new(None));
+    for h in 0..=max {
+        if e.check(h) == Answer::Sat {
+            let steps = e
+                .plan(h)
+                .iter()
+                .map(|&a| {
+                    let ga = &g.actions[a];
+                    let k = c.task.domain.action(ga.schema).params.len();
+                    Step {
+                        action: ga.schema,
+                        args: ga.args[..k].to_vec(),
+                        text: ga.name.clone(),
+                        line: 0,
+                        span: castl::diag::Span::new(castl::diag::FileId(0), 0, 0),
+                    }
+                })
+                .collect();
+            let plan = Plan {
+                steps,
+                claimed_cost: None,
+            };
+            let v = validate(&c.task, Some(&c.spec), &c.scene, &plan, Options::default());
+            assert!(
+                v.valid,
+                "the plan at horizon {h} is invalid: {:?}",
+                v.failures
+            );
+            assert_eq!(
+                plan.steps.len(),
+                h,
+                "a plan found at horizon {h} uses every step"
+            );
+            return Some(plan);
+        }
+    }
+    None
+}
+
+#[test]
+fn plans_are_step_optimal() {
+    let bw = repo().join("domains/blocksworld");
+    for (p, len) in [("p01", 6), ("p04", 12), ("p10", 20)] {
+        let c = case(
+            &bw.join("domain.pddl"),
+            &bw.join(format!("{p}.pddl")),
+            None,
+            None,
+        );
+        assert_eq!(solve(&c, 30).map(|p| p.steps.len()), Some(len), "{p}");
+    }
+    let Some(root) = corpus() else { return };
+    let typed = root.join("01-blocksworld/ipc2000-4ops-typed");
+    for i in [1, 2, 3, 4, 5, 6, 7, 8, 10] {
+        let reference = std::fs::read_to_string(root.join(format!(
+            "01-blocksworld/ipc2000-4ops-untyped/plans/instance-{i}.plan"
+        )))
+        .expect("plan");
+        let optimal = reference
+            .lines()
+            .filter(|l| l.trim_start().starts_with('('))
+            .count();
+        let c = case(
+            &typed.join("domain.pddl"),
+            &typed.join(format!("instances/instance-{i}.pddl")),
+            None,
+            None,
+        );
+        assert_eq!(
+            solve(&c, 30).map(|p| p.steps.len()),
+            Some(optimal),
+            "instance-{i}"
+        );
+    }
+}
+
+#[test]
+fn every_constraint_class_is_satisfied_and_detours_are_taken() {
+    let bw = repo().join("domains/blocksworld");
+    let scene = bw.join("scene-p04.json");
+    let plain = case(&bw.join("domain.pddl"), &bw.join("p04.pddl"), None, None);
+    let base = solve(&plain, 24).expect("plan").steps.len();
+    for f in [
+        "p04-no",
+        "p04-impl",
+        "p04-glob",
+        "p04-impl-glob",
+        "p04-impl-glob-attr",
+    ] {
+        let text = std::fs::read_to_string(bw.join(format!("specs/{f}.spec"))).expect("spec");
+        let c = case(
+            &bw.join("domain.pddl"),
+            &bw.join("p04.pddl"),
+            Some(&text),
+            Some(&scene),
+        );
+        let n = solve(&c, 24)
+            .unwrap_or_else(|| panic!("{f}: no plan"))
+            .steps
+            .len();
+        if f == "p04-impl-glob-attr" {
+            assert!(
+                n > base,
+                "{f}: the attribute constraints force a detour ({n} vs {base})"
+            );
+        } else {
+            assert!(n >= base);
+        }
+    }
+    // Each PDDL3 operator, on p01 (plain optimum 6): the plan satisfies it (the validator says so in `solve`).
+    let p01 = |s: &str| case(&bw.join("domain.pddl"), &bw.join("p01.pddl"), Some(s), None);
+    for (spec, len) in [
+        ("always not holding(a)", Some(6)),
+        ("never on(c, a)", Some(6)),
+        ("sometime on(d, a)", Some(10)),
+        ("at-most-once handempty", None),
+        ("at-most-once holding(b)", Some(6)),
+        ("sometime-before on(c, b), on(b, a)", Some(6)),
+        ("sometime-after holding(b), on(b, a)", Some(6)),
+        ("sometime-after holding(d), ontable(d)", None),
+        ("at-end clear(d)", Some(6)),
+        ("within 2 holding(d)", Some(8)),
+        ("always-within 1 holding(b), on(b, a)", Some(6)),
+        ("hold-during 0 3 ontable(d)", Some(6)),
+        ("hold-after 2 on(b, a)", Some(6)),
+        ("goal ontable(a)", Some(6)),
+        ("forbid stack(?x, ?y) unless ontable(?y)", None),
+        ("forbid pick-up(c) until on(b, a)", Some(6)),
+        ("forbid pick-up(b) until holding(c)", Some(8)),
+        ("forbid pick-up(b)", None),
+    ] {
+        let got = solve(&p01(spec), 10).map(|p| p.steps.len());
+        assert_eq!(got, len, "{spec}");
+    }
+}
+
+#[test]
+fn unsolvable_constraints_give_a_minimal_core_that_names_them() {
+    let bw = repo().join("domains/blocksworld");
+    let spec = "first-cd: sometime-before on(b, a), on(c, d)\nno-cd: never on(c, d)\nharmless: always ontable(a)\n";
+    let c = case(
+        &bw.join("domain.pddl"),
+        &bw.join("p01.pddl"),
+        Some(spec),
+        None,
+    );
+    let g = grounded(&c);
+    let mut e = Encoder::new(&g, Z3Outlet::new(None));
+    for h in 0..=10 {
+        assert_eq!(e.check(h), Answer::Unsat, "horizon {h}");
+    }
+    let core = e.minimal_core(10).expect("unsat");
+    let names: Vec<&str> = core
+        .iter()
+        .map(|&k| g.constraints[k].name.as_str())
+        .collect();
+    assert_eq!(names, ["first-cd", "no-cd"]);
+    assert_eq!(
+        e.check_goal_only(10),
+        Answer::Sat,
+        "the goal alone is reachable"
+    );
+    // The CLI says the same.
+    let dir = std::env::temp_dir().join(format!("castl-core-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    std::fs::write(dir.join("x.spec"), spec).expect("write");
+    let o = Command::new(env!("CARGO_BIN_EXE_castl"))
+        .current_dir(repo())
+        .args([
+            "solve",
+            "domains/blocksworld/domain.pddl",
+            "domains/blocksworld/p01.pddl",
+            "--spec",
+        ])
+        .arg(dir.join("x.spec"))
+        .args(["--max-horizon", "10"])
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("goal alone is reachable")
+            && err.contains("x.spec:1:1: first-cd:")
+            && err.contains("x.spec:2:1: no-cd:")
+            && !err.contains("harmless"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn unsolvable_corpus_cases_exit_1() {
+    let Some(root) = corpus() else { return };
+    for m in files_with_ext(&root, "unsolvable") {
+        let dir = m.parent().expect("dir");
+        let o = Command::new(env!("CARGO_BIN_EXE_castl"))
+            .arg("solve")
+            .arg(dir.join("domain.pddl"))
+            .arg(m.with_extension("pddl"))
+            .args(["--max-horizon", "8"])
+            .output()
+            .expect("run");
+        assert_eq!(
+            o.status.code(),
+            Some(1),
+            "{}: {}",
+            m.display(),
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("not reachable"),
+            "{}",
+            m.display()
+        );
+    }
+}
+
+#[test]
+fn a_lemma_added_at_horizon_k_holds_at_k_plus_5() {
+    let bw = repo().join("domains/blocksworld");
+    let c = case(&bw.join("domain.pddl"), &bw.join("p01.pddl"), None, None);
+    let g = grounded(&c);
+    let pick_b = g
+        .actions
+        .iter()
+        .position(|a| a.name == "(pick-up b)")
+        .expect("action");
+    let ontable_b = g
+        .fluent_names
+        .iter()
+        .position(|n| n == "ontable_b")
+        .expect("fluent") as u32;
+    let mut e = Encoder::new(&g, Z3Outlet::new(None));
+    let k = 3;
+    for h in 0..=k {
+        assert_eq!(e.check(h), Answer::Unsat);
+    }
+    // "Never pick up b while it is on the table": b can then never leave the table, and the
+    // goal puts it on a.
+    e.add_lemma(Lemma {
+        action: pick_b,
+        state: vec![(ontable_b, true)],
+    });
+    for h in k + 1..=k + 5 {
+        assert_eq!(
+            e.check(h),
+            Answer::Unsat,
+            "the lemma no longer holds at horizon {h}"
+        );
+    }
+    // Without it, horizon 6 is satisfiable.
+    let mut free = Encoder::new(&g, Z3Outlet::new(None));
+    assert_eq!(free.check(6), Answer::Sat);
+}
+
+/// The answers of a command-line solver to an incremental script, one per `check-sat-assuming`.
+fn cli_answers(cmd: &str, args: &[&str], file: &Path) -> Option<Vec<String>> {
+    let o = Command::new(cmd).args(args).arg(file).output().ok()?;
+    Some(
+        String::from_utf8_lossy(&o.stdout)
+            .lines()
+            .map(str::trim)
+            .filter(|l| *l == "sat" || *l == "unsat")
+            .map(str::to_string)
+            .collect(),
+    )
+}
+
+#[test]
+fn smt2_text_agrees_with_z3_and_cvc5_at_every_horizon() {
+    let have = |c: &str| {
+        Command::new(c)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    };
+    if !have("z3") || !have("cvc5") {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must install the z3 and cvc5 command-line solvers"
+        );
+        eprintln!("note: z3 or cvc5 not installed; skipping");
+        return;
+    }
+    let bw = repo().join("domains/blocksworld");
+    let scene = bw.join("scene-p04.json");
+    let cases = [
+        ("p01", None, 7usize),
+        (
+            "p04",
+            Some(std::fs::read_to_string(bw.join("specs/p04-impl.spec")).expect("spec")),
+            12,
+        ),
+        (
+            "p04",
+            Some(std::fs::read_to_string(bw.join("specs/p04-impl-glob-attr.spec")).expect("spec")),
+            8,
+        ),
+    ];
+    let dir = std::env::temp_dir().join(format!("castl-smt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    for (i, (p, spec, max)) in cases.iter().enumerate() {
+        let sc = (*p == "p04").then_some(scene.as_path());
+        let c = case(
+            &bw.join("domain.pddl"),
+            &bw.join(format!("{p}.pddl")),
+            spec.as_deref(),
+            sc,
+        );
+        let g = grounded(&c);
+        let mut live = Encoder::new(&g, Z3Outlet::new(None));
+        let mut text = Encoder::new(&g, TextOutlet::new("test"));
+        let mut want = Vec::new();
+        for h in 0..=*max {
+            want.push(
+                if live.check(h) == Answer::Sat {
+                    "sat"
+                } else {
+                    "unsat"
+                }
+                .to_string(),
+            );
+            text.check(h);
+        }
+        let file = dir.join(format!("case{i}.smt2"));
+        std::fs::write(&file, &text.out.text).expect("write");
+        assert_eq!(
+            cli_answers("z3", &[], &file).as_deref(),
+            Some(want.as_slice()),
+            "z3 on case {i}"
+        );
+        assert_eq!(
+            cli_answers("cvc5", &["--incremental"], &file).as_deref(),
+            Some(want.as_slice()),
+            "cvc5 on case {i}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
