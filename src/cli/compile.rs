@@ -1,7 +1,7 @@
 //! `castl compile --target smtlib`: the planning encoding as SMT-LIB 2.6 text.
 
 use super::plan_task::prepare;
-use super::{EXIT_BAD_INPUT, EXIT_OK, Session, write_output};
+use super::{EXIT_BAD_INPUT, Session, finish};
 use crate::back::smtlib::TextOutlet;
 use crate::encode::Encoder;
 use std::path::Path;
@@ -49,11 +49,5 @@ pub fn run_smtlib(
         e.check(opts.horizon);
     }
     let text = std::mem::take(&mut e.out.text);
-    s.print_diagnostics();
-    if write_output(output, &text, &mut s) {
-        EXIT_OK
-    } else {
-        s.print_diagnostics();
-        EXIT_BAD_INPUT
-    }
+    finish(s, output, &text)
 }

@@ -1,6 +1,6 @@
 //! `castl fmt`: print a PDDL file in canonical form.
 
-use super::{EXIT_BAD_INPUT, EXIT_OK, Session, SpecForm, write_output};
+use super::{EXIT_BAD_INPUT, Session, SpecForm, finish};
 use crate::back::pddl::{print_domain, print_problem};
 use crate::back::spec::{to_dsl, to_json};
 use crate::diag::{Diagnostic, codes};
@@ -37,13 +37,7 @@ fn run_spec(
             serde_json::to_string_pretty(&to_json(&ast)).unwrap_or_default()
         ),
     };
-    s.print_diagnostics();
-    if write_output(output, &text, &mut s) {
-        EXIT_OK
-    } else {
-        s.print_diagnostics();
-        EXIT_BAD_INPUT
-    }
+    finish(s, output, &text)
 }
 
 pub fn run(file: &Path, to: Option<SpecForm>, domain: Option<&Path>, output: Option<&Path>) -> u8 {
@@ -92,11 +86,5 @@ pub fn run(file: &Path, to: Option<SpecForm>, domain: Option<&Path>, output: Opt
         }
         text.push_str(&print_problem(d, p));
     }
-    s.print_diagnostics();
-    if write_output(output, &text, &mut s) {
-        EXIT_OK
-    } else {
-        s.print_diagnostics();
-        EXIT_BAD_INPUT
-    }
+    finish(s, output, &text)
 }

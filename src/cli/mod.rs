@@ -339,21 +339,13 @@ pub fn run(cli: Cli) -> u8 {
             output.as_deref(),
         ),
         Command::Bench(BenchCommand::Solve { corpus, timeout }) => {
-            let corpus = corpus
-                .or_else(|| std::env::var_os("CASTL_CORPUS").map(PathBuf::from))
-                .unwrap_or_else(|| PathBuf::from("../shared/corpus"));
-            bench::run_solve(&corpus, timeout)
+            bench::run_solve(&corpus_dir(corpus), timeout)
         }
         Command::Bench(BenchCommand::Validate {
             corpus,
             runs,
             python,
-        }) => {
-            let corpus = corpus
-                .or_else(|| std::env::var_os("CASTL_CORPUS").map(PathBuf::from))
-                .unwrap_or_else(|| PathBuf::from("../shared/corpus"));
-            bench::run(&corpus, runs, python.as_deref())
-        }
+        }) => bench::run(&corpus_dir(corpus), runs, python.as_deref()),
         Command::Fmt {
             file,
             to,
@@ -442,6 +434,25 @@ pub fn emit(text: &str) {
 /// A path as the user gave it, with `/` separators, so output is the same on every machine.
 pub fn display_path(p: &Path) -> String {
     p.to_string_lossy().replace('\\', "/")
+}
+
+/// The end of a command that prints one text: the diagnostics so far, then the text to a file
+/// or stdout; exit 0, or 2 when it cannot be written.
+pub fn finish(mut s: Session, output: Option<&Path>, text: &str) -> u8 {
+    s.print_diagnostics();
+    if write_output(output, text, &mut s) {
+        EXIT_OK
+    } else {
+        s.print_diagnostics();
+        EXIT_BAD_INPUT
+    }
+}
+
+/// The benchmark corpus: the one given, else `$CASTL_CORPUS`, else `../shared/corpus`.
+fn corpus_dir(given: Option<PathBuf>) -> PathBuf {
+    given
+        .or_else(|| std::env::var_os("CASTL_CORPUS").map(PathBuf::from))
+        .unwrap_or_else(|| PathBuf::from("../shared/corpus"))
 }
 
 /// Writes a string to a file or stdout.
