@@ -150,7 +150,7 @@ pub struct Grounded {
 struct Ctx<'a> {
     task: &'a Task,
     scene: &'a Scene,
-    objects_of: HashMap<TypeSpec, Vec<ObjId>>,
+    objects_of: HashMap<TypeSpec, std::rc::Rc<Vec<ObjId>>>,
     static_pred: Vec<bool>,
     init: HashSet<GroundAtom>,
     index: HashMap<GroundAtom, FluentId>,
@@ -200,7 +200,7 @@ pub fn ground(
     for s in specs {
         objects_of
             .entry(s.clone())
-            .or_insert_with(|| task.objects_of(&s).collect());
+            .or_insert_with(|| std::rc::Rc::new(task.objects_of(&s).collect()));
     }
     let init: HashSet<GroundAtom> = task.problem.init.iter().cloned().collect();
     let mut c = Ctx {
@@ -411,11 +411,12 @@ fn positive_atoms(f: &Formula) -> Vec<&Atom> {
 }
 
 impl Ctx<'_> {
-    fn objects(&mut self, ty: &TypeSpec) -> Vec<ObjId> {
+    /// The objects of a type, shared (cloning the handle, not the list).
+    fn objects(&mut self, ty: &TypeSpec) -> std::rc::Rc<Vec<ObjId>> {
         if let Some(v) = self.objects_of.get(ty) {
             return v.clone();
         }
-        let v: Vec<ObjId> = self.task.objects_of(ty).collect();
+        let v = std::rc::Rc::new(self.task.objects_of(ty).collect::<Vec<ObjId>>());
         self.objects_of.insert(ty.clone(), v.clone());
         v
     }
@@ -475,11 +476,11 @@ impl Ctx<'_> {
                 at_level[ls.into_iter().max().unwrap_or(0)].push(a);
             }
         }
-        let domains: Vec<Vec<ObjId>> = params
+        let domains: Vec<std::rc::Rc<Vec<ObjId>>> = params
             .iter()
             .enumerate()
             .map(|(i, p)| match fixed.iter().find(|(j, _)| *j == i) {
-                Some(&(_, o)) => vec![o],
+                Some(&(_, o)) => std::rc::Rc::new(vec![o]),
                 None => self.objects(&p.ty),
             })
             .collect();
@@ -516,14 +517,14 @@ impl Ctx<'_> {
         &self,
         i: usize,
         params: &[Param],
-        domains: &[Vec<ObjId>],
+        domains: &[std::rc::Rc<Vec<ObjId>>],
         at_level: &[Vec<&Atom>],
         reach: &HashSet<GroundAtom>,
         cur: &mut Vec<ObjId>,
         probe: &mut GroundAtom,
         out: &mut Vec<Vec<ObjId>>,
     ) {
-        for &o in &domains[i] {
+        for &o in domains[i].iter() {
             cur.push(o);
             let ok = at_level[i].iter().all(|a| {
                 probe.pred = a.pred;
