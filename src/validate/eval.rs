@@ -20,9 +20,6 @@ pub struct State {
 }
 
 impl State {
-    pub fn atoms(&self) -> impl Iterator<Item = &GroundAtom> {
-        self.atoms.iter()
-    }
     fn has(&self, a: &GroundAtom) -> bool {
         self.atoms.contains(a)
     }

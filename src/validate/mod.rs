@@ -19,7 +19,7 @@ mod eval;
 use crate::front::plan::Plan;
 use crate::ir::scene::Scene;
 use crate::ir::spec::{Body, Reading, Spec};
-use crate::ir::{Formula, FormulaDisplay, GroundAtom, NumExpr, ObjId, Task, Term};
+use crate::ir::{Formula, FormulaDisplay, NumExpr, ObjId, Task, Term};
 use eval::{Env, Evaluator, State};
 use std::collections::HashMap;
 
@@ -683,33 +683,4 @@ fn eval_cost(e: &NumExpr, env: &Env, numeric: &HashMap<(u32, Vec<ObjId>), f64>) 
         NumExpr::Neg(a) => -r(a)?,
         NumExpr::IsViolated(_) | NumExpr::TotalTime => return None,
     })
-}
-
-/// For tests and tools: the ground atoms of the state a plan reaches (no checks).
-pub fn final_state(task: &Task, plan: &Plan) -> Vec<GroundAtom> {
-    let scene = Scene::default();
-    let ev = Evaluator::new(task, &scene);
-    let mut state = ev.initial_state();
-    for step in &plan.steps {
-        let action = task.domain.action(step.action);
-        let env: Env = action
-            .params
-            .iter()
-            .zip(&step.args)
-            .map(|(p, &o)| (p.name.clone(), o))
-            .collect();
-        let (mut adds, mut dels, mut costs) = (Vec::new(), Vec::new(), Vec::new());
-        ev.effects(
-            &action.effect,
-            &env,
-            &state,
-            &mut adds,
-            &mut dels,
-            &mut costs,
-        );
-        ev.apply(&mut state, adds, &dels);
-    }
-    let mut v: Vec<GroundAtom> = state.atoms().cloned().collect();
-    v.sort();
-    v
 }
