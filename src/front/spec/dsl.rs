@@ -345,6 +345,13 @@ impl Builder<'_> {
     fn formula(&self, p: P<'_>) -> Formula {
         let span = self.span(&p);
         let rule = p.as_rule();
+        if rule == Rule::atom {
+            // `pred(args)` or a bare `pred`: the same shape as an application.
+            return Formula {
+                kind: FormulaKind::Atom(self.app(p)),
+                span,
+            };
+        }
         let text = p.as_str().to_string();
         let mut k = Self::kids(p);
         let kind = match rule {
@@ -411,18 +418,6 @@ impl Builder<'_> {
                 });
                 let a = self.term(k.pop().unwrap_or_else(|| unreachable!()));
                 FormulaKind::Cmp(a, op, b)
-            }
-            Rule::atom => {
-                let mut it = k.into_iter();
-                let name = it.next().map(|n| self.ident(&n)).unwrap_or(Ident {
-                    name: String::new(),
-                    span,
-                });
-                let args = it
-                    .filter(|c| c.as_rule() == Rule::term)
-                    .map(|c| self.term(c))
-                    .collect();
-                FormulaKind::Atom(App { name, args, span })
             }
             _ => FormulaKind::True,
         };
