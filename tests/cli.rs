@@ -256,3 +256,24 @@ fn a_closed_stdout_is_not_a_panic() {
         out.status
     );
 }
+
+#[test]
+fn spec_json_prints_step_counts_as_whole_numbers() {
+    let o = castl(&[
+        "fmt",
+        "domains/kitchen/specs/p01-impl-glob-attr.spec",
+        "--to",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("json");
+    let within = v["constraints"]
+        .as_array()
+        .and_then(|cs| cs.iter().find_map(|c| c.get("within")))
+        .expect("a within constraint");
+    assert_eq!(
+        within[0].to_string(),
+        "40",
+        "a step count prints as 40, not 40.0"
+    );
+}

@@ -179,7 +179,7 @@ fn statement_json(st: &Statement) -> Value {
         );
     }
     let f = formula_json;
-    let n = |x: &Number| json!(x.value);
+    let n = |x: &Number| num_json(x.value);
     let body = match &st.body {
         Body::Goal(x)
         | Body::Always(x)
