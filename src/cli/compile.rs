@@ -1,7 +1,7 @@
 //! `castl compile --target smtlib`: the planning encoding as SMT-LIB 2.6 text.
 
 use super::plan_task::prepare;
-use super::{EXIT_BAD_INPUT, Session, finish};
+use super::{Session, TaskArgs, finish};
 use crate::back::smtlib::TextOutlet;
 use crate::encode::Encoder;
 use std::path::Path;
@@ -12,18 +12,11 @@ pub struct Options {
     pub incremental: bool,
 }
 
-pub fn run_smtlib(
-    domain: &Path,
-    problem: &Path,
-    spec: Option<&Path>,
-    scene: Option<&Path>,
-    opts: Options,
-    output: Option<&Path>,
-) -> u8 {
+pub fn run_smtlib(t: &TaskArgs, opts: Options, output: Option<&Path>) -> u8 {
     let mut s = Session::new();
-    let Some(p) = prepare(&mut s, domain, problem, spec, scene) else {
-        s.print_diagnostics();
-        return EXIT_BAD_INPUT;
+    let p = match prepare(&mut s, t) {
+        Ok(p) => p,
+        Err(code) => return code,
     };
     let title = format!(
         "castl {}: {} / {}, {} fluents, {} ground actions, {} constraints; {} up to horizon {}",

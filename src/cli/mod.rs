@@ -88,6 +88,22 @@ cargo run --release -- bench validate --python /tmp/up/bin/python"
     },
 }
 
+/// The task of `validate`, `solve` and `compile`: a domain, a problem, and optionally a
+/// constraint spec and a scene.
+#[derive(Debug, Clone, clap::Args)]
+pub struct TaskArgs {
+    /// The domain file.
+    pub domain: PathBuf,
+    /// The problem file.
+    pub problem: PathBuf,
+    /// A constraint spec (DSL or JSON); for `validate`, the plan must satisfy it too.
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// A scene: static attributes of the problem's objects (JSON).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+}
+
 /// Compilation targets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Target {
@@ -135,18 +151,10 @@ Plans: one `(action arg ...)` per line, `;` comments, or `TIME: (action ...) [DU
 Exit codes: 0 valid, 1 invalid, 2 bad input (an unknown action or object, a malformed line)."
     )]
     Validate {
-        /// The domain file.
-        domain: PathBuf,
-        /// The problem file.
-        problem: PathBuf,
+        #[command(flatten)]
+        task: TaskArgs,
         /// The plan file.
         plan: PathBuf,
-        /// A constraint spec (DSL or JSON) the plan must satisfy too.
-        #[arg(long)]
-        spec: Option<PathBuf>,
-        /// A scene: static attributes of the problem's objects (JSON).
-        #[arg(long)]
-        scene: Option<PathBuf>,
         /// Report every failure, not only the first.
         #[arg(long)]
         all: bool,
@@ -164,16 +172,8 @@ bound it says whether the goal alone is reachable and which constraints rule eve
 Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
     )]
     Solve {
-        /// The domain file.
-        domain: PathBuf,
-        /// The problem file.
-        problem: PathBuf,
-        /// A constraint spec (DSL or JSON).
-        #[arg(long)]
-        spec: Option<PathBuf>,
-        /// A scene: static attributes of the problem's objects (JSON).
-        #[arg(long)]
-        scene: Option<PathBuf>,
+        #[command(flatten)]
+        task: TaskArgs,
         /// The solver.
         #[arg(long, value_enum, default_value_t = solve::Backend::Z3)]
         backend: solve::Backend,
@@ -196,16 +196,8 @@ a plan of at most N actions exists. --incremental checks every horizon 0..N in o
 Exit codes: 0 written, 2 bad input."
     )]
     Compile {
-        /// The domain file.
-        domain: PathBuf,
-        /// The problem file.
-        problem: PathBuf,
-        /// A constraint spec (DSL or JSON).
-        #[arg(long)]
-        spec: Option<PathBuf>,
-        /// A scene: static attributes of the problem's objects (JSON).
-        #[arg(long)]
-        scene: Option<PathBuf>,
+        #[command(flatten)]
+        task: TaskArgs,
         /// What to write.
         #[arg(long, value_enum)]
         target: Target,
@@ -279,38 +271,19 @@ pub fn run(cli: Cli) -> u8 {
             format,
         ),
         Command::Validate {
-            domain,
-            problem,
+            task,
             plan,
-            spec,
-            scene,
             all,
             format,
-        } => validate::run(
-            validate::Inputs {
-                domain: &domain,
-                problem: &problem,
-                plan: &plan,
-                spec: spec.as_deref(),
-                scene: scene.as_deref(),
-            },
-            format,
-            all,
-        ),
+        } => validate::run(&task, &plan, format, all),
         Command::Solve {
-            domain,
-            problem,
-            spec,
-            scene,
+            task,
             backend,
             max_horizon,
             timeout,
             output,
         } => solve::run(
-            &domain,
-            &problem,
-            spec.as_deref(),
-            scene.as_deref(),
+            &task,
             solve::SolveOptions {
                 backend,
                 max_horizon,
@@ -319,19 +292,13 @@ pub fn run(cli: Cli) -> u8 {
             output.as_deref(),
         ),
         Command::Compile {
-            domain,
-            problem,
-            spec,
-            scene,
+            task,
             target: Target::Smtlib,
             horizon,
             incremental,
             output,
         } => compile::run_smtlib(
-            &domain,
-            &problem,
-            spec.as_deref(),
-            scene.as_deref(),
+            &task,
             compile::Options {
                 horizon,
                 incremental,

@@ -1,12 +1,11 @@
 //! What `compile` and `solve` share: a checked task with its spec and scene, ground.
 
-use super::Session;
 use super::check::load_checked;
+use super::{EXIT_BAD_INPUT, Session, TaskArgs};
 use crate::ground::{Grounded, ground};
 use crate::ir::Task;
 use crate::ir::scene::Scene;
 use crate::ir::spec::Spec;
-use std::path::Path;
 
 /// A task ready to encode.
 #[derive(Debug)]
@@ -18,15 +17,22 @@ pub struct Prepared {
     pub grounded: Grounded,
 }
 
-/// Loads, checks and grounds; `None` when something went wrong (diagnostics in the session).
-pub fn prepare(
-    s: &mut Session,
-    domain: &Path,
-    problem: &Path,
-    spec: Option<&Path>,
-    scene: Option<&Path>,
-) -> Option<Prepared> {
-    let checked = load_checked(s, domain, Some(problem), spec, scene);
+/// Loads, checks and grounds. On a mistake it prints the diagnostics and gives the exit code.
+pub fn prepare(s: &mut Session, t: &TaskArgs) -> Result<Prepared, u8> {
+    prepare_quiet(s, t).ok_or_else(|| {
+        s.print_diagnostics();
+        EXIT_BAD_INPUT
+    })
+}
+
+fn prepare_quiet(s: &mut Session, t: &TaskArgs) -> Option<Prepared> {
+    let checked = load_checked(
+        s,
+        &t.domain,
+        Some(&t.problem),
+        t.spec.as_deref(),
+        t.scene.as_deref(),
+    );
     if s.diags.has_errors() {
         return None;
     }

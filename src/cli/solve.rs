@@ -2,7 +2,7 @@
 //! before it is printed; or, when there is none within the bound, why.
 
 use super::plan_task::{Prepared, prepare};
-use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Session, write_output};
+use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Session, TaskArgs, write_output};
 use crate::back::spec::{statement_dsl, unlower_one};
 #[cfg(not(feature = "z3"))]
 use crate::diag::{Diagnostic, codes};
@@ -31,18 +31,11 @@ pub struct SolveOptions {
     pub timeout: Option<f64>,
 }
 
-pub fn run(
-    domain: &Path,
-    problem: &Path,
-    spec: Option<&Path>,
-    scene: Option<&Path>,
-    opts: SolveOptions,
-    output: Option<&Path>,
-) -> u8 {
+pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
     let mut s = Session::new();
-    let Some(p) = prepare(&mut s, domain, problem, spec, scene) else {
-        s.print_diagnostics();
-        return EXIT_BAD_INPUT;
+    let p = match prepare(&mut s, t) {
+        Ok(p) => p,
+        Err(code) => return code,
     };
     match opts.backend {
         Backend::Z3 => {

@@ -1,7 +1,7 @@
 //! `castl validate`: check a plan against a task and its constraints.
 
 use super::check::load_checked;
-use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Format, Session};
+use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Format, Session, TaskArgs};
 use crate::back::spec::{statement_dsl, unlower_one};
 use crate::front::plan;
 use crate::ir::spec::Spec;
@@ -11,26 +11,16 @@ use serde_json::{Value, json};
 use std::fmt::Write;
 use std::path::Path;
 
-/// The files of one `castl validate` run.
-#[derive(Debug, Clone, Copy)]
-pub struct Inputs<'a> {
-    pub domain: &'a Path,
-    pub problem: &'a Path,
-    pub plan: &'a Path,
-    pub spec: Option<&'a Path>,
-    pub scene: Option<&'a Path>,
-}
-
-pub fn run(inputs: Inputs<'_>, format: Format, all: bool) -> u8 {
+pub fn run(t: &TaskArgs, plan_path: &Path, format: Format, all: bool) -> u8 {
     let mut s = Session::new();
     let checked = load_checked(
         &mut s,
-        inputs.domain,
-        Some(inputs.problem),
-        inputs.spec,
-        inputs.scene,
+        &t.domain,
+        Some(&t.problem),
+        t.spec.as_deref(),
+        t.scene.as_deref(),
     );
-    let plan_file = s.load(inputs.plan);
+    let plan_file = s.load(plan_path);
     let task = match (&checked.parsed.domain, checked.parsed.problems.as_slice()) {
         (Some(d), [p]) if !s.diags.has_errors() => Some(Task {
             domain: d.clone(),
