@@ -68,6 +68,88 @@ fn smtlib_text_is_stable_and_readable() {
     assert_eq!(t.matches("(check-sat-assuming").count(), 3);
 }
 
+/// The bundled cases with a spec: blocksworld in full at horizon 1; kitchen (400 kB at
+/// horizon 1) as the lines that carry its constraints, which is what a spec changes.
+#[test]
+fn smtlib_snapshots_of_the_bundled_spec_cases() {
+    let cases: &[(&str, &str, &str, &str, &str, bool)] = &[
+        (
+            "bw-p04-impl-glob-attr-h1",
+            "blocksworld",
+            "p04",
+            "p04-impl-glob-attr",
+            "scene-p04.json",
+            true,
+        ),
+        (
+            "kitchen-p01-impl-h1",
+            "kitchen",
+            "p01",
+            "p01-impl",
+            "scene-p01.json",
+            false,
+        ),
+        (
+            "kitchen-p01-glob-h1",
+            "kitchen",
+            "p01",
+            "p01-glob",
+            "scene-p01.json",
+            false,
+        ),
+        (
+            "kitchen-p01-impl-glob-attr-h1",
+            "kitchen",
+            "p01",
+            "p01-impl-glob-attr",
+            "scene-p01.json",
+            false,
+        ),
+    ];
+    for (name, dom, prob, spec, scene, full) in cases {
+        let d = format!("domains/{dom}");
+        let args = [
+            "compile".to_string(),
+            format!("{d}/domain.pddl"),
+            format!("{d}/{prob}.pddl"),
+            "--spec".into(),
+            format!("{d}/specs/{spec}.spec"),
+            "--scene".into(),
+            format!("{d}/{scene}"),
+            "--target".into(),
+            "smtlib".into(),
+            "--horizon".into(),
+            "1".into(),
+        ];
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let o = castl(&args);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_eq!(
+            o.stdout,
+            castl(&args).stdout,
+            "{name}: same input, same bytes"
+        );
+        let text = String::from_utf8_lossy(&o.stdout).into_owned();
+        let text = if *full {
+            text
+        } else {
+            text.lines()
+                .filter(|l| l.contains("constraint!") || l.starts_with("(check-sat"))
+                .map(|l| format!("{l}\n"))
+                .collect()
+        };
+        assert!(text.contains("constraint!"), "{name}");
+        insta::with_settings!({snapshot_path => "../snapshots", prepend_module_to_snapshot => false}, {
+            insta::assert_snapshot!(format!("smtlib@{name}"), text);
+        });
+    }
+}
+
 #[test]
 fn grounding_counts_follow_the_problem_size() {
     use castl::diag::Diagnostics;

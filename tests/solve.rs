@@ -1,13 +1,13 @@
-//! `castl solve` with the live Z3 backend (cargo feature `z3`): step-optimal plans, every
-//! constraint class, unsat cores that name the constraints, lemmas kept across horizons, and
-//! the SMT-LIB text agreeing with the z3 and cvc5 command-line solvers at every horizon.
-#![cfg(feature = "z3")]
+//! `castl solve` with every live backend (the embedded SAT solver always, Z3 with the cargo
+//! feature `z3`): step-optimal plans, the same lengths from each, every constraint class,
+//! unsat cores that name the constraints, lemmas kept across horizons, parallel plans, and the
+//! SMT-LIB text agreeing with the z3 and cvc5 command-line solvers at every horizon.
 
 mod common;
+use castl::back::sat::SatOutlet;
 use castl::back::smtlib::TextOutlet;
-use castl::back::z3::Z3Outlet;
 use castl::diag::{Diagnostics, SourceMap};
-use castl::encode::{Answer, Encoder, Lemma};
+use castl::encode::{Answer, Encoder, Lemma, Outlet, Semantics};
 use castl::front::plan::{Plan, Step};
 use castl::ground::{Grounded, ground};
 use castl::ir::Task;
@@ -55,14 +55,51 @@ fn case(domain: &Path, problem: &Path, spec_text: Option<&str>, scene: Option<&P
     }
 }
 
+/// The live backends this build has, by name.
+fn backends() -> Vec<&'static str> {
+    let mut v = vec!["sat"];
+    if cfg!(feature = "z3") {
+        v.push("z3");
+    }
+    v
+}
+
+fn outlet(backend: &str) -> Box<dyn Outlet> {
+    match backend {
+        "sat" => Box::new(SatOutlet::new(None)),
+        #[cfg(feature = "z3")]
+        "z3" => Box::new(castl::back::z3::Z3Outlet::new(None)),
+        other => panic!("no backend {other}"),
+    }
+}
+
 fn grounded(c: &Case) -> Grounded {
     ground(&c.task, Some(&c.spec), &c.scene, &mut Diagnostics::new()).expect("grounds")
 }
 
-/// Solves; returns the plan (validated) or `None` when there is none up to `max`.
+/// Solves with every backend; returns the plan (validated) or `None` when there is none up
+/// to `max`, after checking that every backend gives the same length.
 fn solve(c: &Case, max: usize) -> Option<Plan> {
+    let mut out: Option<Option<Plan>> = None;
+    for b in backends() {
+        let p = solve_with(c, max, b, Semantics::Sequential).map(|(p, _)| p);
+        if let Some(q) = &out {
+            assert_eq!(
+                q.as_ref().map(|p| p.steps.len()),
+                p.as_ref().map(|p| p.steps.len()),
+                "{b} disagrees with sat on the plan length"
+            );
+        }
+        out.get_or_insert(p);
+    }
+    out.flatten()
+}
+
+/// Solves with one backend; the validated plan and the horizon it was found at.
+fn solve_with(c: &Case, max: usize, backend: &str, sem: Semantics) -> Option<(Plan, usize)> {
     let g = grounded(c);
-    let mut e = Encoder::new(&g, Z3Outlet::new(None));
+    let mut e = Encoder::new(&g, outlet(backend));
+    e.set_semantics(sem);
     for h in 0..=max {
         if e.check(h) == Answer::Sat {
             let steps = e
@@ -90,12 +127,16 @@ fn solve(c: &Case, max: usize) -> Option<Plan> {
                 "the plan at horizon {h} is invalid: {:?}",
                 v.failures
             );
-            assert_eq!(
-                plan.steps.len(),
-                h,
-                "a plan found at horizon {h} uses every step"
-            );
-            return Some(plan);
+            if sem == Semantics::Sequential {
+                assert_eq!(
+                    plan.steps.len(),
+                    h,
+                    "a plan found at horizon {h} uses every step"
+                );
+            } else {
+                assert!(plan.steps.len() >= h, "every parallel step holds an action");
+            }
+            return Some((plan, h));
         }
     }
     None
@@ -115,7 +156,7 @@ fn plans_are_step_optimal() {
     }
     let Some(root) = corpus() else { return };
     let typed = root.join("01-blocksworld/ipc2000-4ops-typed");
-    for i in [1, 2, 3, 4, 5, 6, 7, 8, 10] {
+    for i in 1..=20 {
         let reference = std::fs::read_to_string(root.join(format!(
             "01-blocksworld/ipc2000-4ops-untyped/plans/instance-{i}.plan"
         )))
@@ -130,11 +171,75 @@ fn plans_are_step_optimal() {
             None,
             None,
         );
-        assert_eq!(
-            solve(&c, 30).map(|p| p.steps.len()),
-            Some(optimal),
-            "instance-{i}"
+        let got = solve(&c, 40);
+        assert_eq!(got.map(|p| p.steps.len()), Some(optimal), "instance-{i}");
+    }
+}
+
+#[test]
+fn parallel_plans_are_valid_and_take_no_more_steps() {
+    let bw = repo().join("domains/blocksworld");
+    let scene = bw.join("scene-p04.json");
+    let mut cases = vec![(
+        case(&bw.join("domain.pddl"), &bw.join("p10.pddl"), None, None),
+        "p10".to_string(),
+        20,
+    )];
+    for f in ["p04-no", "p04-impl", "p04-glob", "p04-impl-glob-attr"] {
+        let text = std::fs::read_to_string(bw.join(format!("specs/{f}.spec"))).expect("spec");
+        let c = case(
+            &bw.join("domain.pddl"),
+            &bw.join("p04.pddl"),
+            Some(&text),
+            Some(&scene),
         );
+        let len = solve_with(&c, 30, "sat", Semantics::Sequential)
+            .expect("plan")
+            .0
+            .steps
+            .len();
+        cases.push((c, f.to_string(), len));
+    }
+    let kitchen = repo().join("domains/kitchen");
+    let k = |p: &str| case(&kitchen.join("domain.pddl"), &kitchen.join(p), None, None);
+    // Kitchen p01's optimum is 21 actions (the corpus's instance-1); p02 is a copy of
+    // instance-2 (20). Sequential step-optimal search is hopeless on childsnack's symmetric
+    // sandwiches, but parallel steps find plans fast.
+    cases.push((k("p01.pddl"), "kitchen p01".into(), 21));
+    cases.push((k("p02.pddl"), "kitchen p02".into(), 20));
+    for (c, name, optimal) in &cases {
+        for b in backends() {
+            if b == "z3" && name.starts_with("kitchen") {
+                continue;
+            }
+            let (plan, h) = solve_with(c, 40, b, Semantics::ForallStep)
+                .unwrap_or_else(|| panic!("{name}: no plan"));
+            assert!(
+                plan.steps.len() >= *optimal,
+                "{name} ({b}): {} actions beat the optimum {optimal}",
+                plan.steps.len()
+            );
+            assert!(h <= *optimal, "{name} ({b}): {h} parallel steps");
+        }
+    }
+    // Parallelism pays on childsnack: far fewer steps than actions.
+    let (plan, h) = solve_with(&k("p01.pddl"), 40, "sat", Semantics::ForallStep).expect("plan");
+    assert!(
+        h * 2 < plan.steps.len(),
+        "{h} steps for {} actions",
+        plan.steps.len()
+    );
+    let Some(root) = corpus() else { return };
+    let cs = root.join("02-childsnack/ipc2014-optimal");
+    for (i, optimal) in [(1, 21), (2, 20), (3, 24), (4, 23), (5, 27)] {
+        let c = case(
+            &cs.join("domain.pddl"),
+            &cs.join(format!("instances/instance-{i}.pddl")),
+            None,
+            None,
+        );
+        let (plan, _) = solve_with(&c, 40, "sat", Semantics::ForallStep).expect("plan");
+        assert!(plan.steps.len() >= optimal, "instance-{i}");
     }
 }
 
@@ -209,21 +314,23 @@ fn unsolvable_constraints_give_a_minimal_core_that_names_them() {
         None,
     );
     let g = grounded(&c);
-    let mut e = Encoder::new(&g, Z3Outlet::new(None));
-    for h in 0..=10 {
-        assert_eq!(e.check(h), Answer::Unsat, "horizon {h}");
+    for b in backends() {
+        let mut e = Encoder::new(&g, outlet(b));
+        for h in 0..=10 {
+            assert_eq!(e.check(h), Answer::Unsat, "{b}: horizon {h}");
+        }
+        let core = e.minimal_core(10).expect("unsat");
+        let names: Vec<&str> = core
+            .iter()
+            .map(|&k| g.constraints[k].name.as_str())
+            .collect();
+        assert_eq!(names, ["first-cd", "no-cd"], "{b}");
+        assert_eq!(
+            e.check_goal_only(10),
+            Answer::Sat,
+            "{b}: the goal alone is reachable"
+        );
     }
-    let core = e.minimal_core(10).expect("unsat");
-    let names: Vec<&str> = core
-        .iter()
-        .map(|&k| g.constraints[k].name.as_str())
-        .collect();
-    assert_eq!(names, ["first-cd", "no-cd"]);
-    assert_eq!(
-        e.check_goal_only(10),
-        Answer::Sat,
-        "the goal alone is reachable"
-    );
     // The CLI says the same.
     let dir = std::env::temp_dir().join(format!("castl-core-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
@@ -294,27 +401,29 @@ fn a_lemma_added_at_horizon_k_holds_at_k_plus_5() {
         .iter()
         .position(|n| n == "ontable_b")
         .expect("fluent") as u32;
-    let mut e = Encoder::new(&g, Z3Outlet::new(None));
-    let k = 3;
-    for h in 0..=k {
-        assert_eq!(e.check(h), Answer::Unsat);
+    for b in backends() {
+        let mut e = Encoder::new(&g, outlet(b));
+        let k = 3;
+        for h in 0..=k {
+            assert_eq!(e.check(h), Answer::Unsat);
+        }
+        // "Never pick up b while it is on the table": b can then never leave the table, and
+        // the goal puts it on a.
+        e.add_lemma(Lemma {
+            action: pick_b,
+            state: vec![(ontable_b, true)],
+        });
+        for h in k + 1..=k + 5 {
+            assert_eq!(
+                e.check(h),
+                Answer::Unsat,
+                "{b}: the lemma no longer holds at horizon {h}"
+            );
+        }
+        // Without it, horizon 6 is satisfiable.
+        let mut free = Encoder::new(&g, outlet(b));
+        assert_eq!(free.check(6), Answer::Sat, "{b}");
     }
-    // "Never pick up b while it is on the table": b can then never leave the table, and the
-    // goal puts it on a.
-    e.add_lemma(Lemma {
-        action: pick_b,
-        state: vec![(ontable_b, true)],
-    });
-    for h in k + 1..=k + 5 {
-        assert_eq!(
-            e.check(h),
-            Answer::Unsat,
-            "the lemma no longer holds at horizon {h}"
-        );
-    }
-    // Without it, horizon 6 is satisfiable.
-    let mut free = Encoder::new(&g, Z3Outlet::new(None));
-    assert_eq!(free.check(6), Answer::Sat);
 }
 
 /// The answers of a command-line solver to an incremental script, one per `check-sat-assuming`.
@@ -372,7 +481,7 @@ fn smt2_text_agrees_with_z3_and_cvc5_at_every_horizon() {
             sc,
         );
         let g = grounded(&c);
-        let mut live = Encoder::new(&g, Z3Outlet::new(None));
+        let mut live = Encoder::new(&g, SatOutlet::new(None));
         let mut text = Encoder::new(&g, TextOutlet::new("test"));
         let mut want = Vec::new();
         for h in 0..=*max {

@@ -1,6 +1,7 @@
 //! Back ends: IR out to text other tools read.
 
 pub mod pddl;
+pub mod sat;
 pub mod smtlib;
 pub mod spec;
 #[cfg(feature = "z3")]

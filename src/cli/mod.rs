@@ -166,7 +166,8 @@ Exit codes: 0 valid, 1 invalid, 2 bad input (an unknown action or object, a malf
     #[command(
         after_help = "Examples:\n  castl solve domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl\n  \
 castl solve domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl \\\n      \
---spec domains/blocksworld/specs/p04-impl-glob.spec --max-horizon 30 -o plan.txt\n\n\
+--spec domains/blocksworld/specs/p04-impl-glob.spec --max-horizon 30 -o plan.txt\n  \
+castl solve domains/blocksworld/domain.pddl domains/blocksworld/p10.pddl --parallel\n\n\
 Prints the plan in IPC format with `; cost = N`, after validating it. With no plan up to the\n\
 bound it says whether the goal alone is reachable and which constraints rule every plan out.\n\
 Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
@@ -174,9 +175,13 @@ Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
     Solve {
         #[command(flatten)]
         task: TaskArgs,
-        /// The solver.
-        #[arg(long, value_enum, default_value_t = solve::Backend::Z3)]
+        /// The solver: the embedded SAT solver (CaDiCaL), or Z3 (cargo feature `z3`).
+        #[arg(long, value_enum, default_value_t = solve::Backend::Sat)]
         backend: solve::Backend,
+        /// Parallel (∀-step) plans: several non-interfering actions per step, fewer
+        /// horizons on long plans; printed as a sequential plan (not step-optimal).
+        #[arg(long)]
+        parallel: bool,
         /// The longest plan to look for, in steps.
         #[arg(long, default_value_t = 40)]
         max_horizon: usize,
@@ -279,6 +284,7 @@ pub fn run(cli: Cli) -> u8 {
         Command::Solve {
             task,
             backend,
+            parallel,
             max_horizon,
             timeout,
             output,
@@ -286,6 +292,7 @@ pub fn run(cli: Cli) -> u8 {
             &task,
             solve::SolveOptions {
                 backend,
+                parallel,
                 max_horizon,
                 timeout,
             },

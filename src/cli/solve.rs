@@ -4,9 +4,8 @@
 use super::plan_task::{Prepared, prepare};
 use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Session, TaskArgs, write_output};
 use crate::back::spec::{statement_dsl, unlower_one};
-#[cfg(not(feature = "z3"))]
 use crate::diag::{Diagnostic, codes};
-use crate::encode::{Answer, Encoder, Outlet};
+use crate::encode::{Answer, Encoder, Outlet, Semantics};
 use crate::front::plan::{Plan, Step};
 use crate::ir::fmt_number;
 use crate::validate::{Options, validate};
@@ -20,6 +19,8 @@ pub const EXIT_INTERNAL: u8 = 3;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Backend {
+    /// The embedded SAT solver (CaDiCaL), incremental under assumptions.
+    Sat,
     /// Z3, in-process and incremental (cargo feature `z3`).
     Z3,
 }
@@ -27,6 +28,7 @@ pub enum Backend {
 #[derive(Debug, Clone)]
 pub struct SolveOptions {
     pub backend: Backend,
+    pub parallel: bool,
     pub max_horizon: usize,
     pub timeout: Option<f64>,
 }
@@ -37,7 +39,41 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
         Ok(p) => p,
         Err(code) => return code,
     };
+    if opts.parallel {
+        let step_counting: Vec<usize> = p
+            .grounded
+            .constraints
+            .iter()
+            .filter(|c| !c.soft && c.parts.iter().any(|k| k.counts_steps()))
+            .map(|c| c.index)
+            .collect();
+        if !step_counting.is_empty() {
+            for k in step_counting {
+                let c = &p.spec.constraints[k];
+                let msg = "unsupported with --parallel: a constraint that counts steps (`within`, `always-within`, `hold-during`, `hold-after`)";
+                let d = match c.loc.0 {
+                    Some(sp) => Diagnostic::error(codes::UNSUPPORTED, sp, msg)
+                        .with_label("counts steps, and a parallel step holds several actions"),
+                    None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
+                };
+                s.diags
+                    .push(d.with_help("solve without --parallel for step-counting constraints"));
+            }
+            s.print_diagnostics();
+            return EXIT_BAD_INPUT;
+        }
+    }
+    let deadline = opts
+        .timeout
+        .map(|t| Instant::now() + Duration::from_secs_f64(t));
     match opts.backend {
+        Backend::Sat => solve_with(
+            &mut s,
+            &p,
+            crate::back::sat::SatOutlet::new(deadline),
+            &opts,
+            output,
+        ),
         Backend::Z3 => {
             #[cfg(feature = "z3")]
             {
@@ -126,8 +162,6 @@ pub fn search<O: Outlet>(
     }
 }
 
-// Used by every backend; without the `z3` feature there is none yet (the SAT one is next).
-#[cfg_attr(not(feature = "z3"), allow(dead_code))]
 fn solve_with<O: Outlet>(
     s: &mut Session,
     p: &Prepared,
@@ -139,6 +173,9 @@ fn solve_with<O: Outlet>(
     let deadline = opts.timeout.map(|t| start + Duration::from_secs_f64(t));
     let tty = std::io::stderr().is_terminal();
     let mut e = Encoder::new(&p.grounded, outlet);
+    if opts.parallel {
+        e.set_semantics(Semantics::ForallStep);
+    }
     let mut progress = |h: usize, a: Answer, e: &Encoder<'_, O>| {
         if tty {
             eprintln!(
@@ -194,9 +231,16 @@ fn solve_with<O: Outlet>(
                 fmt_number(v.cost)
             };
             let _ = writeln!(text, "; cost = {cost}");
+            let how = if opts.parallel {
+                format!(
+                    "{horizon} parallel steps (shortest in parallel steps, not necessarily in actions)"
+                )
+            } else {
+                format!("horizon {horizon} (step-optimal)")
+            };
             let _ = writeln!(
                 text,
-                "; castl: horizon {horizon} (step-optimal), {} fluents, {} ground actions, validated: Plan valid",
+                "; castl: {how}, {} fluents, {} ground actions, validated: Plan valid",
                 g.fluents.len(),
                 g.actions.len()
             );

@@ -112,6 +112,28 @@ pub trait Outlet {
     fn comment(&mut self, _text: &str) {}
 }
 
+/// A boxed outlet is an outlet, so a caller can choose the backend at run time.
+impl<O: Outlet + ?Sized> Outlet for Box<O> {
+    fn declare(&mut self, v: Var, name: &str) {
+        (**self).declare(v, name);
+    }
+    fn assert(&mut self, e: &Expr) {
+        (**self).assert(e);
+    }
+    fn check(&mut self, assumptions: &[Var]) -> Answer {
+        (**self).check(assumptions)
+    }
+    fn value(&mut self, v: Var) -> bool {
+        (**self).value(v)
+    }
+    fn core(&mut self) -> Vec<Var> {
+        (**self).core()
+    }
+    fn comment(&mut self, text: &str) {
+        (**self).comment(text);
+    }
+}
+
 /// A lemma: the action may not be taken in a state where all the literals hold.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lemma {
@@ -145,6 +167,38 @@ pub struct Encoder<'g, O: Outlet> {
     pub size: Size,
     /// Which hard constraints are active (soft ones never are).
     pub active: Vec<bool>,
+    semantics: Semantics,
+    interference: Option<std::rc::Rc<Interference>>,
+    /// Pairs of fluents no reachable state holds together, asserted at every state.
+    mutexes: Vec<(crate::ground::FluentId, crate::ground::FluentId)>,
+}
+
+/// What a step may hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Semantics {
+    /// At most one action per step: horizon H finds the shortest plan (step-optimal).
+    #[default]
+    Sequential,
+    /// ∀-step parallel plans (Rintanen, Heljanko and Niemelä 2006): the actions of a step
+    /// are pairwise non-interfering, so every order of them is valid. At most one of them
+    /// touches a fluent that a user constraint reads, and it goes last, so the states a
+    /// linearisation passes through repeat the step states as far as the constraints see.
+    ForallStep,
+}
+
+/// The static interference of the ∀-step encoding, as ordered chains: in each chain, no
+/// `writer` may be followed by a `reader` it is not (checked in both orders).
+#[derive(Debug, Default)]
+struct Interference {
+    chains: Vec<Chain>,
+    /// Actions whose effects touch a fluent that a constraint reads.
+    touching: Vec<usize>,
+}
+
+/// One chain: actions in index order, each a writer, a reader or both.
+#[derive(Debug, Default)]
+struct Chain {
+    entries: Vec<(usize, bool, bool)>,
 }
 
 impl<O: Outlet> std::fmt::Debug for Encoder<'_, O> {
@@ -176,6 +230,9 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             steps: 0,
             size: Size::default(),
             active: g.constraints.iter().map(|c| !c.soft).collect(),
+            semantics: Semantics::Sequential,
+            interference: None,
+            mutexes: crate::ground::mutex::mutexes(g),
         };
         e.out.comment(
             "castl: bounded planning, one Bool per fluent per state and per action per step",
@@ -208,6 +265,96 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         v
     }
 
+    /// At most one of `vars`, through rustsat's ladder encoding (Gent and Nightingale 2004):
+    /// its auxiliary variables become named variables of the encoding (`amo!3.0`, ...), so
+    /// every outlet, text or live, gets the same clauses.
+    fn at_most_one(&mut self, vars: &[Var], prefix: &str) {
+        use rustsat::encodings::am1::Encode;
+        if vars.len() < 2 {
+            return;
+        }
+        let first = self.names.len() as u32;
+        let mut vm =
+            rustsat::instances::BasicVarManager::from_next_free(rustsat::types::Var::new(first));
+        let mut cnf = rustsat::instances::Cnf::new();
+        let mut enc = rustsat::encodings::am1::Ladder::from(
+            vars.iter()
+                .map(|v| rustsat::types::Lit::new(v.0, false))
+                .collect::<Vec<_>>(),
+        );
+        // A `Cnf` grows without bound: the only error is running out of memory.
+        if enc.encode(&mut cnf, &mut vm).is_err() {
+            panic!("out of memory while encoding at-most-one");
+        }
+        let next = rustsat::instances::ManageVars::n_used(&vm);
+        for i in first..next {
+            let v = self.var(format!("{prefix}.{}", i - first));
+            debug_assert_eq!(v.0, i);
+        }
+        for cl in cnf {
+            let lits: Vec<Expr> = cl
+                .iter()
+                .map(|l| {
+                    let x = Expr::Var(Var(l.vidx32()));
+                    if l.is_neg() { Expr::negate(x) } else { x }
+                })
+                .collect();
+            self.assert(&Expr::or(lits));
+        }
+    }
+
+    /// A ∀-step chain in both directions: seen@i holds when a writer came at or before
+    /// position i; a reader at j may not follow a writer before it (`seen@j-1 ⇒ ¬reader`).
+    fn chain(&mut self, acts: &[Var], chain: &Chain, prefix: &str) {
+        for (dir, order) in [("f", false), ("b", true)] {
+            let mut idx: Vec<usize> = (0..chain.entries.len()).collect();
+            if order {
+                idx.reverse();
+            }
+            let mut seen: Option<Var> = None;
+            let last = idx.len().saturating_sub(1);
+            for (pos, &i) in idx.iter().enumerate() {
+                let (a, writes, reads) = chain.entries[i];
+                let av = Expr::Var(acts[a]);
+                if reads && let Some(s) = seen {
+                    self.assert(&Expr::implies(Expr::Var(s), Expr::negate(av.clone())));
+                }
+                if pos == last {
+                    break;
+                }
+                if writes {
+                    // Only the direction the chain needs: a writer sets seen, seen persists.
+                    let n = self.var(format!("{prefix}{dir}.{pos}"));
+                    self.assert(&Expr::implies(av, Expr::Var(n)));
+                    if let Some(s) = seen {
+                        self.assert(&Expr::implies(Expr::Var(s), Expr::Var(n)));
+                    }
+                    seen = Some(n);
+                }
+            }
+        }
+    }
+
+    fn interference(&mut self) -> &std::rc::Rc<Interference> {
+        if self.interference.is_none() {
+            self.interference = Some(std::rc::Rc::new(interference(self.g)));
+        }
+        self.interference.as_ref().unwrap_or_else(|| unreachable!())
+    }
+
+    /// Switches to parallel (∀-step) plans; only before the first step.
+    pub fn set_semantics(&mut self, s: Semantics) {
+        assert_eq!(
+            self.steps, 0,
+            "the semantics is fixed once a step is encoded"
+        );
+        self.semantics = s;
+    }
+
+    pub fn semantics(&self) -> Semantics {
+        self.semantics
+    }
+
     fn assert(&mut self, e: &Expr) {
         if *e != Expr::True {
             self.out.assert(e);
@@ -229,6 +376,19 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         let vars: Vec<Var> = (0..self.g.fluents.len())
             .map(|f| self.var(format!("{}@{t}", self.g.fluent_names[f])))
             .collect();
+        if t > 0 && !self.mutexes.is_empty() {
+            self.out.comment(&format!(
+                "state {t}: mutex invariants (implied, for the solver)"
+            ));
+            let m = std::mem::take(&mut self.mutexes);
+            for &(p, q) in &m {
+                self.assert(&Expr::or(vec![
+                    Expr::negate(Expr::Var(vars[p as usize])),
+                    Expr::negate(Expr::Var(vars[q as usize])),
+                ]));
+            }
+            self.mutexes = m;
+        }
         self.fluent_vars.push(vars);
     }
 
@@ -302,23 +462,16 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             self.assert(&Expr::implies(became_true, Expr::or(adds)));
             self.assert(&Expr::implies(became_false, Expr::or(dels)));
         }
-        // At most one action: s_i ⇔ s_{i-1} ∨ a_i, a_i ⇒ ¬s_{i-1}.
-        let mut prev: Option<Var> = None;
-        for (i, &a) in acts.iter().enumerate() {
-            if i + 1 == acts.len() {
-                if let Some(p) = prev {
-                    self.assert(&Expr::implies(Expr::Var(a), Expr::negate(Expr::Var(p))));
+        match self.semantics {
+            Semantics::Sequential => self.at_most_one(&acts, &format!("amo!{t}")),
+            Semantics::ForallStep => {
+                let inter = std::rc::Rc::clone(self.interference());
+                for (ci, chain) in inter.chains.iter().enumerate() {
+                    self.chain(&acts, chain, &format!("chain!{t}.{ci}"));
                 }
-                break;
+                let touching: Vec<Var> = inter.touching.iter().map(|&a| acts[a]).collect();
+                self.at_most_one(&touching, &format!("amo!{t}"));
             }
-            let s = self.var(format!("amo!{t}.{i}"));
-            let mut parts = vec![Expr::Var(a)];
-            if let Some(p) = prev {
-                parts.push(Expr::Var(p));
-                self.assert(&Expr::implies(Expr::Var(a), Expr::negate(Expr::Var(p))));
-            }
-            self.assert(&Expr::iff(Expr::Var(s), Expr::or(parts)));
-            prev = Some(s);
         }
         self.steps += 1;
         self.state_constraints(t + 1);
@@ -518,14 +671,23 @@ impl<'g, O: Outlet> Encoder<'g, O> {
 
     /// The plan of the last `Sat` at horizon h: the ground actions, step by step.
     pub fn plan(&mut self, h: usize) -> Vec<usize> {
+        self.plan_steps(h).into_iter().flatten().collect()
+    }
+
+    /// The actions of each step of the last `Sat` at horizon h, in an order that is valid:
+    /// in a ∀-step plan, the one action that touches what the constraints read goes last.
+    pub fn plan_steps(&mut self, h: usize) -> Vec<Vec<usize>> {
+        let touching = match self.semantics {
+            Semantics::Sequential => Vec::new(),
+            Semantics::ForallStep => self.interference().touching.clone(),
+        };
         let mut out = Vec::new();
         for t in 0..h {
-            for a in 0..self.g.actions.len() {
-                if self.out.value(self.action_vars[t][a]) {
-                    out.push(a);
-                    break;
-                }
-            }
+            let mut step: Vec<usize> = (0..self.g.actions.len())
+                .filter(|&a| self.out.value(self.action_vars[t][a]))
+                .collect();
+            step.sort_by_key(|a| touching.binary_search(a).is_ok());
+            out.push(step);
         }
         out
     }
@@ -592,4 +754,105 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         let e = Expr::negate(Expr::and(parts));
         self.assert(&e);
     }
+}
+
+/// The literals a formula mentions, with their polarity.
+fn literals(g: &G, out: &mut Vec<(crate::ground::FluentId, bool)>) {
+    match g {
+        G::True | G::False => {}
+        G::Lit(f, pos) => out.push((*f, *pos)),
+        G::And(xs) | G::Or(xs) => xs.iter().for_each(|x| literals(x, out)),
+    }
+}
+
+/// The ∀-step interference of a ground task, as chains per fluent: deleters against the
+/// actions that need it true, adders against those that need it false, adders against
+/// deleters; an effect condition counts as needing both (any change alters the effect).
+fn interference(g: &Grounded) -> Interference {
+    let nf = g.fluents.len();
+    // Per fluent: (deleters, adders, needs-true, needs-false), as sorted action lists.
+    let mut del: Vec<Vec<usize>> = vec![Vec::new(); nf];
+    let mut add: Vec<Vec<usize>> = vec![Vec::new(); nf];
+    let mut pos: Vec<Vec<usize>> = vec![Vec::new(); nf];
+    let mut neg: Vec<Vec<usize>> = vec![Vec::new(); nf];
+    let mut lits = Vec::new();
+    for (ai, a) in g.actions.iter().enumerate() {
+        lits.clear();
+        literals(&a.pre, &mut lits);
+        for &(f, p) in &lits {
+            let v = if p { &mut pos } else { &mut neg };
+            v[f as usize].push(ai);
+        }
+        for e in &a.effects {
+            let v = if e.add { &mut add } else { &mut del };
+            v[e.fluent as usize].push(ai);
+            lits.clear();
+            literals(&e.cond, &mut lits);
+            for &(f, _) in &lits {
+                pos[f as usize].push(ai);
+                neg[f as usize].push(ai);
+            }
+        }
+    }
+    for v in [&mut del, &mut add, &mut pos, &mut neg] {
+        for l in v.iter_mut() {
+            l.dedup();
+        }
+    }
+    let chain = |w: &[usize], r: &[usize]| -> Option<Chain> {
+        if w.is_empty() || r.is_empty() || (w.len() == 1 && r.len() == 1 && w[0] == r[0]) {
+            return None;
+        }
+        let mut entries: Vec<(usize, bool, bool)> = Vec::new();
+        let (mut i, mut j) = (0, 0);
+        while i < w.len() || j < r.len() {
+            let (a, wr, rd) = match (w.get(i), r.get(j)) {
+                (Some(&x), Some(&y)) if x == y => {
+                    i += 1;
+                    j += 1;
+                    (x, true, true)
+                }
+                (Some(&x), Some(&y)) if x < y => {
+                    i += 1;
+                    (x, true, false)
+                }
+                (Some(&x), None) => {
+                    i += 1;
+                    (x, true, false)
+                }
+                (_, Some(&y)) => {
+                    j += 1;
+                    (y, false, true)
+                }
+                (None, None) => break,
+            };
+            entries.push((a, wr, rd));
+        }
+        Some(Chain { entries })
+    };
+    let mut chains = Vec::new();
+    for f in 0..nf {
+        chains.extend(chain(&del[f], &pos[f]));
+        chains.extend(chain(&add[f], &neg[f]));
+        chains.extend(chain(&add[f], &del[f]));
+    }
+    // What the user constraints read.
+    let mut read = vec![false; nf];
+    for c in g.constraints.iter().filter(|c| !c.soft) {
+        for part in &c.parts {
+            lits.clear();
+            part.formulas(&mut |f| literals(f, &mut lits));
+            for &(f, _) in &lits {
+                read[f as usize] = true;
+            }
+        }
+    }
+    let touching = g
+        .actions
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| a.effects.iter().any(|e| read[e.fluent as usize]))
+        .map(|(i, _)| i)
+        .collect();
+    Interference { chains, touching }
 }

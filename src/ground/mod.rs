@@ -8,6 +8,8 @@
 //! unless `=` forbids it). Quantifiers, equality, static atoms and attribute filters are all
 //! decided here: what comes out is propositional, over fluent ids.
 
+pub mod mutex;
+
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::scene::{AttrValue, Scene};
 use crate::ir::spec::{AttrTest, Body, CmpOp, Operand, Quant, Reading, SFormula, Spec};
@@ -113,6 +115,43 @@ pub enum GKind {
     HoldAfter(usize, G),
     /// The matching ground actions (indices) with their conditions; `None` means forbidden.
     Implication(Vec<(usize, Option<(Reading, G)>)>),
+}
+
+impl GKind {
+    /// Calls `f` on every formula of the part (for implications, their conditions).
+    pub fn formulas(&self, f: &mut dyn FnMut(&G)) {
+        match self {
+            GKind::Always(a)
+            | GKind::AtEnd(a)
+            | GKind::Sometime(a)
+            | GKind::AtMostOnce(a)
+            | GKind::Within(_, a)
+            | GKind::HoldDuring(_, _, a)
+            | GKind::HoldAfter(_, a) => f(a),
+            GKind::SometimeBefore(a, b)
+            | GKind::SometimeAfter(a, b)
+            | GKind::AlwaysWithin(_, a, b) => {
+                f(a);
+                f(b);
+            }
+            GKind::Implication(m) => m
+                .iter()
+                .filter_map(|(_, c)| c.as_ref())
+                .for_each(|(_, g)| f(g)),
+        }
+    }
+
+    /// Whether the part counts steps (`within`, `always-within`, `hold-during`,
+    /// `hold-after`): such parts mean something else when one step holds several actions.
+    pub fn counts_steps(&self) -> bool {
+        matches!(
+            self,
+            GKind::Within(..)
+                | GKind::AlwaysWithin(..)
+                | GKind::HoldDuring(..)
+                | GKind::HoldAfter(..)
+        )
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]

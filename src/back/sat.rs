@@ -1,0 +1,361 @@
+//! The embedded SAT outlet of the planning encoder, the default backend: the encoder's
+//! expressions become CNF (Tseitin, structure-preserving, each definition only in the
+//! direction its polarity needs: Plaisted and Greenbaum 1986), solved incrementally by
+//! CaDiCaL under assumptions. Failed assumptions are the unsat core, as with Z3.
+//!
+//! CaDiCaL comes from the `cadical` crate, which builds its bundled C++ sources with the
+//! system compiler and nothing else (`rustsat-cadical` needs libclang for bindgen, which a
+//! fresh machine lacks); at-most-one constraints come from rustsat's encodings through the
+//! encoder, so every outlet gets the same clauses.
+
+use crate::encode::{Answer, Expr, Outlet, Var};
+use std::time::Instant;
+
+/// Stops CaDiCaL at a deadline.
+#[derive(Debug, Clone, Copy, Default)]
+struct Deadline(Option<Instant>);
+
+impl cadical::Callbacks for Deadline {
+    fn terminate(&mut self) -> bool {
+        self.0.is_some_and(|d| Instant::now() >= d)
+    }
+}
+
+/// Which direction of a definition `d ⇔ e` is needed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Pol {
+    /// `d ⇒ e` (d occurs positively).
+    Pos,
+    /// `e ⇒ d`.
+    Neg,
+    Both,
+}
+
+impl Pol {
+    fn flip(self) -> Pol {
+        match self {
+            Pol::Pos => Pol::Neg,
+            Pol::Neg => Pol::Pos,
+            Pol::Both => Pol::Both,
+        }
+    }
+    fn pos(self) -> bool {
+        self != Pol::Neg
+    }
+    fn neg(self) -> bool {
+        self != Pol::Pos
+    }
+}
+
+/// Counts of what the solver holds.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SatStats {
+    pub vars: usize,
+    pub clauses: usize,
+}
+
+/// An incremental CaDiCaL session.
+pub struct SatOutlet {
+    solver: cadical::Solver<Deadline>,
+    /// The solver variable (DIMACS, from 1) of each encoder variable.
+    map: Vec<i32>,
+    next: i32,
+    /// A literal fixed true, made on first use.
+    truth: Option<i32>,
+    clause: Vec<i32>,
+    core: Vec<Var>,
+    pub stats: SatStats,
+}
+
+impl std::fmt::Debug for SatOutlet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SatOutlet")
+            .field("stats", &self.stats)
+            .finish()
+    }
+}
+
+impl Default for SatOutlet {
+    fn default() -> Self {
+        Self::new(None)
+    }
+}
+
+impl SatOutlet {
+    /// A session; every check stops at `deadline` (and answers `Unknown`).
+    pub fn new(deadline: Option<Instant>) -> Self {
+        let mut solver = cadical::Solver::new();
+        solver.set_callbacks(Some(Deadline(deadline)));
+        SatOutlet {
+            solver,
+            map: Vec::new(),
+            next: 1,
+            truth: None,
+            clause: Vec::new(),
+            core: Vec::new(),
+            stats: SatStats::default(),
+        }
+    }
+
+    /// The version of the bundled CaDiCaL.
+    pub fn signature(&self) -> String {
+        self.solver.signature().to_string()
+    }
+
+    fn fresh(&mut self) -> i32 {
+        let v = self.next;
+        self.next += 1;
+        self.stats.vars += 1;
+        v
+    }
+
+    fn add(&mut self, lits: &[i32]) {
+        self.solver.add_clause(lits.iter().copied());
+        self.stats.clauses += 1;
+    }
+
+    fn truth(&mut self) -> i32 {
+        if let Some(t) = self.truth {
+            return t;
+        }
+        let t = self.fresh();
+        self.add(&[t]);
+        self.truth = Some(t);
+        t
+    }
+
+    fn lit_of(&self, v: Var) -> i32 {
+        self.map[v.0 as usize]
+    }
+
+    /// A literal equivalent to `e` in the directions `pol` needs.
+    fn define(&mut self, e: &Expr, pol: Pol) -> i32 {
+        match e {
+            Expr::True => self.truth(),
+            Expr::False => -self.truth(),
+            Expr::Var(v) => self.lit_of(*v),
+            Expr::Not(x) => -self.define(x, pol.flip()),
+            Expr::And(xs) | Expr::Or(xs) => {
+                let and = matches!(e, Expr::And(_));
+                let kids: Vec<i32> = xs.iter().map(|x| self.define(x, pol)).collect();
+                let d = self.fresh();
+                // and: d ⇒ each kid; all kids ⇒ d.   or: d ⇒ some kid; each kid ⇒ d.
+                let (each, all) = if and {
+                    (pol.pos(), pol.neg())
+                } else {
+                    (pol.neg(), pol.pos())
+                };
+                let s = if and { 1 } else { -1 };
+                if each {
+                    for &k in &kids {
+                        self.add(&[-s * d, s * k]);
+                    }
+                }
+                if all {
+                    let mut c: Vec<i32> = kids.iter().map(|&k| -s * k).collect();
+                    c.push(s * d);
+                    self.add(&c);
+                }
+                d
+            }
+            Expr::Implies(a, b) => {
+                let or = Expr::Or(vec![Expr::Not(a.clone()), (**b).clone()]);
+                self.define(&or, pol)
+            }
+            Expr::Iff(a, b) => {
+                let (la, lb) = (self.define(a, Pol::Both), self.define(b, Pol::Both));
+                let d = self.fresh();
+                if pol.pos() {
+                    self.add(&[-d, -la, lb]);
+                    self.add(&[-d, la, -lb]);
+                }
+                if pol.neg() {
+                    self.add(&[d, la, lb]);
+                    self.add(&[d, -la, -lb]);
+                }
+                d
+            }
+        }
+    }
+
+    /// The literals of `e` (or of ¬e when `sign` is false) read as a disjunction.
+    fn disjuncts(&mut self, e: &Expr, sign: bool, out: &mut Vec<i32>) {
+        match (e, sign) {
+            (Expr::Or(xs), true) | (Expr::And(xs), false) => {
+                for x in xs {
+                    self.disjuncts(x, sign, out);
+                }
+            }
+            (Expr::Implies(a, b), true) => {
+                self.disjuncts(a, false, out);
+                self.disjuncts(b, true, out);
+            }
+            (Expr::Not(x), s) => self.disjuncts(x, !s, out),
+            (Expr::Var(v), s) => {
+                let l = self.lit_of(*v);
+                out.push(if s { l } else { -l });
+            }
+            (Expr::False, true) | (Expr::True, false) => {}
+            (Expr::True, true) | (Expr::False, false) => {
+                let t = self.truth();
+                out.push(t);
+            }
+            (x, true) => {
+                let l = self.define(x, Pol::Pos);
+                out.push(l);
+            }
+            (x, false) => {
+                let l = self.define(x, Pol::Neg);
+                out.push(-l);
+            }
+        }
+    }
+
+    /// Asserts `e` (or ¬e when `sign` is false) as clauses.
+    fn assert_signed(&mut self, e: &Expr, sign: bool) {
+        match (e, sign) {
+            (Expr::And(xs), true) | (Expr::Or(xs), false) => {
+                for x in xs {
+                    self.assert_signed(x, sign);
+                }
+            }
+            (Expr::Not(x), s) => self.assert_signed(x, !s),
+            (Expr::Implies(a, b), false) => {
+                self.assert_signed(a, true);
+                self.assert_signed(b, false);
+            }
+            (Expr::Iff(a, b), s) => {
+                let (la, lb) = (self.define(a, Pol::Both), self.define(b, Pol::Both));
+                if s {
+                    self.add(&[-la, lb]);
+                    self.add(&[la, -lb]);
+                } else {
+                    self.add(&[la, lb]);
+                    self.add(&[-la, -lb]);
+                }
+            }
+            _ => {
+                let mut c = std::mem::take(&mut self.clause);
+                c.clear();
+                self.disjuncts(e, sign, &mut c);
+                self.add(&c);
+                self.clause = c;
+            }
+        }
+    }
+}
+
+impl Outlet for SatOutlet {
+    fn declare(&mut self, v: Var, _name: &str) {
+        debug_assert_eq!(v.0 as usize, self.map.len());
+        let l = self.fresh();
+        self.map.push(l);
+    }
+    fn assert(&mut self, e: &Expr) {
+        self.assert_signed(e, true);
+    }
+    fn check(&mut self, assumptions: &[Var]) -> Answer {
+        self.core.clear();
+        let lits: Vec<i32> = assumptions.iter().map(|&v| self.lit_of(v)).collect();
+        match self.solver.solve_with(lits.iter().copied()) {
+            Some(true) => Answer::Sat,
+            Some(false) => {
+                self.core = assumptions
+                    .iter()
+                    .zip(&lits)
+                    .filter(|(_, l)| self.solver.failed(**l))
+                    .map(|(v, _)| *v)
+                    .collect();
+                Answer::Unsat
+            }
+            None => Answer::Unknown,
+        }
+    }
+    fn value(&mut self, v: Var) -> bool {
+        self.solver.value(self.lit_of(v)).unwrap_or(false)
+    }
+    fn core(&mut self) -> Vec<Var> {
+        self.core.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn v(i: u32) -> Expr {
+        Expr::Var(Var(i))
+    }
+
+    fn outlet(n: u32) -> SatOutlet {
+        let mut o = SatOutlet::new(None);
+        for i in 0..n {
+            o.declare(Var(i), &format!("x{i}"));
+        }
+        o
+    }
+
+    /// Every assignment of three variables: the CNF of each formula admits exactly the
+    /// assignments that satisfy it.
+    #[test]
+    fn tseitin_agrees_with_truth_tables() {
+        let forms = [
+            Expr::iff(v(0), Expr::and(vec![v(1), v(2)])),
+            Expr::Not(Box::new(Expr::iff(v(0), Expr::or(vec![v(1), v(2)])))),
+            Expr::implies(
+                Expr::and(vec![v(0), Expr::negate(v(1))]),
+                Expr::or(vec![v(2)]),
+            ),
+            Expr::Not(Box::new(Expr::implies(v(0), Expr::iff(v(1), v(2))))),
+            Expr::or(vec![
+                Expr::and(vec![v(0), v(1)]),
+                Expr::Not(Box::new(Expr::or(vec![v(1), v(2)]))),
+            ]),
+            Expr::iff(Expr::iff(v(0), v(1)), Expr::Not(Box::new(v(2)))),
+        ];
+        let eval = |e: &Expr, m: &[bool]| -> bool {
+            fn go(e: &Expr, m: &[bool]) -> bool {
+                match e {
+                    Expr::True => true,
+                    Expr::False => false,
+                    Expr::Var(v) => m[v.0 as usize],
+                    Expr::Not(x) => !go(x, m),
+                    Expr::And(xs) => xs.iter().all(|x| go(x, m)),
+                    Expr::Or(xs) => xs.iter().any(|x| go(x, m)),
+                    Expr::Implies(a, b) => !go(a, m) || go(b, m),
+                    Expr::Iff(a, b) => go(a, m) == go(b, m),
+                }
+            }
+            go(e, m)
+        };
+        for f in &forms {
+            for bits in 0..8u32 {
+                let m: Vec<bool> = (0..3).map(|k| bits >> k & 1 == 1).collect();
+                let mut o = outlet(3);
+                o.assert(f);
+                for (k, &b) in m.iter().enumerate() {
+                    let x = v(k as u32);
+                    o.assert(&if b { x } else { Expr::negate(x) });
+                }
+                let want = if eval(f, &m) {
+                    Answer::Sat
+                } else {
+                    Answer::Unsat
+                };
+                assert_eq!(o.check(&[]), want, "{f:?} under {m:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn failed_assumptions_are_the_core() {
+        // x0 ⇒ x2, x1 ⇒ ¬x2: assuming x0, x1 and x3 fails on x0 and x1 only.
+        let mut o = outlet(4);
+        o.assert(&Expr::implies(v(0), v(2)));
+        o.assert(&Expr::implies(v(1), Expr::negate(v(2))));
+        assert_eq!(o.check(&[Var(0), Var(1), Var(3)]), Answer::Unsat);
+        assert_eq!(o.core(), vec![Var(0), Var(1)]);
+        assert_eq!(o.check(&[Var(0), Var(3)]), Answer::Sat);
+        assert!(o.value(Var(0)) && o.value(Var(2)) && o.value(Var(3)));
+    }
+}
