@@ -16,7 +16,7 @@ use crate::ir::spec::{AttrTest, Body, CmpOp, Operand, Quant, Reading, SFormula, 
 use crate::ir::{
     Atom, Effect, Formula, FormulaDisplay, GroundAtom, NumExpr, ObjId, Param, Task, Term, TypeSpec,
 };
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 pub type FluentId = u32;
 
@@ -186,13 +186,98 @@ pub struct Grounded {
     pub stats: Stats,
 }
 
+/// The bindings of one schema found so far: packed into a `u64` when they fit (up to four
+/// objects below 2^16, which is every task a SAT planner can take), as vectors otherwise.
+#[derive(Debug, Clone, Default)]
+struct Found {
+    packed: HashSet<u64>,
+    other: HashSet<Vec<ObjId>>,
+}
+
+impl Found {
+    fn insert(&mut self, b: &[ObjId]) -> bool {
+        if b.len() <= 4 && b.iter().all(|o| o.0 < 0xffff) {
+            let k = b.iter().fold(0u64, |k, o| k << 16 | u64::from(o.0 + 1));
+            self.packed.insert(k)
+        } else {
+            self.other.insert(b.to_vec())
+        }
+    }
+}
+
+/// A map keyed by ground atoms. An atom of at most three objects (below 2^16, predicate
+/// below 2^16) is packed into a `u64`, so that hashing and comparing never follow a pointer:
+/// that is the grounder's inner loop. Other atoms go to an ordinary map.
+#[derive(Debug, Clone)]
+struct AtomMap<V> {
+    packed: HashMap<u64, V>,
+    other: HashMap<GroundAtom, V>,
+}
+
+impl<V> Default for AtomMap<V> {
+    fn default() -> Self {
+        AtomMap {
+            packed: HashMap::default(),
+            other: HashMap::default(),
+        }
+    }
+}
+
+fn pack(a: &GroundAtom) -> Option<u64> {
+    if a.args.len() > 3 || a.pred.0 >= 0xffff || a.args.iter().any(|o| o.0 >= 0xffff) {
+        return None;
+    }
+    let k = a
+        .args
+        .iter()
+        .fold(u64::from(a.pred.0), |k, o| k << 16 | u64::from(o.0 + 1));
+    // The length in the top bits keeps `p(a)` apart from `p(a, b)` shifted.
+    Some(k | (a.args.len() as u64) << 62)
+}
+
+impl<V: Copy> AtomMap<V> {
+    fn get(&self, a: &GroundAtom) -> Option<V> {
+        match pack(a) {
+            Some(k) => self.packed.get(&k).copied(),
+            None => self.other.get(a).copied(),
+        }
+    }
+    fn contains(&self, a: &GroundAtom) -> bool {
+        self.get(a).is_some()
+    }
+    /// Inserts; true when the atom was not there.
+    fn insert(&mut self, a: &GroundAtom, v: V) -> bool {
+        match pack(a) {
+            Some(k) => self.packed.insert(k, v).is_none(),
+            None => self.other.insert(a.clone(), v).is_none(),
+        }
+    }
+}
+
+type AtomSet = AtomMap<()>;
+
+/// A precondition atom with its arguments resolved: objects, or positions of parameters.
+#[derive(Debug, Clone)]
+struct Pattern {
+    pred: crate::ir::PredId,
+    slots: Vec<Slot>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Slot {
+    Obj(ObjId),
+    Param(usize),
+}
+
 struct Ctx<'a> {
     task: &'a Task,
     scene: &'a Scene,
     objects_of: HashMap<TypeSpec, std::rc::Rc<Vec<ObjId>>>,
     static_pred: Vec<bool>,
-    init: HashSet<GroundAtom>,
-    index: HashMap<GroundAtom, FluentId>,
+    init: AtomSet,
+    index: AtomMap<FluentId>,
+    /// A reusable atom for lookups, so that reading an atom allocates nothing.
+    scratch: std::cell::RefCell<GroundAtom>,
 }
 
 /// Grounds a task and its spec. Features the encoders cannot express are errors here.
@@ -228,7 +313,7 @@ pub fn ground(
     for a in &task.domain.actions {
         mark(&a.effect, &mut static_pred);
     }
-    let mut objects_of = HashMap::new();
+    let mut objects_of = HashMap::default();
     let mut specs: Vec<TypeSpec> = Vec::new();
     for a in &task.domain.actions {
         specs.extend(a.params.iter().chain(&a.vars).map(|p| p.ty.clone()));
@@ -241,14 +326,28 @@ pub fn ground(
             .entry(s.clone())
             .or_insert_with(|| std::rc::Rc::new(task.objects_of(&s).collect()));
     }
-    let init: HashSet<GroundAtom> = task.problem.init.iter().cloned().collect();
+    let mut init = AtomSet::default();
+    let mut reached: Vec<GroundAtom> = Vec::new();
+    let mut static_atoms = 0;
+    for a in &task.problem.init {
+        if init.insert(a, ()) {
+            if static_pred[a.pred.0 as usize] {
+                static_atoms += 1;
+            }
+            reached.push(a.clone());
+        }
+    }
     let mut c = Ctx {
         task,
         scene,
         objects_of,
         static_pred,
         init,
-        index: HashMap::new(),
+        index: AtomMap::default(),
+        scratch: std::cell::RefCell::new(GroundAtom {
+            pred: crate::ir::PredId(0),
+            args: Vec::new(),
+        }),
     };
 
     // Relaxed reachability, driven by a worklist: every atom that becomes reachable wakes only
@@ -268,17 +367,19 @@ pub fn ground(
             )
         })
         .collect();
-    let mut reach: HashSet<GroundAtom> = c.init.clone();
-    let mut found: Vec<HashSet<Vec<ObjId>>> = vec![HashSet::new(); schemas.len()];
+    let mut reach: AtomSet = c.init.clone();
+    let mut found: Vec<Found> = vec![Found::default(); schemas.len()];
     let mut bindings: Vec<Vec<Vec<ObjId>>> = vec![Vec::new(); schemas.len()];
-    let mut queue: Vec<GroundAtom> = Vec::new();
+    let mut next = reached.len();
     for (ai, (params, atoms)) in schemas.iter().enumerate() {
         let atoms: Vec<&Atom> = atoms.iter().collect();
         for b in c.enumerate(params, &atoms, &reach, &[]) {
-            c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut queue);
+            c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut reached);
         }
     }
-    while let Some(atom) = queue.pop() {
+    while next < reached.len() {
+        let atom = reached[next].clone();
+        next += 1;
         for (ai, (params, atoms)) in schemas.iter().enumerate() {
             for pat in atoms.iter().filter(|p| p.pred == atom.pred) {
                 // Unify the pattern with the new atom: fixed parameters, or no match.
@@ -305,23 +406,23 @@ pub fn ground(
                 }
                 let refs: Vec<&Atom> = atoms.iter().collect();
                 for b in c.enumerate(params, &refs, &reach, &fixed) {
-                    c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut queue);
+                    c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut reached);
                 }
             }
         }
     }
     for b in &mut bindings {
-        b.sort();
+        b.sort_unstable();
     }
     // Fluents: reachable atoms of predicates some action changes, in a stable order.
-    let mut fluents: Vec<GroundAtom> = reach
-        .iter()
+    drop(reach);
+    let mut fluents: Vec<GroundAtom> = reached
+        .into_iter()
         .filter(|a| !c.static_pred[a.pred.0 as usize])
-        .cloned()
         .collect();
-    fluents.sort();
+    fluents.sort_unstable();
     for (i, f) in fluents.iter().enumerate() {
-        c.index.insert(f.clone(), i as FluentId);
+        c.index.insert(f, i as FluentId);
     }
     let fd = FormulaDisplay::for_task(task);
     let fluent_names = unique_names(fluents.iter().map(|f| {
@@ -338,10 +439,10 @@ pub fn ground(
     let mut actions = Vec::new();
     for (ai, a) in task.domain.actions.iter().enumerate() {
         let params: Vec<Param> = a.params.iter().chain(&a.vars).cloned().collect();
-        for b in &bindings[ai] {
-            let env: Vec<(String, ObjId)> = params
+        for b in std::mem::take(&mut bindings[ai]) {
+            let env: Vec<(&str, ObjId)> = params
                 .iter()
-                .map(|p| p.name.clone())
+                .map(|p| p.name.as_str())
                 .zip(b.iter().copied())
                 .collect();
             let pre = c.formula(&a.precondition, &env);
@@ -351,17 +452,17 @@ pub fn ground(
             let mut effects = Vec::new();
             let mut cost = 0.0;
             c.effects(&a.effect, &env, G::True, &mut effects, &mut cost);
-            let name = format!(
-                "({}{})",
-                a.name,
-                b[..a.params.len()]
-                    .iter()
-                    .map(|&o| format!(" {}", fd.object_name(o)))
-                    .collect::<String>()
-            );
+            let mut name = String::with_capacity(a.name.len() + 8 * a.params.len() + 2);
+            name.push('(');
+            name.push_str(&a.name);
+            for &o in &b[..a.params.len()] {
+                name.push(' ');
+                name.push_str(fd.object_name(o));
+            }
+            name.push(')');
             actions.push(GroundAction {
                 schema: crate::ir::ActionId(ai as u32),
-                args: b.clone(),
+                args: b,
                 name,
                 pre,
                 effects,
@@ -370,8 +471,10 @@ pub fn ground(
         }
     }
     let action_names = unique_names(actions.iter().map(|a| {
-        let inner = a.name.trim_matches(|ch| ch == '(' || ch == ')');
-        inner.replace(' ', "_")
+        a.name[1..a.name.len() - 1]
+            .chars()
+            .map(|ch| if ch == ' ' { '_' } else { ch })
+            .collect()
     }));
 
     // Goal and constraints.
@@ -400,11 +503,7 @@ pub fn ground(
     let stats = Stats {
         fluents: fluents.len(),
         actions: actions.len(),
-        static_atoms: c
-            .init
-            .iter()
-            .filter(|a| c.static_pred[a.pred.0 as usize])
-            .count(),
+        static_atoms,
     };
     Some(Grounded {
         fluents,
@@ -420,11 +519,14 @@ pub fn ground(
 
 /// Names made unique (a suffix `~2`, `~3` on repeats), and quoted-safe for SMT-LIB.
 fn unique_names(names: impl Iterator<Item = String>) -> Vec<String> {
-    let mut seen: HashMap<String, usize> = HashMap::new();
-    names
+    let mut names: Vec<String> = names
         .map(|n| {
-            let n: String = n
-                .chars()
+            if n.chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || "_-.!$%&*+/<=>?^~".contains(ch))
+            {
+                return n;
+            }
+            n.chars()
                 .map(|ch| {
                     if ch.is_ascii_alphanumeric() || "_-.!$%&*+/<=>?^~".contains(ch) {
                         ch
@@ -432,12 +534,24 @@ fn unique_names(names: impl Iterator<Item = String>) -> Vec<String> {
                         '_'
                     }
                 })
-                .collect();
-            let k = seen.entry(n.clone()).or_insert(0);
-            *k += 1;
-            if *k == 1 { n } else { format!("{n}~{k}") }
+                .collect()
         })
-        .collect()
+        .collect();
+    // Counted over borrowed names; only repeats (rare) are renamed.
+    let mut count: HashMap<&str, usize> = HashMap::default();
+    let mut repeats = Vec::new();
+    for (i, n) in names.iter().enumerate() {
+        let k = count.entry(n.as_str()).or_insert(0);
+        *k += 1;
+        if *k > 1 {
+            repeats.push((i, *k));
+        }
+    }
+    drop(count);
+    for (i, k) in repeats {
+        names[i] = format!("{}~{k}", names[i]);
+    }
+    names
 }
 
 /// The atoms of a formula's top-level conjunction whose arguments are parameters or objects.
@@ -467,30 +581,24 @@ impl Ctx<'_> {
         &mut self,
         ai: usize,
         b: Vec<ObjId>,
-        found: &mut [HashSet<Vec<ObjId>>],
+        found: &mut [Found],
         bindings: &mut [Vec<Vec<ObjId>>],
-        reach: &mut HashSet<GroundAtom>,
+        reach: &mut AtomSet,
         queue: &mut Vec<GroundAtom>,
     ) {
-        if !found[ai].insert(b.clone()) {
+        if !found[ai].insert(&b) {
             return;
         }
         let task = self.task;
         let a = &task.domain.actions[ai];
-        let env: Vec<(String, ObjId)> = a
+        let env: Vec<(&str, ObjId)> = a
             .params
             .iter()
             .chain(&a.vars)
-            .map(|p| p.name.clone())
+            .map(|p| p.name.as_str())
             .zip(b.iter().copied())
             .collect();
-        let mut adds = HashSet::new();
-        self.relaxed_adds(&a.effect, &env, &mut adds);
-        for g in adds {
-            if !self.static_pred[g.pred.0 as usize] && reach.insert(g.clone()) {
-                queue.push(g);
-            }
-        }
+        self.relaxed_adds(&a.effect, &env, reach, queue);
         bindings[ai].push(b);
     }
 
@@ -498,7 +606,7 @@ impl Ctx<'_> {
         &mut self,
         params: &[Param],
         atoms: &[&Atom],
-        reach: &HashSet<GroundAtom>,
+        reach: &AtomSet,
         fixed: &[(usize, ObjId)],
     ) -> Vec<Vec<ObjId>> {
         let pos = |t: &Term| -> Option<usize> {
@@ -507,12 +615,26 @@ impl Ctx<'_> {
                 Term::Obj(_) => Some(0),
             }
         };
-        // Each atom is checked once its last parameter is bound.
-        let mut at_level: Vec<Vec<&Atom>> = vec![Vec::new(); params.len().max(1)];
+        // Each atom is checked once its last parameter is bound, as a pattern of objects and
+        // parameter positions (resolved once here, not per candidate object).
+        let mut at_level: Vec<Vec<Pattern>> = vec![Vec::new(); params.len().max(1)];
         for a in atoms {
             let levels: Option<Vec<usize>> = a.args.iter().map(pos).collect();
             if let Some(ls) = levels {
-                at_level[ls.into_iter().max().unwrap_or(0)].push(a);
+                let slots = a
+                    .args
+                    .iter()
+                    .map(|t| match t {
+                        Term::Obj(o) => Slot::Obj(*o),
+                        Term::Var(v) => {
+                            Slot::Param(params.iter().position(|p| &p.name == v).unwrap_or(0))
+                        }
+                    })
+                    .collect();
+                at_level[ls.into_iter().max().unwrap_or(0)].push(Pattern {
+                    pred: a.pred,
+                    slots,
+                });
             }
         }
         let domains: Vec<std::rc::Rc<Vec<ObjId>>> = params
@@ -530,64 +652,64 @@ impl Ctx<'_> {
             args: Vec::new(),
         };
         if params.is_empty() {
-            let ok = at_level[0].iter().all(|a| {
-                probe.pred = a.pred;
-                probe.args.clear();
-                probe.args.extend(
-                    a.args
-                        .iter()
-                        .map(|t| if let Term::Obj(o) = t { *o } else { ObjId(0) }),
-                );
-                self.holds_relaxed(&probe, reach)
-            });
+            let ok = at_level[0]
+                .iter()
+                .all(|a| self.holds_pattern(a, &[], reach, &mut probe));
             if ok {
                 out.push(Vec::new());
             }
             return out;
         }
         self.search(
-            0, params, &domains, &at_level, reach, &mut cur, &mut probe, &mut out,
+            0, &domains, &at_level, reach, &mut cur, &mut probe, &mut out,
         );
         out
+    }
+
+    fn holds_pattern(
+        &self,
+        a: &Pattern,
+        cur: &[ObjId],
+        reach: &AtomSet,
+        probe: &mut GroundAtom,
+    ) -> bool {
+        probe.pred = a.pred;
+        probe.args.clear();
+        probe.args.extend(a.slots.iter().map(|s| match *s {
+            Slot::Obj(o) => o,
+            Slot::Param(i) => cur[i],
+        }));
+        self.holds_relaxed(probe, reach)
     }
 
     #[allow(clippy::too_many_arguments)]
     fn search(
         &self,
         i: usize,
-        params: &[Param],
         domains: &[std::rc::Rc<Vec<ObjId>>],
-        at_level: &[Vec<&Atom>],
-        reach: &HashSet<GroundAtom>,
+        at_level: &[Vec<Pattern>],
+        reach: &AtomSet,
         cur: &mut Vec<ObjId>,
         probe: &mut GroundAtom,
         out: &mut Vec<Vec<ObjId>>,
     ) {
         for &o in domains[i].iter() {
             cur.push(o);
-            let ok = at_level[i].iter().all(|a| {
-                probe.pred = a.pred;
-                probe.args.clear();
-                for t in &a.args {
-                    probe.args.push(match t {
-                        Term::Obj(x) => *x,
-                        Term::Var(v) => cur[params.iter().position(|p| &p.name == v).unwrap_or(0)],
-                    });
-                }
-                self.holds_relaxed(probe, reach)
-            });
+            let ok = at_level[i]
+                .iter()
+                .all(|a| self.holds_pattern(a, cur, reach, probe));
             if ok {
-                if i + 1 == params.len() {
+                if i + 1 == domains.len() {
                     out.push(cur.clone());
                 } else {
-                    self.search(i + 1, params, domains, at_level, reach, cur, probe, out);
+                    self.search(i + 1, domains, at_level, reach, cur, probe, out);
                 }
             }
             cur.pop();
         }
     }
 
-    fn holds_relaxed(&self, a: &GroundAtom, reach: &HashSet<GroundAtom>) -> bool {
+    fn holds_relaxed(&self, a: &GroundAtom, reach: &AtomSet) -> bool {
         if self.static_pred[a.pred.0 as usize] {
             self.init.contains(a)
         } else {
@@ -595,7 +717,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn obj(&self, t: &Term, env: &[(String, ObjId)]) -> ObjId {
+    fn obj(&self, t: &Term, env: &[(&str, ObjId)]) -> ObjId {
         match t {
             Term::Obj(o) => *o,
             Term::Var(v) => env
@@ -607,35 +729,45 @@ impl Ctx<'_> {
         }
     }
 
-    fn ground_atom(&self, a: &Atom, env: &[(String, ObjId)]) -> GroundAtom {
-        GroundAtom {
-            pred: a.pred,
-            args: a.args.iter().map(|t| self.obj(t, env)).collect(),
-        }
-    }
-
+    /// Makes the (relaxed) adds of an effect reachable; an atom is copied only when new.
     fn relaxed_adds(
         &mut self,
         e: &Effect,
-        env: &[(String, ObjId)],
-        reach: &mut HashSet<GroundAtom>,
+        env: &[(&str, ObjId)],
+        reach: &mut AtomSet,
+        queue: &mut Vec<GroundAtom>,
     ) {
         match e {
             Effect::Add(a) => {
-                reach.insert(self.ground_atom(a, env));
-            }
-            Effect::And(es) => es.iter().for_each(|x| self.relaxed_adds(x, env, reach)),
-            Effect::Forall(ps, x) => {
-                for b in self.bindings(ps, env) {
-                    self.relaxed_adds(x, &b, reach);
+                if self.static_pred[a.pred.0 as usize] {
+                    return;
+                }
+                let mut g = self.scratch.borrow_mut();
+                g.pred = a.pred;
+                g.args.clear();
+                g.args.extend(a.args.iter().map(|t| self.obj(t, env)));
+                if reach.insert(&g, ()) {
+                    queue.push(g.clone());
                 }
             }
-            Effect::When(_, x) => self.relaxed_adds(x, env, reach),
+            Effect::And(es) => es
+                .iter()
+                .for_each(|x| self.relaxed_adds(x, env, reach, queue)),
+            Effect::Forall(ps, x) => {
+                for b in self.bindings(ps, env) {
+                    self.relaxed_adds(x, &b, reach, queue);
+                }
+            }
+            Effect::When(_, x) => self.relaxed_adds(x, env, reach, queue),
             Effect::Del(_) | Effect::IncreaseCost(_) => {}
         }
     }
 
-    fn bindings(&mut self, ps: &[Param], env: &[(String, ObjId)]) -> Vec<Vec<(String, ObjId)>> {
+    fn bindings<'s>(
+        &mut self,
+        ps: &'s [Param],
+        env: &[(&'s str, ObjId)],
+    ) -> Vec<Vec<(&'s str, ObjId)>> {
         let mut out = vec![env.to_vec()];
         for p in ps {
             let objs = self.objects(&p.ty);
@@ -644,7 +776,7 @@ impl Ctx<'_> {
                 .flat_map(|b| {
                     objs.iter().map(move |&o| {
                         let mut b2 = b.clone();
-                        b2.push((p.name.clone(), o));
+                        b2.push((p.name.as_str(), o));
                         b2
                     })
                 })
@@ -653,22 +785,34 @@ impl Ctx<'_> {
         out
     }
 
-    fn atom(&self, a: &Atom, env: &[(String, ObjId)]) -> G {
-        let g = self.ground_atom(a, env);
+    /// The fluent of an atom, filled into the scratch atom (no allocation); `Err` with the
+    /// truth value of a static atom.
+    fn lookup(&self, a: &Atom, env: &[(&str, ObjId)]) -> Result<Option<FluentId>, bool> {
+        let mut g = self.scratch.borrow_mut();
+        g.pred = a.pred;
+        g.args.clear();
+        g.args.extend(a.args.iter().map(|t| self.obj(t, env)));
         if self.static_pred[g.pred.0 as usize] {
-            return if self.init.contains(&g) {
-                G::True
-            } else {
-                G::False
-            };
+            return Err(self.init.contains(&g));
         }
-        match self.index.get(&g) {
-            Some(&f) => G::Lit(f, true),
-            None => G::False, // unreachable: never true
+        Ok(self.index.get(&g))
+    }
+
+    fn atom(&self, a: &Atom, env: &[(&str, ObjId)]) -> G {
+        match self.lookup(a, env) {
+            Err(b) => {
+                if b {
+                    G::True
+                } else {
+                    G::False
+                }
+            }
+            Ok(Some(f)) => G::Lit(f, true),
+            Ok(None) => G::False, // unreachable: never true
         }
     }
 
-    fn formula(&mut self, f: &Formula, env: &[(String, ObjId)]) -> G {
+    fn formula(&mut self, f: &Formula, env: &[(&str, ObjId)]) -> G {
         match f {
             Formula::True | Formula::Preference(..) => G::True,
             Formula::Atom(a) => self.atom(a, env),
@@ -700,15 +844,14 @@ impl Ctx<'_> {
     fn effects(
         &mut self,
         e: &Effect,
-        env: &[(String, ObjId)],
+        env: &[(&str, ObjId)],
         cond: G,
         out: &mut Vec<GEffect>,
         cost: &mut f64,
     ) {
         match e {
             Effect::Add(a) | Effect::Del(a) => {
-                let g = self.ground_atom(a, env);
-                if let Some(&f) = self.index.get(&g) {
+                if let Ok(Some(f)) = self.lookup(a, env) {
                     out.push(GEffect {
                         cond,
                         fluent: f,
@@ -734,7 +877,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn num(&self, e: &NumExpr, env: &[(String, ObjId)]) -> f64 {
+    fn num(&self, e: &NumExpr, env: &[(&str, ObjId)]) -> f64 {
         match e {
             NumExpr::Number(x) => *x,
             NumExpr::Fluent(f, args) => {
@@ -755,14 +898,14 @@ impl Ctx<'_> {
         }
     }
 
-    fn attr_value(&self, o: &Operand, env: &[(String, ObjId)]) -> Option<AttrValue> {
+    fn attr_value(&self, o: &Operand, env: &[(&str, ObjId)]) -> Option<AttrValue> {
         match o {
             Operand::Value(v) => Some(v.clone()),
             Operand::Attr { attr, of } => self.scene.get(self.obj(of, env), attr).cloned(),
         }
     }
 
-    fn attr(&self, t: &AttrTest, env: &[(String, ObjId)]) -> bool {
+    fn attr(&self, t: &AttrTest, env: &[(&str, ObjId)]) -> bool {
         match t {
             AttrTest::Flag { attr, of } => {
                 self.scene.get(self.obj(of, env), attr) == Some(&AttrValue::Bool(true))
@@ -781,7 +924,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn quant(&mut self, q: &Quant, env: &[(String, ObjId)]) -> Vec<Vec<(String, ObjId)>> {
+    fn quant<'s>(&mut self, q: &'s Quant, env: &[(&'s str, ObjId)]) -> Vec<Vec<(&'s str, ObjId)>> {
         let all = self.bindings(&q.params, env);
         match &q.filter {
             Some(f) => all
@@ -792,7 +935,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn prefix(&mut self, prefix: &[Quant]) -> Vec<Vec<(String, ObjId)>> {
+    fn prefix<'s>(&mut self, prefix: &'s [Quant]) -> Vec<Vec<(&'s str, ObjId)>> {
         let mut out = vec![Vec::new()];
         for q in prefix {
             out = out.iter().flat_map(|e| self.quant(q, e)).collect();
@@ -800,7 +943,7 @@ impl Ctx<'_> {
         out
     }
 
-    fn sformula(&mut self, f: &SFormula, env: &[(String, ObjId)]) -> G {
+    fn sformula(&mut self, f: &SFormula, env: &[(&str, ObjId)]) -> G {
         match f {
             SFormula::True => G::True,
             SFormula::False => G::False,
@@ -837,7 +980,7 @@ impl Ctx<'_> {
         }
     }
 
-    fn kind(&mut self, b: &Body, env: &[(String, ObjId)], actions: &[GroundAction]) -> GKind {
+    fn kind(&mut self, b: &Body, env: &[(&str, ObjId)], actions: &[GroundAction]) -> GKind {
         let n = |x: f64| x.max(0.0) as usize;
         match b {
             Body::Goal(f) | Body::AtEnd(f) => GKind::AtEnd(self.sformula(f, env)),
@@ -871,7 +1014,7 @@ impl Ctx<'_> {
                         continue;
                     }
                     // Match the pattern against the action's parameters.
-                    let mut e: Vec<(String, ObjId)> = env.to_vec();
+                    let mut e: Vec<(&str, ObjId)> = env.to_vec();
                     let mut ok = true;
                     for (t, &o) in args.iter().zip(&ga.args[..k]) {
                         match t {
@@ -879,7 +1022,7 @@ impl Ctx<'_> {
                             Term::Var(v) => match e.iter().rev().find(|(n, _)| n == v) {
                                 Some((_, b)) => ok &= *b == o,
                                 None if params.iter().any(|p| &p.name == v) => {
-                                    e.push((v.clone(), o))
+                                    e.push((v.as_str(), o))
                                 }
                                 None => {}
                             },
