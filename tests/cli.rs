@@ -277,3 +277,91 @@ fn spec_json_prints_step_counts_as_whole_numbers() {
         "a step count prints as 40, not 40.0"
     );
 }
+
+/// The README's first command: a constrained task solved with the default backend, its plan
+/// printed with the validator's verdict; and the same plan, written with `-o`, passes
+/// `castl validate` against the spec.
+#[test]
+fn readme_first_command_solves_and_validates() {
+    let args = [
+        "solve",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+        "--spec",
+        "domains/blocksworld/specs/p04-impl-glob.spec",
+    ];
+    let o = castl(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("; cost = 12 (unit cost)"), "{out}");
+    assert!(out.contains("validated: Plan valid"), "{out}");
+    assert_eq!(out, stdout(&castl(&args)), "same input, same plan");
+    let dir = std::env::temp_dir().join(format!("castl-readme-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let plan = dir.join("p04.plan");
+    let plan_s = plan.to_string_lossy().into_owned();
+    let mut with_o = args.to_vec();
+    with_o.extend(["-o", &plan_s]);
+    assert_eq!(castl(&with_o).status.code(), Some(0));
+    let v = castl(&[
+        "validate",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+        &plan_s,
+        "--spec",
+        "domains/blocksworld/specs/p04-impl-glob.spec",
+    ]);
+    assert_eq!(v.status.code(), Some(0), "{}", stdout(&v));
+    assert!(stdout(&v).contains("Plan valid"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn parallel_solve_says_how_many_steps_and_rejects_step_counting_constraints() {
+    let o = castl(&[
+        "solve",
+        "domains/kitchen/domain.pddl",
+        "domains/kitchen/p01.pddl",
+        "--parallel",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains(" parallel steps (shortest in parallel steps"),
+        "{}",
+        stdout(&o)
+    );
+    let dir = std::env::temp_dir().join(format!("castl-par-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let spec = dir.join("w.spec");
+    std::fs::write(&spec, "soon: within 3 holding(b)\n").expect("write");
+    let o = castl(&[
+        "solve",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+        "--spec",
+        &spec.to_string_lossy(),
+        "--parallel",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = stderr(&o);
+    assert!(
+        err.contains("error[E0010]: unsupported with --parallel") && err.contains("w.spec:1:1"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[cfg(not(feature = "z3"))]
+#[test]
+fn the_z3_backend_without_the_feature_is_a_clear_error() {
+    let o = castl(&[
+        "solve",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p01.pddl",
+        "--backend",
+        "z3",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("E0902"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--features z3"), "{}", stderr(&o));
+}

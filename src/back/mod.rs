@@ -1,5 +1,6 @@
 //! Back ends: IR out to text other tools read.
 
+pub mod classical;
 pub mod pddl;
 pub mod sat;
 pub mod smtlib;

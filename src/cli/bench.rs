@@ -164,16 +164,140 @@ pub fn run(corpus: &Path, runs: usize, python: Option<&str>) -> u8 {
 
 /// `castl bench solve`: grounding on growing blocksworld sizes, then ground / solve on IPC
 /// instances and the ICAPS-2021 constraint problems, with horizon, variables and assertions.
-pub fn run_solve(corpus: &Path, timeout: f64) -> u8 {
+/// A solver's result on one task: seconds and plan length (or why there is none).
+#[derive(Debug, Clone)]
+enum Run {
+    Plan { secs: f64, len: usize, steps: usize },
+    Failed(String),
+}
+
+impl Run {
+    fn cell(&self) -> String {
+        match self {
+            Run::Plan { secs, len, .. } => format!("{secs:>7.2} s {len:>4}"),
+            Run::Failed(why) => format!("{why:>14}"),
+        }
+    }
+    fn secs(&self) -> Option<f64> {
+        match self {
+            Run::Plan { secs, .. } => Some(*secs),
+            Run::Failed(_) => None,
+        }
+    }
+}
+
+/// castl on a ground task with one outlet and semantics: search from horizon 0.
+fn castl_run<O: crate::encode::Outlet>(
+    g: &crate::ground::Grounded,
+    outlet: O,
+    sem: crate::encode::Semantics,
+    timeout: f64,
+    t0: Instant,
+) -> Run {
+    use crate::encode::Encoder;
+    let deadline = t0 + std::time::Duration::from_secs_f64(timeout);
+    let mut e = Encoder::new(g, outlet);
+    e.set_semantics(sem);
+    match super::solve::search(&mut e, 200, Some(deadline), &mut |_, _, _| {}) {
+        super::solve::Outcome::Plan { horizon, actions } => Run::Plan {
+            secs: t0.elapsed().as_secs_f64(),
+            len: actions.len(),
+            steps: horizon,
+        },
+        super::solve::Outcome::Timeout { reached } => {
+            Run::Failed(format!(">{timeout}s (h{reached})"))
+        }
+        super::solve::Outcome::NoPlan { .. } => Run::Failed("no plan".into()),
+    }
+}
+
+/// Fast Downward (from `pip install up-fast-downward`) on a PDDL pair, with a time limit.
+fn fd_run(fd: &Path, python: &str, alias: &str, d: &Path, p: &Path, timeout: f64) -> Run {
+    use std::process::{Command, Stdio};
+    let dir = std::env::temp_dir().join(format!("castl-bench-fd-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    if std::fs::create_dir_all(&dir).is_err() {
+        return Run::Failed("no temp dir".into());
+    }
+    // FD runs in its own directory (it writes `sas_plan` there): give it absolute paths.
+    let (Ok(d), Ok(p)) = (std::fs::canonicalize(d), std::fs::canonicalize(p)) else {
+        return Run::Failed("no such file".into());
+    };
+    let t0 = Instant::now();
+    let child = Command::new(python)
+        .arg(fd)
+        .args(["--alias", alias])
+        .arg(&d)
+        .arg(&p)
+        .current_dir(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn();
+    let Ok(mut child) = child else {
+        return Run::Failed("cannot run".into());
+    };
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(st)) => break Some(st),
+            Ok(None) if t0.elapsed().as_secs_f64() > timeout => {
+                let _ = child.kill();
+                let _ = child.wait();
+                break None;
+            }
+            Ok(None) => std::thread::sleep(std::time::Duration::from_millis(5)),
+            Err(_) => break None,
+        }
+    };
+    let secs = t0.elapsed().as_secs_f64();
+    let plan = std::fs::read_to_string(dir.join("sas_plan")).ok();
+    let _ = std::fs::remove_dir_all(&dir);
+    match (status, plan) {
+        (None, _) => Run::Failed(format!(">{timeout}s")),
+        (Some(_), Some(text)) => {
+            let len = text
+                .lines()
+                .filter(|l| l.trim_start().starts_with('('))
+                .count();
+            Run::Plan {
+                secs,
+                len,
+                steps: len,
+            }
+        }
+        (Some(st), None) => Run::Failed(format!("exit {}", st.code().unwrap_or(-1))),
+    }
+}
+
+/// Where up-fast-downward keeps `fast-downward.py`, asked of the interpreter.
+pub(super) fn fd_script(python: &str) -> Option<PathBuf> {
+    let o = std::process::Command::new(python)
+        .args([
+            "-c",
+            "import os, up_fast_downward as u; print(os.path.join(os.path.dirname(u.__file__), 'downward', 'fast-downward.py'))",
+        ])
+        .output()
+        .ok()?;
+    let path = PathBuf::from(String::from_utf8_lossy(&o.stdout).trim());
+    path.is_file().then_some(path)
+}
+
+pub fn run_solve(corpus: &Path, timeout: f64, python: Option<&str>) -> u8 {
+    use crate::back::sat::SatOutlet;
+    use crate::encode::Semantics;
     use crate::ground::ground;
-    println!(
-        "castl bench solve: corpus {}, {timeout} s per task",
+    outln!(
+        "castl bench solve: corpus {}, {timeout} s per task and solver",
         corpus.display()
     );
-    println!("\ngrounding (blocksworld, classical-domains-large-untyped)");
-    println!(
+    outln!("\ngrounding (blocksworld, classical-domains-large-untyped)");
+    outln!(
         "{:<28} {:>8} {:>10} {:>10} {:>12} {:>14}",
-        "problem", "blocks", "fluents", "actions", "ground", "per action"
+        "problem",
+        "blocks",
+        "fluents",
+        "actions",
+        "ground",
+        "per action"
     );
     let big = corpus.join("01-blocksworld/classical-domains-large-untyped");
     for (f, n) in [
@@ -184,14 +308,14 @@ pub fn run_solve(corpus: &Path, timeout: f64) -> u8 {
     ] {
         let mut s = Session::new();
         let Some(task) = load(&mut s, &big.join("domain.pddl"), &big.join(f)) else {
-            println!("{f:<28} (not in this corpus)");
+            outln!("{f:<28} (not in this corpus)");
             continue;
         };
         let t = Instant::now();
         let g = ground(&task, None, &Scene::default(), &mut s.diags);
         let dt = t.elapsed().as_secs_f64();
         if let Some(g) = g {
-            println!(
+            outln!(
                 "{f:<28} {n:>8} {:>10} {:>10} {:>9.1} ms {:>11.2} µs",
                 g.fluents.len(),
                 g.actions.len(),
@@ -200,13 +324,18 @@ pub fn run_solve(corpus: &Path, timeout: f64) -> u8 {
             );
         }
     }
-    let mut tasks: Vec<(String, PathBuf, PathBuf)> = Vec::new();
+    let fd = python.and_then(|py| fd_script(py).map(|f| (py, f)));
+    if python.is_some() && fd.is_none() {
+        outln!("\n(the interpreter has no up_fast_downward: pip install up-fast-downward)");
+    }
+    let mut tasks: Vec<(String, PathBuf, PathBuf, bool)> = Vec::new();
     let typed = corpus.join("01-blocksworld/ipc2000-4ops-typed");
-    for i in [4, 8, 10, 15, 20] {
+    for i in [4, 8, 10, 15, 20, 25, 30, 35] {
         tasks.push((
             format!("blocksworld instance-{i}"),
             typed.join("domain.pddl"),
             typed.join(format!("instances/instance-{i}.pddl")),
+            false,
         ));
     }
     let icaps = corpus.join("03-ipc2006-pddl3/icaps2021-hard-constraints-classical");
@@ -217,61 +346,249 @@ pub fn run_solve(corpus: &Path, timeout: f64) -> u8 {
         } else {
             dir.join("domain.pddl")
         };
-        tasks.push((format!("icaps2021 {d} p01"), dom, dir.join("p01.pddl")));
+        tasks.push((
+            format!("icaps2021 {d} p01"),
+            dom,
+            dir.join("p01.pddl"),
+            true,
+        ));
     }
-    println!("\nsolving (step-optimal, sequential; z3)");
-    println!(
-        "{:<28} {:>9} {:>9} {:>10} {:>8} {:>10} {:>12} {:>10}",
-        "task", "fluents", "actions", "ground", "horizon", "vars", "assertions", "solve"
+    outln!(
+        "\nsolving: time (s) and plan length. castl sat and z3: sequential, step-optimal; sat par: \
+∀-step parallel (steps in brackets); FD opt: seq-opt-lmcut (optimal); FD lama: lama-first \
+(satisficing). FD's time is the whole planner run (translate, preprocess, search, Python start)."
     );
-    for (name, d, p) in tasks {
+    outln!(
+        "{:<26} {:>6} {:>7} {:>14} {:>19} {:>14} {:>14} {:>14} {:>9}",
+        "task",
+        "fluent",
+        "action",
+        "castl sat",
+        "castl sat par",
+        "castl z3",
+        "FD opt",
+        "FD lama",
+        "FDopt/sat"
+    );
+    for (name, d, p, constrained) in tasks {
         let mut s = Session::new();
         let checked = super::check::load_checked(&mut s, &d, Some(&p), None, None);
         let (Some(task), Some(spec)) = (checked.parsed.into_task(), checked.spec) else {
-            println!(
-                "{name:<28} (not readable: {} errors)",
+            outln!(
+                "{name:<26} (not readable: {} errors)",
                 s.diags.error_count()
             );
             continue;
         };
-        let t = Instant::now();
+        let t0 = Instant::now();
         let Some(g) = ground(&task, Some(&spec), &Scene::default(), &mut s.diags) else {
-            println!("{name:<28} (not groundable)");
+            outln!("{name:<26} (not groundable)");
             continue;
         };
-        let tg = t.elapsed().as_secs_f64();
-        let row = solve_row(&g, timeout);
-        println!(
-            "{name:<28} {:>9} {:>9} {:>7.1} ms {row}",
+        let sat = castl_run(&g, SatOutlet::new(None), Semantics::Sequential, timeout, t0);
+        let t1 = Instant::now();
+        let g1 = ground(&task, Some(&spec), &Scene::default(), &mut s.diags);
+        let par = match &g1 {
+            Some(g1) => castl_run(g1, SatOutlet::new(None), Semantics::ForallStep, timeout, t1),
+            None => Run::Failed("-".into()),
+        };
+        let par_cell = match &par {
+            Run::Plan { steps, .. } => format!("{} [{steps:>3}]", par.cell()),
+            r => format!("{:>19}", r.cell()),
+        };
+        let z3 = z3_run(&task, &spec, timeout);
+        // FD reads no PDDL3 constraints: constrained tasks go through castl's compile-away
+        // (its time, about a millisecond, is not counted).
+        let compiled = if constrained {
+            compiled_files(&g, &task)
+        } else {
+            Some((d.clone(), p.clone()))
+        };
+        let (opt, lama) = match (&fd, &compiled) {
+            (None, _) => (Run::Failed("-".into()), Run::Failed("-".into())),
+            (Some(_), None) => (Run::Failed("no compile".into()), Run::Failed("-".into())),
+            (Some((py, fd)), Some((cd, cp))) => (
+                fd_run(fd, py, "seq-opt-lmcut", cd, cp, timeout),
+                fd_run(fd, py, "lama-first", cd, cp, timeout),
+            ),
+        };
+        let ratio = match (opt.secs(), sat.secs()) {
+            (Some(a), Some(b)) if b > 0.0 => format!("{:>8.1}x", a / b),
+            _ => format!("{:>9}", "-"),
+        };
+        outln!(
+            "{name:<26} {:>6} {:>7} {} {par_cell} {} {} {} {ratio}",
             g.fluents.len(),
             g.actions.len(),
-            tg * 1e3
+            sat.cell(),
+            z3.cell(),
+            opt.cell(),
+            lama.cell()
+        );
+    }
+    if fd.is_none() {
+        outln!(
+            "\n(no Fast Downward: pass --python PY for an interpreter with `pip install up-fast-downward`)"
         );
     }
     EXIT_OK
 }
 
+/// The task compiled to classical PDDL, in a temporary directory.
+fn compiled_files(g: &crate::ground::Grounded, task: &Task) -> Option<(PathBuf, PathBuf)> {
+    use crate::back::classical::{Options, compile};
+    let c = compile(g, &task.domain.name, &task.problem.name, Options::default()).ok()?;
+    let dir = std::env::temp_dir().join(format!("castl-bench-cl-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).ok()?;
+    std::fs::write(dir.join("domain.pddl"), &c.domain).ok()?;
+    std::fs::write(dir.join("problem.pddl"), &c.problem).ok()?;
+    Some((dir.join("domain.pddl"), dir.join("problem.pddl")))
+}
+
+const UP_COMPILE: &str = r#"
+import sys, time
+from unified_planning.io import PDDLReader, PDDLWriter
+import unified_planning.shortcuts as up
+from unified_planning.engines.compilers import TrajectoryConstraintsRemover
+from unified_planning.engines import CompilationKind
+up.get_environment().credits_stream = None
+d, p = sys.argv[1], sys.argv[2]
+try:
+    pb = PDDLReader().parse_problem(d, p)
+except Exception as e:
+    print("unreadable", type(e).__name__); sys.exit(0)
+t = time.perf_counter()
+res = TrajectoryConstraintsRemover().compile(pb, CompilationKind.TRAJECTORY_CONSTRAINTS_REMOVING)
+w = PDDLWriter(res.problem)
+text = w.get_domain() + w.get_problem()
+dt = time.perf_counter() - t
+print("ok", len(res.problem.actions), len(text.encode()), dt)
+"#;
+
+/// `castl bench compile`: castl's compile-away against unified-planning's
+/// `TrajectoryConstraintsRemover` on the ICAPS-2021 problems, in one run.
+pub fn run_compile(corpus: &Path, python: Option<&str>) -> u8 {
+    use crate::back::classical::{Options, compile};
+    outln!(
+        "castl bench compile: constraints compiled away, corpus {}. Times exclude parsing; castl's includes grounding.",
+        corpus.display()
+    );
+    outln!(
+        "{:<22} {:>9} {:>8} {:>9} {:>10} {:>12} {:>9} {:>10} {:>10} {:>8}",
+        "task",
+        "castl",
+        "actions",
+        "pre lits",
+        "bytes",
+        "UP",
+        "actions",
+        "bytes",
+        "time ratio",
+        "size"
+    );
+    let icaps = corpus.join("03-ipc2006-pddl3/icaps2021-hard-constraints-classical");
+    for d in ["openstacks", "rovers", "storage", "tpp", "trucks"] {
+        for pn in ["p01", "p02", "p03"] {
+            let dir = icaps.join(d);
+            let dom = if dir.join(format!("domain-{pn}.pddl")).is_file() {
+                dir.join(format!("domain-{pn}.pddl"))
+            } else {
+                dir.join("domain.pddl")
+            };
+            let prob = dir.join(format!("{pn}.pddl"));
+            let name = format!("{d} {pn}");
+            let mut s = Session::new();
+            let checked = super::check::load_checked(&mut s, &dom, Some(&prob), None, None);
+            let (Some(task), Some(spec)) = (checked.parsed.into_task(), checked.spec) else {
+                outln!("{name:<22} (not in this corpus)");
+                continue;
+            };
+            let runs = 5;
+            let mut times = Vec::new();
+            let mut out = None;
+            for _ in 0..runs {
+                let t = Instant::now();
+                let g = crate::ground::ground(&task, Some(&spec), &Scene::default(), &mut s.diags);
+                let c = g.and_then(|g| {
+                    compile(
+                        &g,
+                        &task.domain.name,
+                        &task.problem.name,
+                        Options::default(),
+                    )
+                    .ok()
+                });
+                times.push(t.elapsed().as_secs_f64());
+                out = c;
+            }
+            let Some(c) = out else {
+                outln!("{name:<22} (castl cannot compile it)");
+                continue;
+            };
+            let ct = median(times);
+            let bytes = c.domain.len() + c.problem.len();
+            let peer = python.and_then(|py| {
+                let o = std::process::Command::new(py)
+                    .args(["-c", UP_COMPILE])
+                    .arg(&dom)
+                    .arg(&prob)
+                    .output()
+                    .ok()?;
+                let text = String::from_utf8_lossy(&o.stdout).into_owned();
+                let w: Vec<&str> = text.split_whitespace().collect();
+                match w.as_slice() {
+                    ["ok", a, b, t] => Some(Ok((
+                        a.parse::<usize>().ok()?,
+                        b.parse::<usize>().ok()?,
+                        t.parse::<f64>().ok()?,
+                    ))),
+                    ["unreadable", why] => Some(Err(format!("unreadable ({why})"))),
+                    _ => Some(Err("failed".into())),
+                }
+            });
+            let peer_cols = match peer {
+                Some(Ok((a, b, t))) => format!(
+                    "{:>9.1} ms {a:>9} {b:>10} {:>9.0}x {:>7.2}x",
+                    t * 1e3,
+                    t / ct,
+                    b as f64 / bytes as f64
+                ),
+                Some(Err(why)) => format!("{why:>34}"),
+                None => format!("{:>34}", "(no --python)"),
+            };
+            outln!(
+                "{name:<22} {:>6.2} ms {:>8} {:>9} {bytes:>10} {peer_cols}",
+                ct * 1e3,
+                c.stats.actions,
+                c.stats.precondition_literals,
+            );
+        }
+    }
+    EXIT_OK
+}
+
 #[cfg(feature = "z3")]
-fn solve_row(g: &crate::ground::Grounded, timeout: f64) -> String {
-    use crate::encode::Encoder;
-    let t = Instant::now();
-    let deadline = t + std::time::Duration::from_secs_f64(timeout);
+fn z3_run(task: &Task, spec: &crate::ir::spec::Spec, timeout: f64) -> Run {
+    let t0 = Instant::now();
     let ms = (timeout * 1000.0) as u32;
-    let mut e = Encoder::new(g, crate::back::z3::Z3Outlet::new(Some(ms)));
-    let outcome = super::solve::search(&mut e, 200, Some(deadline), &mut |_, _, _| {});
-    let dt = t.elapsed().as_secs_f64();
-    let h = match outcome {
-        super::solve::Outcome::Plan { horizon, .. } => format!("{horizon}"),
-        super::solve::Outcome::Timeout { reached } => format!(">{reached}"),
-        super::solve::Outcome::NoPlan { bound, .. } => format!("none<={bound}"),
+    let Some(g) = crate::ground::ground(
+        task,
+        Some(spec),
+        &Scene::default(),
+        &mut crate::diag::Diagnostics::new(),
+    ) else {
+        return Run::Failed("-".into());
     };
-    format!(
-        "{h:>8} {:>10} {:>12} {:>8.2} s",
-        e.size.vars, e.size.assertions, dt
+    castl_run(
+        &g,
+        crate::back::z3::Z3Outlet::new(Some(ms)),
+        crate::encode::Semantics::Sequential,
+        timeout,
+        t0,
     )
 }
 
 #[cfg(not(feature = "z3"))]
-fn solve_row(_: &crate::ground::Grounded, _: f64) -> String {
-    "(build with --features z3 to solve)".to_string()
+fn z3_run(_: &Task, _: &crate::ir::spec::Spec, _: f64) -> Run {
+    Run::Failed("(no z3 build)".into())
 }

@@ -44,3 +44,83 @@ pub fn run_smtlib(t: &TaskArgs, opts: Options, output: Option<&Path>) -> u8 {
     let text = std::mem::take(&mut e.out.text);
     finish(s, output, &text)
 }
+
+/// The task with its constraints compiled away, or the diagnostics of what cannot be.
+pub fn classical(
+    s: &mut Session,
+    p: &super::plan_task::Prepared,
+    no_conditional_effects: bool,
+) -> Option<crate::back::classical::Classical> {
+    use crate::back::classical::{Options, compile};
+    use crate::diag::{Diagnostic, codes};
+    match compile(
+        &p.grounded,
+        &p.task.domain.name,
+        &p.task.problem.name,
+        Options {
+            no_conditional_effects,
+        },
+    ) {
+        Ok(c) => {
+            if c.stats.soft_left_out > 0 {
+                eprintln!(
+                    "note: {} soft constraint(s) (preferences) left out: classical PDDL has no preferences",
+                    c.stats.soft_left_out
+                );
+            }
+            Some(c)
+        }
+        Err(bad) => {
+            for b in bad {
+                let gc = &p.grounded.constraints[b.constraint];
+                let c = &p.spec.constraints[gc.index];
+                let msg = format!(
+                    "unsupported in classical PDDL: `{}` counts steps, which needs a counter the compilation does not build",
+                    b.what
+                );
+                let d = match c.loc.0 {
+                    Some(sp) => {
+                        Diagnostic::error(codes::UNSUPPORTED, sp, msg).with_label("this constraint")
+                    }
+                    None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
+                };
+                s.diags.push(d.with_help(
+                    "`castl solve` handles step-counting constraints; or compile without this one",
+                ));
+            }
+            s.print_diagnostics();
+            None
+        }
+    }
+}
+
+/// `castl compile --target pddl -o DIR`.
+pub fn run_pddl(t: &TaskArgs, no_conditional_effects: bool, dir: &Path) -> u8 {
+    let mut s = Session::new();
+    let p = match prepare(&mut s, t) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let Some(c) = classical(&mut s, &p, no_conditional_effects) else {
+        return super::EXIT_BAD_INPUT;
+    };
+    let write = |name: &str, text: &str| -> Result<(), String> {
+        std::fs::create_dir_all(dir)
+            .and_then(|_| std::fs::write(dir.join(name), text))
+            .map_err(|e| format!("{}: {e}", dir.join(name).display()))
+    };
+    if let Err(e) = write("domain.pddl", &c.domain).and_then(|_| write("problem.pddl", &c.problem))
+    {
+        eprintln!("error[E0901]: cannot write {e}");
+        return super::EXIT_BAD_INPUT;
+    }
+    eprintln!(
+        "wrote {}/domain.pddl and problem.pddl: {} actions ({} dropped), {} monitor fluents, {} precondition literals",
+        dir.display(),
+        c.stats.actions,
+        c.stats.dropped,
+        c.stats.monitors,
+        c.stats.precondition_literals
+    );
+    super::EXIT_OK
+}

@@ -16,6 +16,7 @@ mod bench;
 pub mod check;
 mod compile;
 mod fmt;
+mod plan;
 mod plan_task;
 pub mod solve;
 pub mod validate;
@@ -60,15 +61,33 @@ pub enum Format {
 pub enum BenchCommand {
     /// Ground growing blocksworld tasks; ground and solve IPC and ICAPS-2021 constraint tasks.
     #[command(
-        after_help = "Example:\n  cargo run --release --features z3 -- bench solve --timeout 60"
+        after_help = "Example:\n  python3 -m venv /tmp/fd && /tmp/fd/bin/pip install up-fast-downward\n  \
+cargo run --release --features z3 -- bench solve --timeout 60 --python /tmp/fd/bin/python"
     )]
     Solve {
         /// The benchmark corpus (default: $CASTL_CORPUS or ../shared/corpus).
         #[arg(long)]
         corpus: Option<PathBuf>,
-        /// Seconds per task.
+        /// Seconds per task and solver.
         #[arg(long, default_value_t = 60.0)]
         timeout: f64,
+        /// A Python interpreter with `pip install up-fast-downward`, to race Fast Downward.
+        #[arg(long)]
+        python: Option<String>,
+    },
+    /// Compile the ICAPS-2021 constraint problems to classical PDDL with castl and with
+    /// unified-planning's TrajectoryConstraintsRemover: time and output size.
+    #[command(
+        after_help = "Example:\n  python3 -m venv /tmp/up && /tmp/up/bin/pip install unified-planning==1.3.0\n  \
+cargo run --release -- bench compile --python /tmp/up/bin/python"
+    )]
+    Compile {
+        /// The benchmark corpus (default: $CASTL_CORPUS or ../shared/corpus).
+        #[arg(long)]
+        corpus: Option<PathBuf>,
+        /// A Python interpreter with `pip install unified-planning`.
+        #[arg(long)]
+        python: Option<String>,
     },
     /// Validate the corpus's longest plans with castl and with unified-planning's validator.
     #[command(
@@ -109,6 +128,8 @@ pub struct TaskArgs {
 pub enum Target {
     /// SMT-LIB 2.6 (QF_UF), read by z3, cvc5 and yices.
     Smtlib,
+    /// Classical PDDL with every constraint compiled away, for any classical planner.
+    Pddl,
 }
 
 /// The surface forms of a constraint spec.
@@ -198,7 +219,9 @@ Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
 castl compile domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl --target smtlib --horizon 6 --incremental\n\n\
 --horizon N means N steps (states 0..N, at most one action per step): satisfiable exactly when\n\
 a plan of at most N actions exists. --incremental checks every horizon 0..N in one script.\n\
-Exit codes: 0 written, 2 bad input."
+--target pddl writes DIR/domain.pddl and DIR/problem.pddl (-o DIR): the task with its\n\
+constraints compiled away, solvable by any classical planner; every plan of it satisfies them.\n\
+Exit codes: 0 written, 2 bad input (or a constraint the target cannot express)."
     )]
     Compile {
         #[command(flatten)]
@@ -206,13 +229,51 @@ Exit codes: 0 written, 2 bad input."
         /// What to write.
         #[arg(long, value_enum)]
         target: Target,
-        /// The number of steps.
-        #[arg(long)]
-        horizon: usize,
-        /// Check every horizon 0..N in one script.
+        /// The number of steps (smtlib).
+        #[arg(long, required_if_eq("target", "smtlib"))]
+        horizon: Option<usize>,
+        /// Check every horizon 0..N in one script (smtlib).
         #[arg(long)]
         incremental: bool,
-        /// Write to this file instead of stdout.
+        /// Compile conditional effects out too, for planners without them (pddl): one action
+        /// per combination of an action's effect conditions, 2^k for k conditions.
+        #[arg(long)]
+        no_conditional_effects: bool,
+        /// Write to this file (smtlib; default stdout) or into this directory (pddl).
+        #[arg(short, long, required_if_eq("target", "pddl"))]
+        output: Option<PathBuf>,
+    },
+    /// Plan with an external classical planner: compile the constraints away, run it, map its
+    /// plan back and validate it against the original task and constraints.
+    #[command(
+        after_help = "Examples:\n  castl plan domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl \\\n      \
+--spec domains/blocksworld/specs/p04-impl-glob.spec --planner fd\n  \
+castl plan D P --spec S --planner 'my-planner {domain} {problem} {plan}'\n\n\
+--planner fd runs Fast Downward from `pip install up-fast-downward` (with --python PY, default\n\
+python3), lama-first unless --planner-args says otherwise. Any other command has {domain},\n\
+{problem} and {plan} replaced by paths in a temporary directory (kept with --keep).\n\
+Exit codes: 0 plan (validated), 1 no plan (the planner proved there is none), 2 bad input,\n\
+3 the planner's plan fails validation, 4 the planner crashed or gave no answer, 5 time out."
+    )]
+    Plan {
+        #[command(flatten)]
+        task: TaskArgs,
+        /// `fd` (Fast Downward), or a command with {domain}, {problem}, {plan}.
+        #[arg(long)]
+        planner: String,
+        /// Arguments for the fd preset, instead of `--alias lama-first`.
+        #[arg(long, allow_hyphen_values = true)]
+        planner_args: Option<String>,
+        /// The Python with up-fast-downward, for --planner fd.
+        #[arg(long, default_value = "python3")]
+        python: String,
+        /// Give the planner this many seconds.
+        #[arg(long)]
+        timeout: Option<f64>,
+        /// Keep the temporary directory (its path goes to stderr).
+        #[arg(long)]
+        keep: bool,
+        /// Write the plan to this file instead of stdout.
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
@@ -304,16 +365,52 @@ pub fn run(cli: Cli) -> u8 {
             horizon,
             incremental,
             output,
+            ..
         } => compile::run_smtlib(
             &task,
             compile::Options {
-                horizon,
+                horizon: horizon.unwrap_or(0),
                 incremental,
             },
             output.as_deref(),
         ),
-        Command::Bench(BenchCommand::Solve { corpus, timeout }) => {
-            bench::run_solve(&corpus_dir(corpus), timeout)
+        Command::Compile {
+            task,
+            target: Target::Pddl,
+            no_conditional_effects,
+            output,
+            ..
+        } => compile::run_pddl(
+            &task,
+            no_conditional_effects,
+            output.as_deref().unwrap_or(Path::new(".")),
+        ),
+        Command::Plan {
+            task,
+            planner,
+            planner_args,
+            python,
+            timeout,
+            keep,
+            output,
+        } => plan::run(
+            &task,
+            &plan::PlanOptions {
+                planner,
+                planner_args,
+                python,
+                timeout,
+                keep,
+            },
+            output.as_deref(),
+        ),
+        Command::Bench(BenchCommand::Solve {
+            corpus,
+            timeout,
+            python,
+        }) => bench::run_solve(&corpus_dir(corpus), timeout, python.as_deref()),
+        Command::Bench(BenchCommand::Compile { corpus, python }) => {
+            bench::run_compile(&corpus_dir(corpus), python.as_deref())
         }
         Command::Bench(BenchCommand::Validate {
             corpus,

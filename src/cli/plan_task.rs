@@ -9,7 +9,6 @@ use crate::ir::spec::Spec;
 
 /// A task ready to encode.
 #[derive(Debug)]
-#[cfg_attr(not(feature = "z3"), allow(dead_code))]
 pub struct Prepared {
     pub task: Task,
     pub spec: Spec,
@@ -47,4 +46,28 @@ fn prepare_quiet(s: &mut Session, t: &TaskArgs) -> Option<Prepared> {
         scene: checked.scene,
         grounded,
     })
+}
+
+/// The plan made of ground actions (indices into `grounded.actions`), as the validator reads it.
+pub fn plan_of(p: &Prepared, actions: &[usize]) -> crate::front::plan::Plan {
+    let g = &p.grounded;
+    let steps = actions
+        .iter()
+        .enumerate()
+        .map(|(i, &a)| {
+            let ga = &g.actions[a];
+            let k = p.task.domain.action(ga.schema).params.len();
+            crate::front::plan::Step {
+                action: ga.schema,
+                args: ga.args[..k].to_vec(),
+                text: ga.name.clone(),
+                line: i + 1,
+                span: crate::diag::Span::new(crate::diag::FileId(0), 0, 0),
+            }
+        })
+        .collect();
+    crate::front::plan::Plan {
+        steps,
+        claimed_cost: None,
+    }
 }

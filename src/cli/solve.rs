@@ -6,7 +6,6 @@ use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Session, TaskArgs, write_out
 use crate::back::spec::{statement_dsl, unlower_one};
 use crate::diag::{Diagnostic, codes};
 use crate::encode::{Answer, Encoder, Outlet, Semantics};
-use crate::front::plan::{Plan, Step};
 use crate::ir::fmt_number;
 use crate::validate::{Options, validate};
 use std::fmt::Write;
@@ -192,25 +191,7 @@ fn solve_with<O: Outlet>(
     match outcome {
         Outcome::Plan { horizon, actions } => {
             let g = &p.grounded;
-            let steps: Vec<Step> = actions
-                .iter()
-                .enumerate()
-                .map(|(i, &a)| {
-                    let ga = &g.actions[a];
-                    let k = p.task.domain.action(ga.schema).params.len();
-                    Step {
-                        action: ga.schema,
-                        args: ga.args[..k].to_vec(),
-                        text: ga.name.clone(),
-                        line: i + 1,
-                        span: crate::diag::Span::new(crate::diag::FileId(0), 0, 0),
-                    }
-                })
-                .collect();
-            let plan = Plan {
-                steps,
-                claimed_cost: None,
-            };
+            let plan = super::plan_task::plan_of(p, &actions);
             let v = validate(&p.task, Some(&p.spec), &p.scene, &plan, Options::default());
             if !v.valid {
                 eprintln!(

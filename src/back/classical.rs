@@ -1,0 +1,686 @@
+//! Classical PDDL with the constraints compiled away, for any classical planner.
+//!
+//! Regression, without automata (Percassi and Gerevini 2019, "TCORE"; Bonassi et al. 2021),
+//! on the ground task: every ground action becomes a 0-ary action, and each constraint
+//! changes only the actions whose effects touch a fluent it reads.
+//!
+//! - `always φ`: φ must hold initially; an action touching φ gets the precondition R(φ, a),
+//!   the regression of φ through its effects. Conjuncts the action does not touch are left
+//!   out (they hold before it, so they hold after).
+//! - `sometime φ`: a monitor set by `(when R(φ, a) ...)`, required in the goal.
+//! - `at-most-once φ`: a monitor "φ has held"; an action may not make φ true again once it
+//!   held and became false.
+//! - `sometime-before φ ψ`: a monitor "ψ has held"; an action making φ true needs it.
+//! - `sometime-after φ ψ`: a monitor "φ is waiting for ψ", which the goal requires false.
+//! - `at end φ`: a goal. Implications: state-conditioned ones add the condition to the
+//!   matching actions' preconditions, forbidden actions are dropped, latched ones read a
+//!   monitor "φ has held".
+//! - The step-counting operators (`within`, `always-within`, `hold-during`, `hold-after`)
+//!   need counters and are rejected (E0010). Preferences (soft) are left out, and said so.
+//!
+//! An action whose new precondition is false is dropped. The output is ground: names are
+//! the ground actions' (`stack_b_a`), lower case, so that a plan maps back one to one.
+
+use crate::ground::{FluentId, G, GKind, Grounded};
+use crate::ir::spec::Reading;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+
+/// What to write.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Options {
+    /// Split actions on their conditional effects (for planners without `when`).
+    pub no_conditional_effects: bool,
+}
+
+/// A constraint part the compilation cannot express.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unsupported {
+    /// Index into `Grounded::constraints`.
+    pub constraint: usize,
+    pub what: &'static str,
+}
+
+/// The compiled task.
+#[derive(Debug, Clone)]
+pub struct Classical {
+    pub domain: String,
+    pub problem: String,
+    /// Per compiled action (in output order): its name and the ground action it stands for.
+    pub actions: Vec<(String, usize)>,
+    /// Counts, for benchmarks: actions, precondition literals, monitor fluents.
+    pub stats: Stats,
+}
+
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    pub actions: usize,
+    pub dropped: usize,
+    pub monitors: usize,
+    pub precondition_literals: usize,
+    pub soft_left_out: usize,
+}
+
+/// One effect of a compiled action, over fluents and monitors (ids above the fluents).
+#[derive(Debug, Clone)]
+struct Eff {
+    cond: G,
+    fluent: FluentId,
+    add: bool,
+}
+
+#[derive(Debug, Clone)]
+struct Act {
+    ground: usize,
+    pre: Vec<G>,
+    effects: Vec<Eff>,
+}
+
+fn fluents_of(g: &G, out: &mut Vec<FluentId>) {
+    match g {
+        G::True | G::False => {}
+        G::Lit(f, _) => out.push(*f),
+        G::And(xs) | G::Or(xs) => xs.iter().for_each(|x| fluents_of(x, out)),
+    }
+}
+
+fn eval(g: &G, state: &[bool]) -> bool {
+    match g {
+        G::True => true,
+        G::False => false,
+        G::Lit(f, p) => state[*f as usize] == *p,
+        G::And(xs) => xs.iter().all(|x| eval(x, state)),
+        G::Or(xs) => xs.iter().any(|x| eval(x, state)),
+    }
+}
+
+/// The value of fluent f after the action, as a formula of the state before it (deletes
+/// before adds: an add wins).
+fn after(effects: &[Eff], f: FluentId) -> Option<G> {
+    let adds: Vec<G> = effects
+        .iter()
+        .filter(|e| e.add && e.fluent == f)
+        .map(|e| e.cond.clone())
+        .collect();
+    let dels: Vec<G> = effects
+        .iter()
+        .filter(|e| !e.add && e.fluent == f)
+        .map(|e| e.cond.clone())
+        .collect();
+    if adds.is_empty() && dels.is_empty() {
+        return None;
+    }
+    Some(G::or(vec![
+        G::or(adds),
+        G::and(vec![G::Lit(f, true), G::or(dels).negate()]),
+    ]))
+}
+
+/// R(φ, a): φ after the action, read before it.
+fn regress(g: &G, effects: &[Eff]) -> G {
+    match g {
+        G::True | G::False => g.clone(),
+        G::Lit(f, p) => match after(effects, *f) {
+            Some(x) => {
+                if *p {
+                    x
+                } else {
+                    x.negate()
+                }
+            }
+            None => g.clone(),
+        },
+        G::And(xs) => G::and(xs.iter().map(|x| regress(x, effects)).collect()),
+        G::Or(xs) => G::or(xs.iter().map(|x| regress(x, effects)).collect()),
+    }
+}
+
+fn touches(effects: &[Eff], fl: &[FluentId]) -> bool {
+    effects.iter().any(|e| fl.contains(&e.fluent))
+}
+
+/// Compiles the constraints of a ground task away.
+pub fn compile(
+    g: &Grounded,
+    domain_name: &str,
+    problem_name: &str,
+    opts: Options,
+) -> Result<Classical, Vec<Unsupported>> {
+    let nf = g.fluents.len();
+    let mut names: Vec<String> = g.fluent_names.clone();
+    let mut init: Vec<bool> = g.init.clone();
+    let mut acts: Vec<Option<Act>> = g
+        .actions
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            Some(Act {
+                ground: i,
+                pre: vec![a.pre.clone()],
+                effects: a
+                    .effects
+                    .iter()
+                    .map(|e| Eff {
+                        cond: e.cond.clone(),
+                        fluent: e.fluent,
+                        add: e.add,
+                    })
+                    .collect(),
+            })
+        })
+        .collect();
+    let mut goal = vec![g.goal.clone()];
+    let mut impossible = false;
+    let mut bad = Vec::new();
+    let mut stats = Stats::default();
+    let mut latched: BTreeMap<G, FluentId> = BTreeMap::new();
+    // Monitor effects are computed from the original effects of each action, and added after
+    // every constraint has been read (so one constraint's monitor never reads another's).
+    let mut monitor_effects: Vec<Vec<Eff>> = vec![Vec::new(); acts.len()];
+    let original: Vec<Vec<Eff>> = acts
+        .iter()
+        .map(|a| a.as_ref().map(|a| a.effects.clone()).unwrap_or_default())
+        .collect();
+    let new_monitor = |names: &mut Vec<String>, init: &mut Vec<bool>, name: String, v: bool| {
+        names.push(name);
+        init.push(v);
+        (names.len() - 1) as FluentId
+    };
+    for (k, c) in g.constraints.iter().enumerate() {
+        if c.soft {
+            stats.soft_left_out += 1;
+            continue;
+        }
+        for (pi, part) in c.parts.iter().enumerate() {
+            let tag = format!("castl-{}-{pi}", sanitize(&c.name));
+            match part {
+                GKind::Always(phi) => {
+                    if !eval(phi, &g.init) {
+                        impossible = true;
+                    }
+                    let mut fl = Vec::new();
+                    fluents_of(phi, &mut fl);
+                    let conj: Vec<G> = match phi {
+                        G::And(xs) => xs.clone(),
+                        x => vec![x.clone()],
+                    };
+                    for (i, a) in acts.iter_mut().enumerate() {
+                        let Some(a) = a else { continue };
+                        if !touches(&original[i], &fl) {
+                            continue;
+                        }
+                        for x in &conj {
+                            let mut xf = Vec::new();
+                            fluents_of(x, &mut xf);
+                            if touches(&original[i], &xf) {
+                                a.pre.push(regress(x, &original[i]));
+                            }
+                        }
+                    }
+                }
+                GKind::AtEnd(phi) => goal.push(phi.clone()),
+                GKind::Sometime(phi) => {
+                    if eval(phi, &g.init) {
+                        continue;
+                    }
+                    let m = new_monitor(&mut names, &mut init, format!("{tag}-sometime"), false);
+                    stats.monitors += 1;
+                    let mut fl = Vec::new();
+                    fluents_of(phi, &mut fl);
+                    for (i, eff) in original.iter().enumerate() {
+                        if acts[i].is_some() && touches(eff, &fl) {
+                            monitor_effects[i].push(Eff {
+                                cond: regress(phi, eff),
+                                fluent: m,
+                                add: true,
+                            });
+                        }
+                    }
+                    goal.push(G::Lit(m, true));
+                }
+                GKind::AtMostOnce(phi) => {
+                    let held = new_monitor(
+                        &mut names,
+                        &mut init,
+                        format!("{tag}-held"),
+                        eval(phi, &g.init),
+                    );
+                    stats.monitors += 1;
+                    let mut fl = Vec::new();
+                    fluents_of(phi, &mut fl);
+                    for (i, eff) in original.iter().enumerate() {
+                        let Some(a) = &mut acts[i] else { continue };
+                        if !touches(eff, &fl) {
+                            continue;
+                        }
+                        let r = regress(phi, eff);
+                        a.pre.push(G::or(vec![
+                            G::Lit(held, false),
+                            phi.clone(),
+                            r.clone().negate(),
+                        ]));
+                        monitor_effects[i].push(Eff {
+                            cond: r,
+                            fluent: held,
+                            add: true,
+                        });
+                    }
+                }
+                GKind::SometimeBefore(phi, psi) => {
+                    if eval(phi, &g.init) {
+                        impossible = true;
+                    }
+                    let seen = new_monitor(
+                        &mut names,
+                        &mut init,
+                        format!("{tag}-seen"),
+                        eval(psi, &g.init),
+                    );
+                    stats.monitors += 1;
+                    let (mut fp, mut fq) = (Vec::new(), Vec::new());
+                    fluents_of(phi, &mut fp);
+                    fluents_of(psi, &mut fq);
+                    for (i, eff) in original.iter().enumerate() {
+                        let Some(a) = &mut acts[i] else { continue };
+                        if touches(eff, &fp) {
+                            a.pre
+                                .push(G::or(vec![regress(phi, eff).negate(), G::Lit(seen, true)]));
+                        }
+                        if touches(eff, &fq) {
+                            monitor_effects[i].push(Eff {
+                                cond: regress(psi, eff),
+                                fluent: seen,
+                                add: true,
+                            });
+                        }
+                    }
+                }
+                GKind::SometimeAfter(phi, psi) => {
+                    let waiting = eval(phi, &g.init) && !eval(psi, &g.init);
+                    let p = new_monitor(&mut names, &mut init, format!("{tag}-waiting"), waiting);
+                    stats.monitors += 1;
+                    let mut fl = Vec::new();
+                    fluents_of(phi, &mut fl);
+                    fluents_of(psi, &mut fl);
+                    for (i, eff) in original.iter().enumerate() {
+                        if acts[i].is_none() || !touches(eff, &fl) {
+                            continue;
+                        }
+                        let (rp, rq) = (regress(phi, eff), regress(psi, eff));
+                        monitor_effects[i].push(Eff {
+                            cond: G::and(vec![rp, rq.clone().negate()]),
+                            fluent: p,
+                            add: true,
+                        });
+                        monitor_effects[i].push(Eff {
+                            cond: rq,
+                            fluent: p,
+                            add: false,
+                        });
+                    }
+                    goal.push(G::Lit(p, false));
+                }
+                GKind::Implication(matches) => {
+                    for (ai, cond) in matches {
+                        match cond {
+                            None => {
+                                if acts[*ai].take().is_some() {
+                                    stats.dropped += 1;
+                                }
+                            }
+                            Some((Reading::State, phi)) => {
+                                if let Some(a) = &mut acts[*ai] {
+                                    a.pre.push(phi.clone());
+                                }
+                            }
+                            Some((Reading::Latched, phi)) => {
+                                let m = match latched.get(phi) {
+                                    Some(&m) => m,
+                                    None => {
+                                        let m = new_monitor(
+                                            &mut names,
+                                            &mut init,
+                                            format!("castl-held-{}", latched.len()),
+                                            eval(phi, &g.init),
+                                        );
+                                        stats.monitors += 1;
+                                        let mut fl = Vec::new();
+                                        fluents_of(phi, &mut fl);
+                                        for (i, eff) in original.iter().enumerate() {
+                                            if touches(eff, &fl) {
+                                                monitor_effects[i].push(Eff {
+                                                    cond: regress(phi, eff),
+                                                    fluent: m,
+                                                    add: true,
+                                                });
+                                            }
+                                        }
+                                        latched.insert(phi.clone(), m);
+                                        m
+                                    }
+                                };
+                                if let Some(a) = &mut acts[*ai] {
+                                    a.pre.push(G::Lit(m, true));
+                                }
+                            }
+                        }
+                    }
+                }
+                GKind::Within(..) => bad.push(Unsupported {
+                    constraint: k,
+                    what: "within",
+                }),
+                GKind::AlwaysWithin(..) => bad.push(Unsupported {
+                    constraint: k,
+                    what: "always-within",
+                }),
+                GKind::HoldDuring(..) => bad.push(Unsupported {
+                    constraint: k,
+                    what: "hold-during",
+                }),
+                GKind::HoldAfter(..) => bad.push(Unsupported {
+                    constraint: k,
+                    what: "hold-after",
+                }),
+            }
+        }
+    }
+    if !bad.is_empty() {
+        bad.dedup_by(|a, b| a.constraint == b.constraint);
+        return Err(bad);
+    }
+    for (i, m) in monitor_effects.into_iter().enumerate() {
+        if let Some(a) = &mut acts[i] {
+            a.effects.extend(m);
+        }
+    }
+    // Drop what can never run; simplify the rest.
+    let mut kept: Vec<Act> = Vec::new();
+    for a in acts.into_iter().flatten() {
+        let pre = G::and(a.pre.clone());
+        if pre == G::False {
+            stats.dropped += 1;
+            continue;
+        }
+        let effects: Vec<Eff> = a
+            .effects
+            .into_iter()
+            .filter(|e| e.cond != G::False)
+            .collect();
+        kept.push(Act {
+            ground: a.ground,
+            pre: vec![pre],
+            effects,
+        });
+    }
+    if opts.no_conditional_effects {
+        kept = split_conditional(kept);
+    }
+    let goal = G::and(goal);
+    let goal = if impossible { G::False } else { goal };
+    Ok(print(
+        g,
+        &names,
+        nf,
+        &init,
+        &kept,
+        &goal,
+        domain_name,
+        problem_name,
+        stats,
+    ))
+}
+
+/// Conditional effects compiled out: one action per combination of its distinct effect
+/// conditions, each with the combination in its precondition (2^k actions for k conditions).
+fn split_conditional(acts: Vec<Act>) -> Vec<Act> {
+    let mut out = Vec::new();
+    for a in acts {
+        let mut conds: Vec<G> = Vec::new();
+        for e in &a.effects {
+            if e.cond != G::True && !conds.contains(&e.cond) {
+                conds.push(e.cond.clone());
+            }
+        }
+        for bits in 0..(1u64 << conds.len().min(20)) {
+            let mut pre = a.pre.clone();
+            for (j, c) in conds.iter().enumerate() {
+                pre.push(if bits >> j & 1 == 1 {
+                    c.clone()
+                } else {
+                    c.clone().negate()
+                });
+            }
+            let pre = G::and(pre);
+            if pre == G::False {
+                continue;
+            }
+            let effects = a
+                .effects
+                .iter()
+                .filter(|e| match conds.iter().position(|c| *c == e.cond) {
+                    Some(j) => bits >> j & 1 == 1,
+                    None => true,
+                })
+                .map(|e| Eff {
+                    cond: G::True,
+                    ..e.clone()
+                })
+                .collect();
+            out.push(Act {
+                ground: a.ground,
+                pre: vec![pre],
+                effects,
+            });
+        }
+    }
+    out
+}
+
+/// A name as a PDDL identifier: lower case, letters, digits, `-` and `_`, from a letter.
+pub fn sanitize(name: &str) -> String {
+    let mut s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c.to_ascii_lowercase()
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    if !s.starts_with(|c: char| c.is_ascii_alphabetic()) {
+        s.insert_str(0, "x-");
+    }
+    s
+}
+
+fn unique(names: impl Iterator<Item = String>) -> Vec<String> {
+    let mut seen = std::collections::HashSet::new();
+    names
+        .map(|n| {
+            let mut m = n.clone();
+            let mut k = 2;
+            while !seen.insert(m.clone()) {
+                m = format!("{n}-{k}");
+                k += 1;
+            }
+            m
+        })
+        .collect()
+}
+
+struct Used {
+    negative: bool,
+    disjunctive: bool,
+    conditional: bool,
+}
+
+fn write_g(out: &mut String, g: &G, names: &[String], used: &mut Used) {
+    match g {
+        G::True => out.push_str("(and)"),
+        G::False => out.push_str("(or)"),
+        G::Lit(f, true) => {
+            let _ = write!(out, "({})", names[*f as usize]);
+        }
+        G::Lit(f, false) => {
+            used.negative = true;
+            let _ = write!(out, "(not ({}))", names[*f as usize]);
+        }
+        G::And(xs) | G::Or(xs) => {
+            out.push_str(if matches!(g, G::And(_)) {
+                "(and"
+            } else {
+                "(or"
+            });
+            if matches!(g, G::Or(_)) {
+                used.disjunctive = true;
+            }
+            for x in xs {
+                out.push(' ');
+                write_g(out, x, names, used);
+            }
+            out.push(')');
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn print(
+    g: &Grounded,
+    fluent_names: &[String],
+    nf: usize,
+    init: &[bool],
+    acts: &[Act],
+    goal: &G,
+    domain_name: &str,
+    problem_name: &str,
+    mut stats: Stats,
+) -> Classical {
+    let names = unique(fluent_names.iter().map(|n| sanitize(n)));
+    let impossible = names.len();
+    let mut names = names;
+    names.push("castl-impossible".into());
+    let act_names = unique(acts.iter().map(|a| sanitize(&g.action_names[a.ground])));
+    let costs = g.actions.iter().any(|a| a.cost != 0.0);
+    let mut used = Used {
+        negative: false,
+        disjunctive: false,
+        conditional: false,
+    };
+    let mut body = String::new();
+    for (a, name) in acts.iter().zip(&act_names) {
+        let _ = writeln!(body, "  (:action {name}");
+        body.push_str("    :parameters ()\n");
+        let pre = &a.pre[0];
+        if *pre != G::True {
+            let mut lits = Vec::new();
+            fluents_of(pre, &mut lits);
+            stats.precondition_literals += lits.len();
+            body.push_str("    :precondition ");
+            write_g(&mut body, pre, &names, &mut used);
+            body.push('\n');
+        }
+        body.push_str("    :effect (and");
+        for e in &a.effects {
+            body.push(' ');
+            let lit = if e.add {
+                format!("({})", names[e.fluent as usize])
+            } else {
+                format!("(not ({}))", names[e.fluent as usize])
+            };
+            if e.cond == G::True {
+                body.push_str(&lit);
+            } else {
+                used.conditional = true;
+                body.push_str("(when ");
+                write_g(&mut body, &e.cond, &names, &mut used);
+                let _ = write!(body, " {lit})");
+            }
+        }
+        let cost = g.actions[a.ground].cost;
+        if costs && cost != 0.0 {
+            let _ = write!(
+                body,
+                " (increase (total-cost) {})",
+                crate::ir::fmt_number(cost)
+            );
+        }
+        body.push_str("))\n");
+    }
+    // The goal's negative literals (a `sometime-after` monitor) also need the requirement.
+    let mut goal_text = String::new();
+    let goal = if *goal == G::False {
+        G::Lit(impossible as FluentId, true)
+    } else {
+        goal.clone()
+    };
+    write_g(&mut goal_text, &goal, &names, &mut used);
+    let mut reqs = vec![":strips"];
+    if used.negative {
+        reqs.push(":negative-preconditions");
+    }
+    if used.disjunctive {
+        reqs.push(":disjunctive-preconditions");
+    }
+    if used.conditional {
+        reqs.push(":conditional-effects");
+    }
+    if costs {
+        reqs.push(":action-costs");
+    }
+    let dname = format!("{}-castl", sanitize(domain_name));
+    let mut domain = String::new();
+    let _ = writeln!(
+        domain,
+        "; castl {}: the constraints of {} compiled away (ground, {} fluents, {} monitors)",
+        env!("CARGO_PKG_VERSION"),
+        domain_name,
+        nf,
+        stats.monitors
+    );
+    let _ = writeln!(domain, "(define (domain {dname})");
+    let _ = writeln!(domain, "  (:requirements {})", reqs.join(" "));
+    domain.push_str("  (:predicates");
+    for n in &names {
+        let _ = write!(domain, " ({n})");
+    }
+    domain.push_str(")\n");
+    if costs {
+        domain.push_str("  (:functions (total-cost))\n");
+    }
+    domain.push_str(&body);
+    domain.push_str(")\n");
+    let mut problem = String::new();
+    let _ = writeln!(
+        problem,
+        "(define (problem {}-castl)\n  (:domain {dname})",
+        sanitize(problem_name)
+    );
+    problem.push_str("  (:init");
+    for (f, &b) in init.iter().enumerate() {
+        if b {
+            let _ = write!(problem, " ({})", names[f]);
+        }
+    }
+    if costs {
+        problem.push_str(" (= (total-cost) 0)");
+    }
+    problem.push_str(")\n  (:goal ");
+    problem.push_str(&goal_text);
+    problem.push_str(")\n");
+    if costs {
+        problem.push_str("  (:metric minimize (total-cost))\n");
+    }
+    problem.push_str(")\n");
+    stats.actions = acts.len();
+    Classical {
+        domain,
+        problem,
+        actions: act_names
+            .into_iter()
+            .zip(acts.iter().map(|a| a.ground))
+            .collect(),
+        stats,
+    }
+}

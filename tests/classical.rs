@@ -1,0 +1,392 @@
+//! `castl compile --target pddl` and `castl plan`: the constraints compiled away. The compiled
+//! task parses back, has the same optimal plan length as the original with its constraints
+//! (castl's own SAT solver on both), and its plans, mapped back, satisfy the original
+//! constraints; a contradictory spec compiles to an unsolvable task. With Fast Downward
+//! installed (CI installs it), the ICAPS-2021 problems and the bundled cases are solved by it.
+
+mod common;
+use castl::back::classical::{Classical, Options, compile};
+use castl::back::sat::SatOutlet;
+use castl::diag::{Diagnostics, SourceMap};
+use castl::encode::{Answer, Encoder};
+use castl::front::plan::{Plan, Step};
+use castl::ground::{Grounded, ground};
+use castl::ir::Task;
+use castl::ir::scene::Scene;
+use castl::ir::spec::Spec;
+use castl::validate::{Options as VOptions, validate};
+use common::*;
+use std::path::Path;
+use std::process::Command;
+
+struct Case {
+    task: Task,
+    spec: Spec,
+    scene: Scene,
+}
+
+fn case(domain: &Path, problem: &Path, spec_text: Option<&str>, scene: Option<&Path>) -> Case {
+    let (map0, d, parsed) = parse_files(&repo(), &[domain, problem]);
+    assert!(!d.has_errors(), "{}", render(&map0, &d));
+    let task = parsed.into_task().expect("task");
+    let scene = match scene {
+        Some(p) => {
+            let t = std::fs::read_to_string(p).expect("scene");
+            let mut m = SourceMap::new();
+            let f = m.add("scene.json", t.clone());
+            castl::front::scene::parse(f, &t, &task, &mut Diagnostics::new()).expect("scene")
+        }
+        None => Scene::default(),
+    };
+    let mut constraints = castl::check::from_pddl3(&task);
+    if let Some(text) = spec_text {
+        let mut m = SourceMap::new();
+        let f = m.add("spec", text);
+        let mut dg = Diagnostics::new();
+        let ast = castl::front::spec::parse(&m, f, &mut dg)
+            .unwrap_or_else(|| panic!("{}", render(&m, &dg)));
+        let s = castl::check::check_spec(&task, &scene, &ast, &mut dg)
+            .unwrap_or_else(|| panic!("{}", render(&m, &dg)));
+        constraints.extend(s.constraints);
+    }
+    Case {
+        task,
+        spec: Spec { constraints },
+        scene,
+    }
+}
+
+fn grounded(c: &Case) -> Grounded {
+    ground(&c.task, Some(&c.spec), &c.scene, &mut Diagnostics::new()).expect("grounds")
+}
+
+/// The shortest plan of a ground task (SAT, sequential), as ground action indices.
+fn shortest(g: &Grounded, max: usize) -> Option<Vec<usize>> {
+    let mut e = Encoder::new(g, SatOutlet::new(None));
+    (0..=max).find_map(|h| (e.check(h) == Answer::Sat).then(|| e.plan(h)))
+}
+
+fn plan_of(c: &Case, g: &Grounded, actions: &[usize]) -> Plan {
+    Plan {
+        steps: actions
+            .iter()
+            .map(|&a| {
+                let ga = &g.actions[a];
+                let k = c.task.domain.action(ga.schema).params.len();
+                Step {
+                    action: ga.schema,
+                    args: ga.args[..k].to_vec(),
+                    text: ga.name.clone(),
+                    line: 0,
+                    span: castl::diag::Span::new(castl::diag::FileId(0), 0, 0),
+                }
+            })
+            .collect(),
+        claimed_cost: None,
+    }
+}
+
+/// Compiles, parses the output back, and compares optimal lengths; the compiled plan, mapped
+/// back, must satisfy the original constraints. Returns the compiled task.
+fn compiles_faithfully(name: &str, c: &Case, max: usize, opts: Options) -> Classical {
+    let g = grounded(c);
+    let out = compile(&g, &c.task.domain.name, &c.task.problem.name, opts)
+        .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+    let dir = std::env::temp_dir().join(format!("castl-cl-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    std::fs::write(dir.join("domain.pddl"), &out.domain).expect("write");
+    std::fs::write(dir.join("problem.pddl"), &out.problem).expect("write");
+    let back = case(
+        &dir.join("domain.pddl"),
+        &dir.join("problem.pddl"),
+        None,
+        None,
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(
+        back.spec.constraints.is_empty(),
+        "{name}: no constraints left"
+    );
+    let gb = grounded(&back);
+    let want = shortest(&g, max).map(|p| p.len());
+    let got = shortest(&gb, max);
+    assert_eq!(got.as_ref().map(Vec::len), want, "{name}: optimal length");
+    if let Some(p) = got {
+        // Compiled action names map back to the original ground actions.
+        let actions: Vec<usize> = p
+            .iter()
+            .map(|&a| {
+                let n = gb.actions[a].name.trim_matches(|ch| ch == '(' || ch == ')');
+                out.actions
+                    .iter()
+                    .find(|(m, _)| m == n)
+                    .unwrap_or_else(|| panic!("{name}: {n} maps back"))
+                    .1
+            })
+            .collect();
+        let v = validate(
+            &c.task,
+            Some(&c.spec),
+            &c.scene,
+            &plan_of(c, &g, &actions),
+            VOptions::default(),
+        );
+        assert!(v.valid, "{name}: {:?}", v.failures);
+    }
+    out
+}
+
+#[test]
+fn every_compilable_class_keeps_its_meaning() {
+    let bw = repo().join("domains/blocksworld");
+    let scene = bw.join("scene-p04.json");
+    for f in [
+        "p04-no",
+        "p04-impl",
+        "p04-glob",
+        "p04-impl-glob",
+        "p04-impl-glob-attr",
+    ] {
+        let text = std::fs::read_to_string(bw.join(format!("specs/{f}.spec"))).expect("spec");
+        let c = case(
+            &bw.join("domain.pddl"),
+            &bw.join("p04.pddl"),
+            Some(&text),
+            Some(&scene),
+        );
+        compiles_faithfully(f, &c, 24, Options::default());
+    }
+    let p01 = |s: &str| case(&bw.join("domain.pddl"), &bw.join("p01.pddl"), Some(s), None);
+    for (i, spec) in [
+        "always not holding(a)",
+        "never on(c, a)",
+        "sometime on(d, a)",
+        "at-most-once handempty",
+        "at-most-once holding(b)",
+        "sometime-before on(c, b), on(b, a)",
+        "sometime-after holding(b), on(b, a)",
+        "sometime-after holding(d), ontable(d)",
+        "at-end clear(d)",
+        "goal ontable(a)",
+        "forbid stack(?x, ?y) unless ontable(?y)",
+        "forbid pick-up(c) until on(b, a)",
+        "forbid pick-up(b) until holding(c)",
+        "forbid pick-up(b)",
+    ]
+    .iter()
+    .enumerate()
+    {
+        compiles_faithfully(&format!("p01-{i}"), &p01(spec), 10, Options::default());
+        let plain = compiles_faithfully(
+            &format!("p01-{i}-nce"),
+            &p01(spec),
+            10,
+            Options {
+                no_conditional_effects: true,
+            },
+        );
+        assert!(!plain.domain.contains("(when "), "{spec}");
+        assert!(!plain.domain.contains(":conditional-effects"), "{spec}");
+    }
+    let k = repo().join("domains/kitchen");
+    for f in ["p01-no", "p01-impl", "p01-glob"] {
+        let text = std::fs::read_to_string(k.join(format!("specs/{f}.spec"))).expect("spec");
+        let c = case(
+            &k.join("domain.pddl"),
+            &k.join("p01.pddl"),
+            Some(&text),
+            Some(&k.join("scene-p01.json")),
+        );
+        // Childsnack is too symmetric for step-optimal search: parse back and check size only.
+        let g = grounded(&c);
+        let out = compile(&g, "child-snack", "p01", Options::default()).expect(f);
+        assert!(out.stats.actions <= g.actions.len(), "{f}");
+    }
+}
+
+#[test]
+fn requirements_are_what_the_output_uses() {
+    let bw = repo().join("domains/blocksworld");
+    let plain = case(&bw.join("domain.pddl"), &bw.join("p01.pddl"), None, None);
+    let out = compile(&grounded(&plain), "blocks", "p01", Options::default()).expect("compiles");
+    assert!(
+        out.domain.contains("(:requirements :strips)"),
+        "{}",
+        &out.domain[..300]
+    );
+    let c = case(
+        &bw.join("domain.pddl"),
+        &bw.join("p01.pddl"),
+        Some("sometime on(d, a) and on(b, c)\nsometime-after holding(b), on(b, a)\n"),
+        None,
+    );
+    let out = compile(&grounded(&c), "blocks", "p01", Options::default()).expect("compiles");
+    assert!(out.domain.contains(":conditional-effects"));
+    assert!(out.domain.contains(":negative-preconditions"));
+}
+
+#[test]
+fn contradictory_constraints_compile_to_an_unsolvable_task() {
+    let bw = repo().join("domains/blocksworld");
+    let c = case(
+        &bw.join("domain.pddl"),
+        &bw.join("p01.pddl"),
+        Some("sometime-before on(b, a), on(c, d)\nnever on(c, d)\n"),
+        None,
+    );
+    let out = compiles_faithfully("contradiction", &c, 12, Options::default());
+    assert!(out.stats.actions > 0);
+}
+
+#[test]
+fn compiled_output_is_stable_and_snapshotted() {
+    let bw = repo().join("domains/blocksworld");
+    for f in ["p04-impl", "p04-impl-glob-attr"] {
+        let text = std::fs::read_to_string(bw.join(format!("specs/{f}.spec"))).expect("spec");
+        let c = case(
+            &bw.join("domain.pddl"),
+            &bw.join("p04.pddl"),
+            Some(&text),
+            Some(&bw.join("scene-p04.json")),
+        );
+        let a = compile(&grounded(&c), "blocks", "p04", Options::default()).expect("compiles");
+        let b = compile(&grounded(&c), "blocks", "p04", Options::default()).expect("compiles");
+        assert_eq!(a.domain, b.domain);
+        insta::with_settings!({snapshot_path => "../snapshots", prepend_module_to_snapshot => false}, {
+            insta::assert_snapshot!(format!("classical@bw-{f}"), format!("{}\n{}", a.domain, a.problem));
+        });
+    }
+}
+
+#[test]
+fn step_counting_constraints_are_named_unsupported() {
+    let o = Command::new(env!("CARGO_BIN_EXE_castl"))
+        .current_dir(repo())
+        .args([
+            "compile",
+            "domains/blocksworld/domain.pddl",
+            "domains/blocksworld/p01.pddl",
+            "--target",
+            "pddl",
+            "-o",
+        ])
+        .arg(std::env::temp_dir().join(format!("castl-cl-w-{}", std::process::id())))
+        .args(["--spec", "tests/spec/within.spec"])
+        .output()
+        .expect("run");
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("E0010") && err.contains("`within`") && err.contains("within.spec:1:1"),
+        "{err}"
+    );
+}
+
+/// The Python with up-fast-downward: `$CASTL_PYTHON`, or `python3`.
+fn fd_python() -> Option<String> {
+    let py = std::env::var("CASTL_PYTHON").unwrap_or_else(|_| "python3".into());
+    let ok = Command::new(&py)
+        .args(["-c", "import up_fast_downward"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if ok {
+        return Some(py);
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "CI must install Fast Downward (pip install up-fast-downward)"
+    );
+    eprintln!("note: no Fast Downward (pip install up-fast-downward); skipping");
+    None
+}
+
+fn castl_plan(py: &str, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_castl"))
+        .current_dir(repo())
+        .arg("plan")
+        .args(args)
+        .args(["--planner", "fd", "--python", py, "--timeout", "300"])
+        .output()
+        .expect("run")
+}
+
+#[test]
+fn fast_downward_solves_the_compiled_tasks_and_plans_validate() {
+    let Some(py) = fd_python() else { return };
+    // The bundled cases, one per class.
+    let bw = "domains/blocksworld";
+    for f in ["p04-impl", "p04-glob", "p04-impl-glob-attr"] {
+        let o = castl_plan(
+            &py,
+            &[
+                &format!("{bw}/domain.pddl"),
+                &format!("{bw}/p04.pddl"),
+                "--spec",
+                &format!("{bw}/specs/{f}.spec"),
+                "--scene",
+                &format!("{bw}/scene-p04.json"),
+            ],
+        );
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{f}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(out.contains("validated: Plan valid"), "{f}: {out}");
+    }
+    // Unsolvable: Fast Downward proves it, castl says so with exit 1.
+    let dir = std::env::temp_dir().join(format!("castl-fd-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let spec = dir.join("x.spec");
+    std::fs::write(
+        &spec,
+        "sometime-before on(b, a), on(c, d)\nnever on(c, d)\n",
+    )
+    .expect("write");
+    let o = castl_plan(
+        &py,
+        &[
+            &format!("{bw}/domain.pddl"),
+            &format!("{bw}/p01.pddl"),
+            "--spec",
+            &spec.to_string_lossy(),
+        ],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    // Every ICAPS-2021 problem: PDDL3 constraints in the problem, compiled away.
+    let Some(root) = corpus() else { return };
+    let icaps = root.join("03-ipc2006-pddl3/icaps2021-hard-constraints-classical");
+    for d in ["openstacks", "rovers", "storage", "tpp", "trucks"] {
+        for p in ["p01", "p02", "p03"] {
+            let dir = icaps.join(d);
+            let dom = if dir.join(format!("domain-{p}.pddl")).is_file() {
+                dir.join(format!("domain-{p}.pddl"))
+            } else {
+                dir.join("domain.pddl")
+            };
+            let o = castl_plan(
+                &py,
+                &[
+                    &dom.to_string_lossy(),
+                    &dir.join(format!("{p}.pddl")).to_string_lossy(),
+                ],
+            );
+            let out = String::from_utf8_lossy(&o.stdout);
+            assert_eq!(
+                o.status.code(),
+                Some(0),
+                "{d} {p}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+            assert!(out.contains("validated: Plan valid"), "{d} {p}: {out}");
+        }
+    }
+}

@@ -1,0 +1,1 @@
+soon: within 3 holding(b)
