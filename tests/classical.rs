@@ -336,6 +336,52 @@ fn fast_downward_solves_the_compiled_tasks_and_plans_validate() {
         );
         assert!(out.contains("validated: Plan valid"), "{f}: {out}");
     }
+    // Every compilable class on p01 (the operator table of tests/solve.rs), through FD.
+    let dir = std::env::temp_dir().join(format!("castl-fd-ops-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    for (i, (spec, solvable)) in [
+        ("always not holding(a)", true),
+        ("sometime on(d, a)", true),
+        ("at-most-once handempty", false),
+        ("at-most-once holding(b)", true),
+        ("sometime-before on(c, b), on(b, a)", true),
+        ("sometime-after holding(b), on(b, a)", true),
+        ("sometime-after holding(d), ontable(d)", false),
+        ("at-end clear(d)", true),
+        ("forbid stack(?x, ?y) unless ontable(?y)", false),
+        ("forbid pick-up(c) until on(b, a)", true),
+        ("forbid pick-up(b) until holding(c)", true),
+        ("forbid pick-up(b)", false),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let f = dir.join(format!("op{i}.spec"));
+        std::fs::write(&f, format!("{spec}\n")).expect("write");
+        let o = castl_plan(
+            &py,
+            &[
+                &format!("{bw}/domain.pddl"),
+                &format!("{bw}/p01.pddl"),
+                "--spec",
+                &f.to_string_lossy(),
+            ],
+        );
+        let want = if *solvable { 0 } else { 1 };
+        assert_eq!(
+            o.status.code(),
+            Some(want),
+            "{spec}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        if *solvable {
+            assert!(
+                String::from_utf8_lossy(&o.stdout).contains("validated: Plan valid"),
+                "{spec}"
+            );
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
     // Unsolvable: Fast Downward proves it, castl says so with exit 1.
     let dir = std::env::temp_dir().join(format!("castl-fd-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("dir");
