@@ -32,36 +32,41 @@ pub enum G {
 }
 
 impl G {
+    /// A conjunction, simplified: `True` parts dropped, nested conjunctions flattened. The
+    /// common case (nothing to simplify) keeps the vector it was given.
     pub fn and(parts: Vec<G>) -> G {
-        let mut out = Vec::new();
-        for p in parts {
-            match p {
-                G::True => {}
-                G::False => return G::False,
-                G::And(xs) => out.extend(xs),
-                x => out.push(x),
-            }
-        }
-        match out.len() {
-            0 => G::True,
-            1 => out.pop().unwrap_or(G::True),
-            _ => G::And(out),
-        }
+        G::junction(parts, true)
     }
     pub fn or(parts: Vec<G>) -> G {
-        let mut out = Vec::new();
-        for p in parts {
-            match p {
-                G::False => {}
-                G::True => return G::True,
-                G::Or(xs) => out.extend(xs),
-                x => out.push(x),
-            }
+        G::junction(parts, false)
+    }
+    fn junction(mut parts: Vec<G>, and: bool) -> G {
+        let (unit, zero) = if and {
+            (G::True, G::False)
+        } else {
+            (G::False, G::True)
+        };
+        let nested = |x: &G| matches!((x, and), (G::And(_), true) | (G::Or(_), false));
+        if parts.contains(&zero) {
+            return zero;
         }
-        match out.len() {
-            0 => G::False,
-            1 => out.pop().unwrap_or(G::False),
-            _ => G::Or(out),
+        if parts.iter().any(nested) {
+            let mut out = Vec::with_capacity(parts.len());
+            for p in parts {
+                match p {
+                    G::And(xs) if and => out.extend(xs),
+                    G::Or(xs) if !and => out.extend(xs),
+                    x => out.push(x),
+                }
+            }
+            parts = out;
+        }
+        parts.retain(|x| *x != unit);
+        match parts.len() {
+            0 => unit,
+            1 => parts.pop().unwrap_or(unit),
+            _ if and => G::And(parts),
+            _ => G::Or(parts),
         }
     }
     pub fn negate(self) -> G {
@@ -256,6 +261,55 @@ impl<V: Copy> AtomMap<V> {
 
 type AtomSet = AtomMap<()>;
 
+/// An action schema prepared for the reachability search: its positive precondition atoms
+/// as patterns, each also filed under the parameter after which it can be checked.
+struct Schema {
+    pats: Vec<Pattern>,
+    at_level: Vec<Vec<Pattern>>,
+    domains: Vec<std::rc::Rc<Vec<ObjId>>>,
+    types: Vec<TypeSpec>,
+}
+
+impl Schema {
+    fn new(c: &mut Ctx<'_>, params: &[Param], atoms: &[&Atom]) -> Schema {
+        let pos = |v: &str| params.iter().position(|p| p.name == v);
+        let mut pats = Vec::new();
+        let mut at_level: Vec<Vec<Pattern>> = vec![Vec::new(); params.len().max(1)];
+        for a in atoms {
+            let slots: Option<Vec<Slot>> = a
+                .args
+                .iter()
+                .map(|t| match t {
+                    Term::Obj(o) => Some(Slot::Obj(*o)),
+                    Term::Var(v) => pos(v).map(Slot::Param),
+                })
+                .collect();
+            // An atom over a variable that is not a parameter is not checked here.
+            let Some(slots) = slots else { continue };
+            let level = slots
+                .iter()
+                .map(|s| match s {
+                    Slot::Param(i) => *i,
+                    Slot::Obj(_) => 0,
+                })
+                .max()
+                .unwrap_or(0);
+            let p = Pattern {
+                pred: a.pred,
+                slots,
+            };
+            at_level[level].push(p.clone());
+            pats.push(p);
+        }
+        Schema {
+            pats,
+            at_level,
+            domains: params.iter().map(|p| c.objects(&p.ty)).collect(),
+            types: params.iter().map(|p| p.ty.clone()).collect(),
+        }
+    }
+}
+
 /// A precondition atom with its arguments resolved: objects, or positions of parameters.
 #[derive(Debug, Clone)]
 struct Pattern {
@@ -353,59 +407,57 @@ pub fn ground(
     // Relaxed reachability, driven by a worklist: every atom that becomes reachable wakes only
     // the schemas with a precondition atom of its predicate, with that atom's arguments fixed,
     // so each ground action is found once, when its last precondition atom arrives.
-    let schemas: Vec<(Vec<Param>, Vec<Atom>)> = task
+    let schemas: Vec<Schema> = task
         .domain
         .actions
         .iter()
         .map(|a| {
-            (
-                a.params.iter().chain(&a.vars).cloned().collect(),
-                positive_atoms(&a.precondition)
-                    .into_iter()
-                    .cloned()
-                    .collect(),
-            )
+            let params: Vec<Param> = a.params.iter().chain(&a.vars).cloned().collect();
+            Schema::new(&mut c, &params, &positive_atoms(&a.precondition))
         })
         .collect();
     let mut reach: AtomSet = c.init.clone();
     let mut found: Vec<Found> = vec![Found::default(); schemas.len()];
     let mut bindings: Vec<Vec<Vec<ObjId>>> = vec![Vec::new(); schemas.len()];
     let mut next = reached.len();
-    for (ai, (params, atoms)) in schemas.iter().enumerate() {
-        let atoms: Vec<&Atom> = atoms.iter().collect();
-        for b in c.enumerate(params, &atoms, &reach, &[]) {
+    let mut out: Vec<Vec<ObjId>> = Vec::new();
+    let mut fixed: Vec<Option<ObjId>> = Vec::new();
+    for (ai, sc) in schemas.iter().enumerate() {
+        fixed.clear();
+        fixed.resize(sc.types.len(), None);
+        c.enumerate(sc, &fixed, &reach, &mut out);
+        for b in out.drain(..) {
             c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut reached);
         }
     }
     while next < reached.len() {
         let atom = reached[next].clone();
         next += 1;
-        for (ai, (params, atoms)) in schemas.iter().enumerate() {
-            for pat in atoms.iter().filter(|p| p.pred == atom.pred) {
+        for (ai, sc) in schemas.iter().enumerate() {
+            for pat in sc.pats.iter().filter(|p| p.pred == atom.pred) {
                 // Unify the pattern with the new atom: fixed parameters, or no match.
-                let mut fixed: Vec<(usize, ObjId)> = Vec::new();
+                fixed.clear();
+                fixed.resize(sc.types.len(), None);
                 let mut ok = true;
-                for (t, &o) in pat.args.iter().zip(&atom.args) {
-                    match t {
-                        Term::Obj(x) => ok &= *x == o,
-                        Term::Var(v) => match params.iter().position(|p| &p.name == v) {
-                            Some(i) => match fixed.iter().find(|(j, _)| *j == i) {
-                                Some((_, y)) => ok &= *y == o,
-                                None => fixed.push((i, o)),
-                            },
-                            None => ok = false,
+                for (slot, &o) in pat.slots.iter().zip(&atom.args) {
+                    match *slot {
+                        Slot::Obj(x) => ok &= x == o,
+                        Slot::Param(i) => match fixed[i] {
+                            Some(y) => ok &= y == o,
+                            None => fixed[i] = Some(o),
                         },
                     }
                 }
                 if !ok
                     || fixed
                         .iter()
-                        .any(|&(i, o)| !c.task.is_instance(o, &params[i].ty))
+                        .zip(&sc.types)
+                        .any(|(f, ty)| f.is_some_and(|o| !c.task.is_instance(o, ty)))
                 {
                     continue;
                 }
-                let refs: Vec<&Atom> = atoms.iter().collect();
-                for b in c.enumerate(params, &refs, &reach, &fixed) {
+                c.enumerate(sc, &fixed, &reach, &mut out);
+                for b in out.drain(..) {
                     c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut reached);
                 }
             }
@@ -602,68 +654,27 @@ impl Ctx<'_> {
         bindings[ai].push(b);
     }
 
+    /// Every binding of the schema's parameters (those in `fixed` fixed) under which its
+    /// positive precondition atoms hold (statics in `:init`, fluents in `reach`), into `out`.
     fn enumerate(
-        &mut self,
-        params: &[Param],
-        atoms: &[&Atom],
+        &self,
+        sc: &Schema,
+        fixed: &[Option<ObjId>],
         reach: &AtomSet,
-        fixed: &[(usize, ObjId)],
-    ) -> Vec<Vec<ObjId>> {
-        let pos = |t: &Term| -> Option<usize> {
-            match t {
-                Term::Var(v) => params.iter().position(|p| &p.name == v),
-                Term::Obj(_) => Some(0),
-            }
-        };
-        // Each atom is checked once its last parameter is bound, as a pattern of objects and
-        // parameter positions (resolved once here, not per candidate object).
-        let mut at_level: Vec<Vec<Pattern>> = vec![Vec::new(); params.len().max(1)];
-        for a in atoms {
-            let levels: Option<Vec<usize>> = a.args.iter().map(pos).collect();
-            if let Some(ls) = levels {
-                let slots = a
-                    .args
-                    .iter()
-                    .map(|t| match t {
-                        Term::Obj(o) => Slot::Obj(*o),
-                        Term::Var(v) => {
-                            Slot::Param(params.iter().position(|p| &p.name == v).unwrap_or(0))
-                        }
-                    })
-                    .collect();
-                at_level[ls.into_iter().max().unwrap_or(0)].push(Pattern {
-                    pred: a.pred,
-                    slots,
-                });
-            }
-        }
-        let domains: Vec<std::rc::Rc<Vec<ObjId>>> = params
-            .iter()
-            .enumerate()
-            .map(|(i, p)| match fixed.iter().find(|(j, _)| *j == i) {
-                Some(&(_, o)) => std::rc::Rc::new(vec![o]),
-                None => self.objects(&p.ty),
-            })
-            .collect();
-        let mut out = Vec::new();
-        let mut cur: Vec<ObjId> = Vec::with_capacity(params.len());
-        let mut probe = GroundAtom {
-            pred: crate::ir::PredId(0),
-            args: Vec::new(),
-        };
-        if params.is_empty() {
-            let ok = at_level[0]
+        out: &mut Vec<Vec<ObjId>>,
+    ) {
+        let mut probe = self.scratch.borrow_mut();
+        if sc.types.is_empty() {
+            if sc.at_level[0]
                 .iter()
-                .all(|a| self.holds_pattern(a, &[], reach, &mut probe));
-            if ok {
+                .all(|a| self.holds_pattern(a, &[], reach, &mut probe))
+            {
                 out.push(Vec::new());
             }
-            return out;
+            return;
         }
-        self.search(
-            0, &domains, &at_level, reach, &mut cur, &mut probe, &mut out,
-        );
-        out
+        let mut cur: Vec<ObjId> = Vec::with_capacity(sc.types.len());
+        self.search(0, sc, fixed, reach, &mut cur, &mut probe, out);
     }
 
     fn holds_pattern(
@@ -686,23 +697,28 @@ impl Ctx<'_> {
     fn search(
         &self,
         i: usize,
-        domains: &[std::rc::Rc<Vec<ObjId>>],
-        at_level: &[Vec<Pattern>],
+        sc: &Schema,
+        fixed: &[Option<ObjId>],
         reach: &AtomSet,
         cur: &mut Vec<ObjId>,
         probe: &mut GroundAtom,
         out: &mut Vec<Vec<ObjId>>,
     ) {
-        for &o in domains[i].iter() {
+        let one = fixed[i].map(|o| [o]);
+        let domain: &[ObjId] = match &one {
+            Some(x) => x,
+            None => &sc.domains[i],
+        };
+        for &o in domain {
             cur.push(o);
-            let ok = at_level[i]
+            let ok = sc.at_level[i]
                 .iter()
                 .all(|a| self.holds_pattern(a, cur, reach, probe));
             if ok {
-                if i + 1 == domains.len() {
+                if i + 1 == sc.types.len() {
                     out.push(cur.clone());
                 } else {
-                    self.search(i + 1, domains, at_level, reach, cur, probe, out);
+                    self.search(i + 1, sc, fixed, reach, cur, probe, out);
                 }
             }
             cur.pop();
