@@ -6,54 +6,14 @@
 mod common;
 use castl::back::sat::SatOutlet;
 use castl::back::smtlib::TextOutlet;
-use castl::diag::{Diagnostics, SourceMap};
+use castl::diag::Diagnostics;
 use castl::encode::{Answer, Encoder, Lemma, Outlet, Semantics};
 use castl::front::plan::{Plan, Step};
 use castl::ground::{Grounded, ground};
-use castl::ir::Task;
-use castl::ir::scene::Scene;
-use castl::ir::spec::Spec;
 use castl::validate::{Options, validate};
 use common::*;
 use std::path::Path;
 use std::process::Command;
-
-struct Case {
-    task: Task,
-    spec: Spec,
-    scene: Scene,
-}
-
-fn case(domain: &Path, problem: &Path, spec_text: Option<&str>, scene: Option<&Path>) -> Case {
-    let (map0, d, parsed) = parse_files(&repo(), &[domain, problem]);
-    assert!(!d.has_errors(), "{}", render(&map0, &d));
-    let task = parsed.into_task().expect("task");
-    let scene = match scene {
-        Some(p) => {
-            let t = std::fs::read_to_string(p).expect("scene");
-            let mut m = SourceMap::new();
-            let f = m.add("scene.json", t.clone());
-            castl::front::scene::parse(f, &t, &task, &mut Diagnostics::new()).expect("scene")
-        }
-        None => Scene::default(),
-    };
-    let mut constraints = castl::check::from_pddl3(&task);
-    if let Some(text) = spec_text {
-        let mut m = SourceMap::new();
-        let f = m.add("spec", text);
-        let mut dg = Diagnostics::new();
-        let ast = castl::front::spec::parse(&m, f, &mut dg)
-            .unwrap_or_else(|| panic!("{}", render(&m, &dg)));
-        let s = castl::check::check_spec(&task, &scene, &ast, &mut dg)
-            .unwrap_or_else(|| panic!("{}", render(&m, &dg)));
-        constraints.extend(s.constraints);
-    }
-    Case {
-        task,
-        spec: Spec { constraints },
-        scene,
-    }
-}
 
 /// The live backends this build has, by name.
 fn backends() -> Vec<&'static str> {

@@ -2,6 +2,7 @@
 
 pub mod classical;
 pub mod pddl;
+pub mod pddl3;
 pub mod sat;
 pub mod smtlib;
 pub mod spec;

@@ -124,3 +124,47 @@ pub fn run_pddl(t: &TaskArgs, no_conditional_effects: bool, dir: &Path) -> u8 {
     );
     super::EXIT_OK
 }
+
+/// `castl compile --target pddl3 -o DIR`.
+pub fn run_pddl3(t: &TaskArgs, dir: &Path) -> u8 {
+    use crate::back::pddl::{print_domain, print_problem};
+    use crate::diag::{Diagnostic, codes};
+    let mut s = Session::new();
+    let p = match prepare(&mut s, t) {
+        Ok(p) => p,
+        Err(code) => return code,
+    };
+    let out = match crate::back::pddl3::lower(&p.task, &p.spec, &p.scene, &p.grounded) {
+        Ok(o) => o,
+        Err(bad) => {
+            for b in bad {
+                let c = &p.spec.constraints[b.constraint];
+                let msg = format!("unsupported in PDDL3: {}", b.what);
+                let d = match c.loc.0 {
+                    Some(sp) => {
+                        Diagnostic::error(codes::UNSUPPORTED, sp, msg).with_label("this constraint")
+                    }
+                    None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
+                };
+                s.diags
+                    .push(d.with_help("make it hard (drop `prefer`), or solve with `castl solve`"));
+            }
+            s.print_diagnostics();
+            return super::EXIT_BAD_INPUT;
+        }
+    };
+    let domain = print_domain(&out.domain);
+    let problem = print_problem(&out.domain, &out.problem);
+    let written = std::fs::create_dir_all(dir)
+        .and_then(|_| std::fs::write(dir.join("domain.pddl"), &domain))
+        .and_then(|_| std::fs::write(dir.join("problem.pddl"), &problem));
+    if let Err(e) = written {
+        eprintln!("error[E0901]: cannot write into {}: {e}", dir.display());
+        return super::EXIT_BAD_INPUT;
+    }
+    eprintln!(
+        "wrote {}/domain.pddl and problem.pddl (PDDL3)",
+        dir.display()
+    );
+    super::EXIT_OK
+}

@@ -130,6 +130,8 @@ pub enum Target {
     Smtlib,
     /// Classical PDDL with every constraint compiled away, for any classical planner.
     Pddl,
+    /// PDDL3: the constraints in a `(:constraints ...)` section, implications in the domain.
+    Pddl3,
 }
 
 /// The surface forms of a constraint spec.
@@ -221,6 +223,7 @@ castl compile domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl --tar
 a plan of at most N actions exists. --incremental checks every horizon 0..N in one script.\n\
 --target pddl writes DIR/domain.pddl and DIR/problem.pddl (-o DIR): the task with its\n\
 constraints compiled away, solvable by any classical planner; every plan of it satisfies them.\n\
+--target pddl3 writes the same pair with the constraints as PDDL3 (:constraints).\n\
 Exit codes: 0 written, 2 bad input (or a constraint the target cannot express)."
     )]
     Compile {
@@ -240,7 +243,7 @@ Exit codes: 0 written, 2 bad input (or a constraint the target cannot express)."
         #[arg(long)]
         no_conditional_effects: bool,
         /// Write to this file (smtlib; default stdout) or into this directory (pddl).
-        #[arg(short, long, required_if_eq("target", "pddl"))]
+        #[arg(short, long, required_if_eq_any([("target", "pddl"), ("target", "pddl3")]))]
         output: Option<PathBuf>,
     },
     /// Plan with an external classical planner: compile the constraints away, run it, map its
@@ -385,6 +388,12 @@ pub fn run(cli: Cli) -> u8 {
             no_conditional_effects,
             output.as_deref().unwrap_or(Path::new(".")),
         ),
+        Command::Compile {
+            task,
+            target: Target::Pddl3,
+            output,
+            ..
+        } => compile::run_pddl3(&task, output.as_deref().unwrap_or(Path::new("."))),
         Command::Plan {
             task,
             planner,

@@ -334,6 +334,75 @@ struct Ctx<'a> {
     scratch: std::cell::RefCell<GroundAtom>,
 }
 
+/// The static side of grounding, for lowerings that keep formulas lifted (PDDL3 output): the
+/// bindings a spec quantifier keeps (its filter decided as grounding decides it) and the truth
+/// of attribute tests.
+pub struct Statics<'a> {
+    c: Ctx<'a>,
+}
+
+impl std::fmt::Debug for Statics<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Statics").finish_non_exhaustive()
+    }
+}
+
+impl<'a> Statics<'a> {
+    /// For a task, its scene and its grounding (whose fluents decide what a filter's fluent
+    /// atoms mean, exactly as in `ground`).
+    pub fn new(task: &'a Task, scene: &'a Scene, g: &Grounded) -> Self {
+        let mut static_pred = vec![true; task.domain.predicates.len()];
+        for a in &task.domain.actions {
+            mark_changed(&a.effect, &mut static_pred);
+        }
+        let mut init = AtomSet::default();
+        for a in &task.problem.init {
+            init.insert(a, ());
+        }
+        let mut index = AtomMap::default();
+        for (i, f) in g.fluents.iter().enumerate() {
+            index.insert(f, i as FluentId);
+        }
+        Statics {
+            c: Ctx {
+                task,
+                scene,
+                objects_of: HashMap::default(),
+                static_pred,
+                init,
+                index,
+                scratch: std::cell::RefCell::new(GroundAtom {
+                    pred: crate::ir::PredId(0),
+                    args: Vec::new(),
+                }),
+            },
+        }
+    }
+
+    /// The bindings of a quantifier under `env` that its filter keeps.
+    pub fn quant<'s>(
+        &mut self,
+        q: &'s Quant,
+        env: &[(&'s str, ObjId)],
+    ) -> Vec<Vec<(&'s str, ObjId)>> {
+        self.c.quant(q, env)
+    }
+
+    /// Whether an attribute test holds under `env`.
+    pub fn attr(&self, t: &AttrTest, env: &[(&str, ObjId)]) -> bool {
+        self.c.attr(t, env)
+    }
+}
+
+fn mark_changed(e: &Effect, s: &mut [bool]) {
+    match e {
+        Effect::Add(a) | Effect::Del(a) => s[a.pred.0 as usize] = false,
+        Effect::And(es) => es.iter().for_each(|x| mark_changed(x, s)),
+        Effect::Forall(_, x) | Effect::When(_, x) => mark_changed(x, s),
+        Effect::IncreaseCost(_) => {}
+    }
+}
+
 /// Grounds a task and its spec. Features the encoders cannot express are errors here.
 pub fn ground(
     task: &Task,
@@ -356,16 +425,8 @@ pub fn ground(
         return None;
     }
     let mut static_pred = vec![true; task.domain.predicates.len()];
-    fn mark(e: &Effect, s: &mut [bool]) {
-        match e {
-            Effect::Add(a) | Effect::Del(a) => s[a.pred.0 as usize] = false,
-            Effect::And(es) => es.iter().for_each(|x| mark(x, s)),
-            Effect::Forall(_, x) | Effect::When(_, x) => mark(x, s),
-            Effect::IncreaseCost(_) => {}
-        }
-    }
     for a in &task.domain.actions {
-        mark(&a.effect, &mut static_pred);
+        mark_changed(&a.effect, &mut static_pred);
     }
     let mut objects_of = HashMap::default();
     let mut specs: Vec<TypeSpec> = Vec::new();

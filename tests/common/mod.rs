@@ -259,3 +259,42 @@ pub fn expected_codes(path: &Path) -> Vec<String> {
     }
     Vec::new()
 }
+
+/// A task with its constraints (the problem's PDDL3 ones, then a spec's) and scene.
+pub struct Case {
+    pub task: castl::ir::Task,
+    pub spec: castl::ir::spec::Spec,
+    pub scene: castl::ir::scene::Scene,
+}
+
+/// Loads a task, a spec given as text, and a scene file; panics on any error.
+pub fn case(domain: &Path, problem: &Path, spec_text: Option<&str>, scene: Option<&Path>) -> Case {
+    let (map0, d, parsed) = parse_files(&repo(), &[domain, problem]);
+    assert!(!d.has_errors(), "{}", render(&map0, &d));
+    let task = parsed.into_task().expect("task");
+    let scene = match scene {
+        Some(p) => {
+            let t = std::fs::read_to_string(p).expect("scene");
+            let mut m = SourceMap::new();
+            let f = m.add("scene.json", t.clone());
+            castl::front::scene::parse(f, &t, &task, &mut Diagnostics::new()).expect("scene")
+        }
+        None => castl::ir::scene::Scene::default(),
+    };
+    let mut constraints = castl::check::from_pddl3(&task);
+    if let Some(text) = spec_text {
+        let mut m = SourceMap::new();
+        let f = m.add("spec", text);
+        let mut dg = Diagnostics::new();
+        let ast = castl::front::spec::parse(&m, f, &mut dg)
+            .unwrap_or_else(|| panic!("{}", render(&m, &dg)));
+        let s = castl::check::check_spec(&task, &scene, &ast, &mut dg)
+            .unwrap_or_else(|| panic!("{}", render(&m, &dg)));
+        constraints.extend(s.constraints);
+    }
+    Case {
+        task,
+        spec: castl::ir::spec::Spec { constraints },
+        scene,
+    }
+}
