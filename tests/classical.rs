@@ -245,7 +245,10 @@ fn step_counting_constraints_are_named_unsupported() {
 fn fd_python() -> Option<String> {
     let py = std::env::var("CASTL_PYTHON").unwrap_or_else(|_| "python3".into());
     let ok = Command::new(&py)
-        .args(["-c", "import up_fast_downward"])
+        .args([
+            "-c",
+            "import importlib.util, sys; sys.exit(importlib.util.find_spec('up_fast_downward') is None)",
+        ])
         .output()
         .is_ok_and(|o| o.status.success());
     if ok {

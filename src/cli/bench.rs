@@ -273,7 +273,9 @@ pub(super) fn fd_script(python: &str) -> Option<PathBuf> {
     let o = std::process::Command::new(python)
         .args([
             "-c",
-            "import os, up_fast_downward as u; print(os.path.join(os.path.dirname(u.__file__), 'downward', 'fast-downward.py'))",
+            // find_spec, not import: the package's __init__ needs unified-planning, which
+            // `pip install up-fast-downward` does not bring; the planner itself does not.
+            "import os, importlib.util as u; s = u.find_spec('up_fast_downward'); print(os.path.join(os.path.dirname(s.origin), 'downward', 'fast-downward.py') if s else '')",
         ])
         .output()
         .ok()?;

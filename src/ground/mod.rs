@@ -310,6 +310,83 @@ impl Schema {
     }
 }
 
+/// A STRIPS-like action schema (a conjunction of literals and equalities; unconditional adds
+/// and deletes; a constant cost), compiled once so that each grounding only fills slots.
+struct Template {
+    pre: Vec<(Pattern, bool)>,
+    eqs: Vec<(Slot, Slot, bool)>,
+    effects: Vec<(Pattern, bool)>,
+    cost: f64,
+}
+
+impl Template {
+    fn new(a: &crate::ir::Action, params: &[Param]) -> Option<Template> {
+        let slot = |t: &Term| -> Option<Slot> {
+            match t {
+                Term::Obj(o) => Some(Slot::Obj(*o)),
+                Term::Var(v) => params.iter().position(|p| &p.name == v).map(Slot::Param),
+            }
+        };
+        let pattern = |at: &Atom| -> Option<Pattern> {
+            Some(Pattern {
+                pred: at.pred,
+                slots: at.args.iter().map(slot).collect::<Option<Vec<_>>>()?,
+            })
+        };
+        let mut t = Template {
+            pre: Vec::new(),
+            eqs: Vec::new(),
+            effects: Vec::new(),
+            cost: 0.0,
+        };
+        fn lits(
+            f: &Formula,
+            t: &mut Template,
+            pattern: &dyn Fn(&Atom) -> Option<Pattern>,
+            slot: &dyn Fn(&Term) -> Option<Slot>,
+        ) -> Option<()> {
+            match f {
+                Formula::True => {}
+                Formula::Atom(a) => t.pre.push((pattern(a)?, true)),
+                Formula::Eq(x, y) => t.eqs.push((slot(x)?, slot(y)?, true)),
+                Formula::Not(x) => match &**x {
+                    Formula::Atom(a) => t.pre.push((pattern(a)?, false)),
+                    Formula::Eq(x, y) => t.eqs.push((slot(x)?, slot(y)?, false)),
+                    _ => return None,
+                },
+                Formula::And(xs) => {
+                    for x in xs {
+                        lits(x, t, pattern, slot)?;
+                    }
+                }
+                _ => return None,
+            }
+            Some(())
+        }
+        fn effs(
+            e: &Effect,
+            t: &mut Template,
+            pattern: &dyn Fn(&Atom) -> Option<Pattern>,
+        ) -> Option<()> {
+            match e {
+                Effect::Add(a) => t.effects.push((pattern(a)?, true)),
+                Effect::Del(a) => t.effects.push((pattern(a)?, false)),
+                Effect::And(es) => {
+                    for x in es {
+                        effs(x, t, pattern)?;
+                    }
+                }
+                Effect::IncreaseCost(NumExpr::Number(x)) => t.cost += *x,
+                _ => return None,
+            }
+            Some(())
+        }
+        lits(&a.precondition, &mut t, &pattern, &slot)?;
+        effs(&a.effect, &mut t, &pattern)?;
+        Some(t)
+    }
+}
+
 /// A precondition atom with its arguments resolved: objects, or positions of parameters.
 #[derive(Debug, Clone)]
 struct Pattern {
@@ -491,16 +568,19 @@ pub fn ground(
             c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut reached);
         }
     }
+    let mut args: Vec<ObjId> = Vec::new();
     while next < reached.len() {
-        let atom = reached[next].clone();
+        let pred = reached[next].pred;
+        args.clear();
+        args.extend_from_slice(&reached[next].args);
         next += 1;
         for (ai, sc) in schemas.iter().enumerate() {
-            for pat in sc.pats.iter().filter(|p| p.pred == atom.pred) {
+            for pat in sc.pats.iter().filter(|p| p.pred == pred) {
                 // Unify the pattern with the new atom: fixed parameters, or no match.
                 fixed.clear();
                 fixed.resize(sc.types.len(), None);
                 let mut ok = true;
-                for (slot, &o) in pat.slots.iter().zip(&atom.args) {
+                for (slot, &o) in pat.slots.iter().zip(&args) {
                     match *slot {
                         Slot::Obj(x) => ok &= x == o,
                         Slot::Param(i) => match fixed[i] {
@@ -548,23 +628,37 @@ pub fn ground(
     }));
     let init_vec: Vec<bool> = fluents.iter().map(|f| c.init.contains(f)).collect();
 
-    // Ground actions.
+    // Ground actions: STRIPS-like schemas through a template compiled once, the others by
+    // walking their formulas (both give the same result).
     let mut actions = Vec::new();
     for (ai, a) in task.domain.actions.iter().enumerate() {
         let params: Vec<Param> = a.params.iter().chain(&a.vars).cloned().collect();
+        let tpl = Template::new(a, &params);
         for b in std::mem::take(&mut bindings[ai]) {
-            let env: Vec<(&str, ObjId)> = params
-                .iter()
-                .map(|p| p.name.as_str())
-                .zip(b.iter().copied())
-                .collect();
-            let pre = c.formula(&a.precondition, &env);
-            if pre == G::False {
-                continue;
-            }
-            let mut effects = Vec::new();
-            let mut cost = 0.0;
-            c.effects(&a.effect, &env, G::True, &mut effects, &mut cost);
+            let (pre, effects, cost) = match &tpl {
+                Some(t) => {
+                    let pre = c.template_pre(t, &b);
+                    if pre == G::False {
+                        continue;
+                    }
+                    (pre, c.template_effects(t, &b), t.cost)
+                }
+                None => {
+                    let env: Vec<(&str, ObjId)> = params
+                        .iter()
+                        .map(|p| p.name.as_str())
+                        .zip(b.iter().copied())
+                        .collect();
+                    let pre = c.formula(&a.precondition, &env);
+                    if pre == G::False {
+                        continue;
+                    }
+                    let mut effects = Vec::new();
+                    let mut cost = 0.0;
+                    c.effects(&a.effect, &env, G::True, &mut effects, &mut cost);
+                    (pre, effects, cost)
+                }
+            };
             let mut name = String::with_capacity(a.name.len() + 8 * a.params.len() + 2);
             name.push('(');
             name.push_str(&a.name);
@@ -860,6 +954,57 @@ impl Ctx<'_> {
                 .collect();
         }
         out
+    }
+
+    /// The fluent of a pattern under a binding (see `lookup`).
+    fn lookup_pattern(&self, p: &Pattern, b: &[ObjId]) -> Result<Option<FluentId>, bool> {
+        let mut g = self.scratch.borrow_mut();
+        g.pred = p.pred;
+        g.args.clear();
+        g.args.extend(p.slots.iter().map(|s| match *s {
+            Slot::Obj(o) => o,
+            Slot::Param(i) => b[i],
+        }));
+        if self.static_pred[g.pred.0 as usize] {
+            return Err(self.init.contains(&g));
+        }
+        Ok(self.index.get(&g))
+    }
+
+    fn template_pre(&self, t: &Template, b: &[ObjId]) -> G {
+        let obj = |s: Slot| match s {
+            Slot::Obj(o) => o,
+            Slot::Param(i) => b[i],
+        };
+        let mut parts = Vec::with_capacity(t.pre.len());
+        for &(x, y, pos) in &t.eqs {
+            if (obj(x) == obj(y)) != pos {
+                return G::False;
+            }
+        }
+        for (p, pos) in &t.pre {
+            let atom = match self.lookup_pattern(p, b) {
+                Err(true) => G::True,
+                Err(false) | Ok(None) => G::False,
+                Ok(Some(f)) => G::Lit(f, true),
+            };
+            parts.push(if *pos { atom } else { atom.negate() });
+        }
+        G::and(parts)
+    }
+
+    fn template_effects(&self, t: &Template, b: &[ObjId]) -> Vec<GEffect> {
+        t.effects
+            .iter()
+            .filter_map(|(p, add)| match self.lookup_pattern(p, b) {
+                Ok(Some(f)) => Some(GEffect {
+                    cond: G::True,
+                    fluent: f,
+                    add: *add,
+                }),
+                _ => None,
+            })
+            .collect()
     }
 
     /// The fluent of an atom, filled into the scratch atom (no allocation); `Err` with the
