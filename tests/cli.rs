@@ -365,3 +365,68 @@ fn the_z3_backend_without_the_feature_is_a_clear_error() {
     assert!(stderr(&o).contains("E0902"), "{}", stderr(&o));
     assert!(stderr(&o).contains("--features z3"), "{}", stderr(&o));
 }
+
+/// `castl plan` with a command template: castl itself as the external planner, and planners
+/// that fail in each way castl tells apart (its own exit code for each).
+#[test]
+fn plan_with_a_command_template_maps_back_and_names_each_failure() {
+    let bin = env!("CARGO_BIN_EXE_castl");
+    let run = |planner: &str, extra: &[&str]| {
+        let mut args = vec![
+            "plan",
+            "domains/blocksworld/domain.pddl",
+            "domains/blocksworld/p04.pddl",
+            "--spec",
+            "domains/blocksworld/specs/p04-impl-glob.spec",
+            "--planner",
+            planner,
+        ];
+        args.extend(extra);
+        castl(&args)
+    };
+    let ok = run(
+        &format!("{bin} solve {{domain}} {{problem}} -o {{plan}}"),
+        &[],
+    );
+    assert_eq!(ok.status.code(), Some(0), "{}", stderr(&ok));
+    let out = stdout(&ok);
+    assert!(
+        out.contains("(stack b d)") && out.contains("; cost = 12 (unit cost)"),
+        "{out}"
+    );
+    assert!(out.contains("validated: Plan valid"), "{out}");
+    // No plan written, exit 0: the planner found none.
+    assert_eq!(run("true", &[]).status.code(), Some(1));
+    // A crash: exit 4, with the planner's last words.
+    let crash = run("echo planner exploded >&2; exit 7", &[]);
+    assert_eq!(crash.status.code(), Some(4));
+    assert!(
+        stderr(&crash).contains("planner exploded"),
+        "{}",
+        stderr(&crash)
+    );
+    // A plan naming an action the compiled task does not have: exit 4.
+    let bogus = run("echo '(fly-away)' > {plan}", &[]);
+    assert_eq!(bogus.status.code(), Some(4));
+    assert!(
+        stderr(&bogus).contains("`(fly-away)`"),
+        "{}",
+        stderr(&bogus)
+    );
+    // A plan that fails validation against the original task: exit 3.
+    let bad = run("echo '(put-down_a)' > {plan}", &[]);
+    assert_eq!(bad.status.code(), Some(3), "{}", stderr(&bad));
+    // Out of time: exit 5.
+    let slow = run("sleep 5", &["--timeout", "0.3"]);
+    assert_eq!(slow.status.code(), Some(5));
+    // --keep leaves the directory with the compiled task and the log.
+    let kept = run("true", &["--keep"]);
+    let err = stderr(&kept);
+    let dir = err
+        .lines()
+        .find_map(|l| l.strip_prefix("kept "))
+        .expect("kept dir");
+    let dir = std::path::Path::new(dir);
+    assert!(dir.join("domain.pddl").is_file() && dir.join("planner.log").is_file());
+    let _ = std::fs::remove_dir_all(dir);
+}
