@@ -416,9 +416,20 @@ fn plan_with_a_command_template_maps_back_and_names_each_failure() {
     // A plan that fails validation against the original task: exit 3.
     let bad = run("echo '(put-down_a)' > {plan}", &[]);
     assert_eq!(bad.status.code(), Some(3), "{}", stderr(&bad));
-    // Out of time: exit 5.
-    let slow = run("sleep 5", &["--timeout", "0.3"]);
+    // Out of time: exit 5, and nothing the planner started is left running.
+    let marker = format!("sleep 7.{}", std::process::id() % 1000);
+    let slow = run(&format!("{marker} & {marker}; wait"), &["--timeout", "0.3"]);
     assert_eq!(slow.status.code(), Some(5));
+    if let Ok(o) = std::process::Command::new("pgrep")
+        .args(["-f", &marker])
+        .output()
+    {
+        assert!(
+            o.stdout.is_empty(),
+            "left running: {}",
+            String::from_utf8_lossy(&o.stdout)
+        );
+    }
     // --keep leaves the directory with the compiled task and the log.
     let kept = run("true", &["--keep"]);
     let err = stderr(&kept);

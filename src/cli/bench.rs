@@ -7,6 +7,7 @@ use crate::front::{pddl, plan};
 use crate::ir::Task;
 use crate::ir::scene::Scene;
 use crate::validate::{Options, validate};
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -230,6 +231,7 @@ fn fd_run(fd: &Path, python: &str, alias: &str, d: &Path, p: &Path, timeout: f64
         .arg(&d)
         .arg(&p)
         .current_dir(&dir)
+        .process_group(0)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn();
@@ -240,7 +242,7 @@ fn fd_run(fd: &Path, python: &str, alias: &str, d: &Path, p: &Path, timeout: f64
         match child.try_wait() {
             Ok(Some(st)) => break Some(st),
             Ok(None) if t0.elapsed().as_secs_f64() > timeout => {
-                let _ = child.kill();
+                super::kill_group(&mut child);
                 let _ = child.wait();
                 break None;
             }

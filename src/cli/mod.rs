@@ -554,3 +554,13 @@ pub fn write_output(path: Option<&Path>, text: &str, session: &mut Session) -> b
         }
     }
 }
+
+/// Ends a planner started in its own process group (`process_group(0)`), with everything it
+/// started: Fast Downward's driver runs the search as a child, which killing the driver alone
+/// would leave running.
+pub(crate) fn kill_group(child: &mut std::process::Child) {
+    let _ = std::process::Command::new("kill")
+        .args(["-KILL", "--", &format!("-{}", child.id())])
+        .status();
+    let _ = child.kill();
+}

@@ -7,6 +7,7 @@ use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Session, TaskArgs, write_out
 use crate::ir::fmt_number;
 use crate::validate::{Options, validate};
 use std::fmt::Write;
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -138,6 +139,7 @@ fn run_in(
     let start = Instant::now();
     let child = cmd
         .current_dir(dir)
+        .process_group(0)
         .stdin(Stdio::null())
         .stdout(logf)
         .stderr(logf2)
@@ -154,7 +156,7 @@ fn run_in(
         match child.try_wait() {
             Ok(Some(st)) => break Some(st),
             Ok(None) if limit.is_some_and(|l| start.elapsed() > l) => {
-                let _ = child.kill();
+                super::kill_group(&mut child);
                 let _ = child.wait();
                 break None;
             }
