@@ -182,6 +182,26 @@ fn parallel_plans_are_valid_and_take_no_more_steps() {
             assert!(h <= *optimal, "{name} ({b}): {h} parallel steps");
         }
     }
+    // With constraints, the one action of a step that touches what they read goes last, so
+    // the linearised plan satisfies them (the validator in `solve_with` checks).
+    // (Only the global spec: the implication specs read `ontray`, which most actions touch,
+    // so steps hold one such action each and the search is as hard as the sequential one.)
+    for f in ["p01-glob"] {
+        let text = std::fs::read_to_string(kitchen.join(format!("specs/{f}.spec"))).expect("spec");
+        let c = case(
+            &kitchen.join("domain.pddl"),
+            &kitchen.join("p01.pddl"),
+            Some(&text),
+            Some(&kitchen.join("scene-p01.json")),
+        );
+        let (plan, h) = solve_with(&c, 40, "sat", Semantics::ForallStep)
+            .unwrap_or_else(|| panic!("kitchen {f}: no plan"));
+        assert!(
+            h < plan.steps.len(),
+            "kitchen {f}: {h} steps, {} actions",
+            plan.steps.len()
+        );
+    }
     // Parallelism pays on childsnack: far fewer steps than actions.
     let (plan, h) = solve_with(&k("p01.pddl"), 40, "sat", Semantics::ForallStep).expect("plan");
     assert!(

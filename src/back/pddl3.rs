@@ -141,7 +141,6 @@ impl<'a> Lower<'a> {
     }
 
     fn body<'s>(&mut self, b: &'s Body, env: &mut Env<'s>) -> Constraint {
-        let n = |x: f64| x;
         match b {
             Body::Goal(f) | Body::AtEnd(f) => Constraint::AtEnd(self.formula(f, env)),
             Body::Always(f) => Constraint::Always(self.formula(f, env)),
@@ -154,9 +153,9 @@ impl<'a> Lower<'a> {
             Body::SometimeAfter(a, c) => {
                 Constraint::SometimeAfter(self.formula(a, env), self.formula(c, env))
             }
-            Body::Within(t, f) => Constraint::Within(n(*t), self.formula(f, env)),
+            Body::Within(t, f) => Constraint::Within(*t, self.formula(f, env)),
             Body::AlwaysWithin(t, a, c) => {
-                Constraint::AlwaysWithin(n(*t), self.formula(a, env), self.formula(c, env))
+                Constraint::AlwaysWithin(*t, self.formula(a, env), self.formula(c, env))
             }
             Body::HoldDuring(a, c, f) => Constraint::HoldDuring(*a, *c, self.formula(f, env)),
             Body::HoldAfter(t, f) => Constraint::HoldAfter(*t, self.formula(f, env)),
