@@ -186,7 +186,8 @@ fn parallel_plans_are_valid_and_take_no_more_steps() {
     // the linearised plan satisfies them (the validator in `solve_with` checks).
     // (Only the global spec: the implication specs read `ontray`, which most actions touch,
     // so steps hold one such action each and the search is as hard as the sequential one.)
-    for f in ["p01-glob"] {
+    {
+        let f = "p01-glob";
         let text = std::fs::read_to_string(kitchen.join(format!("specs/{f}.spec"))).expect("spec");
         let c = case(
             &kitchen.join("domain.pddl"),
