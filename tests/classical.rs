@@ -6,44 +6,9 @@
 
 mod common;
 use castl::back::classical::{Classical, Options, compile};
-use castl::back::sat::SatOutlet;
-use castl::diag::Diagnostics;
-use castl::encode::{Answer, Encoder};
-use castl::front::plan::{Plan, Step};
-use castl::ground::{Grounded, ground};
 use castl::validate::{Options as VOptions, validate};
 use common::*;
 use std::process::Command;
-
-fn grounded(c: &Case) -> Grounded {
-    ground(&c.task, Some(&c.spec), &c.scene, &mut Diagnostics::new()).expect("grounds")
-}
-
-/// The shortest plan of a ground task (SAT, sequential), as ground action indices.
-fn shortest(g: &Grounded, max: usize) -> Option<Vec<usize>> {
-    let mut e = Encoder::new(g, SatOutlet::new(None));
-    (0..=max).find_map(|h| (e.check(h) == Answer::Sat).then(|| e.plan(h)))
-}
-
-fn plan_of(c: &Case, g: &Grounded, actions: &[usize]) -> Plan {
-    Plan {
-        steps: actions
-            .iter()
-            .map(|&a| {
-                let ga = &g.actions[a];
-                let k = c.task.domain.action(ga.schema).params.len();
-                Step {
-                    action: ga.schema,
-                    args: ga.args[..k].to_vec(),
-                    text: ga.name.clone(),
-                    line: 0,
-                    span: castl::diag::Span::new(castl::diag::FileId(0), 0, 0),
-                }
-            })
-            .collect(),
-        claimed_cost: None,
-    }
-}
 
 /// Compiles, parses the output back, and compares optimal lengths; the compiled plan, mapped
 /// back, must satisfy the original constraints. Returns the compiled task.

@@ -5,42 +5,8 @@
 mod common;
 use castl::back::pddl::{print_domain, print_problem};
 use castl::back::pddl3::lower;
-use castl::back::sat::SatOutlet;
-use castl::diag::Diagnostics;
-use castl::encode::{Answer, Encoder};
-use castl::front::plan::{Plan, Step};
-use castl::ground::{Grounded, ground};
 use castl::validate::{Options, validate};
 use common::*;
-
-fn grounded(c: &Case) -> Grounded {
-    ground(&c.task, Some(&c.spec), &c.scene, &mut Diagnostics::new()).expect("grounds")
-}
-
-fn shortest(g: &Grounded, max: usize) -> Option<Vec<usize>> {
-    let mut e = Encoder::new(g, SatOutlet::new(None));
-    (0..=max).find_map(|h| (e.check(h) == Answer::Sat).then(|| e.plan(h)))
-}
-
-fn plan_of(c: &Case, g: &Grounded, actions: &[usize]) -> Plan {
-    Plan {
-        steps: actions
-            .iter()
-            .map(|&a| {
-                let ga = &g.actions[a];
-                let k = c.task.domain.action(ga.schema).params.len();
-                Step {
-                    action: ga.schema,
-                    args: ga.args[..k].to_vec(),
-                    text: ga.name.clone(),
-                    line: 0,
-                    span: castl::diag::Span::new(castl::diag::FileId(0), 0, 0),
-                }
-            })
-            .collect(),
-        claimed_cost: None,
-    }
-}
 
 /// Lowers, writes, reads back; the two tasks agree on the optimum (when `max` is given) and
 /// on every plan in `plans` (ground action indices of the original). Returns the text.

@@ -6,10 +6,8 @@
 mod common;
 use castl::back::sat::SatOutlet;
 use castl::back::smtlib::TextOutlet;
-use castl::diag::Diagnostics;
 use castl::encode::{Answer, Encoder, Lemma, Outlet, Semantics};
-use castl::front::plan::{Plan, Step};
-use castl::ground::{Grounded, ground};
+use castl::front::plan::Plan;
 use castl::validate::{Options, validate};
 use common::*;
 use std::path::Path;
@@ -31,10 +29,6 @@ fn outlet(backend: &str) -> Box<dyn Outlet> {
         "z3" => Box::new(castl::back::z3::Z3Outlet::new(None)),
         other => panic!("no backend {other}"),
     }
-}
-
-fn grounded(c: &Case) -> Grounded {
-    ground(&c.task, Some(&c.spec), &c.scene, &mut Diagnostics::new()).expect("grounds")
 }
 
 /// Solves with every backend; returns the plan (validated) or `None` when there is none up
@@ -62,25 +56,7 @@ fn solve_with(c: &Case, max: usize, backend: &str, sem: Semantics) -> Option<(Pl
     e.set_semantics(sem);
     for h in 0..=max {
         if e.check(h) == Answer::Sat {
-            let steps = e
-                .plan(h)
-                .iter()
-                .map(|&a| {
-                    let ga = &g.actions[a];
-                    let k = c.task.domain.action(ga.schema).params.len();
-                    Step {
-                        action: ga.schema,
-                        args: ga.args[..k].to_vec(),
-                        text: ga.name.clone(),
-                        line: 0,
-                        span: castl::diag::Span::new(castl::diag::FileId(0), 0, 0),
-                    }
-                })
-                .collect();
-            let plan = Plan {
-                steps,
-                claimed_cost: None,
-            };
+            let plan = plan_of(c, &g, &e.plan(h));
             let v = validate(&c.task, Some(&c.spec), &c.scene, &plan, Options::default());
             assert!(
                 v.valid,

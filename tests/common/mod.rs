@@ -298,3 +298,42 @@ pub fn case(domain: &Path, problem: &Path, spec_text: Option<&str>, scene: Optio
         scene,
     }
 }
+
+/// The grounding of a case (panics if it does not ground).
+pub fn grounded(c: &Case) -> castl::ground::Grounded {
+    castl::ground::ground(&c.task, Some(&c.spec), &c.scene, &mut Diagnostics::new())
+        .expect("grounds")
+}
+
+/// The shortest plan of a ground task (SAT, sequential) up to `max` steps, as ground action
+/// indices.
+pub fn shortest(g: &castl::ground::Grounded, max: usize) -> Option<Vec<usize>> {
+    use castl::encode::{Answer, Encoder};
+    let mut e = Encoder::new(g, castl::back::sat::SatOutlet::new(None));
+    (0..=max).find_map(|h| (e.check(h) == Answer::Sat).then(|| e.plan(h)))
+}
+
+/// Ground actions (indices into `g.actions`) as the plan the validator reads.
+pub fn plan_of(
+    c: &Case,
+    g: &castl::ground::Grounded,
+    actions: &[usize],
+) -> castl::front::plan::Plan {
+    castl::front::plan::Plan {
+        steps: actions
+            .iter()
+            .map(|&a| {
+                let ga = &g.actions[a];
+                let k = c.task.domain.action(ga.schema).params.len();
+                castl::front::plan::Step {
+                    action: ga.schema,
+                    args: ga.args[..k].to_vec(),
+                    text: ga.name.clone(),
+                    line: 0,
+                    span: castl::diag::Span::new(castl::diag::FileId(0), 0, 0),
+                }
+            })
+            .collect(),
+        claimed_cost: None,
+    }
+}
