@@ -77,11 +77,9 @@ struct Act {
 }
 
 fn fluents_of(g: &G, out: &mut Vec<FluentId>) {
-    match g {
-        G::True | G::False => {}
-        G::Lit(f, _) => out.push(*f),
-        G::And(xs) | G::Or(xs) => xs.iter().for_each(|x| fluents_of(x, out)),
-    }
+    let mut lits = Vec::new();
+    g.literals(&mut lits);
+    out.extend(lits.into_iter().map(|(f, _)| f));
 }
 
 fn eval(g: &G, state: &[bool]) -> bool {

@@ -756,15 +756,6 @@ impl<'g, O: Outlet> Encoder<'g, O> {
     }
 }
 
-/// The literals a formula mentions, with their polarity.
-fn literals(g: &G, out: &mut Vec<(crate::ground::FluentId, bool)>) {
-    match g {
-        G::True | G::False => {}
-        G::Lit(f, pos) => out.push((*f, *pos)),
-        G::And(xs) | G::Or(xs) => xs.iter().for_each(|x| literals(x, out)),
-    }
-}
-
 /// The ∀-step interference of a ground task, as chains per fluent: deleters against the
 /// actions that need it true, adders against those that need it false, adders against
 /// deleters; an effect condition counts as needing both (any change alters the effect).
@@ -778,7 +769,7 @@ fn interference(g: &Grounded) -> Interference {
     let mut lits = Vec::new();
     for (ai, a) in g.actions.iter().enumerate() {
         lits.clear();
-        literals(&a.pre, &mut lits);
+        a.pre.literals(&mut lits);
         for &(f, p) in &lits {
             let v = if p { &mut pos } else { &mut neg };
             v[f as usize].push(ai);
@@ -787,7 +778,7 @@ fn interference(g: &Grounded) -> Interference {
             let v = if e.add { &mut add } else { &mut del };
             v[e.fluent as usize].push(ai);
             lits.clear();
-            literals(&e.cond, &mut lits);
+            e.cond.literals(&mut lits);
             for &(f, _) in &lits {
                 pos[f as usize].push(ai);
                 neg[f as usize].push(ai);
@@ -841,7 +832,7 @@ fn interference(g: &Grounded) -> Interference {
     for c in g.constraints.iter().filter(|c| !c.soft) {
         for part in &c.parts {
             lits.clear();
-            part.formulas(&mut |f| literals(f, &mut lits));
+            part.formulas(&mut |f| f.literals(&mut lits));
             for &(f, _) in &lits {
                 read[f as usize] = true;
             }

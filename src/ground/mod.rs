@@ -69,6 +69,15 @@ impl G {
             _ => G::Or(parts),
         }
     }
+    /// The literals the formula mentions, with their polarity, in order (repeats kept).
+    pub fn literals(&self, out: &mut Vec<(FluentId, bool)>) {
+        match self {
+            G::True | G::False => {}
+            G::Lit(f, pos) => out.push((*f, *pos)),
+            G::And(xs) | G::Or(xs) => xs.iter().for_each(|x| x.literals(out)),
+        }
+    }
+
     pub fn negate(self) -> G {
         match self {
             G::True => G::False,
