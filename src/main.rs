@@ -1,5 +1,10 @@
 //! The `castl` command.
 
+// mimalloc: grounding a large task makes millions of small allocations, which glibc's malloc
+// serves (and frees) about twice as slowly.
+#[global_allocator]
+static ALLOC: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> std::process::ExitCode {
     castl::cli::main()
 }

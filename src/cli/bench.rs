@@ -163,6 +163,127 @@ pub fn run(corpus: &Path, runs: usize, python: Option<&str>) -> u8 {
     EXIT_OK
 }
 
+/// `castl bench ground`: castl's grounder on growing blocksworld sizes, and FD's translator
+/// on the same files in the same run.
+pub fn run_ground(corpus: &Path, runs: usize, python: Option<&str>) -> u8 {
+    outln!(
+        "castl bench ground: corpus {}, median of {runs} runs",
+        corpus.display()
+    );
+    let fd = python.and_then(|py| fd_script(py).map(|f| (py, f)));
+    if python.is_some() && fd.is_none() {
+        outln!("(the interpreter has no up_fast_downward: pip install up-fast-downward)");
+    }
+    ground_table(
+        corpus,
+        runs.max(1),
+        fd.as_ref().map(|(py, f)| (*py, f.as_path())),
+    );
+    if fd.is_none() {
+        outln!(
+            "\n(no Fast Downward: pass --python PY for an interpreter with `pip install up-fast-downward`)"
+        );
+    }
+    EXIT_OK
+}
+
+/// Grounding on growing blocksworld sizes: castl in process (parsing not counted); FD's
+/// translator, when given, as a whole process (Python start-up, parsing, grounding, writing
+/// its SAS+ output).
+fn ground_table(corpus: &Path, runs: usize, fd: Option<(&str, &Path)>) {
+    use crate::ground::ground;
+    outln!("\ngrounding (blocksworld, classical-domains-large-untyped)");
+    outln!(
+        "{:<26} {:>6} {:>9} {:>9} {:>11} {:>10} {:>14} {:>9}",
+        "problem",
+        "blocks",
+        "fluents",
+        "actions",
+        "castl",
+        "per action",
+        "FD translate",
+        "FD/castl"
+    );
+    let big = corpus.join("01-blocksworld/classical-domains-large-untyped");
+    for (f, n) in [
+        ("probBLOCKS-60-0.pddl", 60),
+        ("probblocks-100-0.pddl", 100),
+        ("probblocks-200-0.pddl", 200),
+        ("probblocks-500-0.pddl", 500),
+    ] {
+        let mut s = Session::new();
+        let (d, p) = (big.join("domain.pddl"), big.join(f));
+        let Some(task) = load(&mut s, &d, &p) else {
+            outln!("{f:<26} (not in this corpus)");
+            continue;
+        };
+        let mut ts = Vec::new();
+        let mut size = None;
+        for _ in 0..runs {
+            let t = Instant::now();
+            let g = ground(&task, None, &Scene::default(), &mut s.diags);
+            ts.push(t.elapsed().as_secs_f64());
+            size = g.map(|g| (g.fluents.len(), g.actions.len()));
+        }
+        let Some((fluents, actions)) = size else {
+            outln!("{f:<26} (not groundable)");
+            continue;
+        };
+        let dt = median(ts);
+        // FD's translator takes minutes on the largest file: it runs once when a run takes
+        // over ten seconds.
+        let peer = fd.map(|(py, script)| {
+            let mut ts = Vec::new();
+            while ts.len() < runs {
+                let x = fd_translate(py, script, &d, &p)?;
+                ts.push(x);
+                if x > 10.0 {
+                    break;
+                }
+            }
+            Some(median(ts))
+        });
+        let (fd_cell, ratio) = match peer {
+            Some(Some(x)) => (format!("{:>12.1} ms", x * 1e3), format!("{:>8.1}x", x / dt)),
+            Some(None) => (format!("{:>14}", "failed"), format!("{:>9}", "-")),
+            None => (format!("{:>14}", "-"), format!("{:>9}", "-")),
+        };
+        outln!(
+            "{f:<26} {n:>6} {fluents:>9} {actions:>9} {:>8.1} ms {:>7.2} µs {fd_cell} {ratio}",
+            dt * 1e3,
+            dt * 1e6 / actions.max(1) as f64
+        );
+    }
+}
+
+/// FD's translator (`fast-downward.py --translate`) on a PDDL pair: its wall time, or `None`
+/// when it fails.
+fn fd_translate(python: &str, fd: &Path, d: &Path, p: &Path) -> Option<f64> {
+    use std::process::{Command, Stdio};
+    let dir = std::env::temp_dir().join(format!("castl-bench-tr-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).ok()?;
+    let (d, p) = (
+        std::fs::canonicalize(d).ok()?,
+        std::fs::canonicalize(p).ok()?,
+    );
+    let t0 = Instant::now();
+    let st = Command::new(python)
+        .arg(fd)
+        .arg("--translate")
+        .arg(&d)
+        .arg(&p)
+        .current_dir(&dir)
+        .process_group(0)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status();
+    let secs = t0.elapsed().as_secs_f64();
+    let ok = dir.join("output.sas").is_file();
+    let _ = std::fs::remove_dir_all(&dir);
+    (st.ok()?.success() && ok).then_some(secs)
+}
+
 /// `castl bench solve`: grounding on growing blocksworld sizes, then ground / solve on IPC
 /// instances and the ICAPS-2021 constraint problems, with horizon, variables and assertions.
 /// A solver's result on one task: seconds and plan length (or why there is none).
@@ -187,7 +308,7 @@ impl Run {
     }
 }
 
-/// castl on a ground task with one outlet and semantics: search from horizon 0.
+/// castl on a ground task with one outlet and semantics, as `castl solve` runs it.
 fn castl_run<O: crate::encode::Outlet>(
     g: &crate::ground::Grounded,
     outlet: O,
@@ -199,7 +320,9 @@ fn castl_run<O: crate::encode::Outlet>(
     let deadline = t0 + std::time::Duration::from_secs_f64(timeout);
     let mut e = Encoder::new(g, outlet);
     e.set_semantics(sem);
-    match super::solve::search(&mut e, 200, Some(deadline), &mut |_, _, _| {}) {
+    let (_, lb) = super::solve::prime(&mut e, true);
+    let from = lb.unwrap_or(201);
+    match super::solve::search(&mut e, from, 200, Some(deadline), &mut |_, _, _| {}) {
         super::solve::Outcome::Plan { horizon, actions } => Run::Plan {
             secs: t0.elapsed().as_secs_f64(),
             len: actions.len(),
@@ -293,41 +416,7 @@ pub fn run_solve(corpus: &Path, timeout: f64, python: Option<&str>) -> u8 {
         "castl bench solve: corpus {}, {timeout} s per task and solver",
         corpus.display()
     );
-    outln!("\ngrounding (blocksworld, classical-domains-large-untyped)");
-    outln!(
-        "{:<28} {:>8} {:>10} {:>10} {:>12} {:>14}",
-        "problem",
-        "blocks",
-        "fluents",
-        "actions",
-        "ground",
-        "per action"
-    );
-    let big = corpus.join("01-blocksworld/classical-domains-large-untyped");
-    for (f, n) in [
-        ("probBLOCKS-60-0.pddl", 60),
-        ("probblocks-100-0.pddl", 100),
-        ("probblocks-200-0.pddl", 200),
-        ("probblocks-500-0.pddl", 500),
-    ] {
-        let mut s = Session::new();
-        let Some(task) = load(&mut s, &big.join("domain.pddl"), &big.join(f)) else {
-            outln!("{f:<28} (not in this corpus)");
-            continue;
-        };
-        let t = Instant::now();
-        let g = ground(&task, None, &Scene::default(), &mut s.diags);
-        let dt = t.elapsed().as_secs_f64();
-        if let Some(g) = g {
-            outln!(
-                "{f:<28} {n:>8} {:>10} {:>10} {:>9.1} ms {:>11.2} µs",
-                g.fluents.len(),
-                g.actions.len(),
-                dt * 1e3,
-                dt * 1e6 / g.actions.len().max(1) as f64
-            );
-        }
-    }
+    ground_table(corpus, 1, None);
     let fd = python.and_then(|py| fd_script(py).map(|f| (py, f)));
     if python.is_some() && fd.is_none() {
         outln!("\n(the interpreter has no up_fast_downward: pip install up-fast-downward)");

@@ -75,6 +75,23 @@ cargo run --release --features z3 -- bench solve --timeout 60 --python /tmp/fd/b
         #[arg(long)]
         python: Option<String>,
     },
+    /// Ground growing blocksworld tasks with castl and, in the same run, with Fast Downward's
+    /// translator (which grounds too): median times over several runs.
+    #[command(
+        after_help = "Example:\n  python3 -m venv /tmp/fd && /tmp/fd/bin/pip install up-fast-downward\n  \
+cargo run --release -- bench ground --python /tmp/fd/bin/python"
+    )]
+    Ground {
+        /// The benchmark corpus (default: $CASTL_CORPUS or ../shared/corpus).
+        #[arg(long)]
+        corpus: Option<PathBuf>,
+        /// Runs per problem (the median is reported).
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// A Python interpreter with `pip install up-fast-downward`, to time FD's translator.
+        #[arg(long)]
+        python: Option<String>,
+    },
     /// Compile the ICAPS-2021 constraint problems to classical PDDL with castl and with
     /// unified-planning's TrajectoryConstraintsRemover: time and output size.
     #[command(
@@ -205,6 +222,10 @@ Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
         /// horizons on long plans; printed as a sequential plan (not step-optimal).
         #[arg(long)]
         parallel: bool,
+        /// Do not break the symmetry of interchangeable objects (on by default; it changes
+        /// no horizon's answer, only how fast a horizon without a plan is refuted).
+        #[arg(long)]
+        no_symmetry: bool,
         /// The longest plan to look for, in steps.
         #[arg(long, default_value_t = 40)]
         max_horizon: usize,
@@ -349,6 +370,7 @@ pub fn run(cli: Cli) -> u8 {
             task,
             backend,
             parallel,
+            no_symmetry,
             max_horizon,
             timeout,
             output,
@@ -357,6 +379,7 @@ pub fn run(cli: Cli) -> u8 {
             solve::SolveOptions {
                 backend,
                 parallel,
+                symmetry: !no_symmetry,
                 max_horizon,
                 timeout,
             },
@@ -418,6 +441,11 @@ pub fn run(cli: Cli) -> u8 {
             timeout,
             python,
         }) => bench::run_solve(&corpus_dir(corpus), timeout, python.as_deref()),
+        Command::Bench(BenchCommand::Ground {
+            corpus,
+            runs,
+            python,
+        }) => bench::run_ground(&corpus_dir(corpus), runs, python.as_deref()),
         Command::Bench(BenchCommand::Compile { corpus, python }) => {
             bench::run_compile(&corpus_dir(corpus), python.as_deref())
         }

@@ -6,7 +6,7 @@ use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Session, TaskArgs, write_out
 use crate::back::spec::{statement_dsl, unlower_one};
 use crate::diag::{Diagnostic, codes};
 use crate::encode::{Answer, Encoder, Outlet, Semantics};
-use crate::ir::fmt_number;
+use crate::ir::{ObjId, fmt_number};
 use crate::validate::{Options, validate};
 use std::fmt::Write;
 use std::io::IsTerminal;
@@ -28,6 +28,8 @@ pub enum Backend {
 pub struct SolveOptions {
     pub backend: Backend,
     pub parallel: bool,
+    /// Break the symmetry of interchangeable objects (`Encoder::set_symmetry`).
+    pub symmetry: bool,
     pub max_horizon: usize,
     pub timeout: Option<f64>,
 }
@@ -117,14 +119,55 @@ pub enum Outcome {
     },
 }
 
-/// Grows the horizon from 0 until a plan appears, the bound is reached or time runs out.
+/// Readies an encoder for the search as `castl solve` does: breaks the symmetry of
+/// interchangeable objects (when asked) and, for sequential plans, bounds every plan's
+/// length from below by LM-cut (`None`: no plan exists). Gives the classes and the bound
+/// (0 for parallel plans, whose steps it does not bound).
+pub fn prime<O: Outlet>(
+    e: &mut Encoder<'_, O>,
+    symmetry: bool,
+) -> (Vec<Vec<ObjId>>, Option<usize>) {
+    let classes = if symmetry {
+        crate::ground::symmetry::classes(e.g)
+    } else {
+        Vec::new()
+    };
+    e.set_symmetry(&classes);
+    let lb = match e.semantics() {
+        Semantics::Sequential => crate::ground::bound::lower_bound(e.g),
+        Semantics::ForallStep => Some(0),
+    };
+    (classes, lb)
+}
+
+/// Grows the horizon from `from` (a lower bound on every plan's length: no shorter horizon
+/// is checked) until a plan appears, the bound is reached or time runs out.
 pub fn search<O: Outlet>(
     e: &mut Encoder<'_, O>,
+    from: usize,
     max: usize,
     deadline: Option<Instant>,
     progress: &mut dyn FnMut(usize, Answer, &Encoder<'_, O>),
 ) -> Outcome {
-    for h in 0..=max {
+    if from > max {
+        // The bound holds for the goal alone: no need to encode anything to say so.
+        return Outcome::NoPlan {
+            bound: max,
+            goal_reachable: Some(false),
+            core: Vec::new(),
+        };
+    }
+    for h in from..=max {
+        // Steps are added one by one so that a deadline also stops a long first encoding
+        // (the search may start at a large bound).
+        while e.steps() < h {
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                return Outcome::Timeout {
+                    reached: h.saturating_sub(1),
+                };
+            }
+            e.add_step();
+        }
         if deadline.is_some_and(|d| Instant::now() >= d) {
             return Outcome::Timeout {
                 reached: h.saturating_sub(1),
@@ -175,6 +218,30 @@ fn solve_with<O: Outlet>(
     if opts.parallel {
         e.set_semantics(Semantics::ForallStep);
     }
+    let (classes, lb) = prime(&mut e, opts.symmetry);
+    if tty {
+        if !classes.is_empty() {
+            let fd = crate::ir::FormulaDisplay::for_task(&p.task);
+            let names: Vec<String> = classes
+                .iter()
+                .map(|c| {
+                    let v: Vec<&str> = c.iter().map(|&o| fd.object_name(o)).collect();
+                    format!("{{{}}}", v.join(" "))
+                })
+                .collect();
+            eprintln!(
+                "interchangeable objects, used in order: {}",
+                names.join(" ")
+            );
+        }
+        match lb {
+            Some(0) => {}
+            Some(n) => eprintln!("lower bound (LM-cut): {n} steps; shorter horizons are skipped"),
+            None => {
+                eprintln!("lower bound (LM-cut): the goal is unreachable even ignoring deletes")
+            }
+        }
+    }
     let mut progress = |h: usize, a: Answer, e: &Encoder<'_, O>| {
         if tty {
             eprintln!(
@@ -186,7 +253,8 @@ fn solve_with<O: Outlet>(
             );
         }
     };
-    let outcome = search(&mut e, opts.max_horizon, deadline, &mut progress);
+    let from = lb.unwrap_or(usize::MAX).min(opts.max_horizon + 1);
+    let outcome = search(&mut e, from, opts.max_horizon, deadline, &mut progress);
     s.print_diagnostics();
     match outcome {
         Outcome::Plan { horizon, actions } => {
@@ -248,9 +316,14 @@ fn solve_with<O: Outlet>(
         } => {
             eprintln!("no plan of at most {bound} steps satisfies the goal and the constraints");
             match goal_reachable {
-                Some(false) => eprintln!(
-                    "  the goal alone is not reachable within {bound} steps either: try a larger --max-horizon"
-                ),
+                Some(false) => {
+                    eprintln!(
+                        "  the goal alone is not reachable within {bound} steps either: try a larger --max-horizon"
+                    );
+                    if let Some(n) = lb.filter(|&n| n > bound) {
+                        eprintln!("  (by the LM-cut bound, every plan takes at least {n} steps)");
+                    }
+                }
                 Some(true) => {
                     eprintln!(
                         "  the goal alone is reachable within {bound} steps; these constraints together rule every plan out:"

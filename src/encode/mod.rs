@@ -171,6 +171,13 @@ pub struct Encoder<'g, O: Outlet> {
     interference: Option<std::rc::Rc<Interference>>,
     /// Pairs of fluents no reachable state holds together, asserted at every state.
     mutexes: Vec<(crate::ground::FluentId, crate::ground::FluentId)>,
+    /// Symmetry breaking (see `set_symmetry`): per ordered pair of consecutive members of a
+    /// class, the actions that use the first and those that use the second.
+    symmetry: Vec<(Vec<usize>, Vec<usize>)>,
+    /// The activation literal of the symmetry-breaking clauses, and per pair the "first
+    /// member used by step t" variables.
+    symmetry_var: Option<Var>,
+    used: Vec<Vec<Var>>,
 }
 
 /// What a step may hold.
@@ -233,6 +240,9 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             semantics: Semantics::Sequential,
             interference: None,
             mutexes: crate::ground::mutex::mutexes(g),
+            symmetry: Vec::new(),
+            symmetry_var: None,
+            used: Vec::new(),
         };
         e.out.comment(
             "castl: bounded planning, one Bool per fluent per state and per action per step",
@@ -474,6 +484,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             }
         }
         self.steps += 1;
+        self.symmetry_step(t);
         self.state_constraints(t + 1);
         self.step_constraints(t);
         for i in 0..self.lemmas.len() {
@@ -643,10 +654,95 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         }
     }
 
+    /// Breaks the symmetry of interchangeable objects (`ground::symmetry::classes`): within
+    /// a class, in order, an action may use a member only at or after the first step that
+    /// uses the member before it. Every plan has a renaming of its objects that does this,
+    /// with the same steps, so no horizon changes its answer; refuting one gets far cheaper.
+    /// The clauses sit behind one activation literal, assumed only while there is no lemma
+    /// (a lemma names particular objects, so it can break the symmetry).
+    pub fn set_symmetry(&mut self, classes: &[Vec<crate::ir::ObjId>]) {
+        if self.symmetry_var.is_some() || classes.is_empty() {
+            return;
+        }
+        let mut member: rustc_hash::FxHashMap<crate::ir::ObjId, (usize, usize)> =
+            Default::default();
+        for (ci, c) in classes.iter().enumerate() {
+            for (k, &o) in c.iter().enumerate() {
+                member.insert(o, (ci, k));
+            }
+        }
+        let mut per: Vec<Vec<Vec<usize>>> =
+            classes.iter().map(|c| vec![Vec::new(); c.len()]).collect();
+        for (ai, a) in self.g.actions.iter().enumerate() {
+            let mut seen: Vec<(usize, usize)> = a
+                .args
+                .iter()
+                .filter_map(|o| member.get(o).copied())
+                .collect();
+            seen.sort_unstable();
+            seen.dedup();
+            for (ci, k) in seen {
+                per[ci][k].push(ai);
+            }
+        }
+        for c in per {
+            for w in c.windows(2) {
+                self.symmetry.push((w[0].clone(), w[1].clone()));
+            }
+        }
+        let v = self.var("symmetry!".to_string());
+        self.symmetry_var = Some(v);
+        self.used = vec![Vec::new(); self.symmetry.len()];
+        for t in 0..self.steps {
+            self.symmetry_step(t);
+        }
+    }
+
+    /// The symmetry-breaking clauses of step t: `used_k@t ⇒ used_k@t-1 ∨ (an action using
+    /// member k at t)`, and `(an action using member k+1 at t) ⇒ used_k@t`, the latter under
+    /// the activation literal.
+    fn symmetry_step(&mut self, t: usize) {
+        let Some(s) = self.symmetry_var else { return };
+        if t == 0 {
+            self.out
+                .comment("symmetry breaking: interchangeable objects used in order");
+        }
+        for p in 0..self.symmetry.len() {
+            let u = self.var(format!("used!{p}@{t}"));
+            let mut why: Vec<Expr> = self.symmetry[p]
+                .0
+                .iter()
+                .map(|&a| Expr::Var(self.action_vars[t][a]))
+                .collect();
+            if let Some(&prev) = self.used[p].last() {
+                why.push(Expr::Var(prev));
+            }
+            self.assert(&Expr::implies(Expr::Var(u), Expr::or(why)));
+            for i in 0..self.symmetry[p].1.len() {
+                let a = self.action_vars[t][self.symmetry[p].1[i]];
+                self.assert(&Expr::or(vec![
+                    Expr::negate(Expr::Var(s)),
+                    Expr::negate(Expr::Var(a)),
+                    Expr::Var(u),
+                ]));
+            }
+            self.used[p].push(u);
+        }
+    }
+
+    /// The literals every check assumes: symmetry breaking, while it is sound.
+    fn base_assumptions(&self) -> Vec<Var> {
+        match self.symmetry_var {
+            Some(s) if self.lemmas.is_empty() => vec![s],
+            _ => Vec::new(),
+        }
+    }
+
     /// The assumptions for checking horizon h: its literal and the active constraints'.
     pub fn assumptions(&mut self, h: usize) -> Vec<Var> {
         let hv = self.horizon(h);
         let mut v = vec![hv];
+        v.extend(self.base_assumptions());
         v.extend(
             self.constraint_vars
                 .iter()
@@ -666,7 +762,9 @@ impl<'g, O: Outlet> Encoder<'g, O> {
     /// Checks horizon h with no user constraint: is the goal alone reachable?
     pub fn check_goal_only(&mut self, h: usize) -> Answer {
         let hv = self.horizon(h);
-        self.out.check(&[hv])
+        let mut a = vec![hv];
+        a.extend(self.base_assumptions());
+        self.out.check(&a)
     }
 
     /// The plan of the last `Sat` at horizon h: the ground actions, step by step.
@@ -710,6 +808,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
                 .map(|(_, &k)| k)
                 .collect();
             let mut a = vec![hv];
+            a.extend(self.base_assumptions());
             a.extend(trial.iter().map(|&k| self.constraint_vars[k]));
             if self.out.check(&a) == Answer::Unsat {
                 // Not needed: shrink to what this check blamed, within the trial set.

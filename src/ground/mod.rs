@@ -8,7 +8,9 @@
 //! unless `=` forbids it). Quantifiers, equality, static atoms and attribute filters are all
 //! decided here: what comes out is propositional, over fluent ids.
 
+pub mod bound;
 pub mod mutex;
+pub mod symmetry;
 
 use crate::diag::{Diagnostic, Diagnostics, codes};
 use crate::ir::scene::{AttrValue, Scene};
@@ -114,7 +116,7 @@ pub struct GroundAction {
 }
 
 /// A constraint, ground: what the encoder asserts, state by state.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]
 pub enum GKind {
     Always(G),
     /// Holds in the final state.
@@ -200,57 +202,189 @@ pub struct Grounded {
     pub stats: Stats,
 }
 
-/// The bindings of one schema found so far: packed into a `u64` when they fit (up to four
-/// objects below 2^16, which is every task a SAT planner can take), as vectors otherwise.
+/// The bindings of one schema found so far: a bit per binding when the schema's `n^k`
+/// bindings are few (`DENSE_BINDINGS`), else packed into a `u64` when they fit (up to four
+/// objects below 2^16, which is every task a SAT planner can take), else as vectors.
 #[derive(Debug, Clone, Default)]
 struct Found {
+    n: u64,
+    bits: Vec<u64>,
     packed: HashSet<u64>,
     other: HashSet<Vec<ObjId>>,
 }
 
+const DENSE_BINDINGS: u64 = 1 << 24;
+
 impl Found {
+    fn new(n: u64, k: usize) -> Found {
+        let size = u32::try_from(k)
+            .ok()
+            .and_then(|k| n.checked_pow(k))
+            .filter(|&s| s <= DENSE_BINDINGS);
+        Found {
+            n,
+            bits: size.map_or(Vec::new(), |s| vec![0; s.div_ceil(64).max(1) as usize]),
+            ..Found::default()
+        }
+    }
+
     fn insert(&mut self, b: &[ObjId]) -> bool {
-        if b.len() <= 4 && b.iter().all(|o| o.0 < 0xffff) {
-            let k = b.iter().fold(0u64, |k, o| k << 16 | u64::from(o.0 + 1));
-            self.packed.insert(k)
-        } else {
-            self.other.insert(b.to_vec())
+        if !self.bits.is_empty() && b.iter().all(|o| u64::from(o.0) < self.n) {
+            let i = b.iter().fold(0u64, |i, o| i * self.n + u64::from(o.0)) as usize;
+            let (w, m) = (i / 64, 1u64 << (i % 64));
+            let new = self.bits[w] & m == 0;
+            self.bits[w] |= m;
+            return new;
+        }
+        match bindings_key(b) {
+            Some(k) => self.packed.insert(k),
+            None => self.other.insert(b.to_vec()),
         }
     }
 }
 
-/// A map keyed by ground atoms. An atom of at most three objects (below 2^16, predicate
-/// below 2^16) is packed into a `u64`, so that hashing and comparing never follow a pointer:
-/// that is the grounder's inner loop. Other atoms go to an ordinary map.
-#[derive(Debug, Clone)]
-struct AtomMap<V> {
-    packed: HashMap<u64, V>,
-    other: HashMap<GroundAtom, V>,
+/// A binding of up to four objects below 2^16 as a `u64` (16 bits each, `o + 1`): keys of
+/// bindings of one length order as the bindings do.
+fn bindings_key(b: &[ObjId]) -> Option<u64> {
+    (b.len() <= 4 && b.iter().all(|o| o.0 < 0xffff))
+        .then(|| b.iter().fold(0u64, |k, o| k << 16 | u64::from(o.0 + 1)))
 }
 
-impl<V> Default for AtomMap<V> {
-    fn default() -> Self {
+/// Bindings of one schema, `k` objects each, in one flat vector (no allocation per binding).
+#[derive(Debug, Clone, Default)]
+struct Flat {
+    k: usize,
+    data: Vec<ObjId>,
+    len: usize,
+}
+
+impl Flat {
+    fn new(k: usize) -> Flat {
+        Flat {
+            k,
+            ..Flat::default()
+        }
+    }
+    fn push(&mut self, b: &[ObjId]) {
+        self.data.extend_from_slice(b);
+        self.len += 1;
+    }
+    fn get(&self, i: usize) -> &[ObjId] {
+        &self.data[i * self.k..(i + 1) * self.k]
+    }
+    fn clear(&mut self) {
+        self.data.clear();
+        self.len = 0;
+    }
+    /// The indices of the bindings, in the bindings' order.
+    fn order(&self) -> Vec<u32> {
+        let keys: Option<Vec<(u64, u32)>> = (0..self.len)
+            .map(|i| bindings_key(self.get(i)).map(|k| (k, i as u32)))
+            .collect();
+        match keys {
+            Some(mut keys) => {
+                keys.sort_unstable();
+                keys.into_iter().map(|(_, i)| i).collect()
+            }
+            None => {
+                let mut ix: Vec<u32> = (0..self.len as u32).collect();
+                ix.sort_unstable_by(|&a, &b| self.get(a as usize).cmp(self.get(b as usize)));
+                ix
+            }
+        }
+    }
+}
+
+/// Where a predicate's atoms sit in a dense array: the predicates of arity at most three whose
+/// atoms over all `n` objects number at most `DENSE_PRED` (and, together, at most
+/// `DENSE_TOTAL`) get the slots `base + a0 * n^(k-1) + ... + ak`.
+#[derive(Debug)]
+struct Shape {
+    n: u64,
+    base: Vec<Option<(usize, usize)>>,
+    total: usize,
+}
+
+const DENSE_PRED: u64 = 1 << 21;
+const DENSE_TOTAL: usize = 1 << 23;
+
+impl Shape {
+    fn new(task: &Task) -> Shape {
+        let n = (task.domain.constants.len() + task.problem.objects.len()) as u64;
+        let mut total = 0usize;
+        let base = task
+            .domain
+            .predicates
+            .iter()
+            .map(|p| {
+                let k = p.params.len();
+                let size = n.checked_pow(k as u32).filter(|&s| s <= DENSE_PRED)? as usize;
+                if k > 3 || total + size > DENSE_TOTAL {
+                    return None;
+                }
+                total += size;
+                Some((total - size, k))
+            })
+            .collect();
+        Shape { n, base, total }
+    }
+
+    fn slot(&self, a: &GroundAtom) -> Option<usize> {
+        let &(base, k) = self.base.get(a.pred.0 as usize)?.as_ref()?;
+        if a.args.len() != k {
+            return None;
+        }
+        let mut i = 0u64;
+        for o in &a.args {
+            let o = u64::from(o.0);
+            if o >= self.n {
+                return None;
+            }
+            i = i * self.n + o;
+        }
+        Some(base + i as usize)
+    }
+}
+
+/// A map from ground atoms to `u32`s: the grounder's inner loop. Atoms of small predicates
+/// live in a dense array (no hashing; `v + 1`, 0 for absent); other atoms of at most three
+/// objects (below 2^16) are packed into a `u64` key, so that hashing and comparing never
+/// follow a pointer; the rest go to an ordinary map.
+#[derive(Debug, Clone)]
+struct AtomMap {
+    shape: std::rc::Rc<Shape>,
+    dense: Vec<u32>,
+    packed: HashMap<u64, u32>,
+    other: HashMap<GroundAtom, u32>,
+}
+
+/// An atom of at most three objects as `pred, a0 + 1, a1 + 1, a2 + 1` in 16 bits each, absent
+/// arguments 0. Distinct atoms get distinct keys, and keys order as the atoms do (predicate,
+/// then arguments lexicographically, a prefix first), so fluents are sorted by key.
+fn pack(a: &GroundAtom) -> Option<u64> {
+    if a.args.len() > 3 || a.pred.0 > 0xffff || a.args.iter().any(|o| o.0 >= 0xffff) {
+        return None;
+    }
+    let mut k = u64::from(a.pred.0);
+    for i in 0..3 {
+        k = k << 16 | a.args.get(i).map_or(0, |o| u64::from(o.0 + 1));
+    }
+    Some(k)
+}
+
+impl AtomMap {
+    fn new(shape: &std::rc::Rc<Shape>) -> AtomMap {
         AtomMap {
+            shape: shape.clone(),
+            dense: vec![0; shape.total],
             packed: HashMap::default(),
             other: HashMap::default(),
         }
     }
-}
-
-fn pack(a: &GroundAtom) -> Option<u64> {
-    if a.args.len() > 3 || a.pred.0 >= 0xffff || a.args.iter().any(|o| o.0 >= 0xffff) {
-        return None;
-    }
-    let k = a
-        .args
-        .iter()
-        .fold(u64::from(a.pred.0), |k, o| k << 16 | u64::from(o.0 + 1));
-    // The length in the top bits keeps `p(a)` apart from `p(a, b)` shifted.
-    Some(k | (a.args.len() as u64) << 62)
-}
-
-impl<V: Copy> AtomMap<V> {
-    fn get(&self, a: &GroundAtom) -> Option<V> {
+    fn get(&self, a: &GroundAtom) -> Option<u32> {
+        if let Some(i) = self.shape.slot(a) {
+            return self.dense[i].checked_sub(1);
+        }
         match pack(a) {
             Some(k) => self.packed.get(&k).copied(),
             None => self.other.get(a).copied(),
@@ -259,8 +393,13 @@ impl<V: Copy> AtomMap<V> {
     fn contains(&self, a: &GroundAtom) -> bool {
         self.get(a).is_some()
     }
-    /// Inserts; true when the atom was not there.
-    fn insert(&mut self, a: &GroundAtom, v: V) -> bool {
+    /// Inserts (`v` below `u32::MAX`); true when the atom was not there.
+    fn insert(&mut self, a: &GroundAtom, v: u32) -> bool {
+        if let Some(i) = self.shape.slot(a) {
+            let new = self.dense[i] == 0;
+            self.dense[i] = v + 1;
+            return new;
+        }
         match pack(a) {
             Some(k) => self.packed.insert(k, v).is_none(),
             None => self.other.insert(a.clone(), v).is_none(),
@@ -268,7 +407,7 @@ impl<V: Copy> AtomMap<V> {
     }
 }
 
-type AtomSet = AtomMap<()>;
+type AtomSet = AtomMap;
 
 /// An action schema prepared for the reachability search: its positive precondition atoms
 /// as patterns, each also filed under the parameter after which it can be checked.
@@ -415,7 +554,7 @@ struct Ctx<'a> {
     objects_of: HashMap<TypeSpec, std::rc::Rc<Vec<ObjId>>>,
     static_pred: Vec<bool>,
     init: AtomSet,
-    index: AtomMap<FluentId>,
+    index: AtomMap,
     /// A reusable atom for lookups, so that reading an atom allocates nothing.
     scratch: std::cell::RefCell<GroundAtom>,
 }
@@ -441,11 +580,12 @@ impl<'a> Statics<'a> {
         for a in &task.domain.actions {
             mark_changed(&a.effect, &mut static_pred);
         }
-        let mut init = AtomSet::default();
+        let shape = std::rc::Rc::new(Shape::new(task));
+        let mut init = AtomSet::new(&shape);
         for a in &task.problem.init {
-            init.insert(a, ());
+            init.insert(a, 0);
         }
-        let mut index = AtomMap::default();
+        let mut index = AtomMap::new(&shape);
         for (i, f) in g.fluents.iter().enumerate() {
             index.insert(f, i as FluentId);
         }
@@ -527,11 +667,12 @@ pub fn ground(
             .entry(s.clone())
             .or_insert_with(|| std::rc::Rc::new(task.objects_of(&s).collect()));
     }
-    let mut init = AtomSet::default();
+    let shape = std::rc::Rc::new(Shape::new(task));
+    let mut init = AtomSet::new(&shape);
     let mut reached: Vec<GroundAtom> = Vec::new();
     let mut static_atoms = 0;
     for a in &task.problem.init {
-        if init.insert(a, ()) {
+        if init.insert(a, 0) {
             if static_pred[a.pred.0 as usize] {
                 static_atoms += 1;
             }
@@ -544,7 +685,7 @@ pub fn ground(
         objects_of,
         static_pred,
         init,
-        index: AtomMap::default(),
+        index: AtomMap::new(&shape),
         scratch: std::cell::RefCell::new(GroundAtom {
             pred: crate::ir::PredId(0),
             args: Vec::new(),
@@ -554,27 +695,52 @@ pub fn ground(
     // Relaxed reachability, driven by a worklist: every atom that becomes reachable wakes only
     // the schemas with a precondition atom of its predicate, with that atom's arguments fixed,
     // so each ground action is found once, when its last precondition atom arrives.
+    let params: Vec<Vec<Param>> = task
+        .domain
+        .actions
+        .iter()
+        .map(|a| a.params.iter().chain(&a.vars).cloned().collect())
+        .collect();
+    let templates: Vec<Option<Template>> = task
+        .domain
+        .actions
+        .iter()
+        .zip(&params)
+        .map(|(a, ps)| Template::new(a, ps))
+        .collect();
     let schemas: Vec<Schema> = task
         .domain
         .actions
         .iter()
-        .map(|a| {
-            let params: Vec<Param> = a.params.iter().chain(&a.vars).cloned().collect();
-            Schema::new(&mut c, &params, &positive_atoms(&a.precondition))
-        })
+        .zip(&params)
+        .map(|(a, ps)| Schema::new(&mut c, ps, &positive_atoms(&a.precondition)))
         .collect();
     let mut reach: AtomSet = c.init.clone();
-    let mut found: Vec<Found> = vec![Found::default(); schemas.len()];
-    let mut bindings: Vec<Vec<Vec<ObjId>>> = vec![Vec::new(); schemas.len()];
+    let mut found: Vec<Found> = schemas
+        .iter()
+        .map(|sc| Found::new(shape.n, sc.types.len()))
+        .collect();
+    let mut bindings: Vec<Flat> = schemas.iter().map(|sc| Flat::new(sc.types.len())).collect();
     let mut next = reached.len();
-    let mut out: Vec<Vec<ObjId>> = Vec::new();
+    let mut outs: Vec<Flat> = bindings.clone();
     let mut fixed: Vec<Option<ObjId>> = Vec::new();
     for (ai, sc) in schemas.iter().enumerate() {
         fixed.clear();
         fixed.resize(sc.types.len(), None);
-        c.enumerate(sc, &fixed, &reach, &mut out);
-        for b in out.drain(..) {
-            c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut reached);
+        let out = &mut outs[ai];
+        out.clear();
+        c.enumerate(sc, &fixed, &reach, out);
+        for i in 0..out.len {
+            let b = out.get(i);
+            c.discover(
+                ai,
+                b,
+                &templates[ai],
+                &mut found,
+                &mut bindings,
+                &mut reach,
+                &mut reached,
+            );
         }
     }
     let mut args: Vec<ObjId> = Vec::new();
@@ -606,45 +772,87 @@ pub fn ground(
                 {
                     continue;
                 }
-                c.enumerate(sc, &fixed, &reach, &mut out);
-                for b in out.drain(..) {
-                    c.discover(ai, b, &mut found, &mut bindings, &mut reach, &mut reached);
+                let out = &mut outs[ai];
+                out.clear();
+                c.enumerate(sc, &fixed, &reach, out);
+                for i in 0..out.len {
+                    let b = out.get(i);
+                    c.discover(
+                        ai,
+                        b,
+                        &templates[ai],
+                        &mut found,
+                        &mut bindings,
+                        &mut reach,
+                        &mut reached,
+                    );
                 }
             }
         }
     }
-    for b in &mut bindings {
-        b.sort_unstable();
-    }
+    drop(outs);
+    let orders: Vec<Vec<u32>> = bindings.iter().map(Flat::order).collect();
     // Fluents: reachable atoms of predicates some action changes, in a stable order.
     drop(reach);
     let mut fluents: Vec<GroundAtom> = reached
         .into_iter()
         .filter(|a| !c.static_pred[a.pred.0 as usize])
         .collect();
-    fluents.sort_unstable();
-    for (i, f) in fluents.iter().enumerate() {
-        c.index.insert(f, i as FluentId);
+    // Packed keys order as atoms do: when every fluent packs, sort the keys (no pointer
+    // chasing) and file them in the index directly.
+    let keys: Option<Vec<(u64, u32)>> = fluents
+        .iter()
+        .enumerate()
+        .map(|(i, f)| pack(f).map(|k| (k, i as u32)))
+        .collect();
+    match keys {
+        Some(mut keys) => {
+            keys.sort_unstable();
+            let mut old: Vec<Option<GroundAtom>> = fluents.into_iter().map(Some).collect();
+            fluents = keys
+                .iter()
+                .filter_map(|&(_, i)| old[i as usize].take())
+                .collect();
+            for (i, f) in fluents.iter().enumerate() {
+                c.index.insert(f, i as FluentId);
+            }
+        }
+        None => {
+            fluents.sort_unstable();
+            for (i, f) in fluents.iter().enumerate() {
+                c.index.insert(f, i as FluentId);
+            }
+        }
     }
     let fd = FormulaDisplay::for_task(task);
-    let fluent_names = unique_names(fluents.iter().map(|f| {
-        let mut s = task.domain.pred(f.pred).name.clone();
-        for &o in &f.args {
-            s.push('_');
-            s.push_str(fd.object_name(o));
-        }
-        s
-    }));
+    // `p_o1_o2` names are unique when no part needs sanitizing or holds a `_`.
+    let n_objects = task.domain.constants.len() + task.problem.objects.len();
+    let plain_objects = (0..n_objects).all(|o| plain(fd.object_name(ObjId(o as u32))));
+    let plain_preds = task.domain.predicates.iter().all(|p| plain(&p.name));
+    let fluent_names = unique_names(
+        fluents.iter().map(|f| {
+            let name = &task.domain.pred(f.pred).name;
+            let mut s = String::with_capacity(name.len() + 8 * f.args.len());
+            s.push_str(name);
+            for &o in &f.args {
+                s.push('_');
+                s.push_str(fd.object_name(o));
+            }
+            s
+        }),
+        plain_objects && plain_preds,
+    );
     let init_vec: Vec<bool> = fluents.iter().map(|f| c.init.contains(f)).collect();
 
     // Ground actions: STRIPS-like schemas through a template compiled once, the others by
     // walking their formulas (both give the same result).
     let mut actions = Vec::new();
+    actions.reserve_exact(orders.iter().map(Vec::len).sum());
     for (ai, a) in task.domain.actions.iter().enumerate() {
-        let params: Vec<Param> = a.params.iter().chain(&a.vars).cloned().collect();
-        let tpl = Template::new(a, &params);
-        for b in std::mem::take(&mut bindings[ai]) {
-            let (pre, effects, cost) = match &tpl {
+        let params = &params[ai];
+        for &i in &orders[ai] {
+            let b = bindings[ai].get(i as usize).to_vec();
+            let (pre, effects, cost) = match &templates[ai] {
                 Some(t) => {
                     let pre = c.template_pre(t, &b);
                     if pre == G::False {
@@ -686,12 +894,18 @@ pub fn ground(
             });
         }
     }
-    let action_names = unique_names(actions.iter().map(|a| {
-        a.name[1..a.name.len() - 1]
-            .chars()
-            .map(|ch| if ch == ' ' { '_' } else { ch })
-            .collect()
-    }));
+    // As for fluents; a schema with `:vars` can give two actions one name.
+    let plain_actions = task
+        .domain
+        .actions
+        .iter()
+        .all(|a| a.vars.is_empty() && plain(&a.name));
+    let action_names = unique_names(
+        actions
+            .iter()
+            .map(|a| a.name[1..a.name.len() - 1].replace(' ', "_")),
+        plain_objects && plain_actions,
+    );
 
     // Goal and constraints.
     let goal = c.formula(&task.problem.goal, &Vec::new());
@@ -733,18 +947,29 @@ pub fn ground(
     })
 }
 
-/// Names made unique (a suffix `~2`, `~3` on repeats), and quoted-safe for SMT-LIB.
-fn unique_names(names: impl Iterator<Item = String>) -> Vec<String> {
+/// Whether a byte may stand in an SMT-LIB simple symbol.
+fn symbol_byte(b: u8) -> bool {
+    b.is_ascii_alphanumeric() || b"_-.!$%&*+/<=>?^~".contains(&b)
+}
+
+/// Whether a name part is kept as it is in a joined name and holds no `_`, so that names
+/// joined with `_` from such parts are unique when the parts are.
+fn plain(name: &str) -> bool {
+    name.bytes().all(|b| b != b'_' && symbol_byte(b))
+}
+
+/// Names made quoted-safe for SMT-LIB (other characters become `_`) and unique (a suffix
+/// `~2`, `~3` on repeats); `known_unique` says the caller knows that they are (the check,
+/// a hash of every name, is skipped).
+fn unique_names(names: impl Iterator<Item = String>, known_unique: bool) -> Vec<String> {
     let mut names: Vec<String> = names
         .map(|n| {
-            if n.chars()
-                .all(|ch| ch.is_ascii_alphanumeric() || "_-.!$%&*+/<=>?^~".contains(ch))
-            {
+            if n.bytes().all(symbol_byte) {
                 return n;
             }
             n.chars()
                 .map(|ch| {
-                    if ch.is_ascii_alphanumeric() || "_-.!$%&*+/<=>?^~".contains(ch) {
+                    if ch.is_ascii() && symbol_byte(ch as u8) {
                         ch
                     } else {
                         '_'
@@ -753,6 +978,9 @@ fn unique_names(names: impl Iterator<Item = String>) -> Vec<String> {
                 .collect()
         })
         .collect();
+    if known_unique {
+        return names;
+    }
     // Counted over borrowed names; only repeats (rare) are renamed.
     let mut count: HashMap<&str, usize> = HashMap::default();
     let mut repeats = Vec::new();
@@ -793,16 +1021,39 @@ impl Ctx<'_> {
     /// Every binding of `params` under which the positive atoms hold (statics in `:init`,
     /// fluents in `reach`).
     /// Records a newly found ground action and makes its (relaxed) adds reachable.
+    #[allow(clippy::too_many_arguments)]
     fn discover(
         &mut self,
         ai: usize,
-        b: Vec<ObjId>,
+        b: &[ObjId],
+        tpl: &Option<Template>,
         found: &mut [Found],
-        bindings: &mut [Vec<Vec<ObjId>>],
+        bindings: &mut [Flat],
         reach: &mut AtomSet,
         queue: &mut Vec<GroundAtom>,
     ) {
-        if !found[ai].insert(&b) {
+        if !found[ai].insert(b) {
+            return;
+        }
+        if let Some(t) = tpl {
+            // A template's adds are patterns: fill them from the binding.
+            let mut g = self.scratch.borrow_mut();
+            for (p, add) in &t.effects {
+                if !add || self.static_pred[p.pred.0 as usize] {
+                    continue;
+                }
+                g.pred = p.pred;
+                g.args.clear();
+                g.args.extend(p.slots.iter().map(|s| match *s {
+                    Slot::Obj(o) => o,
+                    Slot::Param(i) => b[i],
+                }));
+                if reach.insert(&g, 0) {
+                    queue.push(g.clone());
+                }
+            }
+            drop(g);
+            bindings[ai].push(b);
             return;
         }
         let task = self.task;
@@ -820,20 +1071,14 @@ impl Ctx<'_> {
 
     /// Every binding of the schema's parameters (those in `fixed` fixed) under which its
     /// positive precondition atoms hold (statics in `:init`, fluents in `reach`), into `out`.
-    fn enumerate(
-        &self,
-        sc: &Schema,
-        fixed: &[Option<ObjId>],
-        reach: &AtomSet,
-        out: &mut Vec<Vec<ObjId>>,
-    ) {
+    fn enumerate(&self, sc: &Schema, fixed: &[Option<ObjId>], reach: &AtomSet, out: &mut Flat) {
         let mut probe = self.scratch.borrow_mut();
         if sc.types.is_empty() {
             if sc.at_level[0]
                 .iter()
                 .all(|a| self.holds_pattern(a, &[], reach, &mut probe))
             {
-                out.push(Vec::new());
+                out.push(&[]);
             }
             return;
         }
@@ -866,7 +1111,7 @@ impl Ctx<'_> {
         reach: &AtomSet,
         cur: &mut Vec<ObjId>,
         probe: &mut GroundAtom,
-        out: &mut Vec<Vec<ObjId>>,
+        out: &mut Flat,
     ) {
         let one = fixed[i].map(|o| [o]);
         let domain: &[ObjId] = match &one {
@@ -880,7 +1125,7 @@ impl Ctx<'_> {
                 .all(|a| self.holds_pattern(a, cur, reach, probe));
             if ok {
                 if i + 1 == sc.types.len() {
-                    out.push(cur.clone());
+                    out.push(cur);
                 } else {
                     self.search(i + 1, sc, fixed, reach, cur, probe, out);
                 }
@@ -926,7 +1171,7 @@ impl Ctx<'_> {
                 g.pred = a.pred;
                 g.args.clear();
                 g.args.extend(a.args.iter().map(|t| self.obj(t, env)));
-                if reach.insert(&g, ()) {
+                if reach.insert(&g, 0) {
                     queue.push(g.clone());
                 }
             }

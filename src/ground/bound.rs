@@ -1,0 +1,294 @@
+//! A lower bound on the length of every plan of a ground task: the LM-cut heuristic
+//! (Helmert and Domshlak 2009) with unit costs, on the delete relaxation. The sequential
+//! search starts at this horizon, since no shorter horizon can have a plan; on childsnack the
+//! bound is the optimum, and refuting the horizons below it (which needs counting, which
+//! SAT solvers do badly) was what made those tasks out of reach.
+//!
+//! The relaxation keeps, of each precondition, the positive fluents of its top-level
+//! conjunction, and counts every add (conditional or not); of the goal, its positive
+//! top-level fluents. Dropping conditions and adding effects only makes plans easier, and
+//! constraints and lemmas only remove plans, so the bound holds for every plan of the task
+//! under any spec.
+
+use super::{FluentId, G, Grounded};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// Above this many actions no bound is computed (0 is returned): such tasks are beyond a
+/// SAT planner's horizon, and each LM-cut round walks every action.
+pub const MAX_ACTIONS: usize = 200_000;
+
+const INF: u32 = u32::MAX;
+
+/// The bound: `Some(0)` when none is computed, `None` when even the relaxation cannot
+/// reach the goal (no plan of any length exists).
+pub fn lower_bound(g: &Grounded) -> Option<usize> {
+    if g.goal == G::False {
+        // Grounding found a goal atom unreachable.
+        return None;
+    }
+    if g.actions.len() > MAX_ACTIONS {
+        return Some(0);
+    }
+    Relaxed::new(g).lmcut()
+}
+
+/// The positive fluents of a formula's top-level conjunction.
+fn positive(g: &G, out: &mut Vec<FluentId>) {
+    match g {
+        G::Lit(f, true) => out.push(*f),
+        G::And(xs) => xs.iter().for_each(|x| positive(x, out)),
+        _ => {}
+    }
+}
+
+/// The delete relaxation: facts are the fluents, then the goal fact, then an always-true
+/// fact that stands as the precondition of actions without one. The last operator reaches
+/// the goal fact from the goal's fluents at no cost.
+struct Relaxed {
+    n_facts: usize,
+    goal: usize,
+    init: Vec<usize>,
+    pre: Vec<Vec<usize>>,
+    add: Vec<Vec<usize>>,
+    cost: Vec<u32>,
+    /// The operators with each fact as a precondition.
+    pre_of: Vec<Vec<usize>>,
+}
+
+impl Relaxed {
+    fn new(g: &Grounded) -> Relaxed {
+        let nf = g.fluents.len();
+        let (goal, always) = (nf, nf + 1);
+        let mut pre = Vec::with_capacity(g.actions.len() + 1);
+        let mut add = Vec::with_capacity(g.actions.len() + 1);
+        let mut cost = Vec::with_capacity(g.actions.len() + 1);
+        let mut buf = Vec::new();
+        let facts = |g: &G, buf: &mut Vec<FluentId>| {
+            buf.clear();
+            positive(g, buf);
+            let mut v: Vec<usize> = buf.iter().map(|&f| f as usize).collect();
+            v.sort_unstable();
+            v.dedup();
+            if v.is_empty() {
+                v.push(always);
+            }
+            v
+        };
+        for a in &g.actions {
+            pre.push(facts(&a.pre, &mut buf));
+            let mut adds: Vec<usize> = a
+                .effects
+                .iter()
+                .filter(|e| e.add)
+                .map(|e| e.fluent as usize)
+                .collect();
+            adds.sort_unstable();
+            adds.dedup();
+            add.push(adds);
+            cost.push(1);
+        }
+        pre.push(facts(&g.goal, &mut buf));
+        add.push(vec![goal]);
+        cost.push(0);
+        let n_facts = nf + 2;
+        let mut pre_of = vec![Vec::new(); n_facts];
+        for (a, ps) in pre.iter().enumerate() {
+            for &p in ps {
+                pre_of[p].push(a);
+            }
+        }
+        let mut init: Vec<usize> = (0..nf).filter(|&f| g.init[f]).collect();
+        init.push(always);
+        Relaxed {
+            n_facts,
+            goal,
+            init,
+            pre,
+            add,
+            cost,
+            pre_of,
+        }
+    }
+
+    /// h^max of every fact under the current costs, and each reached operator's
+    /// precondition choice (a precondition of maximal h^max).
+    fn hmax(&self, h: &mut [u32], pcf: &mut [usize]) {
+        h.fill(INF);
+        pcf.fill(usize::MAX);
+        let mut unsat: Vec<usize> = self.pre.iter().map(Vec::len).collect();
+        let mut heap = BinaryHeap::new();
+        for &f in &self.init {
+            h[f] = 0;
+            heap.push(Reverse((0u32, f)));
+        }
+        while let Some(Reverse((d, f))) = heap.pop() {
+            if d > h[f] {
+                continue;
+            }
+            for &a in &self.pre_of[f] {
+                unsat[a] -= 1;
+                if unsat[a] > 0 {
+                    continue;
+                }
+                // Facts leave the heap in order of h^max: the last precondition is a
+                // maximal one.
+                pcf[a] = f;
+                let nd = d + self.cost[a];
+                for &q in &self.add[a] {
+                    if nd < h[q] {
+                        h[q] = nd;
+                        heap.push(Reverse((nd, q)));
+                    }
+                }
+            }
+        }
+    }
+
+    fn lmcut(mut self) -> Option<usize> {
+        let n_ops = self.pre.len();
+        let mut h = vec![INF; self.n_facts];
+        let mut pcf = vec![usize::MAX; n_ops];
+        let mut achievers: Vec<Vec<usize>> = vec![Vec::new(); self.n_facts];
+        for (a, qs) in self.add.iter().enumerate() {
+            for &q in qs {
+                achievers[q].push(a);
+            }
+        }
+        let mut total = 0usize;
+        loop {
+            self.hmax(&mut h, &mut pcf);
+            match h[self.goal] {
+                INF => return None,
+                0 => return Some(total),
+                _ => {}
+            }
+            // The goal zone: facts from which the goal is reached by zero-cost operators
+            // in the justification graph.
+            let mut zone = vec![false; self.n_facts];
+            zone[self.goal] = true;
+            let mut stack = vec![self.goal];
+            while let Some(q) = stack.pop() {
+                for &a in &achievers[q] {
+                    let p = pcf[a];
+                    if p != usize::MAX && self.cost[a] == 0 && !zone[p] {
+                        zone[p] = true;
+                        stack.push(p);
+                    }
+                }
+            }
+            // From the initial facts, without entering the zone: the operators that step
+            // into it are the cut.
+            let mut by_pcf: Vec<Vec<usize>> = vec![Vec::new(); self.n_facts];
+            for (a, &p) in pcf.iter().enumerate() {
+                if p != usize::MAX {
+                    by_pcf[p].push(a);
+                }
+            }
+            let mut reached = vec![false; self.n_facts];
+            let mut stack: Vec<usize> = self.init.clone();
+            for &f in &self.init {
+                reached[f] = true;
+            }
+            let mut cut = Vec::new();
+            let mut in_cut = vec![false; n_ops];
+            while let Some(p) = stack.pop() {
+                for &a in &by_pcf[p] {
+                    for &q in &self.add[a] {
+                        if zone[q] {
+                            if !in_cut[a] {
+                                in_cut[a] = true;
+                                cut.push(a);
+                            }
+                        } else if !reached[q] {
+                            reached[q] = true;
+                            stack.push(q);
+                        }
+                    }
+                }
+            }
+            let m = cut.iter().map(|&a| self.cost[a]).min().unwrap_or(0);
+            if m == 0 {
+                // Cannot happen (a zero-cost operator into the zone would have put its
+                // precondition in the zone); stop rather than loop.
+                return Some(total);
+            }
+            total += m as usize;
+            for a in cut {
+                self.cost[a] -= m;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ground::{GEffect, GroundAction};
+    use crate::ir::{ActionId, GroundAtom, PredId};
+
+    /// A chain task: fluent i+1 needs fluent i; the goal is the last and the first of two
+    /// independent chains, so the bound is the sum of both lengths.
+    fn chains(a: usize, b: usize) -> Grounded {
+        let n = a + b + 2;
+        let fluents: Vec<GroundAtom> = (0..n)
+            .map(|i| GroundAtom {
+                pred: PredId(i as u32),
+                args: vec![],
+            })
+            .collect();
+        let mut init = vec![false; n];
+        init[0] = true;
+        init[a + 1] = true;
+        let mut actions = Vec::new();
+        let step = |from: usize, to: usize| GroundAction {
+            schema: ActionId(0),
+            args: vec![],
+            name: format!("(go{from})"),
+            pre: G::Lit(from as u32, true),
+            effects: vec![
+                GEffect {
+                    cond: G::True,
+                    fluent: to as u32,
+                    add: true,
+                },
+                GEffect {
+                    cond: G::True,
+                    fluent: from as u32,
+                    add: false,
+                },
+            ],
+            cost: 1.0,
+        };
+        for i in 0..a {
+            actions.push(step(i, i + 1));
+        }
+        for i in a + 1..a + 1 + b {
+            actions.push(step(i, i + 1));
+        }
+        Grounded {
+            fluent_names: (0..n).map(|i| format!("f{i}")).collect(),
+            fluents,
+            init,
+            action_names: actions.iter().map(|x| x.name.clone()).collect(),
+            actions,
+            goal: G::And(vec![G::Lit(a as u32, true), G::Lit((n - 1) as u32, true)]),
+            constraints: vec![],
+            stats: Default::default(),
+        }
+    }
+
+    #[test]
+    fn independent_chains_add_up() {
+        // h^max alone would say max(3, 5) = 5; LM-cut finds all 8 landmarks.
+        assert_eq!(lower_bound(&chains(3, 5)), Some(8));
+        assert_eq!(lower_bound(&chains(0, 2)), Some(2));
+    }
+
+    #[test]
+    fn an_unreachable_goal_has_no_bound() {
+        let mut g = chains(2, 2);
+        g.actions.truncate(1);
+        assert_eq!(lower_bound(&g), None);
+    }
+}

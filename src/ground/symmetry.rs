@@ -1,0 +1,330 @@
+//! Interchangeable objects of a ground task: classes of objects such that swapping any two
+//! of a class maps the ground task onto itself (fluents, initial state, actions with their
+//! preconditions, effects and costs, goal, constraints). Childsnack's sandwiches, trays and
+//! same-kind bread portions are such classes.
+//!
+//! The encoder breaks these symmetries (lex-leader on first use, as symmetry breaking in SAT
+//! planning does): a member may be used by an action only once the member before it has been.
+//! Any plan, its objects renamed within their classes in the order of first use, satisfies
+//! this and has the same length, so no horizon loses its plans; but refuting a horizon no
+//! longer explores every renaming of every partial plan, which is what made step-optimal
+//! childsnack out of reach.
+//!
+//! The check is on the ground task alone, so it needs no knowledge of types, statics or
+//! scenes: whatever grounding made of them is what is compared. It is conservative: a swap
+//! whose images differ only in the order of parts the grounder did not sort is not a
+//! symmetry here.
+
+use super::{G, GEffect, GKind, Grounded};
+use crate::ir::{ActionId, GroundAtom, ObjId};
+use rustc_hash::FxHashMap as HashMap;
+
+/// Above this many actions no symmetry is looked for (such tasks are beyond a SAT planner's
+/// horizon anyway, and the check would cost more than it saves).
+pub const MAX_ACTIONS: usize = 200_000;
+
+/// The classes of interchangeable objects (two members or more, in object order), in the
+/// order of their first members.
+pub fn classes(g: &Grounded) -> Vec<Vec<ObjId>> {
+    if g.actions.len() > MAX_ACTIONS {
+        return Vec::new();
+    }
+    let t = Tables::new(g);
+    // Candidates: objects with the same occurrence signature.
+    let mut by_sig: HashMap<Signature, Vec<ObjId>> = HashMap::default();
+    let mut order: Vec<Signature> = Vec::new();
+    for o in 0..t.n_objects {
+        let o = ObjId(o as u32);
+        let sig = t.signature(g, o);
+        if sig.is_empty() {
+            continue;
+        }
+        let e = by_sig.entry(sig.clone()).or_default();
+        if e.is_empty() {
+            order.push(sig);
+        }
+        e.push(o);
+    }
+    let goal = canon(&g.goal);
+    let constraints: Vec<Vec<GKind>> = g
+        .constraints
+        .iter()
+        .map(|c| canon_parts(&c.parts))
+        .collect();
+    let mut out = Vec::new();
+    for sig in order {
+        let members = &by_sig[&sig];
+        let mut cls: Vec<Vec<ObjId>> = Vec::new();
+        for &o in members {
+            match cls
+                .iter_mut()
+                .find(|c| t.swap_is_symmetry(g, c[0], o, &goal, &constraints))
+            {
+                Some(c) => c.push(o),
+                None => cls.push(vec![o]),
+            }
+        }
+        out.extend(cls.into_iter().filter(|c| c.len() > 1));
+    }
+    out.sort();
+    out
+}
+
+/// What an object's occurrences look like, whatever its name: per occurrence, fluent (0) or
+/// action (1), its predicate or schema, the positions the object fills as a bit set, and
+/// whether the fluent is initially true; sorted.
+type Signature = Vec<(u8, u32, u32, bool)>;
+
+/// Occurrence lists and lookups of a ground task.
+struct Tables {
+    n_objects: usize,
+    fluent_of: HashMap<GroundAtom, u32>,
+    action_of: HashMap<(ActionId, Vec<ObjId>), u32>,
+    fluents_with: Vec<Vec<u32>>,
+    /// The initially true ones among them.
+    true_with: Vec<Vec<u32>>,
+    actions_with: Vec<Vec<u32>>,
+}
+
+impl Tables {
+    fn new(g: &Grounded) -> Tables {
+        let n_objects = g
+            .fluents
+            .iter()
+            .flat_map(|f| &f.args)
+            .chain(g.actions.iter().flat_map(|a| &a.args))
+            .map(|o| o.0 as usize + 1)
+            .max()
+            .unwrap_or(0);
+        let mut t = Tables {
+            n_objects,
+            fluent_of: HashMap::default(),
+            action_of: HashMap::default(),
+            fluents_with: vec![Vec::new(); n_objects],
+            true_with: vec![Vec::new(); n_objects],
+            actions_with: vec![Vec::new(); n_objects],
+        };
+        for (i, f) in g.fluents.iter().enumerate() {
+            t.fluent_of.insert(f.clone(), i as u32);
+            for o in dedup(&f.args) {
+                t.fluents_with[o.0 as usize].push(i as u32);
+                if g.init[i] {
+                    t.true_with[o.0 as usize].push(i as u32);
+                }
+            }
+        }
+        for (i, a) in g.actions.iter().enumerate() {
+            t.action_of.insert((a.schema, a.args.clone()), i as u32);
+            for o in dedup(&a.args) {
+                t.actions_with[o.0 as usize].push(i as u32);
+            }
+        }
+        t
+    }
+
+    fn signature(&self, g: &Grounded, o: ObjId) -> Signature {
+        let positions = |args: &[ObjId]| {
+            args.iter()
+                .enumerate()
+                .filter(|(_, x)| **x == o)
+                .fold(0u32, |m, (i, _)| m | 1 << (i % 32))
+        };
+        let mut s: Signature = self.fluents_with[o.0 as usize]
+            .iter()
+            .map(|&f| {
+                let f = f as usize;
+                (
+                    0,
+                    g.fluents[f].pred.0,
+                    positions(&g.fluents[f].args),
+                    g.init[f],
+                )
+            })
+            .chain(self.actions_with[o.0 as usize].iter().map(|&a| {
+                let a = &g.actions[a as usize];
+                (1, a.schema.0, positions(&a.args), false)
+            }))
+            .collect();
+        s.sort_unstable();
+        s
+    }
+
+    /// Whether swapping `a` and `b` maps the ground task onto itself.
+    fn swap_is_symmetry(
+        &self,
+        g: &Grounded,
+        a: ObjId,
+        b: ObjId,
+        goal: &G,
+        constraints: &[Vec<GKind>],
+    ) -> bool {
+        let sw = |o: ObjId| {
+            if o == a {
+                b
+            } else if o == b {
+                a
+            } else {
+                o
+            }
+        };
+        let swapped = |args: &[ObjId]| args.iter().map(|&o| sw(o)).collect::<Vec<ObjId>>();
+        // The initially true fluents first: they are few, and where objects differ they
+        // usually differ there, so most failing swaps fail after a lookup or two.
+        for &f in self.true_with[a.0 as usize]
+            .iter()
+            .chain(&self.true_with[b.0 as usize])
+        {
+            let atom = &g.fluents[f as usize];
+            let image = GroundAtom {
+                pred: atom.pred,
+                args: swapped(&atom.args),
+            };
+            if !self
+                .fluent_of
+                .get(&image)
+                .is_some_and(|&i| g.init[i as usize])
+            {
+                return false;
+            }
+        }
+        // The fluent map, on the fluents that mention a or b (the others map to themselves).
+        let mut fmap: HashMap<u32, u32> = HashMap::default();
+        for &f in self.fluents_with[a.0 as usize]
+            .iter()
+            .chain(&self.fluents_with[b.0 as usize])
+        {
+            let atom = &g.fluents[f as usize];
+            let image = GroundAtom {
+                pred: atom.pred,
+                args: swapped(&atom.args),
+            };
+            let Some(&fi) = self.fluent_of.get(&image) else {
+                return false;
+            };
+            if g.init[f as usize] != g.init[fi as usize] {
+                return false;
+            }
+            fmap.insert(f, fi);
+        }
+        let mut amap: HashMap<u32, u32> = HashMap::default();
+        for &x in self.actions_with[a.0 as usize]
+            .iter()
+            .chain(&self.actions_with[b.0 as usize])
+        {
+            let act = &g.actions[x as usize];
+            let Some(&y) = self.action_of.get(&(act.schema, swapped(&act.args))) else {
+                return false;
+            };
+            amap.insert(x, y);
+        }
+        let fm = |f: u32| fmap.get(&f).copied().unwrap_or(f);
+        for (&x, &y) in &amap {
+            let (ax, ay) = (&g.actions[x as usize], &g.actions[y as usize]);
+            if ax.cost != ay.cost
+                || map_g(&ax.pre, &fm) != ay.pre
+                || ax.effects.len() != ay.effects.len()
+                || ax
+                    .effects
+                    .iter()
+                    .zip(&ay.effects)
+                    .any(|(ex, ey)| map_effect(ex, &fm) != *ey)
+            {
+                return false;
+            }
+        }
+        if canon(&map_g(&g.goal, &fm)) != *goal {
+            return false;
+        }
+        let am = |x: usize| amap.get(&(x as u32)).map_or(x, |&y| y as usize);
+        g.constraints.iter().zip(constraints).all(|(c, want)| {
+            let parts: Vec<GKind> = c
+                .parts
+                .iter()
+                .map(|p| map_kind(p, &|x| map_g(x, &fm), &am))
+                .collect();
+            canon_parts(&parts) == *want
+        })
+    }
+}
+
+fn dedup(args: &[ObjId]) -> Vec<ObjId> {
+    let mut v = args.to_vec();
+    v.sort_unstable();
+    v.dedup();
+    v
+}
+
+fn map_g(x: &G, f: &dyn Fn(u32) -> u32) -> G {
+    match x {
+        G::True => G::True,
+        G::False => G::False,
+        G::Lit(v, pos) => G::Lit(f(*v), *pos),
+        G::And(xs) => G::And(xs.iter().map(|x| map_g(x, f)).collect()),
+        G::Or(xs) => G::Or(xs.iter().map(|x| map_g(x, f)).collect()),
+    }
+}
+
+fn map_effect(e: &GEffect, f: &dyn Fn(u32) -> u32) -> GEffect {
+    GEffect {
+        cond: map_g(&e.cond, f),
+        fluent: f(e.fluent),
+        add: e.add,
+    }
+}
+
+/// A part with its formulas mapped by `m` and its action indices by `a`.
+fn map_kind(k: &GKind, m: &dyn Fn(&G) -> G, a: &dyn Fn(usize) -> usize) -> GKind {
+    match k {
+        GKind::Always(x) => GKind::Always(m(x)),
+        GKind::AtEnd(x) => GKind::AtEnd(m(x)),
+        GKind::Sometime(x) => GKind::Sometime(m(x)),
+        GKind::AtMostOnce(x) => GKind::AtMostOnce(m(x)),
+        GKind::SometimeBefore(x, y) => GKind::SometimeBefore(m(x), m(y)),
+        GKind::SometimeAfter(x, y) => GKind::SometimeAfter(m(x), m(y)),
+        GKind::Within(n, x) => GKind::Within(*n, m(x)),
+        GKind::AlwaysWithin(n, x, y) => GKind::AlwaysWithin(*n, m(x), m(y)),
+        GKind::HoldDuring(i, j, x) => GKind::HoldDuring(*i, *j, m(x)),
+        GKind::HoldAfter(n, x) => GKind::HoldAfter(*n, m(x)),
+        GKind::Implication(v) => GKind::Implication(
+            v.iter()
+                .map(|(i, c)| (a(*i), c.as_ref().map(|(r, x)| (*r, m(x)))))
+                .collect(),
+        ),
+    }
+}
+
+/// A formula with the parts of every junction sorted, so that formulas equal up to the
+/// order of their parts compare equal.
+fn canon(x: &G) -> G {
+    match x {
+        G::And(xs) | G::Or(xs) => {
+            let mut v: Vec<G> = xs.iter().map(canon).collect();
+            v.sort();
+            if matches!(x, G::And(_)) {
+                G::And(v)
+            } else {
+                G::Or(v)
+            }
+        }
+        x => x.clone(),
+    }
+}
+
+/// A constraint's parts, each canonical, sorted (the parts are a conjunction: their order,
+/// the order of the bindings, does not matter).
+fn canon_parts(parts: &[GKind]) -> Vec<GKind> {
+    let mut v: Vec<GKind> = parts.iter().map(canon_kind).collect();
+    v.sort();
+    v
+}
+
+/// A part with its formulas canonical and an implication's matches sorted.
+fn canon_kind(k: &GKind) -> GKind {
+    match map_kind(k, &canon, &|a| a) {
+        GKind::Implication(mut v) => {
+            v.sort();
+            GKind::Implication(v)
+        }
+        k => k,
+    }
+}

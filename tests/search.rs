@@ -1,0 +1,215 @@
+//! What `castl solve` adds to the bare encoding, and that it changes no answer: symmetry
+//! breaking over interchangeable objects, and the LM-cut lower bound the sequential search
+//! starts from.
+
+mod common;
+use castl::back::sat::SatOutlet;
+use castl::encode::{Answer, Encoder, Semantics};
+use castl::ground::{Grounded, bound::lower_bound, symmetry::classes};
+use castl::ir::FormulaDisplay;
+use castl::validate::{Options, validate};
+use common::*;
+
+/// The classes, by object name.
+fn class_names(c: &Case, g: &Grounded) -> Vec<String> {
+    let fd = FormulaDisplay::for_task(&c.task);
+    classes(g)
+        .iter()
+        .map(|cl| {
+            let v: Vec<&str> = cl.iter().map(|&o| fd.object_name(o)).collect();
+            v.join(" ")
+        })
+        .collect()
+}
+
+/// The first horizon with a plan, with or without symmetry breaking; the plan is validated.
+fn first_plan(c: &Case, g: &Grounded, sem: Semantics, symmetry: bool, max: usize) -> Option<usize> {
+    let mut e = Encoder::new(g, SatOutlet::new(None));
+    e.set_semantics(sem);
+    if symmetry {
+        e.set_symmetry(&classes(g));
+    }
+    let h = (0..=max).find(|&h| e.check(h) == Answer::Sat)?;
+    let plan = plan_of(c, g, &e.plan(h));
+    let v = validate(&c.task, Some(&c.spec), &c.scene, &plan, Options::default());
+    assert!(v.valid, "invalid plan at horizon {h}: {:?}", v.failures);
+    Some(h)
+}
+
+fn kitchen(p: &str, spec: Option<&str>) -> Case {
+    let k = repo().join("domains/kitchen");
+    let text =
+        spec.map(|s| std::fs::read_to_string(k.join(format!("specs/{s}.spec"))).expect("spec"));
+    case(
+        &k.join("domain.pddl"),
+        &k.join(p),
+        text.as_deref(),
+        // The scene names p01's objects.
+        (spec.is_some() && p == "p01.pddl")
+            .then(|| k.join("scene-p01.json"))
+            .as_deref(),
+    )
+}
+
+#[test]
+fn interchangeable_objects_are_found_and_attributes_tell_them_apart() {
+    let c = kitchen("p01.pddl", None);
+    assert_eq!(
+        class_names(&c, &grounded(&c)),
+        [
+            "child2 child6",
+            "bread1 bread3 bread4 bread6",
+            "bread2 bread5",
+            "content1 content2 content4 content5",
+            "content3 content6",
+            "tray1 tray2",
+            "sandw1 sandw2 sandw3 sandw4 sandw5 sandw6 sandw7 sandw8",
+        ]
+    );
+    // The spec reads the trays' colours and the children's ages: those objects are no longer
+    // interchangeable, while breads, contents and sandwiches still are.
+    let c = kitchen("p01.pddl", Some("p01-impl-glob-attr"));
+    assert_eq!(
+        class_names(&c, &grounded(&c)),
+        [
+            "bread1 bread3 bread4 bread6",
+            "bread2 bread5",
+            "content1 content2 content4 content5",
+            "content3 content6",
+            "sandw1 sandw2 sandw3 sandw4 sandw5 sandw6 sandw7 sandw8",
+        ]
+    );
+    // Blocksworld blocks sit in different places: nothing is interchangeable.
+    let bw = repo().join("domains/blocksworld");
+    let c = case(&bw.join("domain.pddl"), &bw.join("p04.pddl"), None, None);
+    assert!(class_names(&c, &grounded(&c)).is_empty());
+}
+
+#[test]
+fn symmetry_breaking_keeps_every_shortest_horizon() {
+    // Sequential and step-optimal on the small kitchen task, with and without a spec.
+    for spec in [None, Some("p01-glob")] {
+        let c = kitchen("p03.pddl", spec);
+        let g = grounded(&c);
+        assert!(!classes(&g).is_empty());
+        let with = first_plan(&c, &g, Semantics::Sequential, true, 20);
+        let without = first_plan(&c, &g, Semantics::Sequential, false, 20);
+        assert_eq!(with, without, "kitchen p03 {spec:?}");
+        assert_eq!(with, Some(11), "kitchen p03 {spec:?}");
+    }
+    // Parallel steps on the IPC childsnack tasks.
+    let mut cases = vec![kitchen("p01.pddl", None), kitchen("p02.pddl", None)];
+    if let Some(root) = corpus() {
+        let cs = root.join("02-childsnack/ipc2014-optimal");
+        for i in 3..=5 {
+            cases.push(case(
+                &cs.join("domain.pddl"),
+                &cs.join(format!("instances/instance-{i}.pddl")),
+                None,
+                None,
+            ));
+        }
+    }
+    for c in &cases {
+        let g = grounded(c);
+        let with = first_plan(c, &g, Semantics::ForallStep, true, 40);
+        let without = first_plan(c, &g, Semantics::ForallStep, false, 40);
+        assert!(with.is_some());
+        assert_eq!(with, without);
+    }
+}
+
+#[test]
+fn the_lmcut_bound_never_exceeds_the_optimum() {
+    let bw = repo().join("domains/blocksworld");
+    let mut cases: Vec<(String, Case, usize)> = [("p01", 6), ("p04", 12), ("p10", 20)]
+        .into_iter()
+        .map(|(p, n)| {
+            let c = case(
+                &bw.join("domain.pddl"),
+                &bw.join(format!("{p}.pddl")),
+                None,
+                None,
+            );
+            (p.to_string(), c, n)
+        })
+        .collect();
+    cases.push(("kitchen p01".into(), kitchen("p01.pddl", None), 21));
+    cases.push(("kitchen p03".into(), kitchen("p03.pddl", None), 11));
+    if let Some(root) = corpus() {
+        let typed = root.join("01-blocksworld/ipc2000-4ops-typed");
+        for i in 1..=35 {
+            let Ok(reference) = std::fs::read_to_string(root.join(format!(
+                "01-blocksworld/ipc2000-4ops-untyped/plans/instance-{i}.plan"
+            ))) else {
+                continue;
+            };
+            let n = reference
+                .lines()
+                .filter(|l| l.trim_start().starts_with('('))
+                .count();
+            let c = case(
+                &typed.join("domain.pddl"),
+                &typed.join(format!("instances/instance-{i}.pddl")),
+                None,
+                None,
+            );
+            cases.push((format!("blocksworld instance-{i}"), c, n));
+        }
+        let cs = root.join("02-childsnack/ipc2014-optimal");
+        for (i, n) in [(1, 21), (2, 20), (3, 24), (4, 23), (5, 27)] {
+            let c = case(
+                &cs.join("domain.pddl"),
+                &cs.join(format!("instances/instance-{i}.pddl")),
+                None,
+                None,
+            );
+            cases.push((format!("childsnack instance-{i}"), c, n));
+        }
+    }
+    let mut exact = 0;
+    for (name, c, optimal) in &cases {
+        let lb = lower_bound(&grounded(c)).expect("reachable");
+        assert!(
+            lb <= *optimal,
+            "{name}: bound {lb} above the optimum {optimal}"
+        );
+        // Every task here needs some action, and LM-cut sees at least one landmark.
+        assert!(lb > 0, "{name}: no bound");
+        exact += usize::from(lb == *optimal);
+    }
+    // Not a formality: the bound is often the optimum itself (p01: 6 of 6).
+    assert!(exact >= 1, "the bound met no optimum");
+}
+
+#[test]
+fn an_unreachable_goal_has_no_bound_and_solve_explains() {
+    // Kitchen p03 without bread: no sandwich can be made, the goal is out of reach.
+    let k = repo().join("domains/kitchen");
+    let text: String = std::fs::read_to_string(k.join("p03.pddl"))
+        .expect("p03")
+        .lines()
+        .filter(|l| !l.contains("(at_kitchen_bread"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let dir = std::env::temp_dir().join(format!("castl-search-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let p = dir.join("p03-no-bread.pddl");
+    std::fs::write(&p, text).expect("write");
+    let c = case(&k.join("domain.pddl"), &p, None, None);
+    assert_eq!(lower_bound(&grounded(&c)), None);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_castl"))
+        .arg("solve")
+        .arg(k.join("domain.pddl"))
+        .arg(&p)
+        .args(["--max-horizon", "8"])
+        .output()
+        .expect("castl runs");
+    let _ = std::fs::remove_dir_all(&dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("the goal alone is not reachable within 8 steps"),
+        "{err}"
+    );
+}
