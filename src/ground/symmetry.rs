@@ -113,9 +113,23 @@ impl Tables {
                 }
             }
         }
+        // An action is filed under the objects of its arguments and of every fluent it
+        // reads or writes (a `forall` effect reaches objects no argument names), so that a
+        // swap checks every action it changes.
+        let mut lits = Vec::new();
         for (i, a) in g.actions.iter().enumerate() {
             t.action_of.insert((a.schema, a.args.clone()), i as u32);
-            for o in dedup(&a.args) {
+            let mut objs = a.args.clone();
+            lits.clear();
+            a.pre.literals(&mut lits);
+            for e in &a.effects {
+                e.cond.literals(&mut lits);
+                lits.push((e.fluent, e.add));
+            }
+            for &(f, _) in &lits {
+                objs.extend_from_slice(&g.fluents[f as usize].args);
+            }
+            for o in dedup(&objs) {
                 t.actions_with[o.0 as usize].push(i as u32);
             }
         }
