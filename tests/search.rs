@@ -213,3 +213,75 @@ fn an_unreachable_goal_has_no_bound_and_solve_explains() {
         "{err}"
     );
 }
+
+/// The truth of a ground formula in a state.
+fn holds(g: &castl::ground::G, s: &[bool]) -> bool {
+    use castl::ground::G;
+    match g {
+        G::True => true,
+        G::False => false,
+        G::Lit(f, pos) => s[*f as usize] == *pos,
+        G::And(xs) => xs.iter().all(|x| holds(x, s)),
+        G::Or(xs) => xs.iter().any(|x| holds(x, s)),
+    }
+}
+
+#[test]
+fn mutexes_are_the_classic_pairs_and_no_reached_state_breaks_one() {
+    let bw = repo().join("domains/blocksworld");
+    let kitchen_p03 = kitchen("p03.pddl", None);
+    let cases = [
+        case(&bw.join("domain.pddl"), &bw.join("p04.pddl"), None, None),
+        kitchen_p03,
+    ];
+    for (i, c) in cases.iter().enumerate() {
+        let g = grounded(c);
+        let m = castl::ground::mutex::mutexes(&g);
+        assert!(!m.is_empty());
+        let name = |f: u32| g.fluent_names[f as usize].as_str();
+        let has = |a: &str, b: &str| {
+            m.iter()
+                .any(|&(p, q)| (name(p), name(q)) == (a, b) || (name(p), name(q)) == (b, a))
+        };
+        if i == 0 {
+            // Blocksworld's textbook invariants.
+            assert!(has("holding_b", "handempty"));
+            assert!(has("holding_b", "clear_b"));
+            assert!(has("on_a_b", "clear_b"));
+            assert!(has("on_a_b", "on_c_b"));
+            assert!(has("on_a_b", "ontable_a"));
+            // Two clear blocks are no mutex.
+            assert!(!has("clear_a", "clear_b"));
+        } else {
+            // A sandwich is made once: it does not exist and sit in the kitchen at once.
+            assert!(has("notexist_sandw1", "at_kitchen_sandwich_sandw1"));
+        }
+        // Sound: every state along the shortest plan holds no mutex pair.
+        let plan = shortest(&g, 20).expect("plan");
+        let mut s = g.init.clone();
+        for a in std::iter::once(None).chain(plan.iter().map(Some)) {
+            if let Some(&a) = a {
+                let act = &g.actions[a];
+                let before = s.clone();
+                for e in act.effects.iter().filter(|e| !e.add) {
+                    if holds(&e.cond, &before) {
+                        s[e.fluent as usize] = false;
+                    }
+                }
+                for e in act.effects.iter().filter(|e| e.add) {
+                    if holds(&e.cond, &before) {
+                        s[e.fluent as usize] = true;
+                    }
+                }
+            }
+            for &(p, q) in &m {
+                assert!(
+                    !(s[p as usize] && s[q as usize]),
+                    "{} and {}",
+                    name(p),
+                    name(q)
+                );
+            }
+        }
+    }
+}

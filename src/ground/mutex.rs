@@ -13,31 +13,35 @@ use super::{FluentId, G, Grounded};
 /// Above this many fluents the pair table (n² bits) is not built and no mutex is reported.
 pub const MAX_FLUENTS: usize = 6000;
 
+/// The reachable pairs, one bit row per fluent (`rows[p]` holds q when {p, q} may hold
+/// together; `rows[p]` holds p when p is reachable), so that the fluents compatible with a
+/// whole precondition are a few word-wise ANDs.
 struct Pairs {
-    n: usize,
-    bits: Vec<u64>,
+    w: usize,
+    rows: Vec<u64>,
 }
 
 impl Pairs {
     fn new(n: usize) -> Self {
+        let w = n.div_ceil(64);
         Pairs {
-            n,
-            bits: vec![0; (n * n).div_ceil(64)],
+            w,
+            rows: vec![0; n * w],
         }
     }
+    fn row(&self, p: usize) -> &[u64] {
+        &self.rows[p * self.w..(p + 1) * self.w]
+    }
     fn get(&self, a: usize, b: usize) -> bool {
-        let i = a * self.n + b;
-        self.bits[i / 64] >> (i % 64) & 1 == 1
+        self.rows[a * self.w + b / 64] >> (b % 64) & 1 == 1
     }
     /// Marks {a, b}; true when it was new.
     fn set(&mut self, a: usize, b: usize) -> bool {
         if self.get(a, b) {
             return false;
         }
-        for (x, y) in [(a, b), (b, a)] {
-            let i = x * self.n + y;
-            self.bits[i / 64] |= 1 << (i % 64);
-        }
+        self.rows[a * self.w + b / 64] |= 1 << (b % 64);
+        self.rows[b * self.w + a / 64] |= 1 << (a % 64);
         true
     }
 }
@@ -60,7 +64,7 @@ pub fn mutexes(g: &Grounded) -> Vec<(FluentId, FluentId)> {
         pre: Vec<usize>,
         adds: Vec<usize>,
         /// Fluents surely deleted (unconditional deletes the action does not also add).
-        dels: Vec<bool>,
+        dels: Vec<usize>,
     }
     let acts: Vec<Act> = g
         .actions
@@ -78,28 +82,29 @@ pub fn mutexes(g: &Grounded) -> Vec<(FluentId, FluentId)> {
                 .collect();
             adds.sort_unstable();
             adds.dedup();
-            let mut dels = vec![false; n];
-            for e in a.effects.iter().filter(|e| !e.add && e.cond == G::True) {
-                dels[e.fluent as usize] = true;
-            }
-            for &p in &adds {
-                dels[p] = false;
-            }
+            let mut dels: Vec<usize> = a
+                .effects
+                .iter()
+                .filter(|e| !e.add && e.cond == G::True)
+                .map(|e| e.fluent as usize)
+                .filter(|f| adds.binary_search(f).is_err())
+                .collect();
+            dels.sort_unstable();
+            dels.dedup();
             Act { pre, adds, dels }
         })
         .collect();
     let mut pairs = Pairs::new(n);
-    let mut single = vec![false; n];
-    for (f, &b) in g.init.iter().enumerate() {
-        single[f] = b;
-    }
-    for p in 0..n {
-        for q in p..n {
-            if g.init[p] && g.init[q] {
-                pairs.set(p, q);
-            }
+    let w = pairs.w;
+    let mut single = vec![0u64; w];
+    let init: Vec<usize> = (0..n).filter(|&f| g.init[f]).collect();
+    for &p in &init {
+        single[p / 64] |= 1 << (p % 64);
+        for &q in &init {
+            pairs.set(p, q);
         }
     }
+    let mut compatible = vec![0u64; w];
     let mut changed = true;
     while changed {
         changed = false;
@@ -112,30 +117,42 @@ pub fn mutexes(g: &Grounded) -> Vec<(FluentId, FluentId)> {
                 continue;
             }
             for &p in &a.adds {
-                single[p] = true;
+                single[p / 64] |= 1 << (p % 64);
                 for &q in &a.adds {
                     changed |= pairs.set(p, q);
                 }
             }
             // An added p with a q the action leaves alone: q must be reachable with the
             // whole precondition.
-            for (q, _) in single.iter().enumerate().filter(|&(q, &s)| s && !a.dels[q]) {
-                if !a.pre.iter().all(|&r| pairs.get(q, r)) {
-                    continue;
+            compatible.copy_from_slice(&single);
+            for &r in &a.pre {
+                for (c, x) in compatible.iter_mut().zip(pairs.row(r)) {
+                    *c &= x;
                 }
-                for &p in &a.adds {
-                    changed |= pairs.set(p, q);
+            }
+            for &d in &a.dels {
+                compatible[d / 64] &= !(1 << (d % 64));
+            }
+            for &p in &a.adds {
+                for wi in 0..w {
+                    let mut new = compatible[wi] & !pairs.rows[p * w + wi];
+                    while new != 0 {
+                        let q = wi * 64 + new.trailing_zeros() as usize;
+                        new &= new - 1;
+                        pairs.set(p, q);
+                        changed = true;
+                    }
                 }
             }
         }
     }
     let mut out = Vec::new();
     for p in 0..n {
-        if !single[p] {
+        if !pairs.get(p, p) {
             continue;
         }
-        for (q, _) in single.iter().enumerate().skip(p + 1).filter(|(_, s)| **s) {
-            if !pairs.get(p, q) {
+        for q in p + 1..n {
+            if pairs.get(q, q) && !pairs.get(p, q) {
                 out.push((p as FluentId, q as FluentId));
             }
         }
