@@ -134,8 +134,8 @@ pub fn mutexes(g: &Grounded) -> Vec<(FluentId, FluentId)> {
                 compatible[d / 64] &= !(1 << (d % 64));
             }
             for &p in &a.adds {
-                for wi in 0..w {
-                    let mut new = compatible[wi] & !pairs.rows[p * w + wi];
+                for (wi, &c) in compatible.iter().enumerate() {
+                    let mut new = c & !pairs.rows[p * w + wi];
                     while new != 0 {
                         let q = wi * 64 + new.trailing_zeros() as usize;
                         new &= new - 1;
