@@ -285,3 +285,27 @@ fn mutexes_are_the_classic_pairs_and_no_reached_state_breaks_one() {
         }
     }
 }
+
+#[test]
+fn castl_solve_finds_the_same_optimum_with_and_without_symmetry_breaking() {
+    let k = repo().join("domains/kitchen");
+    for extra in [&[][..], &["--no-symmetry"][..]] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_castl"))
+            .arg("solve")
+            .arg(k.join("domain.pddl"))
+            .arg(k.join("p03.pddl"))
+            .args(extra)
+            .output()
+            .expect("castl runs");
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.code(), Some(0), "{extra:?}: {text}");
+        assert!(
+            text.contains("; cost = 11 (unit cost)"),
+            "{extra:?}: {text}"
+        );
+        assert!(
+            text.contains("horizon 11 (step-optimal)"),
+            "{extra:?}: {text}"
+        );
+    }
+}
