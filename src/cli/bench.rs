@@ -320,7 +320,7 @@ fn castl_run<O: crate::encode::Outlet>(
     let deadline = t0 + std::time::Duration::from_secs_f64(timeout);
     let mut e = Encoder::new(g, outlet);
     e.set_semantics(sem);
-    let (_, lb) = super::solve::prime(&mut e, true);
+    let (_, lb) = super::solve::prime(&mut e, true, Some(deadline));
     let from = lb.unwrap_or(201);
     match super::solve::search(&mut e, from, 200, Some(deadline), &mut |_, _, _| {}) {
         super::solve::Outcome::Plan { horizon, actions } => Run::Plan {

@@ -122,10 +122,11 @@ pub enum Outcome {
 /// Readies an encoder for the search as `castl solve` does: breaks the symmetry of
 /// interchangeable objects (when asked) and, for sequential plans, bounds every plan's
 /// length from below by LM-cut (`None`: no plan exists). Gives the classes and the bound
-/// (0 for parallel plans, whose steps it does not bound).
+/// (0 for parallel plans, whose steps it does not bound; a partial bound at the deadline).
 pub fn prime<O: Outlet>(
     e: &mut Encoder<'_, O>,
     symmetry: bool,
+    deadline: Option<Instant>,
 ) -> (Vec<Vec<ObjId>>, Option<usize>) {
     let classes = if symmetry {
         crate::ground::symmetry::classes(e.g)
@@ -134,7 +135,7 @@ pub fn prime<O: Outlet>(
     };
     e.set_symmetry(&classes);
     let lb = match e.semantics() {
-        Semantics::Sequential => crate::ground::bound::lower_bound(e.g),
+        Semantics::Sequential => crate::ground::bound::lower_bound_until(e.g, deadline),
         Semantics::ForallStep => Some(0),
     };
     (classes, lb)
@@ -218,7 +219,7 @@ fn solve_with<O: Outlet>(
     if opts.parallel {
         e.set_semantics(Semantics::ForallStep);
     }
-    let (classes, lb) = prime(&mut e, opts.symmetry);
+    let (classes, lb) = prime(&mut e, opts.symmetry, deadline);
     if tty {
         if !classes.is_empty() {
             let fd = crate::ir::FormulaDisplay::for_task(&p.task);

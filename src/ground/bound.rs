@@ -23,6 +23,12 @@ const INF: u32 = u32::MAX;
 /// The bound: `Some(0)` when none is computed, `None` when even the relaxation cannot
 /// reach the goal (no plan of any length exists).
 pub fn lower_bound(g: &Grounded) -> Option<usize> {
+    lower_bound_until(g, None)
+}
+
+/// The bound, stopping at the deadline with what the rounds so far found (each LM-cut round
+/// adds an admissible part, so any prefix of them is a bound too).
+pub fn lower_bound_until(g: &Grounded, deadline: Option<std::time::Instant>) -> Option<usize> {
     if g.goal == G::False {
         // Grounding found a goal atom unreachable.
         return None;
@@ -30,7 +36,7 @@ pub fn lower_bound(g: &Grounded) -> Option<usize> {
     if g.actions.len() > MAX_ACTIONS {
         return Some(0);
     }
-    Relaxed::new(g).lmcut()
+    Relaxed::new(g).lmcut(deadline)
 }
 
 /// The positive fluents of a formula's top-level conjunction.
@@ -145,7 +151,7 @@ impl Relaxed {
         }
     }
 
-    fn lmcut(mut self) -> Option<usize> {
+    fn lmcut(mut self, deadline: Option<std::time::Instant>) -> Option<usize> {
         let n_ops = self.pre.len();
         let mut h = vec![INF; self.n_facts];
         let mut pcf = vec![usize::MAX; n_ops];
@@ -157,6 +163,9 @@ impl Relaxed {
         }
         let mut total = 0usize;
         loop {
+            if total > 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+                return Some(total);
+            }
             self.hmax(&mut h, &mut pcf);
             match h[self.goal] {
                 INF => return None,
@@ -283,6 +292,13 @@ mod tests {
         // h^max alone would say max(3, 5) = 5; LM-cut finds all 8 landmarks.
         assert_eq!(lower_bound(&chains(3, 5)), Some(8));
         assert_eq!(lower_bound(&chains(0, 2)), Some(2));
+    }
+
+    #[test]
+    fn a_deadline_gives_a_partial_bound() {
+        // One round past the deadline: a bound, not the whole sum.
+        let lb = lower_bound_until(&chains(3, 5), Some(std::time::Instant::now()));
+        assert_eq!(lb, Some(1));
     }
 
     #[test]
