@@ -309,3 +309,56 @@ fn castl_solve_finds_the_same_optimum_with_and_without_symmetry_breaking() {
         );
     }
 }
+
+#[test]
+fn castl_solve_matches_the_optimal_plans_of_other_domains() {
+    // cpddl's optimal plans, unit-cost domains, the instances castl solves in about a second
+    // (release): ADL (elevators), `:vars` and negative preconditions (mprime), no
+    // requirements (movie), and the IPC-2006 propositional domains.
+    let Some(root) = corpus() else { return };
+    let dir = root.join("04-validator/cpddl-test-optimal-plans");
+    let mut cases: Vec<(&str, String)> = Vec::new();
+    for p in ["prob01", "prob02", "prob03"] {
+        cases.push(("ipc1998-movie", p.into()));
+    }
+    for p in ["prob01", "prob02", "prob03", "prob04"] {
+        cases.push(("ipc1998-mprime", p.into()));
+    }
+    for p in [
+        "s1-0", "s1-1", "s1-2", "s1-3", "s1-4", "s2-0", "s2-1", "s2-2",
+    ] {
+        cases.push(("ipc2000-elevators-adl", p.into()));
+    }
+    for i in 1..=4 {
+        cases.push(("ipc2006-rovers-propositional", format!("p0{i}")));
+    }
+    for i in 1..=5 {
+        cases.push(("ipc2006-storage-propositional", format!("p0{i}")));
+        cases.push(("ipc2006-tpp-propositional", format!("p0{i}")));
+    }
+    for i in 1..=2 {
+        cases.push(("ipc2006-trucks-propositional", format!("p0{i}")));
+    }
+    for (d, p) in cases {
+        let reference =
+            std::fs::read_to_string(dir.join(d).join(format!("{p}.plan"))).expect("plan");
+        let optimal = reference
+            .lines()
+            .filter(|l| l.trim_start().starts_with('('))
+            .count();
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_castl"))
+            .arg("solve")
+            .arg(dir.join(d).join("domain.pddl"))
+            .arg(dir.join(d).join(format!("{p}.pddl")))
+            .args(["--max-horizon", "40"])
+            .output()
+            .expect("castl runs");
+        let text = String::from_utf8_lossy(&out.stdout);
+        assert_eq!(out.status.code(), Some(0), "{d} {p}: {text}");
+        let want = format!("; castl: horizon {optimal} (step-optimal)");
+        assert!(
+            text.contains(&want),
+            "{d} {p}: want {optimal} steps, got {text}"
+        );
+    }
+}
