@@ -542,10 +542,31 @@ struct Pattern {
     slots: Vec<Slot>,
 }
 
+impl Pattern {
+    /// Makes `g` the pattern's atom under a binding (no allocation once `g` has room).
+    fn fill(&self, b: &[ObjId], g: &mut GroundAtom) {
+        g.pred = self.pred;
+        g.args.clear();
+        g.args.extend(self.slots.iter().map(|s| match *s {
+            Slot::Obj(o) => o,
+            Slot::Param(i) => b[i],
+        }));
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 enum Slot {
     Obj(ObjId),
     Param(usize),
+}
+
+/// The state of the relaxed reachability search: the atoms reached (a set, and in order of
+/// arrival, which is also the worklist), and per schema the bindings found.
+struct Reach {
+    atoms: AtomSet,
+    queue: Vec<GroundAtom>,
+    found: Vec<Found>,
+    bindings: Vec<Flat>,
 }
 
 struct Ctx<'a> {
@@ -715,39 +736,28 @@ pub fn ground(
         .zip(&params)
         .map(|(a, ps)| Schema::new(&mut c, ps, &positive_atoms(&a.precondition)))
         .collect();
-    let mut reach: AtomSet = c.init.clone();
-    let mut found: Vec<Found> = schemas
-        .iter()
-        .map(|sc| Found::new(shape.n, sc.types.len()))
-        .collect();
-    let mut bindings: Vec<Flat> = schemas.iter().map(|sc| Flat::new(sc.types.len())).collect();
-    let mut next = reached.len();
-    let mut outs: Vec<Flat> = bindings.clone();
+    let mut r = Reach {
+        atoms: c.init.clone(),
+        queue: reached,
+        found: schemas
+            .iter()
+            .map(|sc| Found::new(shape.n, sc.types.len()))
+            .collect(),
+        bindings: schemas.iter().map(|sc| Flat::new(sc.types.len())).collect(),
+    };
+    let mut next = r.queue.len();
+    let mut outs: Vec<Flat> = r.bindings.clone();
     let mut fixed: Vec<Option<ObjId>> = Vec::new();
     for (ai, sc) in schemas.iter().enumerate() {
         fixed.clear();
         fixed.resize(sc.types.len(), None);
-        let out = &mut outs[ai];
-        out.clear();
-        c.enumerate(sc, &fixed, &reach, out);
-        for i in 0..out.len {
-            let b = out.get(i);
-            c.discover(
-                ai,
-                b,
-                &templates[ai],
-                &mut found,
-                &mut bindings,
-                &mut reach,
-                &mut reached,
-            );
-        }
+        c.expand(ai, sc, &templates[ai], &fixed, &mut outs[ai], &mut r);
     }
     let mut args: Vec<ObjId> = Vec::new();
-    while next < reached.len() {
-        let pred = reached[next].pred;
+    while next < r.queue.len() {
+        let pred = r.queue[next].pred;
         args.clear();
-        args.extend_from_slice(&reached[next].args);
+        args.extend_from_slice(&r.queue[next].args);
         next += 1;
         for (ai, sc) in schemas.iter().enumerate() {
             for pat in sc.pats.iter().filter(|p| p.pred == pred) {
@@ -772,28 +782,18 @@ pub fn ground(
                 {
                     continue;
                 }
-                let out = &mut outs[ai];
-                out.clear();
-                c.enumerate(sc, &fixed, &reach, out);
-                for i in 0..out.len {
-                    let b = out.get(i);
-                    c.discover(
-                        ai,
-                        b,
-                        &templates[ai],
-                        &mut found,
-                        &mut bindings,
-                        &mut reach,
-                        &mut reached,
-                    );
-                }
+                c.expand(ai, sc, &templates[ai], &fixed, &mut outs[ai], &mut r);
             }
         }
     }
     drop(outs);
+    let Reach {
+        queue: reached,
+        bindings,
+        ..
+    } = r;
     let orders: Vec<Vec<u32>> = bindings.iter().map(Flat::order).collect();
     // Fluents: reachable atoms of predicates some action changes, in a stable order.
-    drop(reach);
     let mut fluents: Vec<GroundAtom> = reached
         .into_iter()
         .filter(|a| !c.static_pred[a.pred.0 as usize])
@@ -1018,21 +1018,27 @@ impl Ctx<'_> {
         v
     }
 
-    /// Every binding of `params` under which the positive atoms hold (statics in `:init`,
-    /// fluents in `reach`).
-    /// Records a newly found ground action and makes its (relaxed) adds reachable.
-    #[allow(clippy::too_many_arguments)]
-    fn discover(
+    /// The bindings of schema `ai` with `fixed` fixed (found into `out`, a scratch of the
+    /// schema's width), each recorded in `r`.
+    fn expand(
         &mut self,
         ai: usize,
-        b: &[ObjId],
+        sc: &Schema,
         tpl: &Option<Template>,
-        found: &mut [Found],
-        bindings: &mut [Flat],
-        reach: &mut AtomSet,
-        queue: &mut Vec<GroundAtom>,
+        fixed: &[Option<ObjId>],
+        out: &mut Flat,
+        r: &mut Reach,
     ) {
-        if !found[ai].insert(b) {
+        out.clear();
+        self.enumerate(sc, fixed, &r.atoms, out);
+        for i in 0..out.len {
+            self.discover(ai, out.get(i), tpl, r);
+        }
+    }
+
+    /// Records a newly found ground action and makes its (relaxed) adds reachable.
+    fn discover(&mut self, ai: usize, b: &[ObjId], tpl: &Option<Template>, r: &mut Reach) {
+        if !r.found[ai].insert(b) {
             return;
         }
         if let Some(t) = tpl {
@@ -1042,18 +1048,13 @@ impl Ctx<'_> {
                 if !add || self.static_pred[p.pred.0 as usize] {
                     continue;
                 }
-                g.pred = p.pred;
-                g.args.clear();
-                g.args.extend(p.slots.iter().map(|s| match *s {
-                    Slot::Obj(o) => o,
-                    Slot::Param(i) => b[i],
-                }));
-                if reach.insert(&g, 0) {
-                    queue.push(g.clone());
+                p.fill(b, &mut g);
+                if r.atoms.insert(&g, 0) {
+                    r.queue.push(g.clone());
                 }
             }
             drop(g);
-            bindings[ai].push(b);
+            r.bindings[ai].push(b);
             return;
         }
         let task = self.task;
@@ -1065,8 +1066,8 @@ impl Ctx<'_> {
             .map(|p| p.name.as_str())
             .zip(b.iter().copied())
             .collect();
-        self.relaxed_adds(&a.effect, &env, reach, queue);
-        bindings[ai].push(b);
+        self.relaxed_adds(&a.effect, &env, &mut r.atoms, &mut r.queue);
+        r.bindings[ai].push(b);
     }
 
     /// Every binding of the schema's parameters (those in `fixed` fixed) under which its
@@ -1093,12 +1094,7 @@ impl Ctx<'_> {
         reach: &AtomSet,
         probe: &mut GroundAtom,
     ) -> bool {
-        probe.pred = a.pred;
-        probe.args.clear();
-        probe.args.extend(a.slots.iter().map(|s| match *s {
-            Slot::Obj(o) => o,
-            Slot::Param(i) => cur[i],
-        }));
+        a.fill(cur, probe);
         self.holds_relaxed(probe, reach)
     }
 
@@ -1213,12 +1209,7 @@ impl Ctx<'_> {
     /// The fluent of a pattern under a binding (see `lookup`).
     fn lookup_pattern(&self, p: &Pattern, b: &[ObjId]) -> Result<Option<FluentId>, bool> {
         let mut g = self.scratch.borrow_mut();
-        g.pred = p.pred;
-        g.args.clear();
-        g.args.extend(p.slots.iter().map(|s| match *s {
-            Slot::Obj(o) => o,
-            Slot::Param(i) => b[i],
-        }));
+        p.fill(b, &mut g);
         if self.static_pred[g.pred.0 as usize] {
             return Err(self.init.contains(&g));
         }
