@@ -10,7 +10,7 @@
 //! constraints and lemmas only remove plans, so the bound holds for every plan of the task
 //! under any spec.
 
-use super::{FluentId, G, Grounded};
+use super::{G, Grounded};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -39,15 +39,6 @@ pub fn lower_bound_until(g: &Grounded, deadline: Option<std::time::Instant>) -> 
     Relaxed::new(g).lmcut(deadline)
 }
 
-/// The positive fluents of a formula's top-level conjunction.
-fn positive(g: &G, out: &mut Vec<FluentId>) {
-    match g {
-        G::Lit(f, true) => out.push(*f),
-        G::And(xs) => xs.iter().for_each(|x| positive(x, out)),
-        _ => {}
-    }
-}
-
 /// The delete relaxation: facts are the fluents, then the goal fact, then an always-true
 /// fact that stands as the precondition of actions without one. The last operator reaches
 /// the goal fact from the goal's fluents at no cost.
@@ -69,32 +60,16 @@ impl Relaxed {
         let mut pre = Vec::with_capacity(g.actions.len() + 1);
         let mut add = Vec::with_capacity(g.actions.len() + 1);
         let mut cost = Vec::with_capacity(g.actions.len() + 1);
-        let mut buf = Vec::new();
-        let facts = |g: &G, buf: &mut Vec<FluentId>| {
-            buf.clear();
-            positive(g, buf);
-            let mut v: Vec<usize> = buf.iter().map(|&f| f as usize).collect();
-            v.sort_unstable();
-            v.dedup();
-            if v.is_empty() {
-                v.push(always);
-            }
-            v
+        let facts = |g: &G| {
+            let v: Vec<usize> = g.required().into_iter().map(|f| f as usize).collect();
+            if v.is_empty() { vec![always] } else { v }
         };
         for a in &g.actions {
-            pre.push(facts(&a.pre, &mut buf));
-            let mut adds: Vec<usize> = a
-                .effects
-                .iter()
-                .filter(|e| e.add)
-                .map(|e| e.fluent as usize)
-                .collect();
-            adds.sort_unstable();
-            adds.dedup();
-            add.push(adds);
+            pre.push(facts(&a.pre));
+            add.push(a.adds().into_iter().map(|f| f as usize).collect());
             cost.push(1);
         }
-        pre.push(facts(&g.goal, &mut buf));
+        pre.push(facts(&g.goal));
         add.push(vec![goal]);
         cost.push(0);
         let n_facts = nf + 2;

@@ -71,6 +71,24 @@ impl G {
             _ => G::Or(parts),
         }
     }
+    /// The fluents the formula needs true whatever else holds: the positive literals of its
+    /// top-level conjunction (what the delete relaxation and the mutex analysis keep of a
+    /// precondition or goal), sorted, once each.
+    pub fn required(&self) -> Vec<FluentId> {
+        fn walk(g: &G, out: &mut Vec<FluentId>) {
+            match g {
+                G::Lit(f, true) => out.push(*f),
+                G::And(xs) => xs.iter().for_each(|x| walk(x, out)),
+                _ => {}
+            }
+        }
+        let mut v = Vec::new();
+        walk(self, &mut v);
+        v.sort_unstable();
+        v.dedup();
+        v
+    }
+
     /// The literals the formula mentions, with their polarity, in order (repeats kept).
     pub fn literals(&self, out: &mut Vec<(FluentId, bool)>) {
         match self {
@@ -101,6 +119,21 @@ pub struct GEffect {
     pub cond: G,
     pub fluent: FluentId,
     pub add: bool,
+}
+
+impl GroundAction {
+    /// The fluents it may add (under any condition), sorted, once each.
+    pub fn adds(&self) -> Vec<FluentId> {
+        let mut v: Vec<FluentId> = self
+            .effects
+            .iter()
+            .filter(|e| e.add)
+            .map(|e| e.fluent)
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]

@@ -46,14 +46,6 @@ impl Pairs {
     }
 }
 
-fn required(g: &G, out: &mut Vec<usize>) {
-    match g {
-        G::Lit(f, true) => out.push(*f as usize),
-        G::And(xs) => xs.iter().for_each(|x| required(x, out)),
-        _ => {}
-    }
-}
-
 /// The mutex pairs (p < q) of a ground task, sorted; empty above [`MAX_FLUENTS`].
 pub fn mutexes(g: &Grounded) -> Vec<(FluentId, FluentId)> {
     let n = g.fluents.len();
@@ -70,18 +62,8 @@ pub fn mutexes(g: &Grounded) -> Vec<(FluentId, FluentId)> {
         .actions
         .iter()
         .map(|a| {
-            let mut pre = Vec::new();
-            required(&a.pre, &mut pre);
-            pre.sort_unstable();
-            pre.dedup();
-            let mut adds: Vec<usize> = a
-                .effects
-                .iter()
-                .filter(|e| e.add)
-                .map(|e| e.fluent as usize)
-                .collect();
-            adds.sort_unstable();
-            adds.dedup();
+            let pre: Vec<usize> = a.pre.required().into_iter().map(|f| f as usize).collect();
+            let adds: Vec<usize> = a.adds().into_iter().map(|f| f as usize).collect();
             let mut dels: Vec<usize> = a
                 .effects
                 .iter()
