@@ -256,32 +256,73 @@ fn ground_table(corpus: &Path, runs: usize, fd: Option<(&str, &Path)>) {
     }
 }
 
-/// FD's translator (`fast-downward.py --translate`) on a PDDL pair: its wall time, or `None`
-/// when it fails.
+/// FD's translator (`fast-downward.py --translate`) on a PDDL pair, without a time limit: its
+/// wall time, or `None` when it fails.
 fn fd_translate(python: &str, fd: &Path, d: &Path, p: &Path) -> Option<f64> {
+    let (secs, status, wrote) = fd_process(
+        python,
+        fd,
+        &["--translate"],
+        d,
+        p,
+        f64::INFINITY,
+        "tr",
+        |dir| dir.join("output.sas").is_file(),
+    )
+    .ok()?;
+    (status?.success() && wrote).then_some(secs)
+}
+
+/// Fast Downward with some options on a PDDL pair, in a directory of its own (it writes its
+/// output there: give it absolute paths) and its own process group, killed whole past the
+/// time limit. Gives the wall time, the exit status (`None`: timed out) and what `read`
+/// makes of the directory before it is removed.
+#[allow(clippy::too_many_arguments)]
+fn fd_process<T>(
+    python: &str,
+    fd: &Path,
+    opts: &[&str],
+    d: &Path,
+    p: &Path,
+    timeout: f64,
+    tag: &str,
+    read: impl FnOnce(&Path) -> T,
+) -> Result<(f64, Option<std::process::ExitStatus>, T), &'static str> {
     use std::process::{Command, Stdio};
-    let dir = std::env::temp_dir().join(format!("castl-bench-tr-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("castl-bench-{tag}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).ok()?;
-    let (d, p) = (
-        std::fs::canonicalize(d).ok()?,
-        std::fs::canonicalize(p).ok()?,
-    );
+    std::fs::create_dir_all(&dir).map_err(|_| "no temp dir")?;
+    let (Ok(d), Ok(p)) = (std::fs::canonicalize(d), std::fs::canonicalize(p)) else {
+        return Err("no such file");
+    };
     let t0 = Instant::now();
-    let st = Command::new(python)
+    let mut child = Command::new(python)
         .arg(fd)
-        .arg("--translate")
+        .args(opts)
         .arg(&d)
         .arg(&p)
         .current_dir(&dir)
         .process_group(0)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
-        .status();
+        .spawn()
+        .map_err(|_| "cannot run")?;
+    let status = loop {
+        match child.try_wait() {
+            Ok(Some(st)) => break Some(st),
+            Ok(None) if t0.elapsed().as_secs_f64() > timeout => {
+                super::kill_group(&mut child);
+                let _ = child.wait();
+                break None;
+            }
+            Ok(None) => std::thread::sleep(std::time::Duration::from_millis(5)),
+            Err(_) => break None,
+        }
+    };
     let secs = t0.elapsed().as_secs_f64();
-    let ok = dir.join("output.sas").is_file();
+    let out = read(&dir);
     let _ = std::fs::remove_dir_all(&dir);
-    (st.ok()?.success() && ok).then_some(secs)
+    Ok((secs, status, out))
 }
 
 /// `castl bench solve`: grounding on growing blocksworld sizes, then ground / solve on IPC
@@ -337,45 +378,19 @@ fn castl_run<O: crate::encode::Outlet>(
 
 /// Fast Downward (from `pip install up-fast-downward`) on a PDDL pair, with a time limit.
 fn fd_run(fd: &Path, python: &str, alias: &str, d: &Path, p: &Path, timeout: f64) -> Run {
-    use std::process::{Command, Stdio};
-    let dir = std::env::temp_dir().join(format!("castl-bench-fd-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    if std::fs::create_dir_all(&dir).is_err() {
-        return Run::Failed("no temp dir".into());
-    }
-    // FD runs in its own directory (it writes `sas_plan` there): give it absolute paths.
-    let (Ok(d), Ok(p)) = (std::fs::canonicalize(d), std::fs::canonicalize(p)) else {
-        return Run::Failed("no such file".into());
+    let (secs, status, plan) = match fd_process(
+        python,
+        fd,
+        &["--alias", alias],
+        d,
+        p,
+        timeout,
+        "fd",
+        |dir| std::fs::read_to_string(dir.join("sas_plan")).ok(),
+    ) {
+        Ok(x) => x,
+        Err(why) => return Run::Failed(why.into()),
     };
-    let t0 = Instant::now();
-    let child = Command::new(python)
-        .arg(fd)
-        .args(["--alias", alias])
-        .arg(&d)
-        .arg(&p)
-        .current_dir(&dir)
-        .process_group(0)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn();
-    let Ok(mut child) = child else {
-        return Run::Failed("cannot run".into());
-    };
-    let status = loop {
-        match child.try_wait() {
-            Ok(Some(st)) => break Some(st),
-            Ok(None) if t0.elapsed().as_secs_f64() > timeout => {
-                super::kill_group(&mut child);
-                let _ = child.wait();
-                break None;
-            }
-            Ok(None) => std::thread::sleep(std::time::Duration::from_millis(5)),
-            Err(_) => break None,
-        }
-    };
-    let secs = t0.elapsed().as_secs_f64();
-    let plan = std::fs::read_to_string(dir.join("sas_plan")).ok();
-    let _ = std::fs::remove_dir_all(&dir);
     match (status, plan) {
         (None, _) => Run::Failed(format!(">{timeout}s")),
         (Some(_), Some(text)) => {
