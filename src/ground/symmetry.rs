@@ -182,22 +182,22 @@ impl Tables {
             }
         };
         let swapped = |args: &[ObjId]| args.iter().map(|&o| sw(o)).collect::<Vec<ObjId>>();
+        // The fluent the swap makes of fluent f, if it is one.
+        let image = |f: u32| {
+            let atom = &g.fluents[f as usize];
+            let image = GroundAtom {
+                pred: atom.pred,
+                args: swapped(&atom.args),
+            };
+            self.fluent_of.get(&image).copied()
+        };
         // The initially true fluents first: they are few, and where objects differ they
         // usually differ there, so most failing swaps fail after a lookup or two.
         for &f in self.true_with[a.0 as usize]
             .iter()
             .chain(&self.true_with[b.0 as usize])
         {
-            let atom = &g.fluents[f as usize];
-            let image = GroundAtom {
-                pred: atom.pred,
-                args: swapped(&atom.args),
-            };
-            if !self
-                .fluent_of
-                .get(&image)
-                .is_some_and(|&i| g.init[i as usize])
-            {
+            if !image(f).is_some_and(|i| g.init[i as usize]) {
                 return false;
             }
         }
@@ -207,12 +207,7 @@ impl Tables {
             .iter()
             .chain(&self.fluents_with[b.0 as usize])
         {
-            let atom = &g.fluents[f as usize];
-            let image = GroundAtom {
-                pred: atom.pred,
-                args: swapped(&atom.args),
-            };
-            let Some(&fi) = self.fluent_of.get(&image) else {
+            let Some(fi) = image(f) else {
                 return false;
             };
             if g.init[f as usize] != g.init[fi as usize] {
