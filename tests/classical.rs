@@ -63,21 +63,8 @@ fn compiles_faithfully(name: &str, c: &Case, max: usize, opts: Options) -> Class
 #[test]
 fn every_compilable_class_keeps_its_meaning() {
     let bw = repo().join("domains/blocksworld");
-    let scene = bw.join("scene-p04.json");
-    for f in [
-        "p04-no",
-        "p04-impl",
-        "p04-glob",
-        "p04-impl-glob",
-        "p04-impl-glob-attr",
-    ] {
-        let text = std::fs::read_to_string(bw.join(format!("specs/{f}.spec"))).expect("spec");
-        let c = case(
-            &bw.join("domain.pddl"),
-            &bw.join("p04.pddl"),
-            Some(&text),
-            Some(&scene),
-        );
+    for f in BW_P04_SPECS {
+        let c = bundled("blocksworld", "p04.pddl", Some(f), Some("scene-p04.json"));
         compiles_faithfully(f, &c, 24, Options::default());
     }
     let p01 = |s: &str| case(&bw.join("domain.pddl"), &bw.join("p01.pddl"), Some(s), None);
@@ -112,15 +99,8 @@ fn every_compilable_class_keeps_its_meaning() {
         assert!(!plain.domain.contains("(when "), "{spec}");
         assert!(!plain.domain.contains(":conditional-effects"), "{spec}");
     }
-    let k = repo().join("domains/kitchen");
     for f in ["p01-no", "p01-impl", "p01-glob"] {
-        let text = std::fs::read_to_string(k.join(format!("specs/{f}.spec"))).expect("spec");
-        let c = case(
-            &k.join("domain.pddl"),
-            &k.join("p01.pddl"),
-            Some(&text),
-            Some(&k.join("scene-p01.json")),
-        );
+        let c = bundled("kitchen", "p01.pddl", Some(f), Some("scene-p01.json"));
         // Childsnack is too symmetric for step-optimal search: parse back and check size only.
         let g = grounded(&c);
         let out = compile(&g, "child-snack", "p01", Options::default()).expect(f);
@@ -164,15 +144,8 @@ fn contradictory_constraints_compile_to_an_unsolvable_task() {
 
 #[test]
 fn compiled_output_is_stable_and_snapshotted() {
-    let bw = repo().join("domains/blocksworld");
     for f in ["p04-impl", "p04-impl-glob-attr"] {
-        let text = std::fs::read_to_string(bw.join(format!("specs/{f}.spec"))).expect("spec");
-        let c = case(
-            &bw.join("domain.pddl"),
-            &bw.join("p04.pddl"),
-            Some(&text),
-            Some(&bw.join("scene-p04.json")),
-        );
+        let c = bundled("blocksworld", "p04.pddl", Some(f), Some("scene-p04.json"));
         let a = compile(&grounded(&c), "blocks", "p04", Options::default()).expect("compiles");
         let b = compile(&grounded(&c), "blocks", "p04", Options::default()).expect("compiles");
         assert_eq!(a.domain, b.domain);

@@ -91,21 +91,8 @@ fn probes(c: &Case, max: usize) -> Vec<Vec<usize>> {
 #[test]
 fn pddl3_output_agrees_with_the_spec() {
     let bw = repo().join("domains/blocksworld");
-    let scene = bw.join("scene-p04.json");
-    for f in [
-        "p04-no",
-        "p04-impl",
-        "p04-glob",
-        "p04-impl-glob",
-        "p04-impl-glob-attr",
-    ] {
-        let text = std::fs::read_to_string(bw.join(format!("specs/{f}.spec"))).expect("spec");
-        let c = case(
-            &bw.join("domain.pddl"),
-            &bw.join("p04.pddl"),
-            Some(&text),
-            Some(&scene),
-        );
+    for f in BW_P04_SPECS {
+        let c = bundled("blocksworld", "p04.pddl", Some(f), Some("scene-p04.json"));
         let pr = probes(&c, 14);
         let out = agrees(f, &c, Some(24), &pr);
         if f == "p04-impl-glob-attr" {
@@ -156,13 +143,7 @@ fn pddl3_output_agrees_with_the_spec() {
         "p01-impl-glob",
         "p01-impl-glob-attr",
     ] {
-        let text = std::fs::read_to_string(k.join(format!("specs/{f}.spec"))).expect("spec");
-        let c = case(
-            &k.join("domain.pddl"),
-            &k.join("p01.pddl"),
-            Some(&text),
-            Some(&k.join("scene-p01.json")),
-        );
+        let c = bundled("kitchen", "p01.pddl", Some(f), Some("scene-p01.json"));
         let g = grounded(&c);
         let reference = std::fs::read_to_string(k.join("p01.plan")).expect("plan");
         let acts: Vec<usize> = reference

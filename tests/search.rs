@@ -37,18 +37,9 @@ fn first_plan(c: &Case, g: &Grounded, sem: Semantics, symmetry: bool, max: usize
 }
 
 fn kitchen(p: &str, spec: Option<&str>) -> Case {
-    let k = repo().join("domains/kitchen");
-    let text =
-        spec.map(|s| std::fs::read_to_string(k.join(format!("specs/{s}.spec"))).expect("spec"));
-    case(
-        &k.join("domain.pddl"),
-        &k.join(p),
-        text.as_deref(),
-        // The scene names p01's objects.
-        (spec.is_some() && p == "p01.pddl")
-            .then(|| k.join("scene-p01.json"))
-            .as_deref(),
-    )
+    // The scene names p01's objects.
+    let scene = (spec.is_some() && p == "p01.pddl").then_some("scene-p01.json");
+    bundled("kitchen", p, spec, scene)
 }
 
 #[test]
@@ -137,24 +128,10 @@ fn the_lmcut_bound_never_exceeds_the_optimum() {
     cases.push(("kitchen p01".into(), kitchen("p01.pddl", None), 21));
     cases.push(("kitchen p03".into(), kitchen("p03.pddl", None), 11));
     if let Some(root) = corpus() {
-        let typed = root.join("01-blocksworld/ipc2000-4ops-typed");
         for i in 1..=35 {
-            let Ok(reference) = std::fs::read_to_string(root.join(format!(
-                "01-blocksworld/ipc2000-4ops-untyped/plans/instance-{i}.plan"
-            ))) else {
-                continue;
-            };
-            let n = reference
-                .lines()
-                .filter(|l| l.trim_start().starts_with('('))
-                .count();
-            let c = case(
-                &typed.join("domain.pddl"),
-                &typed.join(format!("instances/instance-{i}.pddl")),
-                None,
-                None,
-            );
-            cases.push((format!("blocksworld instance-{i}"), c, n));
+            if let (c, Some(n)) = ipc_blocksworld(&root, i) {
+                cases.push((format!("blocksworld instance-{i}"), c, n));
+            }
         }
         let cs = root.join("02-childsnack/ipc2014-optimal");
         for (i, n) in [(1, 21), (2, 20), (3, 24), (4, 23), (5, 27)] {
@@ -340,12 +317,7 @@ fn castl_solve_matches_the_optimal_plans_of_other_domains() {
         cases.push(("ipc2006-trucks-propositional", format!("p0{i}")));
     }
     for (d, p) in cases {
-        let reference =
-            std::fs::read_to_string(dir.join(d).join(format!("{p}.plan"))).expect("plan");
-        let optimal = reference
-            .lines()
-            .filter(|l| l.trim_start().starts_with('('))
-            .count();
+        let optimal = plan_length(&dir.join(d).join(format!("{p}.plan"))).expect("plan");
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_castl"))
             .arg("solve")
             .arg(dir.join(d).join("domain.pddl"))

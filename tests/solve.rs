@@ -91,22 +91,9 @@ fn plans_are_step_optimal() {
         assert_eq!(solve(&c, 30).map(|p| p.steps.len()), Some(len), "{p}");
     }
     let Some(root) = corpus() else { return };
-    let typed = root.join("01-blocksworld/ipc2000-4ops-typed");
     for i in 1..=20 {
-        let reference = std::fs::read_to_string(root.join(format!(
-            "01-blocksworld/ipc2000-4ops-untyped/plans/instance-{i}.plan"
-        )))
-        .expect("plan");
-        let optimal = reference
-            .lines()
-            .filter(|l| l.trim_start().starts_with('('))
-            .count();
-        let c = case(
-            &typed.join("domain.pddl"),
-            &typed.join(format!("instances/instance-{i}.pddl")),
-            None,
-            None,
-        );
+        let (c, optimal) = ipc_blocksworld(&root, i);
+        let optimal = optimal.expect("plan");
         let got = solve(&c, 40);
         assert_eq!(got.map(|p| p.steps.len()), Some(optimal), "instance-{i}");
     }
@@ -115,20 +102,13 @@ fn plans_are_step_optimal() {
 #[test]
 fn parallel_plans_are_valid_and_take_no_more_steps() {
     let bw = repo().join("domains/blocksworld");
-    let scene = bw.join("scene-p04.json");
     let mut cases = vec![(
         case(&bw.join("domain.pddl"), &bw.join("p10.pddl"), None, None),
         "p10".to_string(),
         20,
     )];
     for f in ["p04-no", "p04-impl", "p04-glob", "p04-impl-glob-attr"] {
-        let text = std::fs::read_to_string(bw.join(format!("specs/{f}.spec"))).expect("spec");
-        let c = case(
-            &bw.join("domain.pddl"),
-            &bw.join("p04.pddl"),
-            Some(&text),
-            Some(&scene),
-        );
+        let c = bundled("blocksworld", "p04.pddl", Some(f), Some("scene-p04.json"));
         let len = solve_with(&c, 30, "sat", Semantics::Sequential)
             .expect("plan")
             .0
@@ -164,13 +144,7 @@ fn parallel_plans_are_valid_and_take_no_more_steps() {
     // so steps hold one such action each and the search is as hard as the sequential one.)
     {
         let f = "p01-glob";
-        let text = std::fs::read_to_string(kitchen.join(format!("specs/{f}.spec"))).expect("spec");
-        let c = case(
-            &kitchen.join("domain.pddl"),
-            &kitchen.join("p01.pddl"),
-            Some(&text),
-            Some(&kitchen.join("scene-p01.json")),
-        );
+        let c = bundled("kitchen", "p01.pddl", Some(f), Some("scene-p01.json"));
         let (plan, h) = solve_with(&c, 40, "sat", Semantics::ForallStep)
             .unwrap_or_else(|| panic!("kitchen {f}: no plan"));
         assert!(
@@ -203,23 +177,10 @@ fn parallel_plans_are_valid_and_take_no_more_steps() {
 #[test]
 fn every_constraint_class_is_satisfied_and_detours_are_taken() {
     let bw = repo().join("domains/blocksworld");
-    let scene = bw.join("scene-p04.json");
     let plain = case(&bw.join("domain.pddl"), &bw.join("p04.pddl"), None, None);
     let base = solve(&plain, 24).expect("plan").steps.len();
-    for f in [
-        "p04-no",
-        "p04-impl",
-        "p04-glob",
-        "p04-impl-glob",
-        "p04-impl-glob-attr",
-    ] {
-        let text = std::fs::read_to_string(bw.join(format!("specs/{f}.spec"))).expect("spec");
-        let c = case(
-            &bw.join("domain.pddl"),
-            &bw.join("p04.pddl"),
-            Some(&text),
-            Some(&scene),
-        );
+    for f in BW_P04_SPECS {
+        let c = bundled("blocksworld", "p04.pddl", Some(f), Some("scene-p04.json"));
         let n = solve(&c, 24)
             .unwrap_or_else(|| panic!("{f}: no plan"))
             .steps

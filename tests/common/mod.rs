@@ -300,6 +300,57 @@ pub fn case(domain: &Path, problem: &Path, spec_text: Option<&str>, scene: Optio
 }
 
 /// The grounding of a case (panics if it does not ground).
+/// A bundled case from `domains/<dir>`: its `domain.pddl`, a problem there, the spec
+/// `specs/<spec>.spec` and a scene file there, each when given.
+pub fn bundled(dir: &str, problem: &str, spec: Option<&str>, scene: Option<&str>) -> Case {
+    let d = repo().join("domains").join(dir);
+    let text = spec.map(|s| {
+        std::fs::read_to_string(d.join(format!("specs/{s}.spec")))
+            .unwrap_or_else(|e| panic!("spec {s}: {e}"))
+    });
+    case(
+        &d.join("domain.pddl"),
+        &d.join(problem),
+        text.as_deref(),
+        scene.map(|f| d.join(f)).as_deref(),
+    )
+}
+
+/// The bundled specs of blocksworld p04 (with `scene-p04.json`): every constraint class.
+pub const BW_P04_SPECS: [&str; 5] = [
+    "p04-no",
+    "p04-impl",
+    "p04-glob",
+    "p04-impl-glob",
+    "p04-impl-glob-attr",
+];
+
+/// How many actions a plan file holds (its `(...)` lines); `None` when it cannot be read.
+pub fn plan_length(path: &Path) -> Option<usize> {
+    let text = std::fs::read_to_string(path).ok()?;
+    Some(
+        text.lines()
+            .filter(|l| l.trim_start().starts_with('('))
+            .count(),
+    )
+}
+
+/// IPC-2000 blocksworld instance `i` of the corpus (typed), with the length of its optimal
+/// plan (`None` when the corpus has none for it).
+pub fn ipc_blocksworld(root: &Path, i: usize) -> (Case, Option<usize>) {
+    let typed = root.join("01-blocksworld/ipc2000-4ops-typed");
+    let c = case(
+        &typed.join("domain.pddl"),
+        &typed.join(format!("instances/instance-{i}.pddl")),
+        None,
+        None,
+    );
+    let n = plan_length(&root.join(format!(
+        "01-blocksworld/ipc2000-4ops-untyped/plans/instance-{i}.plan"
+    )));
+    (c, n)
+}
+
 pub fn grounded(c: &Case) -> castl::ground::Grounded {
     castl::ground::ground(&c.task, Some(&c.spec), &c.scene, &mut Diagnostics::new())
         .expect("grounds")
