@@ -16,17 +16,7 @@ fn compiles_faithfully(name: &str, c: &Case, max: usize, opts: Options) -> Class
     let g = grounded(c);
     let out = compile(&g, &c.task.domain.name, &c.task.problem.name, opts)
         .unwrap_or_else(|e| panic!("{name}: {e:?}"));
-    let dir = std::env::temp_dir().join(format!("castl-cl-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
-    std::fs::write(dir.join("domain.pddl"), &out.domain).expect("write");
-    std::fs::write(dir.join("problem.pddl"), &out.problem).expect("write");
-    let back = case(
-        &dir.join("domain.pddl"),
-        &dir.join("problem.pddl"),
-        None,
-        None,
-    );
-    let _ = std::fs::remove_dir_all(&dir);
+    let back = read_back(&format!("cl-{name}"), &out.domain, &out.problem);
     assert!(
         back.spec.constraints.is_empty(),
         "{name}: no constraints left"

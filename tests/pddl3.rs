@@ -17,17 +17,7 @@ fn agrees(name: &str, c: &Case, max: Option<usize>, plans: &[Vec<usize>]) -> Str
         print_domain(&out.domain),
         print_problem(&out.domain, &out.problem),
     );
-    let dir = std::env::temp_dir().join(format!("castl-p3-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("dir");
-    std::fs::write(dir.join("domain.pddl"), &d).expect("write");
-    std::fs::write(dir.join("problem.pddl"), &p).expect("write");
-    let back = case(
-        &dir.join("domain.pddl"),
-        &dir.join("problem.pddl"),
-        None,
-        None,
-    );
-    let _ = std::fs::remove_dir_all(&dir);
+    let back = read_back(&format!("p3-{name}"), &d, &p);
     let gb = grounded(&back);
     if let Some(max) = max {
         assert_eq!(

@@ -351,6 +351,23 @@ pub fn ipc_blocksworld(root: &Path, i: usize) -> (Case, Option<usize>) {
     (c, n)
 }
 
+/// A domain and problem given as text (a compiler's output), read back as a case through a
+/// temporary directory named after `tag`.
+pub fn read_back(tag: &str, domain: &str, problem: &str) -> Case {
+    let dir = std::env::temp_dir().join(format!("castl-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    std::fs::write(dir.join("domain.pddl"), domain).expect("write");
+    std::fs::write(dir.join("problem.pddl"), problem).expect("write");
+    let back = case(
+        &dir.join("domain.pddl"),
+        &dir.join("problem.pddl"),
+        None,
+        None,
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    back
+}
+
 pub fn grounded(c: &Case) -> castl::ground::Grounded {
     castl::ground::ground(&c.task, Some(&c.spec), &c.scene, &mut Diagnostics::new())
         .expect("grounds")
