@@ -630,33 +630,11 @@ impl<'a> Statics<'a> {
     /// For a task, its scene and its grounding (whose fluents decide what a filter's fluent
     /// atoms mean, exactly as in `ground`).
     pub fn new(task: &'a Task, scene: &'a Scene, g: &Grounded) -> Self {
-        let mut static_pred = vec![true; task.domain.predicates.len()];
-        for a in &task.domain.actions {
-            mark_changed(&a.effect, &mut static_pred);
-        }
-        let shape = std::rc::Rc::new(Shape::new(task));
-        let mut init = AtomSet::new(&shape);
-        for a in &task.problem.init {
-            init.insert(a, 0);
-        }
-        let mut index = AtomMap::new(&shape);
+        let (mut c, _) = Ctx::new(task, scene);
         for (i, f) in g.fluents.iter().enumerate() {
-            index.insert(f, i as FluentId);
+            c.index.insert(f, i as FluentId);
         }
-        Statics {
-            c: Ctx {
-                task,
-                scene,
-                objects_of: HashMap::default(),
-                static_pred,
-                init,
-                index,
-                scratch: std::cell::RefCell::new(GroundAtom {
-                    pred: crate::ir::PredId(0),
-                    args: Vec::new(),
-                }),
-            },
-        }
+        Statics { c }
     }
 
     /// The bindings of a quantifier under `env` that its filter keeps.
@@ -704,47 +682,24 @@ pub fn ground(
         );
         return None;
     }
-    let mut static_pred = vec![true; task.domain.predicates.len()];
+    let (mut c, distinct) = Ctx::new(task, scene);
     for a in &task.domain.actions {
-        mark_changed(&a.effect, &mut static_pred);
-    }
-    let mut objects_of = HashMap::default();
-    let mut specs: Vec<TypeSpec> = Vec::new();
-    for a in &task.domain.actions {
-        specs.extend(a.params.iter().chain(&a.vars).map(|p| p.ty.clone()));
-    }
-    for (i, _) in task.domain.types.iter().enumerate() {
-        specs.push(TypeSpec(vec![crate::ir::TypeId(i as u32)]));
-    }
-    for s in specs {
-        objects_of
-            .entry(s.clone())
-            .or_insert_with(|| std::rc::Rc::new(task.objects_of(&s).collect()));
-    }
-    let shape = std::rc::Rc::new(Shape::new(task));
-    let mut init = AtomSet::new(&shape);
-    let mut reached: Vec<GroundAtom> = Vec::new();
-    let mut static_atoms = 0;
-    for a in &task.problem.init {
-        if init.insert(a, 0) {
-            if static_pred[a.pred.0 as usize] {
-                static_atoms += 1;
-            }
-            reached.push(a.clone());
+        for p in a.params.iter().chain(&a.vars) {
+            c.objects(&p.ty);
         }
     }
-    let mut c = Ctx {
-        task,
-        scene,
-        objects_of,
-        static_pred,
-        init,
-        index: AtomMap::new(&shape),
-        scratch: std::cell::RefCell::new(GroundAtom {
-            pred: crate::ir::PredId(0),
-            args: Vec::new(),
-        }),
-    };
+    for i in 0..task.domain.types.len() {
+        c.objects(&TypeSpec(vec![crate::ir::TypeId(i as u32)]));
+    }
+    let reached: Vec<GroundAtom> = distinct
+        .iter()
+        .map(|&i| task.problem.init[i].clone())
+        .collect();
+    let static_atoms = reached
+        .iter()
+        .filter(|a| c.static_pred[a.pred.0 as usize])
+        .count();
+    let shape = std::rc::Rc::clone(&c.init.shape);
 
     // Relaxed reachability, driven by a worklist: every atom that becomes reachable wakes only
     // the schemas with a precondition atom of its predicate, with that atom's arguments fixed,
@@ -1040,7 +995,34 @@ fn positive_atoms(f: &Formula) -> Vec<&Atom> {
     }
 }
 
-impl Ctx<'_> {
+impl<'a> Ctx<'a> {
+    /// A context with the static predicates (those no action changes), the initial state as
+    /// a set and an empty fluent index; also the positions in `:init` of its distinct atoms.
+    fn new(task: &'a Task, scene: &'a Scene) -> (Ctx<'a>, Vec<usize>) {
+        let mut static_pred = vec![true; task.domain.predicates.len()];
+        for a in &task.domain.actions {
+            mark_changed(&a.effect, &mut static_pred);
+        }
+        let shape = std::rc::Rc::new(Shape::new(task));
+        let mut init = AtomSet::new(&shape);
+        let distinct = (0..task.problem.init.len())
+            .filter(|&i| init.insert(&task.problem.init[i], 0))
+            .collect();
+        let c = Ctx {
+            task,
+            scene,
+            objects_of: HashMap::default(),
+            static_pred,
+            init,
+            index: AtomMap::new(&shape),
+            scratch: std::cell::RefCell::new(GroundAtom {
+                pred: crate::ir::PredId(0),
+                args: Vec::new(),
+            }),
+        };
+        (c, distinct)
+    }
+
     /// The objects of a type, shared (cloning the handle, not the list).
     fn objects(&mut self, ty: &TypeSpec) -> std::rc::Rc<Vec<ObjId>> {
         if let Some(v) = self.objects_of.get(ty) {
