@@ -192,14 +192,14 @@ fn an_unreachable_goal_has_no_bound_and_solve_explains() {
 }
 
 /// The truth of a ground formula in a state.
-fn holds(g: &castl::ground::G, s: &[bool]) -> bool {
-    use castl::ground::G;
+fn holds(g: &castl::ground::Prop, s: &[bool]) -> bool {
+    use castl::ground::Prop;
     match g {
-        G::True => true,
-        G::False => false,
-        G::Lit(f, pos) => s[*f as usize] == *pos,
-        G::And(xs) => xs.iter().all(|x| holds(x, s)),
-        G::Or(xs) => xs.iter().any(|x| holds(x, s)),
+        Prop::True => true,
+        Prop::False => false,
+        Prop::Lit(f, pos) => s[*f as usize] == *pos,
+        Prop::And(xs) => xs.iter().all(|x| holds(x, s)),
+        Prop::Or(xs) => xs.iter().any(|x| holds(x, s)),
     }
 }
 

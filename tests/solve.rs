@@ -7,7 +7,7 @@ mod common;
 use castl::back::sat::SatOutlet;
 use castl::back::smtlib::TextOutlet;
 use castl::encode::{Answer, Encoder, Lemma, Outlet, Semantics};
-use castl::front::plan::Plan;
+use castl::ir::plan::Plan;
 use castl::validate::{Options, validate};
 use common::*;
 use std::path::Path;
@@ -239,6 +239,7 @@ fn unsolvable_constraints_give_a_minimal_core_that_names_them() {
         }
         let core = e.minimal_core(10).expect("unsat");
         let names: Vec<&str> = core
+            .constraints
             .iter()
             .map(|&k| g.constraints[k].name.as_str())
             .collect();

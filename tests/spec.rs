@@ -4,14 +4,14 @@
 //! and back, and mutated specs never panic.
 
 mod common;
-use castl::back::spec::{to_dsl, to_json, unlower};
 use castl::check;
-use castl::cli::Session;
-use castl::cli::check::{load_checked, summary_text};
 use castl::diag::{Diagnostics, SourceMap};
 use castl::front::spec as fspec;
+use castl::front::spec::print::{to_dsl, to_json, unlower};
 use castl::ir::scene::Scene;
 use castl::ir::spec::Spec;
+use castl::pipeline::summary::summary_text;
+use castl::pipeline::{Checked, Sources, TaskInputs};
 use common::*;
 use std::path::{Path, PathBuf};
 
@@ -31,18 +31,20 @@ fn relative(p: &Path) -> String {
 }
 
 /// Checks a spec file against its task with paths relative to the repository (stable output).
-fn check_file(path: &Path) -> (Session, castl::cli::check::Checked) {
+fn check_file(path: &Path) -> (Sources, Checked) {
     let (d, p, sc) = spec_task(path);
     let root = repo();
     let r = |x: &Path| PathBuf::from(relative(x));
     let _guard = CwdLock::enter(&root);
-    let mut s = Session::new();
-    let c = load_checked(
+    let mut s = Sources::new();
+    let c = castl::pipeline::check(
         &mut s,
-        &r(&d),
-        Some(&r(&p)),
-        Some(&r(path)),
-        sc.as_deref().map(r).as_deref(),
+        &TaskInputs::files(
+            &r(&d),
+            Some(&r(&p)),
+            Some(&r(path)),
+            sc.as_deref().map(r).as_deref(),
+        ),
     );
     (s, c)
 }

@@ -4,8 +4,9 @@
 
 mod common;
 use castl::diag::{Diagnostics, SourceMap};
-use castl::front::plan::{self, Plan};
+use castl::front::plan;
 use castl::ir::Task;
+use castl::ir::plan::Plan;
 use castl::ir::scene::Scene;
 use castl::ir::spec::Spec;
 use castl::validate::{FailureKind, Options, Verdict, validate};

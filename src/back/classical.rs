@@ -21,7 +21,7 @@
 //! An action whose new precondition is false is dropped. The output is ground: names are
 //! the ground actions' (`stack_b_a`), lower case, so that a plan maps back one to one.
 
-use crate::ground::{FluentId, G, GKind, Grounded};
+use crate::ground::{ConstraintPart, FluentId, Grounded, Prop};
 use crate::ir::spec::Reading;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -64,7 +64,7 @@ pub struct Stats {
 /// One effect of a compiled action, over fluents and monitors (ids above the fluents).
 #[derive(Debug, Clone)]
 struct Eff {
-    cond: G,
+    cond: Prop,
     fluent: FluentId,
     add: bool,
 }
@@ -72,35 +72,35 @@ struct Eff {
 #[derive(Debug, Clone)]
 struct Act {
     ground: usize,
-    pre: Vec<G>,
+    pre: Vec<Prop>,
     effects: Vec<Eff>,
 }
 
-fn fluents_of(g: &G, out: &mut Vec<FluentId>) {
+fn fluents_of(g: &Prop, out: &mut Vec<FluentId>) {
     let mut lits = Vec::new();
     g.literals(&mut lits);
     out.extend(lits.into_iter().map(|(f, _)| f));
 }
 
-fn eval(g: &G, state: &[bool]) -> bool {
+fn eval(g: &Prop, state: &[bool]) -> bool {
     match g {
-        G::True => true,
-        G::False => false,
-        G::Lit(f, p) => state[*f as usize] == *p,
-        G::And(xs) => xs.iter().all(|x| eval(x, state)),
-        G::Or(xs) => xs.iter().any(|x| eval(x, state)),
+        Prop::True => true,
+        Prop::False => false,
+        Prop::Lit(f, p) => state[*f as usize] == *p,
+        Prop::And(xs) => xs.iter().all(|x| eval(x, state)),
+        Prop::Or(xs) => xs.iter().any(|x| eval(x, state)),
     }
 }
 
 /// The value of fluent f after the action, as a formula of the state before it (deletes
 /// before adds: an add wins).
-fn after(effects: &[Eff], f: FluentId) -> Option<G> {
-    let adds: Vec<G> = effects
+fn after(effects: &[Eff], f: FluentId) -> Option<Prop> {
+    let adds: Vec<Prop> = effects
         .iter()
         .filter(|e| e.add && e.fluent == f)
         .map(|e| e.cond.clone())
         .collect();
-    let dels: Vec<G> = effects
+    let dels: Vec<Prop> = effects
         .iter()
         .filter(|e| !e.add && e.fluent == f)
         .map(|e| e.cond.clone())
@@ -108,17 +108,17 @@ fn after(effects: &[Eff], f: FluentId) -> Option<G> {
     if adds.is_empty() && dels.is_empty() {
         return None;
     }
-    Some(G::or(vec![
-        G::or(adds),
-        G::and(vec![G::Lit(f, true), G::or(dels).negate()]),
+    Some(Prop::or(vec![
+        Prop::or(adds),
+        Prop::and(vec![Prop::Lit(f, true), Prop::or(dels).negate()]),
     ]))
 }
 
 /// R(φ, a): φ after the action, read before it.
-fn regress(g: &G, effects: &[Eff]) -> G {
+fn regress(g: &Prop, effects: &[Eff]) -> Prop {
     match g {
-        G::True | G::False => g.clone(),
-        G::Lit(f, p) => match after(effects, *f) {
+        Prop::True | Prop::False => g.clone(),
+        Prop::Lit(f, p) => match after(effects, *f) {
             Some(x) => {
                 if *p {
                     x
@@ -128,8 +128,8 @@ fn regress(g: &G, effects: &[Eff]) -> G {
             }
             None => g.clone(),
         },
-        G::And(xs) => G::and(xs.iter().map(|x| regress(x, effects)).collect()),
-        G::Or(xs) => G::or(xs.iter().map(|x| regress(x, effects)).collect()),
+        Prop::And(xs) => Prop::and(xs.iter().map(|x| regress(x, effects)).collect()),
+        Prop::Or(xs) => Prop::or(xs.iter().map(|x| regress(x, effects)).collect()),
     }
 }
 
@@ -171,7 +171,7 @@ pub fn compile(
     let mut impossible = false;
     let mut bad = Vec::new();
     let mut stats = Stats::default();
-    let mut latched: BTreeMap<G, FluentId> = BTreeMap::new();
+    let mut latched: BTreeMap<Prop, FluentId> = BTreeMap::new();
     // Monitor effects are computed from the original effects of each action, and added after
     // every constraint has been read (so one constraint's monitor never reads another's).
     let mut monitor_effects: Vec<Vec<Eff>> = vec![Vec::new(); acts.len()];
@@ -190,16 +190,16 @@ pub fn compile(
             continue;
         }
         for (pi, part) in c.parts.iter().enumerate() {
-            let tag = format!("castl-{}-{pi}", sanitize(&c.name));
+            let tag = format!("castl-{}-{pi}", crate::names::pddl_identifier(&c.name));
             match part {
-                GKind::Always(phi) => {
+                ConstraintPart::Always(phi) => {
                     if !eval(phi, &g.init) {
                         impossible = true;
                     }
                     let mut fl = Vec::new();
                     fluents_of(phi, &mut fl);
-                    let conj: Vec<G> = match phi {
-                        G::And(xs) => xs.clone(),
+                    let conj: Vec<Prop> = match phi {
+                        Prop::And(xs) => xs.clone(),
                         x => vec![x.clone()],
                     };
                     for (i, a) in acts.iter_mut().enumerate() {
@@ -216,8 +216,8 @@ pub fn compile(
                         }
                     }
                 }
-                GKind::AtEnd(phi) => goal.push(phi.clone()),
-                GKind::Sometime(phi) => {
+                ConstraintPart::AtEnd(phi) => goal.push(phi.clone()),
+                ConstraintPart::Sometime(phi) => {
                     if eval(phi, &g.init) {
                         continue;
                     }
@@ -234,9 +234,9 @@ pub fn compile(
                             });
                         }
                     }
-                    goal.push(G::Lit(m, true));
+                    goal.push(Prop::Lit(m, true));
                 }
-                GKind::AtMostOnce(phi) => {
+                ConstraintPart::AtMostOnce(phi) => {
                     let held = new_monitor(
                         &mut names,
                         &mut init,
@@ -252,8 +252,8 @@ pub fn compile(
                             continue;
                         }
                         let r = regress(phi, eff);
-                        a.pre.push(G::or(vec![
-                            G::Lit(held, false),
+                        a.pre.push(Prop::or(vec![
+                            Prop::Lit(held, false),
                             phi.clone(),
                             r.clone().negate(),
                         ]));
@@ -264,7 +264,7 @@ pub fn compile(
                         });
                     }
                 }
-                GKind::SometimeBefore(phi, psi) => {
+                ConstraintPart::SometimeBefore(phi, psi) => {
                     if eval(phi, &g.init) {
                         impossible = true;
                     }
@@ -281,8 +281,10 @@ pub fn compile(
                     for (i, eff) in original.iter().enumerate() {
                         let Some(a) = &mut acts[i] else { continue };
                         if touches(eff, &fp) {
-                            a.pre
-                                .push(G::or(vec![regress(phi, eff).negate(), G::Lit(seen, true)]));
+                            a.pre.push(Prop::or(vec![
+                                regress(phi, eff).negate(),
+                                Prop::Lit(seen, true),
+                            ]));
                         }
                         if touches(eff, &fq) {
                             monitor_effects[i].push(Eff {
@@ -293,7 +295,7 @@ pub fn compile(
                         }
                     }
                 }
-                GKind::SometimeAfter(phi, psi) => {
+                ConstraintPart::SometimeAfter(phi, psi) => {
                     let waiting = eval(phi, &g.init) && !eval(psi, &g.init);
                     let p = new_monitor(&mut names, &mut init, format!("{tag}-waiting"), waiting);
                     stats.monitors += 1;
@@ -306,7 +308,7 @@ pub fn compile(
                         }
                         let (rp, rq) = (regress(phi, eff), regress(psi, eff));
                         monitor_effects[i].push(Eff {
-                            cond: G::and(vec![rp, rq.clone().negate()]),
+                            cond: Prop::and(vec![rp, rq.clone().negate()]),
                             fluent: p,
                             add: true,
                         });
@@ -316,9 +318,9 @@ pub fn compile(
                             add: false,
                         });
                     }
-                    goal.push(G::Lit(p, false));
+                    goal.push(Prop::Lit(p, false));
                 }
-                GKind::Implication(matches) => {
+                ConstraintPart::Implication(matches) => {
                     for (ai, cond) in matches {
                         match cond {
                             None => {
@@ -358,25 +360,25 @@ pub fn compile(
                                     }
                                 };
                                 if let Some(a) = &mut acts[*ai] {
-                                    a.pre.push(G::Lit(m, true));
+                                    a.pre.push(Prop::Lit(m, true));
                                 }
                             }
                         }
                     }
                 }
-                GKind::Within(..) => bad.push(Unsupported {
+                ConstraintPart::Within(..) => bad.push(Unsupported {
                     constraint: k,
                     what: "within",
                 }),
-                GKind::AlwaysWithin(..) => bad.push(Unsupported {
+                ConstraintPart::AlwaysWithin(..) => bad.push(Unsupported {
                     constraint: k,
                     what: "always-within",
                 }),
-                GKind::HoldDuring(..) => bad.push(Unsupported {
+                ConstraintPart::HoldDuring(..) => bad.push(Unsupported {
                     constraint: k,
                     what: "hold-during",
                 }),
-                GKind::HoldAfter(..) => bad.push(Unsupported {
+                ConstraintPart::HoldAfter(..) => bad.push(Unsupported {
                     constraint: k,
                     what: "hold-after",
                 }),
@@ -395,15 +397,15 @@ pub fn compile(
     // Drop what can never run; simplify the rest.
     let mut kept: Vec<Act> = Vec::new();
     for a in acts.into_iter().flatten() {
-        let pre = G::and(a.pre.clone());
-        if pre == G::False {
+        let pre = Prop::and(a.pre.clone());
+        if pre == Prop::False {
             stats.dropped += 1;
             continue;
         }
         let effects: Vec<Eff> = a
             .effects
             .into_iter()
-            .filter(|e| e.cond != G::False)
+            .filter(|e| e.cond != Prop::False)
             .collect();
         kept.push(Act {
             ground: a.ground,
@@ -414,8 +416,8 @@ pub fn compile(
     if opts.no_conditional_effects {
         kept = split_conditional(kept);
     }
-    let goal = G::and(goal);
-    let goal = if impossible { G::False } else { goal };
+    let goal = Prop::and(goal);
+    let goal = if impossible { Prop::False } else { goal };
     Ok(print(
         g,
         &names,
@@ -434,9 +436,9 @@ pub fn compile(
 fn split_conditional(acts: Vec<Act>) -> Vec<Act> {
     let mut out = Vec::new();
     for a in acts {
-        let mut conds: Vec<G> = Vec::new();
+        let mut conds: Vec<Prop> = Vec::new();
         for e in &a.effects {
-            if e.cond != G::True && !conds.contains(&e.cond) {
+            if e.cond != Prop::True && !conds.contains(&e.cond) {
                 conds.push(e.cond.clone());
             }
         }
@@ -449,8 +451,8 @@ fn split_conditional(acts: Vec<Act>) -> Vec<Act> {
                     c.clone().negate()
                 });
             }
-            let pre = G::and(pre);
-            if pre == G::False {
+            let pre = Prop::and(pre);
+            if pre == Prop::False {
                 continue;
             }
             let effects = a
@@ -461,7 +463,7 @@ fn split_conditional(acts: Vec<Act>) -> Vec<Act> {
                     None => true,
                 })
                 .map(|e| Eff {
-                    cond: G::True,
+                    cond: Prop::True,
                     ..e.clone()
                 })
                 .collect();
@@ -475,63 +477,30 @@ fn split_conditional(acts: Vec<Act>) -> Vec<Act> {
     out
 }
 
-/// A name as a PDDL identifier: lower case, letters, digits, `-` and `_`, from a letter.
-pub fn sanitize(name: &str) -> String {
-    let mut s: String = name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c.to_ascii_lowercase()
-            } else {
-                '-'
-            }
-        })
-        .collect();
-    if !s.starts_with(|c: char| c.is_ascii_alphabetic()) {
-        s.insert_str(0, "x-");
-    }
-    s
-}
-
-fn unique(names: impl Iterator<Item = String>) -> Vec<String> {
-    let mut seen = std::collections::HashSet::new();
-    names
-        .map(|n| {
-            let mut m = n.clone();
-            let mut k = 2;
-            while !seen.insert(m.clone()) {
-                m = format!("{n}-{k}");
-                k += 1;
-            }
-            m
-        })
-        .collect()
-}
-
 struct Used {
     negative: bool,
     disjunctive: bool,
     conditional: bool,
 }
 
-fn write_g(out: &mut String, g: &G, names: &[String], used: &mut Used) {
+fn write_g(out: &mut String, g: &Prop, names: &[String], used: &mut Used) {
     match g {
-        G::True => out.push_str("(and)"),
-        G::False => out.push_str("(or)"),
-        G::Lit(f, true) => {
+        Prop::True => out.push_str("(and)"),
+        Prop::False => out.push_str("(or)"),
+        Prop::Lit(f, true) => {
             let _ = write!(out, "({})", names[*f as usize]);
         }
-        G::Lit(f, false) => {
+        Prop::Lit(f, false) => {
             used.negative = true;
             let _ = write!(out, "(not ({}))", names[*f as usize]);
         }
-        G::And(xs) | G::Or(xs) => {
-            out.push_str(if matches!(g, G::And(_)) {
+        Prop::And(xs) | Prop::Or(xs) => {
+            out.push_str(if matches!(g, Prop::And(_)) {
                 "(and"
             } else {
                 "(or"
             });
-            if matches!(g, G::Or(_)) {
+            if matches!(g, Prop::Or(_)) {
                 used.disjunctive = true;
             }
             for x in xs {
@@ -550,16 +519,23 @@ fn print(
     nf: usize,
     init: &[bool],
     acts: &[Act],
-    goal: &G,
+    goal: &Prop,
     domain_name: &str,
     problem_name: &str,
     mut stats: Stats,
 ) -> Classical {
-    let names = unique(fluent_names.iter().map(|n| sanitize(n)));
+    let names = crate::names::pddl_unique(
+        fluent_names
+            .iter()
+            .map(|n| crate::names::pddl_identifier(n)),
+    );
     let impossible = names.len();
     let mut names = names;
     names.push("castl-impossible".into());
-    let act_names = unique(acts.iter().map(|a| sanitize(&g.action_names[a.ground])));
+    let act_names = crate::names::pddl_unique(
+        acts.iter()
+            .map(|a| crate::names::pddl_identifier(&g.action_names[a.ground])),
+    );
     let costs = g.actions.iter().any(|a| a.cost != 0.0);
     let mut used = Used {
         negative: false,
@@ -571,7 +547,7 @@ fn print(
         let _ = writeln!(body, "  (:action {name}");
         body.push_str("    :parameters ()\n");
         let pre = &a.pre[0];
-        if *pre != G::True {
+        if *pre != Prop::True {
             let mut lits = Vec::new();
             fluents_of(pre, &mut lits);
             stats.precondition_literals += lits.len();
@@ -587,7 +563,7 @@ fn print(
             } else {
                 format!("(not ({}))", names[e.fluent as usize])
             };
-            if e.cond == G::True {
+            if e.cond == Prop::True {
                 body.push_str(&lit);
             } else {
                 used.conditional = true;
@@ -608,8 +584,8 @@ fn print(
     }
     // The goal's negative literals (a `sometime-after` monitor) also need the requirement.
     let mut goal_text = String::new();
-    let goal = if *goal == G::False {
-        G::Lit(impossible as FluentId, true)
+    let goal = if *goal == Prop::False {
+        Prop::Lit(impossible as FluentId, true)
     } else {
         goal.clone()
     };
@@ -627,7 +603,7 @@ fn print(
     if costs {
         reqs.push(":action-costs");
     }
-    let dname = format!("{}-castl", sanitize(domain_name));
+    let dname = format!("{}-castl", crate::names::pddl_identifier(domain_name));
     let mut domain = String::new();
     let _ = writeln!(
         domain,
@@ -653,7 +629,7 @@ fn print(
     let _ = writeln!(
         problem,
         "(define (problem {}-castl)\n  (:domain {dname})",
-        sanitize(problem_name)
+        crate::names::pddl_identifier(problem_name)
     );
     problem.push_str("  (:init");
     for (f, &b) in init.iter().enumerate() {

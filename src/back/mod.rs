@@ -5,6 +5,5 @@ pub mod pddl;
 pub mod pddl3;
 pub mod sat;
 pub mod smtlib;
-pub mod spec;
 #[cfg(feature = "z3")]
 pub mod z3;

@@ -19,7 +19,7 @@
 //! - A soft statement becomes a `preference`; a soft implication has no PDDL3 form and is
 //!   rejected.
 
-use crate::ground::{G, GKind, Grounded, Statics};
+use crate::ground::{ConstraintPart, Grounded, Prop, Statics};
 use crate::ir::scene::Scene;
 use crate::ir::spec::{Body, Quant, Reading, SFormula, Spec};
 use crate::ir::{
@@ -191,11 +191,11 @@ impl<'a> Lower<'a> {
 }
 
 /// A ground formula as a PDDL formula of ground atoms.
-fn ground_formula(g: &G, gr: &Grounded) -> Formula {
+fn ground_formula(g: &Prop, gr: &Grounded) -> Formula {
     match g {
-        G::True => Formula::True,
-        G::False => falsity(),
-        G::Lit(f, pos) => {
+        Prop::True => Formula::True,
+        Prop::False => falsity(),
+        Prop::Lit(f, pos) => {
             let a = &gr.fluents[*f as usize];
             let atom = Formula::Atom(Atom {
                 pred: a.pred,
@@ -207,8 +207,8 @@ fn ground_formula(g: &G, gr: &Grounded) -> Formula {
                 Formula::Not(Box::new(atom))
             }
         }
-        G::And(xs) => Formula::And(xs.iter().map(|x| ground_formula(x, gr)).collect()),
-        G::Or(xs) => Formula::Or(xs.iter().map(|x| ground_formula(x, gr)).collect()),
+        Prop::And(xs) => Formula::And(xs.iter().map(|x| ground_formula(x, gr)).collect()),
+        Prop::Or(xs) => Formula::Or(xs.iter().map(|x| ground_formula(x, gr)).collect()),
     }
 }
 
@@ -251,7 +251,7 @@ pub fn lower(
             }
             for gc in g.constraints.iter().filter(|c| c.index == k) {
                 for part in &gc.parts {
-                    let GKind::Implication(matches) = part else {
+                    let ConstraintPart::Implication(matches) = part else {
                         continue;
                     };
                     for (ai, c) in matches {

@@ -65,23 +65,10 @@ impl TextOutlet {
     }
 }
 
-/// A name as an SMT-LIB symbol: bare when it is a simple symbol, `|quoted|` otherwise.
-pub fn symbol(name: &str) -> String {
-    let simple = name.chars().next().is_some_and(|c| !c.is_ascii_digit())
-        && name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "~!@$%^&*_-+=<>.?/".contains(c));
-    if simple {
-        name.to_string()
-    } else {
-        format!("|{}|", name.replace(['|', '\\'], "_"))
-    }
-}
-
 impl Outlet for TextOutlet {
     fn declare(&mut self, v: Var, name: &str) {
         debug_assert_eq!(v.0 as usize, self.names.len());
-        let s = symbol(name);
+        let s = crate::names::quoted_symbol(name);
         let _ = writeln!(self.text, "(declare-const {s} Bool)");
         self.names.push(s);
     }

@@ -116,7 +116,7 @@ impl<'a> Ctx<'a> {
                     // An object without the attribute: only `!=` holds.
                     return *op == CmpOp::Ne;
                 };
-                compare(&a, *op, &b)
+                crate::ir::scene::compare(&a, *op, &b)
             }
         }
     }
@@ -296,33 +296,6 @@ impl<'a> Ctx<'a> {
             init_mode: true,
             budget: std::cell::Cell::new(BUDGET),
         }
-    }
-}
-
-/// Compares two attribute values (numbers by value, strings by text; lists by membership for `=`).
-pub fn compare(a: &AttrValue, op: CmpOp, b: &AttrValue) -> bool {
-    use std::cmp::Ordering;
-    let ord = match (a, b) {
-        (AttrValue::Num(x), AttrValue::Num(y)) => x.partial_cmp(y),
-        (AttrValue::Str(x), AttrValue::Str(y)) => Some(x.cmp(y)),
-        (AttrValue::Bool(x), AttrValue::Bool(y)) => Some(x.cmp(y)),
-        (AttrValue::List(xs), y) | (y, AttrValue::List(xs))
-            if matches!(op, CmpOp::Eq | CmpOp::Ne) =>
-        {
-            let has = xs.contains(y);
-            return if op == CmpOp::Eq { has } else { !has };
-        }
-        _ => None,
-    };
-    match (ord, op) {
-        (None, CmpOp::Ne) => true,
-        (None, _) => false,
-        (Some(o), CmpOp::Eq) => o == Ordering::Equal,
-        (Some(o), CmpOp::Ne) => o != Ordering::Equal,
-        (Some(o), CmpOp::Lt) => o == Ordering::Less,
-        (Some(o), CmpOp::Le) => o != Ordering::Greater,
-        (Some(o), CmpOp::Gt) => o == Ordering::Greater,
-        (Some(o), CmpOp::Ge) => o != Ordering::Less,
     }
 }
 

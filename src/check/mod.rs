@@ -10,7 +10,7 @@
 mod eval;
 mod resolve;
 
-pub use eval::{Binding, Tri, compare, count_bindings, eval_init, eval_static, ground_actions};
+pub use eval::{Binding, Tri, count_bindings, eval_init, eval_static, ground_actions};
 pub use resolve::check_spec;
 
 use crate::ir::spec::{Body, Quant, SFormula, Source, Spec, SpecConstraint};

@@ -874,7 +874,7 @@ impl R<'_, '_> {
             }
             (Arg::Value(v), Arg::Value(w)) => {
                 // Two constants: decided here; still a valid formula.
-                if super::eval::compare(&v, op, &w) {
+                if crate::ir::scene::compare(&v, op, &w) {
                     SFormula::True
                 } else {
                     SFormula::False

@@ -65,7 +65,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn load(s: &mut Session, d: &Path, p: &Path) -> Option<Task> {
     let files: Vec<_> = [d, p].iter().filter_map(|f| s.load(f)).collect();
-    pddl::parse(&s.map, &files, &mut s.diags).into_task()
+    pddl::parse(&s.src.map, &files, &mut s.src.diags).into_task()
 }
 
 /// Runs the benchmark; `python` is the interpreter with `unified-planning` (or none).
@@ -106,7 +106,7 @@ pub fn run(corpus: &Path, runs: usize, python: Option<&str>) -> u8 {
                 s.print_diagnostics();
                 return EXIT_BAD_INPUT;
             };
-            let Some(plan) = plan::parse(f, s.map.text(f), &task, &mut s.diags) else {
+            let Some(plan) = plan::parse(f, s.src.map.text(f), &task, &mut s.src.diags) else {
                 s.print_diagnostics();
                 return EXIT_BAD_INPUT;
             };
@@ -170,7 +170,7 @@ pub fn run_ground(corpus: &Path, runs: usize, python: Option<&str>) -> u8 {
         "castl bench ground: corpus {}, median of {runs} runs",
         corpus.display()
     );
-    let fd = python.and_then(|py| fd_script(py).map(|f| (py, f)));
+    let fd = python.and_then(|py| crate::external::fd_script(py).map(|f| (py, f)));
     if python.is_some() && fd.is_none() {
         outln!("(the interpreter has no up_fast_downward: pip install up-fast-downward)");
     }
@@ -307,19 +307,11 @@ fn fd_process<T>(
         .stderr(Stdio::null())
         .spawn()
         .map_err(|_| "cannot run")?;
-    let status = loop {
-        match child.try_wait() {
-            Ok(Some(st)) => break Some(st),
-            Ok(None) if t0.elapsed().as_secs_f64() > timeout => {
-                super::kill_group(&mut child);
-                let _ = child.wait();
-                break None;
-            }
-            Ok(None) => std::thread::sleep(std::time::Duration::from_millis(5)),
-            Err(_) => break None,
-        }
-    };
-    let secs = t0.elapsed().as_secs_f64();
+    let (status, secs) = crate::external::wait_limited(
+        &mut child,
+        t0,
+        Some(std::time::Duration::from_secs_f64(timeout.min(1e9))),
+    );
     let out = read(&dir);
     let _ = std::fs::remove_dir_all(&dir);
     Ok((secs, status, out))
@@ -357,22 +349,21 @@ fn castl_run<O: crate::encode::Outlet>(
     timeout: f64,
     t0: Instant,
 ) -> Run {
-    use crate::encode::Encoder;
-    let deadline = t0 + std::time::Duration::from_secs_f64(timeout);
-    let mut e = Encoder::new(g, outlet);
-    e.set_semantics(sem);
-    let (_, lb) = super::solve::prime(&mut e, true, Some(deadline));
-    let from = lb.unwrap_or(201);
-    match super::solve::search(&mut e, from, 200, Some(deadline), &mut |_, _, _| {}) {
-        super::solve::Outcome::Plan { horizon, actions } => Run::Plan {
+    use crate::solve::{Options, Outcome, solve};
+    let opts = Options {
+        semantics: sem,
+        symmetry: true,
+        max_horizon: 200,
+        deadline: Some(t0 + std::time::Duration::from_secs_f64(timeout)),
+    };
+    match solve(g, outlet, &opts, &mut |_| {}) {
+        Outcome::Plan { horizon, actions } => Run::Plan {
             secs: t0.elapsed().as_secs_f64(),
             len: actions.len(),
             steps: horizon,
         },
-        super::solve::Outcome::Timeout { reached } => {
-            Run::Failed(format!(">{timeout}s (h{reached})"))
-        }
-        super::solve::Outcome::NoPlan { .. } => Run::Failed("no plan".into()),
+        Outcome::Timeout { reached } => Run::Failed(format!(">{timeout}s (h{reached})")),
+        Outcome::NoPlan { .. } => Run::Failed("no plan".into()),
     }
 }
 
@@ -408,21 +399,6 @@ fn fd_run(fd: &Path, python: &str, alias: &str, d: &Path, p: &Path, timeout: f64
     }
 }
 
-/// Where up-fast-downward keeps `fast-downward.py`, asked of the interpreter.
-pub(super) fn fd_script(python: &str) -> Option<PathBuf> {
-    let o = std::process::Command::new(python)
-        .args([
-            "-c",
-            // find_spec, not import: the package's __init__ needs unified-planning, which
-            // `pip install up-fast-downward` does not bring; the planner itself does not.
-            "import os, importlib.util as u; s = u.find_spec('up_fast_downward'); print(os.path.join(os.path.dirname(s.origin), 'downward', 'fast-downward.py') if s else '')",
-        ])
-        .output()
-        .ok()?;
-    let path = PathBuf::from(String::from_utf8_lossy(&o.stdout).trim());
-    path.is_file().then_some(path)
-}
-
 pub fn run_solve(corpus: &Path, timeout: f64, python: Option<&str>) -> u8 {
     use crate::back::sat::SatOutlet;
     use crate::encode::Semantics;
@@ -432,7 +408,7 @@ pub fn run_solve(corpus: &Path, timeout: f64, python: Option<&str>) -> u8 {
         corpus.display()
     );
     ground_table(corpus, 1, None);
-    let fd = python.and_then(|py| fd_script(py).map(|f| (py, f)));
+    let fd = python.and_then(|py| crate::external::fd_script(py).map(|f| (py, f)));
     if python.is_some() && fd.is_none() {
         outln!("\n(the interpreter has no up_fast_downward: pip install up-fast-downward)");
     }
@@ -480,7 +456,10 @@ pub fn run_solve(corpus: &Path, timeout: f64, python: Option<&str>) -> u8 {
     );
     for (name, d, p, constrained) in tasks {
         let mut s = Session::new();
-        let checked = super::check::load_checked(&mut s, &d, Some(&p), None, None);
+        let checked = crate::pipeline::check(
+            &mut s,
+            &crate::pipeline::TaskInputs::files(&d, Some(&p), None, None),
+        );
         let (Some(task), Some(spec)) = (checked.parsed.into_task(), checked.spec) else {
             outln!(
                 "{name:<26} (not readable: {} errors)",
@@ -606,7 +585,10 @@ pub fn run_compile(corpus: &Path, python: Option<&str>) -> u8 {
             let prob = dir.join(format!("{pn}.pddl"));
             let name = format!("{d} {pn}");
             let mut s = Session::new();
-            let checked = super::check::load_checked(&mut s, &dom, Some(&prob), None, None);
+            let checked = crate::pipeline::check(
+                &mut s,
+                &crate::pipeline::TaskInputs::files(&dom, Some(&prob), None, None),
+            );
             let (Some(task), Some(spec)) = (checked.parsed.into_task(), checked.spec) else {
                 outln!("{name:<22} (not in this corpus)");
                 continue;

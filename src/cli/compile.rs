@@ -1,7 +1,6 @@
 //! `castl compile --target smtlib`: the planning encoding as SMT-LIB 2.6 text.
 
-use super::plan_task::prepare;
-use super::{Session, TaskArgs, finish};
+use super::{Session, TaskArgs, finish, prepare};
 use crate::back::smtlib::TextOutlet;
 use crate::encode::Encoder;
 use std::path::Path;
@@ -48,7 +47,7 @@ pub fn run_smtlib(t: &TaskArgs, opts: Options, output: Option<&Path>) -> u8 {
 /// The task with its constraints compiled away, or the diagnostics of what cannot be.
 pub fn classical(
     s: &mut Session,
-    p: &super::plan_task::Prepared,
+    p: &crate::pipeline::Prepared,
     no_conditional_effects: bool,
 ) -> Option<crate::back::classical::Classical> {
     use crate::back::classical::{Options, compile};

@@ -2,10 +2,10 @@
 
 use super::{EXIT_BAD_INPUT, Session, SpecForm, finish};
 use crate::back::pddl::{print_domain, print_problem};
-use crate::back::spec::{to_dsl, to_json};
 use crate::diag::{Diagnostic, codes};
 use crate::front::pddl;
 use crate::front::spec;
+use crate::front::spec::print::{to_dsl, to_json};
 use std::path::Path;
 
 /// Whether a file is PDDL: its first character after white space and `;` comments is `(`.
@@ -22,7 +22,7 @@ fn run_spec(
     to: Option<SpecForm>,
     output: Option<&Path>,
 ) -> u8 {
-    let Some(ast) = spec::parse(&s.map, file, &mut s.diags) else {
+    let Some(ast) = spec::parse(&s.src.map, file, &mut s.src.diags) else {
         s.print_diagnostics();
         return EXIT_BAD_INPUT;
     };
@@ -62,7 +62,7 @@ pub fn run(file: &Path, to: Option<SpecForm>, domain: Option<&Path>, output: Opt
         s.print_diagnostics();
         return EXIT_BAD_INPUT;
     }
-    let parsed = pddl::parse(&s.map, &files, &mut s.diags);
+    let parsed = pddl::parse(&s.src.map, &files, &mut s.src.diags);
     if s.diags.has_errors() {
         s.print_diagnostics();
         return EXIT_BAD_INPUT;

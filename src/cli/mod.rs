@@ -13,15 +13,15 @@ macro_rules! outln {
 }
 
 mod bench;
-pub mod check;
+mod check;
 mod compile;
 mod fmt;
 mod plan;
-mod plan_task;
-pub mod solve;
-pub mod validate;
+mod solve;
+mod validate;
 
-use crate::diag::{self, Diagnostic, Diagnostics, FileId, SourceMap, codes};
+use crate::diag::{self, Diagnostic, FileId, codes};
+use crate::pipeline::Sources;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -140,6 +140,69 @@ pub struct TaskArgs {
     pub scene: Option<PathBuf>,
 }
 
+impl TaskArgs {
+    /// The files, as the pipeline takes them.
+    pub fn inputs(&self) -> crate::pipeline::TaskInputs {
+        crate::pipeline::TaskInputs::files(
+            &self.domain,
+            Some(&self.problem),
+            self.spec.as_deref(),
+            self.scene.as_deref(),
+        )
+    }
+}
+
+/// Loads, checks and grounds a task; on a mistake prints the diagnostics and gives the exit
+/// code.
+pub(crate) fn prepare(s: &mut Session, t: &TaskArgs) -> Result<crate::pipeline::Prepared, u8> {
+    crate::pipeline::prepare(s, &t.inputs()).ok_or_else(|| {
+        s.print_diagnostics();
+        EXIT_BAD_INPUT
+    })
+}
+
+/// The end of every command that prints a plan castl found or was given: the plan passes
+/// the independent validator (else `rejected`, with the failures on stderr), then its text
+/// and `trailer` go to the file or stdout.
+pub(crate) fn print_verified(
+    s: &mut Session,
+    p: &crate::pipeline::Prepared,
+    actions: &[usize],
+    trailer: &str,
+    output: Option<&Path>,
+    rejected: u8,
+) -> u8 {
+    match crate::pipeline::verify(p, actions) {
+        Err(v) => {
+            if rejected == solve::EXIT_INTERNAL {
+                eprintln!(
+                    "internal error: castl found a plan that its own validator rejects; this is a bug in castl, please report it"
+                );
+            } else {
+                eprintln!(
+                    "error: the planner's plan, mapped back, fails validation against the original task and constraints:"
+                );
+            }
+            for f in &v.failures {
+                eprintln!("  step {:?} {:?}: {}", f.step, f.action, f.message);
+            }
+            rejected
+        }
+        Ok(vp) => {
+            let text = format!("{}{trailer}", vp.text);
+            if write_output(output, &text, s) {
+                if output.is_some() {
+                    eprintln!("Plan valid: {} steps, cost {}", vp.verdict.steps, vp.cost);
+                }
+                EXIT_OK
+            } else {
+                s.print_diagnostics();
+                EXIT_BAD_INPUT
+            }
+        }
+    }
+}
+
 /// Compilation targets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Target {
@@ -149,6 +212,15 @@ pub enum Target {
     Pddl,
     /// PDDL3: the constraints in a `(:constraints ...)` section, implications in the domain.
     Pddl3,
+}
+
+/// The solver behind `castl solve`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Backend {
+    /// The embedded SAT solver (CaDiCaL), incremental under assumptions.
+    Sat,
+    /// Z3, in-process and incremental (cargo feature `z3`).
+    Z3,
 }
 
 /// The surface forms of a constraint spec.
@@ -216,8 +288,8 @@ Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
         #[command(flatten)]
         task: TaskArgs,
         /// The solver: the embedded SAT solver (CaDiCaL), or Z3 (cargo feature `z3`).
-        #[arg(long, value_enum, default_value_t = solve::Backend::Sat)]
-        backend: solve::Backend,
+        #[arg(long, value_enum, default_value_t = Backend::Sat)]
+        backend: Backend,
         /// Parallel (∀-step) plans: several non-interfering actions per step, fewer
         /// horizons on long plans; printed as a sequential plan (not step-optimal).
         #[arg(long)]
@@ -377,7 +449,10 @@ pub fn run(cli: Cli) -> u8 {
         } => solve::run(
             &task,
             solve::SolveOptions {
-                backend,
+                backend: match backend {
+                    Backend::Sat => crate::solve::Backend::Sat,
+                    Backend::Z3 => crate::solve::Backend::Z3,
+                },
                 parallel,
                 symmetry: !no_symmetry,
                 max_horizon,
@@ -463,11 +538,23 @@ pub fn run(cli: Cli) -> u8 {
     }
 }
 
-/// Files loaded for one run, and the diagnostics so far.
+/// The sources of one run (see [`crate::pipeline::Sources`]), and their printing.
 #[derive(Debug, Default)]
 pub struct Session {
-    pub map: SourceMap,
-    pub diags: Diagnostics,
+    pub src: Sources,
+}
+
+impl std::ops::Deref for Session {
+    type Target = Sources;
+    fn deref(&self) -> &Sources {
+        &self.src
+    }
+}
+
+impl std::ops::DerefMut for Session {
+    fn deref_mut(&mut self) -> &mut Sources {
+        &mut self.src
+    }
 }
 
 impl Session {
@@ -477,39 +564,7 @@ impl Session {
 
     /// Reads a file into the source map; an unreadable file is an E0901 diagnostic.
     pub fn load(&mut self, path: &Path) -> Option<FileId> {
-        match std::fs::read(path) {
-            Ok(bytes) => {
-                let text = match String::from_utf8(bytes) {
-                    Ok(t) => t,
-                    Err(e) => {
-                        // Keep going with the valid text; say which bytes were replaced.
-                        let at = e.utf8_error().valid_up_to();
-                        let text = String::from_utf8_lossy(e.as_bytes()).into_owned();
-                        let id = self.map.add(display_path(path), text);
-                        self.diags.push(
-                            Diagnostic::error(
-                                codes::IO,
-                                diag::Span::new(id, at, at + 1),
-                                "this file is not valid UTF-8",
-                            )
-                            .with_label("invalid byte here"),
-                        );
-                        return None;
-                    }
-                };
-                Some(self.map.add(display_path(path), text))
-            }
-            Err(e) => {
-                self.diags.push(
-                    Diagnostic::error_nowhere(
-                        codes::IO,
-                        format!("cannot read `{}`: {e}", display_path(path)),
-                    )
-                    .with_help("check the path"),
-                );
-                None
-            }
-        }
+        self.src.load_path(path)
     }
 
     /// Writes the diagnostics to stderr as text (colour only on a terminal, never with NO_COLOR).
@@ -539,10 +594,7 @@ pub fn emit(text: &str) {
     }
 }
 
-/// A path as the user gave it, with `/` separators, so output is the same on every machine.
-pub fn display_path(p: &Path) -> String {
-    p.to_string_lossy().replace('\\', "/")
-}
+pub use crate::pipeline::display_path;
 
 /// The end of a command that prints one text: the diagnostics so far, then the text to a file
 /// or stdout; exit 0, or 2 when it cannot be written.
@@ -581,14 +633,4 @@ pub fn write_output(path: Option<&Path>, text: &str, session: &mut Session) -> b
             true
         }
     }
-}
-
-/// Ends a planner started in its own process group (`process_group(0)`), with everything it
-/// started: Fast Downward's driver runs the search as a child, which killing the driver alone
-/// would leave running.
-pub(crate) fn kill_group(child: &mut std::process::Child) {
-    let _ = std::process::Command::new("kill")
-        .args(["-KILL", "--", &format!("-{}", child.id())])
-        .status();
-    let _ = child.kill();
 }

@@ -1,9 +1,8 @@
 //! `castl validate`: check a plan against a task and its constraints.
 
-use super::check::load_checked;
 use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Format, Session, TaskArgs};
-use crate::back::spec::{statement_dsl, unlower_one};
 use crate::front::plan;
+use crate::front::spec::print::{statement_dsl, unlower_one};
 use crate::ir::spec::Spec;
 use crate::ir::{FormulaDisplay, Task, fmt_number};
 use crate::validate::{Failure, Options, Verdict, validate};
@@ -13,23 +12,11 @@ use std::path::Path;
 
 pub fn run(t: &TaskArgs, plan_path: &Path, format: Format, all: bool) -> u8 {
     let mut s = Session::new();
-    let checked = load_checked(
-        &mut s,
-        &t.domain,
-        Some(&t.problem),
-        t.spec.as_deref(),
-        t.scene.as_deref(),
-    );
+    let checked = crate::pipeline::check(&mut s, &t.inputs());
     let plan_file = s.load(plan_path);
-    let task = match (&checked.parsed.domain, checked.parsed.problems.as_slice()) {
-        (Some(d), [p]) if !s.diags.has_errors() => Some(Task {
-            domain: d.clone(),
-            problem: p.clone(),
-        }),
-        _ => None,
-    };
+    let task = checked.task().filter(|_| !s.diags.has_errors());
     let parsed_plan = match (&task, plan_file) {
-        (Some(t), Some(f)) => plan::parse(f, s.map.text(f), t, &mut s.diags),
+        (Some(t), Some(f)) => plan::parse(f, s.src.map.text(f), t, &mut s.src.diags),
         _ => None,
     };
     let (Some(task), Some(p)) = (task, parsed_plan) else {

@@ -14,7 +14,7 @@
 //! Lemmas ("never this action in a state where ...") are kept as templates and instantiated
 //! for every step, old and new.
 
-use crate::ground::{G, GKind, Grounded};
+use crate::ground::{ConstraintPart, Grounded, Prop};
 use crate::ir::spec::Reading;
 
 /// A variable of the encoding.
@@ -134,11 +134,39 @@ impl<O: Outlet + ?Sized> Outlet for Box<O> {
     }
 }
 
-/// A lemma: the action may not be taken in a state where all the literals hold.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Lemma {
-    pub action: usize,
-    pub state: Vec<(crate::ground::FluentId, bool)>,
+pub use crate::ground::Lemma;
+
+/// The handle of a lemma added to an encoder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct LemmaId(pub usize);
+
+/// What an unsat core blames: a user constraint (index into `g.constraints`) or a lemma.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Blame {
+    Constraint(usize),
+    Lemma(LemmaId),
+}
+
+/// A minimal unsat core: constraints and lemmas, each in order.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Core {
+    pub constraints: Vec<usize>,
+    pub lemmas: Vec<LemmaId>,
+}
+
+impl Core {
+    pub fn is_empty(&self) -> bool {
+        self.constraints.is_empty() && self.lemmas.is_empty()
+    }
+}
+
+#[derive(Debug, Clone)]
+struct LemmaEntry {
+    lemma: Lemma,
+    var: Var,
+    active: bool,
+    /// The objects it names (the action's and its fluents' arguments), sorted.
+    objects: Vec<crate::ir::ObjId>,
 }
 
 /// Counts of what was emitted.
@@ -161,7 +189,8 @@ pub struct Encoder<'g, O: Outlet> {
     pub constraint_vars: Vec<Var>,
     /// Per constraint, per part: monitor variables by state (seen-ψ chains, at-most-once).
     monitors: Vec<Vec<Vec<Vec<Var>>>>,
-    lemmas: Vec<Lemma>,
+    /// Every lemma added, with its activation literal and whether it is still in force.
+    lemmas: Vec<LemmaEntry>,
     /// The states introduced so far (0..=steps).
     steps: usize,
     pub size: Size,
@@ -172,11 +201,12 @@ pub struct Encoder<'g, O: Outlet> {
     /// Pairs of fluents no reachable state holds together, asserted at every state.
     mutexes: Vec<(crate::ground::FluentId, crate::ground::FluentId)>,
     /// Symmetry breaking (see `set_symmetry`): per ordered pair of consecutive members of a
-    /// class, the actions that use the first and those that use the second.
-    symmetry: Vec<(Vec<usize>, Vec<usize>)>,
-    /// The activation literal of the symmetry-breaking clauses, and per pair the "first
-    /// member used by step t" variables.
-    symmetry_var: Option<Var>,
+    /// class, the class and the actions that use the first and those that use the second.
+    symmetry: Vec<(usize, Vec<usize>, Vec<usize>)>,
+    /// The classes, and per class the activation literal of its symmetry-breaking clauses.
+    classes: Vec<Vec<crate::ir::ObjId>>,
+    symmetry_vars: Vec<Var>,
+    /// Per pair, the "first member used by step t" variables.
     used: Vec<Vec<Var>>,
 }
 
@@ -241,7 +271,8 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             interference: None,
             mutexes: crate::ground::mutex::mutexes(g),
             symmetry: Vec::new(),
-            symmetry_var: None,
+            classes: Vec::new(),
+            symmetry_vars: Vec::new(),
             used: Vec::new(),
         };
         e.out.comment(
@@ -403,16 +434,16 @@ impl<'g, O: Outlet> Encoder<'g, O> {
     }
 
     /// The expression of a ground formula at state t.
-    pub fn at(&self, g: &G, t: usize) -> Expr {
+    pub fn at(&self, g: &Prop, t: usize) -> Expr {
         match g {
-            G::True => Expr::True,
-            G::False => Expr::False,
-            G::Lit(f, pos) => {
+            Prop::True => Expr::True,
+            Prop::False => Expr::False,
+            Prop::Lit(f, pos) => {
                 let x = Expr::Var(self.fluent_vars[t][*f as usize]);
                 if *pos { x } else { Expr::negate(x) }
             }
-            G::And(xs) => Expr::and(xs.iter().map(|x| self.at(x, t)).collect()),
-            G::Or(xs) => Expr::or(xs.iter().map(|x| self.at(x, t)).collect()),
+            Prop::And(xs) => Expr::and(xs.iter().map(|x| self.at(x, t)).collect()),
+            Prop::Or(xs) => Expr::or(xs.iter().map(|x| self.at(x, t)).collect()),
         }
     }
 
@@ -488,8 +519,9 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         self.state_constraints(t + 1);
         self.step_constraints(t);
         for i in 0..self.lemmas.len() {
-            let l = self.lemmas[i].clone();
-            self.assert_lemma(&l, t);
+            if self.lemmas[i].active {
+                self.assert_lemma(i, t);
+            }
         }
     }
 
@@ -500,8 +532,8 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             for (pi, part) in c.parts.iter().enumerate() {
                 let mut out: Vec<Expr> = Vec::new();
                 match part {
-                    GKind::Always(f) => out.push(self.at(f, t)),
-                    GKind::SometimeBefore(f, g) => {
+                    ConstraintPart::Always(f) => out.push(self.at(f, t)),
+                    ConstraintPart::SometimeBefore(f, g) => {
                         // seen@t ⇔ seen@t-1 ∨ g@t;  f@t ⇒ seen@t-1 (strict)
                         let prev = self.monitors[k][pi].first().and_then(|m| m.last()).copied();
                         let seen = self.var(format!("seen!{}.{pi}@{t}", c.name));
@@ -517,7 +549,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
                         }
                         self.monitors[k][pi][0].push(seen);
                     }
-                    GKind::AtMostOnce(f) => {
+                    ConstraintPart::AtMostOnce(f) => {
                         // p@t: f held at or before t; q@t: f held and then failed by t; never q ∧ f.
                         if self.monitors[k][pi].is_empty() {
                             self.monitors[k][pi] = vec![Vec::new(), Vec::new()];
@@ -543,7 +575,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
                         self.monitors[k][pi][0].push(p);
                         self.monitors[k][pi][1].push(q);
                     }
-                    GKind::Implication(matches) => {
+                    ConstraintPart::Implication(matches) => {
                         // Latched conditions: a seen-chain per match.
                         let matches = matches.clone();
                         if self.monitors[k][pi].is_empty() {
@@ -576,7 +608,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
     fn step_constraints(&mut self, t: usize) {
         for k in 0..self.g.constraints.len() {
             for (pi, part) in self.g.constraints[k].parts.iter().enumerate() {
-                let GKind::Implication(matches) = part else {
+                let ConstraintPart::Implication(matches) = part else {
                     continue;
                 };
                 for (mi, (ai, cond)) in matches.iter().enumerate() {
@@ -622,18 +654,18 @@ impl<'g, O: Outlet> Encoder<'g, O> {
     }
 
     /// The part of a constraint that depends on the final state H (which persists after it).
-    fn horizon_part(&self, part: &GKind, h: usize) -> Expr {
-        let at = |f: &G, i: usize| self.at(f, i.min(h));
+    fn horizon_part(&self, part: &ConstraintPart, h: usize) -> Expr {
+        let at = |f: &Prop, i: usize| self.at(f, i.min(h));
         match part {
-            GKind::AtEnd(f) => at(f, h),
-            GKind::Sometime(f) => Expr::or((0..=h).map(|i| at(f, i)).collect()),
-            GKind::SometimeAfter(f, g) => Expr::and(
+            ConstraintPart::AtEnd(f) => at(f, h),
+            ConstraintPart::Sometime(f) => Expr::or((0..=h).map(|i| at(f, i)).collect()),
+            ConstraintPart::SometimeAfter(f, g) => Expr::and(
                 (0..=h)
                     .map(|i| Expr::implies(at(f, i), Expr::or((i..=h).map(|j| at(g, j)).collect())))
                     .collect(),
             ),
-            GKind::Within(n, f) => Expr::or((0..=(*n).min(h)).map(|i| at(f, i)).collect()),
-            GKind::AlwaysWithin(n, f, g) => Expr::and(
+            ConstraintPart::Within(n, f) => Expr::or((0..=(*n).min(h)).map(|i| at(f, i)).collect()),
+            ConstraintPart::AlwaysWithin(n, f, g) => Expr::and(
                 (0..=h)
                     .map(|i| {
                         Expr::implies(
@@ -643,14 +675,14 @@ impl<'g, O: Outlet> Encoder<'g, O> {
                     })
                     .collect(),
             ),
-            GKind::HoldDuring(a, b, f) => Expr::and((*a..*b).map(|i| at(f, i)).collect()),
-            GKind::HoldAfter(n, f) => {
+            ConstraintPart::HoldDuring(a, b, f) => Expr::and((*a..*b).map(|i| at(f, i)).collect()),
+            ConstraintPart::HoldAfter(n, f) => {
                 Expr::and(((n + 1)..=(n + 1).max(h)).map(|i| at(f, i)).collect())
             }
-            GKind::Always(_)
-            | GKind::SometimeBefore(..)
-            | GKind::AtMostOnce(_)
-            | GKind::Implication(_) => Expr::True,
+            ConstraintPart::Always(_)
+            | ConstraintPart::SometimeBefore(..)
+            | ConstraintPart::AtMostOnce(_)
+            | ConstraintPart::Implication(_) => Expr::True,
         }
     }
 
@@ -658,10 +690,11 @@ impl<'g, O: Outlet> Encoder<'g, O> {
     /// a class, in order, an action may use a member only at or after the first step that
     /// uses the member before it. Every plan has a renaming of its objects that does this,
     /// with the same steps, so no horizon changes its answer; refuting one gets far cheaper.
-    /// The clauses sit behind one activation literal, assumed only while there is no lemma
-    /// (a lemma names particular objects, so it can break the symmetry).
+    /// Each class's clauses sit behind an activation literal of its own (`symmetry!N`),
+    /// assumed only while no lemma in force names one of its members: a lemma that names
+    /// particular objects can break their symmetry, and only theirs.
     pub fn set_symmetry(&mut self, classes: &[Vec<crate::ir::ObjId>]) {
-        if self.symmetry_var.is_some() || classes.is_empty() {
+        if !self.symmetry_vars.is_empty() || classes.is_empty() {
             return;
         }
         let mut member: rustc_hash::FxHashMap<crate::ir::ObjId, (usize, usize)> =
@@ -685,13 +718,15 @@ impl<'g, O: Outlet> Encoder<'g, O> {
                 per[ci][k].push(ai);
             }
         }
-        for c in per {
+        for (ci, c) in per.into_iter().enumerate() {
             for w in c.windows(2) {
-                self.symmetry.push((w[0].clone(), w[1].clone()));
+                self.symmetry.push((ci, w[0].clone(), w[1].clone()));
             }
         }
-        let v = self.var("symmetry!".to_string());
-        self.symmetry_var = Some(v);
+        self.classes = classes.to_vec();
+        self.symmetry_vars = (0..classes.len())
+            .map(|ci| self.var(format!("symmetry!{ci}")))
+            .collect();
         self.used = vec![Vec::new(); self.symmetry.len()];
         for t in 0..self.steps {
             self.symmetry_step(t);
@@ -700,17 +735,20 @@ impl<'g, O: Outlet> Encoder<'g, O> {
 
     /// The symmetry-breaking clauses of step t: `used_k@t ⇒ used_k@t-1 ∨ (an action using
     /// member k at t)`, and `(an action using member k+1 at t) ⇒ used_k@t`, the latter under
-    /// the activation literal.
+    /// the class's activation literal.
     fn symmetry_step(&mut self, t: usize) {
-        let Some(s) = self.symmetry_var else { return };
+        if self.symmetry_vars.is_empty() {
+            return;
+        }
         if t == 0 {
             self.out
                 .comment("symmetry breaking: interchangeable objects used in order");
         }
         for p in 0..self.symmetry.len() {
+            let s = self.symmetry_vars[self.symmetry[p].0];
             let u = self.var(format!("used!{p}@{t}"));
             let mut why: Vec<Expr> = self.symmetry[p]
-                .0
+                .1
                 .iter()
                 .map(|&a| Expr::Var(self.action_vars[t][a]))
                 .collect();
@@ -718,8 +756,8 @@ impl<'g, O: Outlet> Encoder<'g, O> {
                 why.push(Expr::Var(prev));
             }
             self.assert(&Expr::implies(Expr::Var(u), Expr::or(why)));
-            for i in 0..self.symmetry[p].1.len() {
-                let a = self.action_vars[t][self.symmetry[p].1[i]];
+            for i in 0..self.symmetry[p].2.len() {
+                let a = self.action_vars[t][self.symmetry[p].2[i]];
                 self.assert(&Expr::or(vec![
                     Expr::negate(Expr::Var(s)),
                     Expr::negate(Expr::Var(a)),
@@ -730,19 +768,30 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         }
     }
 
-    /// The literals every check assumes: symmetry breaking, while it is sound.
-    fn base_assumptions(&self) -> Vec<Var> {
-        match self.symmetry_var {
-            Some(s) if self.lemmas.is_empty() => vec![s],
-            _ => Vec::new(),
+    /// The symmetry literals that are sound to assume: every class's when `lemmas` is
+    /// false (no lemma is assumed), else those of the classes no lemma in force names.
+    fn base_assumptions(&self, lemmas: bool) -> Vec<Var> {
+        let mut out = Vec::with_capacity(self.symmetry_vars.len());
+        for (ci, &v) in self.symmetry_vars.iter().enumerate() {
+            let hit = lemmas
+                && self
+                    .lemmas
+                    .iter()
+                    .filter(|l| l.active)
+                    .any(|l| l.objects.iter().any(|o| self.classes[ci].contains(o)));
+            if !hit {
+                out.push(v);
+            }
         }
+        out
     }
 
-    /// The assumptions for checking horizon h: its literal and the active constraints'.
+    /// The assumptions for checking horizon h: its literal, the sound symmetry literals, the
+    /// active constraints' and the lemmas in force.
     pub fn assumptions(&mut self, h: usize) -> Vec<Var> {
         let hv = self.horizon(h);
         let mut v = vec![hv];
-        v.extend(self.base_assumptions());
+        v.extend(self.base_assumptions(true));
         v.extend(
             self.constraint_vars
                 .iter()
@@ -750,6 +799,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
                 .filter(|(_, a)| **a)
                 .map(|(v, _)| *v),
         );
+        v.extend(self.lemmas.iter().filter(|l| l.active).map(|l| l.var));
         v
     }
 
@@ -759,11 +809,11 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         self.out.check(&a)
     }
 
-    /// Checks horizon h with no user constraint: is the goal alone reachable?
+    /// Checks horizon h with no user constraint and no lemma: is the goal alone reachable?
     pub fn check_goal_only(&mut self, h: usize) -> Answer {
         let hv = self.horizon(h);
         let mut a = vec![hv];
-        a.extend(self.base_assumptions());
+        a.extend(self.base_assumptions(false));
         self.out.check(&a)
     }
 
@@ -790,67 +840,163 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         out
     }
 
-    /// A minimal set of active constraints that is unsatisfiable at horizon h with the goal
-    /// (deletion-based: each constraint of the core is dropped in turn and kept only if the
-    /// rest becomes satisfiable). `None` when h is satisfiable.
-    pub fn minimal_core(&mut self, h: usize) -> Option<Vec<usize>> {
+    /// A minimal set of active constraints and lemmas in force that is unsatisfiable at
+    /// horizon h with the goal (deletion-based: each member of the core is dropped in turn
+    /// and kept only if the rest becomes satisfiable). `None` when h is satisfiable.
+    pub fn minimal_core(&mut self, h: usize) -> Option<Core> {
         if self.check(h) != Answer::Unsat {
             return None;
         }
-        let mut core = self.core_constraints();
+        let mut core = self.core_blame();
         let hv = self.horizon(h);
         let mut i = 0;
         while i < core.len() {
-            let trial: Vec<usize> = core
+            let trial: Vec<Blame> = core
                 .iter()
                 .enumerate()
                 .filter(|(j, _)| *j != i)
                 .map(|(_, &k)| k)
                 .collect();
             let mut a = vec![hv];
-            a.extend(self.base_assumptions());
-            a.extend(trial.iter().map(|&k| self.constraint_vars[k]));
+            // Symmetry breaking stays sound for the classes the trial's lemmas leave alone.
+            a.extend(self.symmetry_for(&trial));
+            a.extend(trial.iter().map(|&b| self.blame_var(b)));
             if self.out.check(&a) == Answer::Unsat {
                 // Not needed: shrink to what this check blamed, within the trial set.
-                let blamed = self.core_constraints();
+                let blamed = self.core_blame();
                 core = trial.into_iter().filter(|k| blamed.contains(k)).collect();
                 i = 0;
                 continue;
             }
             i += 1;
         }
-        Some(core)
+        let mut out = Core::default();
+        for b in core {
+            match b {
+                Blame::Constraint(k) => out.constraints.push(k),
+                Blame::Lemma(l) => out.lemmas.push(l),
+            }
+        }
+        Some(out)
     }
 
-    /// The constraints (indices into `g.constraints`) in the last unsat core.
-    pub fn core_constraints(&mut self) -> Vec<usize> {
+    /// The symmetry literals that are sound with exactly these lemmas assumed.
+    fn symmetry_for(&self, blame: &[Blame]) -> Vec<Var> {
+        self.symmetry_vars
+            .iter()
+            .enumerate()
+            .filter(|(ci, _)| {
+                !blame.iter().any(|b| match b {
+                    Blame::Lemma(l) => self.lemmas[l.0]
+                        .objects
+                        .iter()
+                        .any(|o| self.classes[*ci].contains(o)),
+                    Blame::Constraint(_) => false,
+                })
+            })
+            .map(|(_, &v)| v)
+            .collect()
+    }
+
+    fn blame_var(&self, b: Blame) -> Var {
+        match b {
+            Blame::Constraint(k) => self.constraint_vars[k],
+            Blame::Lemma(l) => self.lemmas[l.0].var,
+        }
+    }
+
+    /// The constraints and lemmas in the last unsat core, constraints first, each in order.
+    fn core_blame(&mut self) -> Vec<Blame> {
         let core = self.out.core();
-        let mut v: Vec<usize> = self
+        let mut v: Vec<Blame> = self
             .constraint_vars
             .iter()
             .enumerate()
             .filter(|(_, x)| core.contains(x))
-            .map(|(i, _)| i)
+            .map(|(i, _)| Blame::Constraint(i))
             .collect();
-        v.sort();
+        v.extend(
+            self.lemmas
+                .iter()
+                .enumerate()
+                .filter(|(_, l)| l.active && core.contains(&l.var))
+                .map(|(i, _)| Blame::Lemma(LemmaId(i))),
+        );
         v
     }
 
-    /// Adds a lemma at base level: it holds at every step encoded so far and every later one.
-    pub fn add_lemma(&mut self, l: Lemma) {
-        for t in 0..self.steps {
-            self.assert_lemma(&l, t);
-        }
-        self.lemmas.push(l);
+    /// The constraints (indices into `g.constraints`) in the last unsat core.
+    pub fn core_constraints(&mut self) -> Vec<usize> {
+        self.core_blame()
+            .into_iter()
+            .filter_map(|b| match b {
+                Blame::Constraint(k) => Some(k),
+                Blame::Lemma(_) => None,
+            })
+            .collect()
     }
 
-    fn assert_lemma(&mut self, l: &Lemma, t: usize) {
-        let mut parts = vec![Expr::Var(self.action_vars[t][l.action])];
-        for &(f, pos) in &l.state {
+    /// Adds a lemma ("never this action in a state where these literals hold") behind an
+    /// activation literal of its own (`lemma!N`): in force at every step encoded so far and
+    /// every later one, until it is retracted. The handle names it in cores.
+    pub fn add_lemma(&mut self, l: Lemma) -> LemmaId {
+        let id = LemmaId(self.lemmas.len());
+        let var = self.var(format!("lemma!{}", id.0));
+        let mut objects: Vec<crate::ir::ObjId> = self.g.actions[l.action].args.clone();
+        for &(f, _) in &l.state {
+            objects.extend(self.g.fluents[f as usize].args.iter().copied());
+        }
+        objects.sort_unstable();
+        objects.dedup();
+        self.lemmas.push(LemmaEntry {
+            lemma: l,
+            var,
+            active: true,
+            objects,
+        });
+        self.out.comment(&format!("lemma {}", id.0));
+        for t in 0..self.steps {
+            self.assert_lemma(id.0, t);
+        }
+        id
+    }
+
+    /// Takes a lemma out of force (a failed motion query is no proof): it is no longer
+    /// assumed, and its literal is asserted false so the solver may forget its clauses. A
+    /// retracted lemma stays retracted; add it again for a new handle.
+    pub fn retract_lemma(&mut self, id: LemmaId) {
+        let Some(l) = self.lemmas.get_mut(id.0) else {
+            return;
+        };
+        if !l.active {
+            return;
+        }
+        l.active = false;
+        let v = l.var;
+        self.assert(&Expr::negate(Expr::Var(v)));
+    }
+
+    /// A lemma by its handle, and whether it is in force.
+    pub fn lemma(&self, id: LemmaId) -> Option<(&Lemma, bool)> {
+        self.lemmas.get(id.0).map(|l| (&l.lemma, l.active))
+    }
+
+    /// The handles of the lemmas in force.
+    pub fn lemmas_in_force(&self) -> Vec<LemmaId> {
+        (0..self.lemmas.len())
+            .filter(|&i| self.lemmas[i].active)
+            .map(LemmaId)
+            .collect()
+    }
+
+    fn assert_lemma(&mut self, i: usize, t: usize) {
+        let l = &self.lemmas[i];
+        let mut parts = vec![Expr::Var(self.action_vars[t][l.lemma.action])];
+        for &(f, pos) in &l.lemma.state {
             let x = Expr::Var(self.fluent_vars[t][f as usize]);
             parts.push(if pos { x } else { Expr::negate(x) });
         }
-        let e = Expr::negate(Expr::and(parts));
+        let e = Expr::implies(Expr::Var(l.var), Expr::negate(Expr::and(parts)));
         self.assert(&e);
     }
 }

@@ -3,26 +3,8 @@
 //! lines `0.000: (a b) [1.000]`, read as a sequence in order of their time stamps.
 
 use crate::diag::{Diagnostic, Diagnostics, FileId, Span, codes, did_you_mean, list_names};
-use crate::ir::{ActionId, FormulaDisplay, ObjId, Task};
-
-/// One step of a plan, resolved against the task.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Step {
-    pub action: ActionId,
-    pub args: Vec<ObjId>,
-    /// The step as written, `(stack c b)`, lower-cased.
-    pub text: String,
-    /// The 1-based line in the plan file.
-    pub line: usize,
-    pub span: Span,
-}
-
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Plan {
-    pub steps: Vec<Step>,
-    /// The cost a `; cost = N` comment claims, if any.
-    pub claimed_cost: Option<f64>,
-}
+use crate::ir::plan::{Plan, Step};
+use crate::ir::{FormulaDisplay, Task};
 
 /// Reads a plan; every bad line is a located error.
 pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> Option<Plan> {

@@ -10,7 +10,7 @@
 //! constraints and lemmas only remove plans, so the bound holds for every plan of the task
 //! under any spec.
 
-use super::{G, Grounded};
+use super::{Grounded, Prop};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -29,7 +29,7 @@ pub fn lower_bound(g: &Grounded) -> Option<usize> {
 /// The bound, stopping at the deadline with what the rounds so far found (each LM-cut round
 /// adds an admissible part, so any prefix of them is a bound too).
 pub fn lower_bound_until(g: &Grounded, deadline: Option<std::time::Instant>) -> Option<usize> {
-    if g.goal == G::False {
+    if g.goal == Prop::False {
         // Grounding found a goal atom unreachable.
         return None;
     }
@@ -60,7 +60,7 @@ impl Relaxed {
         let mut pre = Vec::with_capacity(g.actions.len() + 1);
         let mut add = Vec::with_capacity(g.actions.len() + 1);
         let mut cost = Vec::with_capacity(g.actions.len() + 1);
-        let facts = |g: &G| {
+        let facts = |g: &Prop| {
             let v: Vec<usize> = g.required().into_iter().map(|f| f as usize).collect();
             if v.is_empty() { vec![always] } else { v }
         };
@@ -208,7 +208,7 @@ impl Relaxed {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::ground::{GEffect, GroundAction};
+    use crate::ground::{GroundAction, GroundEffect};
     use crate::ir::{ActionId, GroundAtom, PredId};
 
     /// A chain task: fluent i+1 needs fluent i; the goal is the last and the first of two
@@ -229,15 +229,15 @@ mod tests {
             schema: ActionId(0),
             args: vec![],
             name: format!("(go{from})"),
-            pre: G::Lit(from as u32, true),
+            pre: Prop::Lit(from as u32, true),
             effects: vec![
-                GEffect {
-                    cond: G::True,
+                GroundEffect {
+                    cond: Prop::True,
                     fluent: to as u32,
                     add: true,
                 },
-                GEffect {
-                    cond: G::True,
+                GroundEffect {
+                    cond: Prop::True,
                     fluent: from as u32,
                     add: false,
                 },
@@ -256,7 +256,10 @@ mod tests {
             init,
             action_names: actions.iter().map(|x| x.name.clone()).collect(),
             actions,
-            goal: G::And(vec![G::Lit(a as u32, true), G::Lit((n - 1) as u32, true)]),
+            goal: Prop::And(vec![
+                Prop::Lit(a as u32, true),
+                Prop::Lit((n - 1) as u32, true),
+            ]),
             constraints: vec![],
             stats: Default::default(),
         }

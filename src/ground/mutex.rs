@@ -8,7 +8,7 @@
 //! delete, so reachability is over-approximated and a pair reported mutex is truly never
 //! reachable.
 
-use super::{FluentId, G, Grounded};
+use super::{FluentId, Grounded, Prop};
 
 /// Above this many fluents the pair table (n² bits) is not built and no mutex is reported.
 pub const MAX_FLUENTS: usize = 6000;
@@ -67,7 +67,7 @@ pub fn mutexes(g: &Grounded) -> Vec<(FluentId, FluentId)> {
             let mut dels: Vec<usize> = a
                 .effects
                 .iter()
-                .filter(|e| !e.add && e.cond == G::True)
+                .filter(|e| !e.add && e.cond == Prop::True)
                 .map(|e| e.fluent as usize)
                 .filter(|f| adds.binary_search(f).is_err())
                 .collect();

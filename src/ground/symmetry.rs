@@ -15,7 +15,7 @@
 //! whose images differ only in the order of parts the grounder did not sort is not a
 //! symmetry here.
 
-use super::{G, GEffect, GKind, Grounded};
+use super::{ConstraintPart, GroundEffect, Grounded, Prop};
 use crate::ir::{ActionId, GroundAtom, ObjId};
 use rustc_hash::FxHashMap as HashMap;
 
@@ -46,7 +46,7 @@ pub fn classes(g: &Grounded) -> Vec<Vec<ObjId>> {
         e.push(o);
     }
     let goal = canon(&g.goal);
-    let constraints: Vec<Vec<GKind>> = g
+    let constraints: Vec<Vec<ConstraintPart>> = g
         .constraints
         .iter()
         .map(|c| canon_parts(&c.parts))
@@ -169,8 +169,8 @@ impl Tables {
         g: &Grounded,
         a: ObjId,
         b: ObjId,
-        goal: &G,
-        constraints: &[Vec<GKind>],
+        goal: &Prop,
+        constraints: &[Vec<ConstraintPart>],
     ) -> bool {
         let sw = |o: ObjId| {
             if o == a {
@@ -246,7 +246,7 @@ impl Tables {
         }
         let am = |x: usize| amap.get(&(x as u32)).map_or(x, |&y| y as usize);
         g.constraints.iter().zip(constraints).all(|(c, want)| {
-            let parts: Vec<GKind> = c
+            let parts: Vec<ConstraintPart> = c
                 .parts
                 .iter()
                 .map(|p| map_kind(p, &|x| map_g(x, &fm), &am))
@@ -263,18 +263,18 @@ fn dedup(args: &[ObjId]) -> Vec<ObjId> {
     v
 }
 
-fn map_g(x: &G, f: &dyn Fn(u32) -> u32) -> G {
+fn map_g(x: &Prop, f: &dyn Fn(u32) -> u32) -> Prop {
     match x {
-        G::True => G::True,
-        G::False => G::False,
-        G::Lit(v, pos) => G::Lit(f(*v), *pos),
-        G::And(xs) => G::And(xs.iter().map(|x| map_g(x, f)).collect()),
-        G::Or(xs) => G::Or(xs.iter().map(|x| map_g(x, f)).collect()),
+        Prop::True => Prop::True,
+        Prop::False => Prop::False,
+        Prop::Lit(v, pos) => Prop::Lit(f(*v), *pos),
+        Prop::And(xs) => Prop::And(xs.iter().map(|x| map_g(x, f)).collect()),
+        Prop::Or(xs) => Prop::Or(xs.iter().map(|x| map_g(x, f)).collect()),
     }
 }
 
-fn map_effect(e: &GEffect, f: &dyn Fn(u32) -> u32) -> GEffect {
-    GEffect {
+fn map_effect(e: &GroundEffect, f: &dyn Fn(u32) -> u32) -> GroundEffect {
+    GroundEffect {
         cond: map_g(&e.cond, f),
         fluent: f(e.fluent),
         add: e.add,
@@ -282,19 +282,23 @@ fn map_effect(e: &GEffect, f: &dyn Fn(u32) -> u32) -> GEffect {
 }
 
 /// A part with its formulas mapped by `m` and its action indices by `a`.
-fn map_kind(k: &GKind, m: &dyn Fn(&G) -> G, a: &dyn Fn(usize) -> usize) -> GKind {
+fn map_kind(
+    k: &ConstraintPart,
+    m: &dyn Fn(&Prop) -> Prop,
+    a: &dyn Fn(usize) -> usize,
+) -> ConstraintPart {
     match k {
-        GKind::Always(x) => GKind::Always(m(x)),
-        GKind::AtEnd(x) => GKind::AtEnd(m(x)),
-        GKind::Sometime(x) => GKind::Sometime(m(x)),
-        GKind::AtMostOnce(x) => GKind::AtMostOnce(m(x)),
-        GKind::SometimeBefore(x, y) => GKind::SometimeBefore(m(x), m(y)),
-        GKind::SometimeAfter(x, y) => GKind::SometimeAfter(m(x), m(y)),
-        GKind::Within(n, x) => GKind::Within(*n, m(x)),
-        GKind::AlwaysWithin(n, x, y) => GKind::AlwaysWithin(*n, m(x), m(y)),
-        GKind::HoldDuring(i, j, x) => GKind::HoldDuring(*i, *j, m(x)),
-        GKind::HoldAfter(n, x) => GKind::HoldAfter(*n, m(x)),
-        GKind::Implication(v) => GKind::Implication(
+        ConstraintPart::Always(x) => ConstraintPart::Always(m(x)),
+        ConstraintPart::AtEnd(x) => ConstraintPart::AtEnd(m(x)),
+        ConstraintPart::Sometime(x) => ConstraintPart::Sometime(m(x)),
+        ConstraintPart::AtMostOnce(x) => ConstraintPart::AtMostOnce(m(x)),
+        ConstraintPart::SometimeBefore(x, y) => ConstraintPart::SometimeBefore(m(x), m(y)),
+        ConstraintPart::SometimeAfter(x, y) => ConstraintPart::SometimeAfter(m(x), m(y)),
+        ConstraintPart::Within(n, x) => ConstraintPart::Within(*n, m(x)),
+        ConstraintPart::AlwaysWithin(n, x, y) => ConstraintPart::AlwaysWithin(*n, m(x), m(y)),
+        ConstraintPart::HoldDuring(i, j, x) => ConstraintPart::HoldDuring(*i, *j, m(x)),
+        ConstraintPart::HoldAfter(n, x) => ConstraintPart::HoldAfter(*n, m(x)),
+        ConstraintPart::Implication(v) => ConstraintPart::Implication(
             v.iter()
                 .map(|(i, c)| (a(*i), c.as_ref().map(|(r, x)| (*r, m(x)))))
                 .collect(),
@@ -304,15 +308,15 @@ fn map_kind(k: &GKind, m: &dyn Fn(&G) -> G, a: &dyn Fn(usize) -> usize) -> GKind
 
 /// A formula with the parts of every junction sorted, so that formulas equal up to the
 /// order of their parts compare equal.
-fn canon(x: &G) -> G {
+fn canon(x: &Prop) -> Prop {
     match x {
-        G::And(xs) | G::Or(xs) => {
-            let mut v: Vec<G> = xs.iter().map(canon).collect();
+        Prop::And(xs) | Prop::Or(xs) => {
+            let mut v: Vec<Prop> = xs.iter().map(canon).collect();
             v.sort();
-            if matches!(x, G::And(_)) {
-                G::And(v)
+            if matches!(x, Prop::And(_)) {
+                Prop::And(v)
             } else {
-                G::Or(v)
+                Prop::Or(v)
             }
         }
         x => x.clone(),
@@ -321,18 +325,18 @@ fn canon(x: &G) -> G {
 
 /// A constraint's parts, each canonical, sorted (the parts are a conjunction: their order,
 /// the order of the bindings, does not matter).
-fn canon_parts(parts: &[GKind]) -> Vec<GKind> {
-    let mut v: Vec<GKind> = parts.iter().map(canon_kind).collect();
+fn canon_parts(parts: &[ConstraintPart]) -> Vec<ConstraintPart> {
+    let mut v: Vec<ConstraintPart> = parts.iter().map(canon_kind).collect();
     v.sort();
     v
 }
 
 /// A part with its formulas canonical and an implication's matches sorted.
-fn canon_kind(k: &GKind) -> GKind {
+fn canon_kind(k: &ConstraintPart) -> ConstraintPart {
     match map_kind(k, &canon, &|a| a) {
-        GKind::Implication(mut v) => {
+        ConstraintPart::Implication(mut v) => {
             v.sort();
-            GKind::Implication(v)
+            ConstraintPart::Implication(v)
         }
         k => k,
     }

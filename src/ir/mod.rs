@@ -9,10 +9,19 @@
 //! - every atom has its predicate's arity; init atoms are ground.
 
 mod display;
+pub mod plan;
 pub mod scene;
 pub mod spec;
 
 pub use display::{FormulaDisplay, fmt_number};
+
+/// Whether a string is a plain name (printed bare; otherwise quoted).
+pub fn is_plain_name(s: &str) -> bool {
+    let mut cs = s.chars();
+    cs.next()
+        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && cs.all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+}
 
 use crate::diag::Span;
 

@@ -24,7 +24,7 @@ impl AttrValue {
     /// The value as the DSL writes it.
     pub fn show(&self) -> String {
         match self {
-            AttrValue::Str(s) if super::spec::is_plain_name(s) => s.clone(),
+            AttrValue::Str(s) if super::is_plain_name(s) => s.clone(),
             AttrValue::Str(s) => format!("{s:?}"),
             AttrValue::Num(x) => super::fmt_number(*x),
             AttrValue::Bool(b) => b.to_string(),
@@ -73,5 +73,62 @@ impl Scene {
         v.sort_by_key(|a| a.show());
         v.dedup();
         v
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum CmpOp {
+    Eq,
+    Ne,
+    Lt,
+    Le,
+    Gt,
+    Ge,
+}
+
+impl CmpOp {
+    pub const ALL: &[(CmpOp, &str)] = &[
+        (CmpOp::Eq, "="),
+        (CmpOp::Ne, "!="),
+        (CmpOp::Lt, "<"),
+        (CmpOp::Le, "<="),
+        (CmpOp::Gt, ">"),
+        (CmpOp::Ge, ">="),
+    ];
+    pub fn symbol(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(o, _)| *o == self)
+            .map_or("=", |(_, s)| s)
+    }
+    pub fn from_symbol(s: &str) -> Option<CmpOp> {
+        Self::ALL.iter().find(|(_, x)| *x == s).map(|(o, _)| *o)
+    }
+}
+
+/// Compares two attribute values (numbers by value, strings by text; lists by membership for `=`).
+pub fn compare(a: &AttrValue, op: CmpOp, b: &AttrValue) -> bool {
+    use std::cmp::Ordering;
+    let ord = match (a, b) {
+        (AttrValue::Num(x), AttrValue::Num(y)) => x.partial_cmp(y),
+        (AttrValue::Str(x), AttrValue::Str(y)) => Some(x.cmp(y)),
+        (AttrValue::Bool(x), AttrValue::Bool(y)) => Some(x.cmp(y)),
+        (AttrValue::List(xs), y) | (y, AttrValue::List(xs))
+            if matches!(op, CmpOp::Eq | CmpOp::Ne) =>
+        {
+            let has = xs.contains(y);
+            return if op == CmpOp::Eq { has } else { !has };
+        }
+        _ => None,
+    };
+    match (ord, op) {
+        (None, CmpOp::Ne) => true,
+        (None, _) => false,
+        (Some(o), CmpOp::Eq) => o == Ordering::Equal,
+        (Some(o), CmpOp::Ne) => o != Ordering::Equal,
+        (Some(o), CmpOp::Lt) => o == Ordering::Less,
+        (Some(o), CmpOp::Le) => o != Ordering::Greater,
+        (Some(o), CmpOp::Gt) => o == Ordering::Greater,
+        (Some(o), CmpOp::Ge) => o != Ordering::Less,
     }
 }

@@ -2,6 +2,7 @@
 //! Produced by `crate::check` from a spec's AST, or from a problem's PDDL3 `:constraints`.
 
 use super::scene::AttrValue;
+pub use super::scene::CmpOp;
 use super::{ActionId, Atom, Param, Term};
 use crate::diag::Span;
 
@@ -28,44 +29,6 @@ impl Reading {
             Reading::Latched => "latched",
         }
     }
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum CmpOp {
-    Eq,
-    Ne,
-    Lt,
-    Le,
-    Gt,
-    Ge,
-}
-
-impl CmpOp {
-    pub const ALL: &[(CmpOp, &str)] = &[
-        (CmpOp::Eq, "="),
-        (CmpOp::Ne, "!="),
-        (CmpOp::Lt, "<"),
-        (CmpOp::Le, "<="),
-        (CmpOp::Gt, ">"),
-        (CmpOp::Ge, ">="),
-    ];
-    pub fn symbol(self) -> &'static str {
-        Self::ALL
-            .iter()
-            .find(|(o, _)| *o == self)
-            .map_or("=", |(_, s)| s)
-    }
-    pub fn from_symbol(s: &str) -> Option<CmpOp> {
-        Self::ALL.iter().find(|(_, x)| *x == s).map(|(o, _)| *o)
-    }
-}
-
-/// Whether a string is a plain name (printed bare; otherwise quoted).
-pub fn is_plain_name(s: &str) -> bool {
-    let mut cs = s.chars();
-    cs.next()
-        .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
-        && cs.all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
 }
 
 /// Where a constraint came from.

@@ -16,7 +16,7 @@
 
 mod eval;
 
-use crate::front::plan::Plan;
+use crate::ir::plan::Plan;
 use crate::ir::scene::Scene;
 use crate::ir::spec::{Body, Reading, Spec};
 use crate::ir::{Formula, FormulaDisplay, NumExpr, ObjId, Task, Term};
@@ -418,7 +418,7 @@ fn check_implication(
     ev: &Evaluator<'_>,
     spec: &Spec,
     inst: &mut Instance,
-    step: &crate::front::plan::Step,
+    step: &crate::ir::plan::Step,
     n: usize,
     state: &State,
 ) {

@@ -267,35 +267,24 @@ pub struct Case {
     pub scene: castl::ir::scene::Scene,
 }
 
-/// Loads a task, a spec given as text, and a scene file; panics on any error.
+/// Loads a task, a spec given as text, and a scene file through the library's pipeline;
+/// panics on any error.
 pub fn case(domain: &Path, problem: &Path, spec_text: Option<&str>, scene: Option<&Path>) -> Case {
-    let (map0, d, parsed) = parse_files(&repo(), &[domain, problem]);
-    assert!(!d.has_errors(), "{}", render(&map0, &d));
-    let task = parsed.into_task().expect("task");
-    let scene = match scene {
-        Some(p) => {
-            let t = std::fs::read_to_string(p).expect("scene");
-            let mut m = SourceMap::new();
-            let f = m.add("scene.json", t.clone());
-            castl::front::scene::parse(f, &t, &task, &mut Diagnostics::new()).expect("scene")
-        }
-        None => castl::ir::scene::Scene::default(),
+    use castl::pipeline::{Input, Sources, TaskInputs, check};
+    let mut src = Sources::new();
+    let inputs = TaskInputs {
+        domain: Input::path(domain),
+        problem: Some(Input::path(problem)),
+        spec: spec_text.map(|t| Input::text("spec", t)),
+        scene: scene.map(Input::path),
     };
-    let mut constraints = castl::check::from_pddl3(&task);
-    if let Some(text) = spec_text {
-        let mut m = SourceMap::new();
-        let f = m.add("spec", text);
-        let mut dg = Diagnostics::new();
-        let ast = castl::front::spec::parse(&m, f, &mut dg)
-            .unwrap_or_else(|| panic!("{}", render(&m, &dg)));
-        let s = castl::check::check_spec(&task, &scene, &ast, &mut dg)
-            .unwrap_or_else(|| panic!("{}", render(&m, &dg)));
-        constraints.extend(s.constraints);
-    }
+    let checked = check(&mut src, &inputs);
+    src.diags.coalesce();
+    assert!(!src.diags.has_errors(), "{}", render(&src.map, &src.diags));
     Case {
-        task,
-        spec: castl::ir::spec::Spec { constraints },
-        scene,
+        task: checked.task().expect("task"),
+        spec: checked.spec.expect("spec"),
+        scene: checked.scene,
     }
 }
 
@@ -382,26 +371,6 @@ pub fn shortest(g: &castl::ground::Grounded, max: usize) -> Option<Vec<usize>> {
 }
 
 /// Ground actions (indices into `g.actions`) as the plan the validator reads.
-pub fn plan_of(
-    c: &Case,
-    g: &castl::ground::Grounded,
-    actions: &[usize],
-) -> castl::front::plan::Plan {
-    castl::front::plan::Plan {
-        steps: actions
-            .iter()
-            .map(|&a| {
-                let ga = &g.actions[a];
-                let k = c.task.domain.action(ga.schema).params.len();
-                castl::front::plan::Step {
-                    action: ga.schema,
-                    args: ga.args[..k].to_vec(),
-                    text: ga.name.clone(),
-                    line: 0,
-                    span: castl::diag::Span::new(castl::diag::FileId(0), 0, 0),
-                }
-            })
-            .collect(),
-        claimed_cost: None,
-    }
+pub fn plan_of(c: &Case, g: &castl::ground::Grounded, actions: &[usize]) -> castl::ir::plan::Plan {
+    g.plan(&c.task, actions)
 }

@@ -1,6 +1,6 @@
 //! The syntax of a constraint spec, shared by the DSL and the JSON form: names as written
 //! (lower-cased), spans kept. The checker (`crate::check`) resolves it against a task and a
-//! scene; the printers (`crate::back::spec`) write it as DSL or JSON.
+//! scene; the printers (`crate::front::spec::print`) write it as DSL or JSON.
 
 use crate::diag::Span;
 pub use crate::ir::spec::{CmpOp, Reading};

@@ -4,6 +4,7 @@
 pub mod ast;
 pub mod dsl;
 pub mod json;
+pub mod print;
 
 pub use ast::SpecAst;
 

@@ -3,8 +3,8 @@
 //! The DSL output is canonical: one statement per line, `?x, ?y: t` binders, the fewest
 //! parentheses that keep the meaning.
 
+use super::ast::*;
 use crate::diag::{FileId, Span};
-use crate::front::spec::ast::*;
 use crate::ir::scene::AttrValue;
 use crate::ir::spec::{self as ir, AttrTest, Operand, SFormula};
 use crate::ir::{FormulaDisplay, Param, Task, Term as IrTerm, fmt_number};
@@ -372,7 +372,7 @@ impl Un<'_> {
                 value: *x,
                 span: NOSPAN,
             }),
-            AttrValue::Str(s) if ir::is_plain_name(s) => Term::Name(ident(s)),
+            AttrValue::Str(s) if crate::ir::is_plain_name(s) => Term::Name(ident(s)),
             other => Term::Str(other.show().trim_matches('"').to_string(), NOSPAN),
         }
     }

@@ -1,0 +1,166 @@
+//! Spec constraints ground: quantifier prefixes and filters expanded, attribute tests
+//! decided from the scene, action patterns matched against the ground actions.
+
+use super::{ConstraintPart, GroundAction, Grounder, Prop};
+use crate::ir::scene::AttrValue;
+use crate::ir::spec::{AttrTest, Body, CmpOp, Operand, Quant, SFormula};
+use crate::ir::{ObjId, Term};
+
+impl<'a> Grounder<'a> {
+    pub(super) fn attr_value(&self, o: &Operand, env: &[(&str, ObjId)]) -> Option<AttrValue> {
+        match o {
+            Operand::Value(v) => Some(v.clone()),
+            Operand::Attr { attr, of } => self.scene.get(self.obj(of, env), attr).cloned(),
+        }
+    }
+
+    pub(super) fn attr(&self, t: &AttrTest, env: &[(&str, ObjId)]) -> bool {
+        match t {
+            AttrTest::Flag { attr, of } => {
+                self.scene.get(self.obj(of, env), attr) == Some(&AttrValue::Bool(true))
+            }
+            AttrTest::Has { attr, of, value } => match self.scene.get(self.obj(of, env), attr) {
+                Some(AttrValue::List(xs)) => xs.contains(value),
+                Some(x) => x == value,
+                None => false,
+            },
+            AttrTest::Compare { left, op, right } => {
+                match (self.attr_value(left, env), self.attr_value(right, env)) {
+                    (Some(a), Some(b)) => crate::ir::scene::compare(&a, *op, &b),
+                    _ => *op == CmpOp::Ne,
+                }
+            }
+        }
+    }
+
+    pub(super) fn quant<'s>(
+        &mut self,
+        q: &'s Quant,
+        env: &[(&'s str, ObjId)],
+    ) -> Vec<Vec<(&'s str, ObjId)>> {
+        let all = self.bindings(&q.params, env);
+        match &q.filter {
+            Some(f) => all
+                .into_iter()
+                .filter(|b| self.sformula(f, b) == Prop::True)
+                .collect(),
+            None => all,
+        }
+    }
+
+    pub(super) fn prefix<'s>(&mut self, prefix: &'s [Quant]) -> Vec<Vec<(&'s str, ObjId)>> {
+        let mut out = vec![Vec::new()];
+        for q in prefix {
+            out = out.iter().flat_map(|e| self.quant(q, e)).collect();
+        }
+        out
+    }
+
+    pub(super) fn sformula(&mut self, f: &SFormula, env: &[(&str, ObjId)]) -> Prop {
+        match f {
+            SFormula::True => Prop::True,
+            SFormula::False => Prop::False,
+            SFormula::Atom(a) => self.atom(a, env),
+            SFormula::Eq(a, b) => {
+                if self.obj(a, env) == self.obj(b, env) {
+                    Prop::True
+                } else {
+                    Prop::False
+                }
+            }
+            SFormula::Attr(t) => {
+                if self.attr(t, env) {
+                    Prop::True
+                } else {
+                    Prop::False
+                }
+            }
+            SFormula::Not(x) => self.sformula(x, env).negate(),
+            SFormula::And(xs) => Prop::and(xs.iter().map(|x| self.sformula(x, env)).collect()),
+            SFormula::Or(xs) => Prop::or(xs.iter().map(|x| self.sformula(x, env)).collect()),
+            SFormula::Imply(a, b) => {
+                let (a, b) = (self.sformula(a, env), self.sformula(b, env));
+                Prop::implies(a, b)
+            }
+            SFormula::Forall(q, x) => {
+                let bs = self.quant(q, env);
+                Prop::and(bs.iter().map(|b| self.sformula(x, b)).collect())
+            }
+            SFormula::Exists(q, x) => {
+                let bs = self.quant(q, env);
+                Prop::or(bs.iter().map(|b| self.sformula(x, b)).collect())
+            }
+        }
+    }
+
+    pub(super) fn kind(
+        &mut self,
+        b: &Body,
+        env: &[(&str, ObjId)],
+        actions: &[GroundAction],
+    ) -> ConstraintPart {
+        let n = |x: f64| x.max(0.0) as usize;
+        match b {
+            Body::Goal(f) | Body::AtEnd(f) => ConstraintPart::AtEnd(self.sformula(f, env)),
+            Body::Always(f) => ConstraintPart::Always(self.sformula(f, env)),
+            Body::Never(f) => ConstraintPart::Always(self.sformula(f, env).negate()),
+            Body::Sometime(f) => ConstraintPart::Sometime(self.sformula(f, env)),
+            Body::AtMostOnce(f) => ConstraintPart::AtMostOnce(self.sformula(f, env)),
+            Body::SometimeBefore(a, b) => {
+                ConstraintPart::SometimeBefore(self.sformula(a, env), self.sformula(b, env))
+            }
+            Body::SometimeAfter(a, b) => {
+                ConstraintPart::SometimeAfter(self.sformula(a, env), self.sformula(b, env))
+            }
+            Body::Within(t, f) => ConstraintPart::Within(n(*t), self.sformula(f, env)),
+            Body::AlwaysWithin(t, a, b) => {
+                ConstraintPart::AlwaysWithin(n(*t), self.sformula(a, env), self.sformula(b, env))
+            }
+            Body::HoldDuring(a, b, f) => {
+                ConstraintPart::HoldDuring(n(*a), n(*b), self.sformula(f, env))
+            }
+            Body::HoldAfter(t, f) => ConstraintPart::HoldAfter(n(*t), self.sformula(f, env)),
+            Body::Implication {
+                action,
+                args,
+                params,
+                filter,
+                condition,
+            } => {
+                let mut out = Vec::new();
+                let k = self.task.domain.action(*action).params.len();
+                for (i, ga) in actions.iter().enumerate() {
+                    if ga.schema != *action {
+                        continue;
+                    }
+                    // Match the pattern against the action's parameters.
+                    let mut e: Vec<(&str, ObjId)> = env.to_vec();
+                    let mut ok = true;
+                    for (t, &o) in args.iter().zip(&ga.args[..k]) {
+                        match t {
+                            Term::Obj(x) => ok &= *x == o,
+                            Term::Var(v) => match e.iter().rev().find(|(n, _)| n == v) {
+                                Some((_, b)) => ok &= *b == o,
+                                None if params.iter().any(|p| &p.name == v) => {
+                                    e.push((v.as_str(), o))
+                                }
+                                None => {}
+                            },
+                        }
+                    }
+                    if !ok {
+                        continue;
+                    }
+                    if let Some(fl) = filter {
+                        if self.sformula(fl, &e) != Prop::True {
+                            continue;
+                        }
+                    }
+                    let cond = condition.as_ref().map(|(r, f)| (*r, self.sformula(f, &e)));
+                    out.push((i, cond));
+                }
+                ConstraintPart::Implication(out)
+            }
+        }
+    }
+}

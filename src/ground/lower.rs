@@ -1,0 +1,120 @@
+//! Action formulas, effects and costs instantiated under a binding: quantifiers expanded,
+//! equality and static atoms decided, into [`Prop`]s over fluent ids.
+
+use super::{FluentId, GroundEffect, Grounder, Prop};
+use crate::ir::{Atom, Effect, Formula, NumExpr, ObjId};
+
+impl Grounder<'_> {
+    /// The fluent of an atom, filled into the scratch atom (no allocation); `Err` with the
+    /// truth value of a static atom.
+    pub(super) fn lookup(&self, a: &Atom, env: &[(&str, ObjId)]) -> Result<Option<FluentId>, bool> {
+        let mut g = self.scratch.borrow_mut();
+        g.pred = a.pred;
+        g.args.clear();
+        g.args.extend(a.args.iter().map(|t| self.obj(t, env)));
+        if self.static_pred[g.pred.0 as usize] {
+            return Err(self.init.contains(&g));
+        }
+        Ok(self.index.get(&g))
+    }
+
+    pub(super) fn atom(&self, a: &Atom, env: &[(&str, ObjId)]) -> Prop {
+        match self.lookup(a, env) {
+            Err(b) => {
+                if b {
+                    Prop::True
+                } else {
+                    Prop::False
+                }
+            }
+            Ok(Some(f)) => Prop::Lit(f, true),
+            Ok(None) => Prop::False, // unreachable: never true
+        }
+    }
+
+    pub(super) fn formula(&mut self, f: &Formula, env: &[(&str, ObjId)]) -> Prop {
+        match f {
+            Formula::True | Formula::Preference(..) => Prop::True,
+            Formula::Atom(a) => self.atom(a, env),
+            Formula::Eq(a, b) => {
+                if self.obj(a, env) == self.obj(b, env) {
+                    Prop::True
+                } else {
+                    Prop::False
+                }
+            }
+            Formula::Not(x) => self.formula(x, env).negate(),
+            Formula::And(xs) => Prop::and(xs.iter().map(|x| self.formula(x, env)).collect()),
+            Formula::Or(xs) => Prop::or(xs.iter().map(|x| self.formula(x, env)).collect()),
+            Formula::Imply(a, b) => {
+                let (a, b) = (self.formula(a, env), self.formula(b, env));
+                Prop::implies(a, b)
+            }
+            Formula::Forall(ps, x) => {
+                let bs = self.bindings(ps, env);
+                Prop::and(bs.iter().map(|b| self.formula(x, b)).collect())
+            }
+            Formula::Exists(ps, x) => {
+                let bs = self.bindings(ps, env);
+                Prop::or(bs.iter().map(|b| self.formula(x, b)).collect())
+            }
+        }
+    }
+
+    pub(super) fn effects(
+        &mut self,
+        e: &Effect,
+        env: &[(&str, ObjId)],
+        cond: Prop,
+        out: &mut Vec<GroundEffect>,
+        cost: &mut f64,
+    ) {
+        match e {
+            Effect::Add(a) | Effect::Del(a) => {
+                if let Ok(Some(f)) = self.lookup(a, env) {
+                    out.push(GroundEffect {
+                        cond,
+                        fluent: f,
+                        add: matches!(e, Effect::Add(_)),
+                    });
+                }
+            }
+            Effect::And(es) => es
+                .iter()
+                .for_each(|x| self.effects(x, env, cond.clone(), out, cost)),
+            Effect::Forall(ps, x) => {
+                for b in self.bindings(ps, env) {
+                    self.effects(x, &b, cond.clone(), out, cost);
+                }
+            }
+            Effect::When(c, x) => {
+                let g = Prop::and(vec![cond, self.formula(c, env)]);
+                if g != Prop::False {
+                    self.effects(x, env, g, out, cost);
+                }
+            }
+            Effect::IncreaseCost(x) => *cost += self.num(x, env),
+        }
+    }
+
+    pub(super) fn num(&self, e: &NumExpr, env: &[(&str, ObjId)]) -> f64 {
+        match e {
+            NumExpr::Number(x) => *x,
+            NumExpr::Fluent(f, args) => {
+                let objs: Vec<ObjId> = args.iter().map(|t| self.obj(t, env)).collect();
+                self.task
+                    .problem
+                    .numeric_init
+                    .iter()
+                    .find(|n| n.func == *f && n.args == objs)
+                    .map_or(0.0, |n| n.value)
+            }
+            NumExpr::Add(xs) => xs.iter().map(|x| self.num(x, env)).sum(),
+            NumExpr::Mul(xs) => xs.iter().map(|x| self.num(x, env)).product(),
+            NumExpr::Sub(a, b) => self.num(a, env) - self.num(b, env),
+            NumExpr::Div(a, b) => self.num(a, env) / self.num(b, env),
+            NumExpr::Neg(a) => -self.num(a, env),
+            NumExpr::IsViolated(_) | NumExpr::TotalTime => 0.0,
+        }
+    }
+}

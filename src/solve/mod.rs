@@ -1,0 +1,291 @@
+//! The search: bounded planning with growing horizons over one incremental encoder.
+//!
+//! [`solve`] is the whole of `castl solve`'s search in one call: prime the encoder (symmetry
+//! classes, the LM-cut lower bound), grow the horizon until a plan appears, the bound is
+//! reached or the deadline passes, and say why when there is no plan (a minimal core of
+//! constraints and lemmas, and whether the goal alone is reachable). Events (the classes, the
+//! bound, each horizon's answer) go to a callback, so the caller decides what to show.
+//!
+//! [`Search`] keeps the encoder between searches, for the TAMP loop: add a lemma (or retract
+//! one) and search again from the horizon reached, with every learned clause kept.
+
+use crate::back;
+use crate::diag::{Diagnostic, codes};
+use crate::encode::{Answer, Core, Encoder, Outlet, Semantics, Size};
+use crate::ground::Grounded;
+use crate::ir::ObjId;
+use crate::ir::spec::Spec;
+use std::time::{Duration, Instant};
+
+/// The solver behind the encoder.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Backend {
+    /// The embedded SAT solver (CaDiCaL), incremental under assumptions.
+    #[default]
+    Sat,
+    /// Z3, in process and incremental (cargo feature `z3`).
+    Z3,
+}
+
+/// This build has no Z3 backend.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("this castl was built without the Z3 backend")]
+pub struct NoBackend;
+
+/// A live outlet for a backend, with the deadline (or time limit) it honours.
+pub fn outlet(backend: Backend, deadline: Option<Instant>) -> Result<Box<dyn Outlet>, NoBackend> {
+    match backend {
+        Backend::Sat => Ok(Box::new(back::sat::SatOutlet::new(deadline))),
+        Backend::Z3 => {
+            #[cfg(feature = "z3")]
+            {
+                let ms = deadline.map(|d| {
+                    let left = d.saturating_duration_since(Instant::now());
+                    u32::try_from(left.as_millis()).unwrap_or(u32::MAX)
+                });
+                Ok(Box::new(back::z3::Z3Outlet::new(ms)))
+            }
+            #[cfg(not(feature = "z3"))]
+            {
+                let _ = deadline;
+                Err(NoBackend)
+            }
+        }
+    }
+}
+
+/// How to search.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// Sequential (step-optimal) or ∀-step parallel plans.
+    pub semantics: Semantics,
+    /// Break the symmetry of interchangeable objects (changes no horizon's answer).
+    pub symmetry: bool,
+    /// The longest plan to look for, in steps.
+    pub max_horizon: usize,
+    /// When to give up.
+    pub deadline: Option<Instant>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            semantics: Semantics::Sequential,
+            symmetry: true,
+            max_horizon: 40,
+            deadline: None,
+        }
+    }
+}
+
+impl Options {
+    /// A deadline `secs` from now (`None`: no limit).
+    pub fn deadline_in(secs: Option<f64>) -> Option<Instant> {
+        secs.map(|t| Instant::now() + Duration::from_secs_f64(t))
+    }
+}
+
+/// What the search tells as it goes.
+#[derive(Debug, Clone, Copy)]
+pub enum Event<'a> {
+    /// The classes of interchangeable objects used in order (empty: none).
+    Classes(&'a [Vec<ObjId>]),
+    /// The LM-cut lower bound on plan length (sequential plans only): `Some(n)`, or `None`
+    /// when the goal is unreachable even ignoring deletes.
+    Bound(Option<usize>),
+    /// A horizon was checked.
+    Horizon {
+        horizon: usize,
+        answer: Answer,
+        size: Size,
+        elapsed: Duration,
+    },
+}
+
+/// The outcome of a search.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// A plan of `horizon` steps: ground actions in order (for parallel plans, the steps
+    /// flattened in a valid order).
+    Plan { horizon: usize, actions: Vec<usize> },
+    /// No plan up to the bound: whether the goal alone (no constraint, no lemma) is
+    /// reachable within it, and a minimal set of constraints and lemmas that rules every
+    /// plan out (empty when the goal alone is unreachable). `lower_bound` is LM-cut's.
+    NoPlan {
+        bound: usize,
+        goal_reachable: Option<bool>,
+        core: Core,
+        lower_bound: Option<usize>,
+    },
+    /// Time ran out: no plan of `reached` steps or fewer exists.
+    Timeout { reached: usize },
+}
+
+/// The constraints that `opts` cannot handle, as diagnostics: with parallel steps, the ones
+/// that count steps.
+pub fn unsupported(spec: &Spec, g: &Grounded, opts: &Options) -> Vec<Diagnostic> {
+    if opts.semantics != Semantics::ForallStep {
+        return Vec::new();
+    }
+    let msg = "unsupported with --parallel: a constraint that counts steps (`within`, `always-within`, `hold-during`, `hold-after`)";
+    g.constraints
+        .iter()
+        .filter(|c| !c.soft && c.parts.iter().any(|k| k.counts_steps()))
+        .map(|c| {
+            let sc = &spec.constraints[c.index];
+            let d = match sc.loc.0 {
+                Some(sp) => Diagnostic::error(codes::UNSUPPORTED, sp, msg)
+                    .with_label("counts steps, and a parallel step holds several actions"),
+                None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
+            };
+            d.with_help("solve without --parallel for step-counting constraints")
+        })
+        .collect()
+}
+
+/// A search that keeps its encoder: lemmas added between runs hold in every later one.
+pub struct Search<'g, O: Outlet> {
+    pub encoder: Encoder<'g, O>,
+    pub classes: Vec<Vec<ObjId>>,
+    /// LM-cut's bound (0 for parallel plans, whose steps it does not bound; `None`: the
+    /// goal is unreachable even ignoring deletes).
+    pub lower_bound: Option<usize>,
+    opts: Options,
+    start: Instant,
+}
+
+impl<O: Outlet> std::fmt::Debug for Search<'_, O> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Search")
+            .field("encoder", &self.encoder)
+            .field("lower_bound", &self.lower_bound)
+            .finish_non_exhaustive()
+    }
+}
+
+impl<'g, O: Outlet> Search<'g, O> {
+    /// An encoder for `g` over `outlet`, primed: symmetry classes (when asked) and, for
+    /// sequential plans, the LM-cut bound (a partial bound at the deadline).
+    pub fn new(g: &'g Grounded, outlet: O, opts: &Options, on: &mut dyn FnMut(Event)) -> Self {
+        let start = Instant::now();
+        let mut e = Encoder::new(g, outlet);
+        e.set_semantics(opts.semantics);
+        let classes = if opts.symmetry {
+            crate::ground::symmetry::classes(g)
+        } else {
+            Vec::new()
+        };
+        e.set_symmetry(&classes);
+        on(Event::Classes(&classes));
+        let lower_bound = match opts.semantics {
+            Semantics::Sequential => {
+                let lb = crate::ground::bound::lower_bound_until(g, opts.deadline);
+                on(Event::Bound(lb));
+                lb
+            }
+            Semantics::ForallStep => Some(0),
+        };
+        Search {
+            encoder: e,
+            classes,
+            lower_bound,
+            opts: opts.clone(),
+            start,
+        }
+    }
+
+    /// The first horizon worth checking: the lower bound (past the maximum when there is
+    /// none).
+    pub fn first_horizon(&self) -> usize {
+        self.lower_bound
+            .unwrap_or(usize::MAX)
+            .min(self.opts.max_horizon.saturating_add(1))
+    }
+
+    fn expired(&self) -> bool {
+        self.opts.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+
+    /// Grows the horizon from `from` (a lower bound on every plan's length under the
+    /// current lemmas: no shorter horizon is checked) until a plan appears, the bound is
+    /// reached or time runs out.
+    pub fn run(&mut self, from: usize, on: &mut dyn FnMut(Event)) -> Outcome {
+        let max = self.opts.max_horizon;
+        if from > max {
+            // The bound holds for the goal alone: no need to encode anything to say so.
+            return Outcome::NoPlan {
+                bound: max,
+                goal_reachable: Some(false),
+                core: Core::default(),
+                lower_bound: self.lower_bound,
+            };
+        }
+        for h in from..=max {
+            // Steps are added one by one so that a deadline also stops a long first
+            // encoding (the search may start at a large bound).
+            while self.encoder.steps() < h {
+                if self.expired() {
+                    return Outcome::Timeout {
+                        reached: h.saturating_sub(1),
+                    };
+                }
+                self.encoder.add_step();
+            }
+            if self.expired() {
+                return Outcome::Timeout {
+                    reached: h.saturating_sub(1),
+                };
+            }
+            let answer = self.encoder.check(h);
+            on(Event::Horizon {
+                horizon: h,
+                answer,
+                size: self.encoder.size,
+                elapsed: self.start.elapsed(),
+            });
+            match answer {
+                Answer::Sat => {
+                    return Outcome::Plan {
+                        horizon: h,
+                        actions: self.encoder.plan(h),
+                    };
+                }
+                Answer::Unsat => {}
+                Answer::Unknown => {
+                    return Outcome::Timeout {
+                        reached: h.saturating_sub(1),
+                    };
+                }
+            }
+        }
+        // Why: a minimal core at the bound, and whether the goal alone is reachable there.
+        let goal = match self.encoder.check_goal_only(max) {
+            Answer::Sat => Some(true),
+            Answer::Unsat => Some(false),
+            Answer::Unknown => None,
+        };
+        let core = match goal {
+            Some(false) => Core::default(),
+            _ => self.encoder.minimal_core(max).unwrap_or_default(),
+        };
+        Outcome::NoPlan {
+            bound: max,
+            goal_reachable: goal,
+            core,
+            lower_bound: self.lower_bound,
+        }
+    }
+}
+
+/// Finds the shortest plan (in steps, or in parallel steps) of a ground task: primes the
+/// encoder and grows the horizon from the lower bound.
+pub fn solve<O: Outlet>(
+    g: &Grounded,
+    outlet: O,
+    opts: &Options,
+    on: &mut dyn FnMut(Event),
+) -> Outcome {
+    let mut s = Search::new(g, outlet, opts, on);
+    let from = s.first_horizon();
+    s.run(from, on)
+}
