@@ -33,7 +33,7 @@ pub type Binding = Vec<(String, ObjId)>;
 
 /// What evaluation needs of a task, computed once.
 #[derive(Debug)]
-pub struct Ctx<'a> {
+pub struct StaticEval<'a> {
     pub task: &'a Task,
     pub scene: &'a Scene,
     init: HashSet<GroundAtom>,
@@ -49,7 +49,7 @@ pub struct Ctx<'a> {
 /// Evaluation steps one statement's compile-time checks may take.
 pub const BUDGET: usize = 200_000;
 
-impl<'a> Ctx<'a> {
+impl<'a> StaticEval<'a> {
     pub fn new(task: &'a Task, scene: &'a Scene) -> Self {
         let mut fluent = vec![false; task.domain.predicates.len()];
         fn mark(e: &Effect, fluent: &mut [bool]) {
@@ -67,7 +67,7 @@ impl<'a> Ctx<'a> {
             fluent[d.pred.0 as usize] = true;
         }
         let init = task.problem.init.iter().cloned().collect();
-        Ctx {
+        StaticEval {
             task,
             scene,
             init,
@@ -126,7 +126,7 @@ impl<'a> Ctx<'a> {
         self.enumerate(q, env, usize::MAX).unwrap_or_default()
     }
 
-    /// Like [`Ctx::bindings`], within the evaluation budget: `None` when it would run out.
+    /// Like [`StaticEval::bindings`], within the evaluation budget: `None` when it would run out.
     pub fn bindings_capped(&self, q: &Quant, env: &Binding) -> Option<Vec<Binding>> {
         let r = self.enumerate(q, env, self.budget.get());
         match &r {
@@ -287,8 +287,8 @@ impl<'a> Ctx<'a> {
     }
 
     /// The same context, reading fluents from the initial state.
-    pub fn in_init(&self) -> Ctx<'a> {
-        Ctx {
+    pub fn in_init(&self) -> StaticEval<'a> {
+        StaticEval {
             task: self.task,
             scene: self.scene,
             init: self.init.clone(),
@@ -301,21 +301,21 @@ impl<'a> Ctx<'a> {
 
 /// Evaluates a formula at compile time: attributes, equality, static predicates.
 pub fn eval_static(task: &Task, scene: &Scene, f: &SFormula, env: &Binding) -> Tri {
-    Ctx::new(task, scene).eval(f, env)
+    StaticEval::new(task, scene).eval(f, env)
 }
 
 /// Evaluates a formula in the initial state.
 pub fn eval_init(task: &Task, scene: &Scene, f: &SFormula, env: &Binding) -> Tri {
-    Ctx::new(task, scene).in_init().eval(f, env)
+    StaticEval::new(task, scene).in_init().eval(f, env)
 }
 
 /// How many bindings a quantifier has under `env`.
 pub fn count_bindings(task: &Task, scene: &Scene, q: &Quant, env: &Binding) -> usize {
-    Ctx::new(task, scene).bindings(q, env).len()
+    StaticEval::new(task, scene).bindings(q, env).len()
 }
 
 /// The bindings of a statement's prefix.
-pub fn prefix_bindings(ctx: &Ctx<'_>, prefix: &[Quant]) -> Vec<Binding> {
+pub fn prefix_bindings(ctx: &StaticEval<'_>, prefix: &[Quant]) -> Vec<Binding> {
     let mut out = vec![Binding::new()];
     for q in prefix {
         out = out.iter().flat_map(|b| ctx.bindings(q, b)).collect();
@@ -324,7 +324,7 @@ pub fn prefix_bindings(ctx: &Ctx<'_>, prefix: &[Quant]) -> Vec<Binding> {
 }
 
 /// The bindings of a statement's prefix, within the budget.
-pub fn prefix_bindings_capped(ctx: &Ctx<'_>, prefix: &[Quant]) -> Option<Vec<Binding>> {
+pub fn prefix_bindings_capped(ctx: &StaticEval<'_>, prefix: &[Quant]) -> Option<Vec<Binding>> {
     let mut out = vec![Binding::new()];
     for q in prefix {
         let mut next = Vec::new();
@@ -338,7 +338,7 @@ pub fn prefix_bindings_capped(ctx: &Ctx<'_>, prefix: &[Quant]) -> Option<Vec<Bin
 
 /// The ground actions an implication's pattern and filter match, under `env`.
 pub fn ground_actions(
-    ctx: &Ctx<'_>,
+    ctx: &StaticEval<'_>,
     params: &[Param],
     filter: Option<&SFormula>,
     env: &Binding,
@@ -350,7 +350,12 @@ pub fn ground_actions(
     ctx.bindings(&q, env)
 }
 
-fn quantifiers(ctx: &Ctx<'_>, f: &SFormula, envs: &[Binding], out: &mut Vec<(String, usize)>) {
+fn quantifiers(
+    ctx: &StaticEval<'_>,
+    f: &SFormula,
+    envs: &[Binding],
+    out: &mut Vec<(String, usize)>,
+) {
     match f {
         SFormula::Not(x) => quantifiers(ctx, x, envs, out),
         SFormula::And(xs) | SFormula::Or(xs) => {
@@ -371,7 +376,7 @@ fn quantifiers(ctx: &Ctx<'_>, f: &SFormula, envs: &[Binding], out: &mut Vec<(Str
 }
 
 pub(super) fn report_one(task: &Task, scene: &Scene, c: &SpecConstraint) -> ConstraintReport {
-    let ctx = Ctx::new(task, scene);
+    let ctx = StaticEval::new(task, scene);
     let envs = prefix_bindings(&ctx, &c.prefix);
     let (groundings, reading, envs) = match &c.body {
         Body::Implication {

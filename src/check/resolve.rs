@@ -1,6 +1,6 @@
 //! Resolving a spec's AST against the task and the scene.
 
-use super::eval::{Ctx, Tri};
+use super::eval::{StaticEval, Tri};
 use crate::diag::{Diagnostic, Diagnostics, Span, codes, did_you_mean, list_names};
 use crate::front::spec::ast::{self, FormulaKind};
 use crate::ir::scene::{AttrValue, Scene};
@@ -18,8 +18,8 @@ pub fn check_spec(
     diags: &mut Diagnostics,
 ) -> Option<Spec> {
     let errors_before = diags.error_count();
-    let ctx = Ctx::new(task, scene);
-    let mut r = R {
+    let ctx = StaticEval::new(task, scene);
+    let mut r = Resolver {
         task,
         scene,
         ctx: &ctx,
@@ -55,10 +55,10 @@ pub fn check_spec(
     (diags.error_count() == errors_before).then_some(Spec { constraints: out })
 }
 
-struct R<'a, 'c> {
+struct Resolver<'a, 'c> {
     task: &'a Task,
     scene: &'a Scene,
-    ctx: &'c Ctx<'a>,
+    ctx: &'c StaticEval<'a>,
     diags: &'c mut Diagnostics,
     vars: Vec<Param>,
 }
@@ -70,7 +70,7 @@ enum Arg {
     Attr(String, Term),
 }
 
-impl R<'_, '_> {
+impl Resolver<'_, '_> {
     fn err(&mut self, d: Diagnostic) {
         self.diags.push(d);
     }
@@ -1112,7 +1112,7 @@ fn mentions_outer(q: &Quant) -> bool {
 }
 
 /// The first fluent predicate a formula tests, if any.
-fn first_fluent(ctx: &Ctx<'_>, f: &SFormula) -> Option<crate::ir::PredId> {
+fn first_fluent(ctx: &StaticEval<'_>, f: &SFormula) -> Option<crate::ir::PredId> {
     match f {
         SFormula::Atom(a) if ctx.is_fluent(a.pred) => Some(a.pred),
         SFormula::Not(x) => first_fluent(ctx, x),
