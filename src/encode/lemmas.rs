@@ -254,6 +254,15 @@ impl<O: Outlet> Encoder<'_, O> {
         self.lemmas.get(id.0).map(|l| (&l.lemma, l.active))
     }
 
+    /// The classes (indices into those given to `set_symmetry`) whose symmetry breaking is
+    /// assumed in checks now: those no lemma in force names.
+    pub fn symmetry_in_force(&self) -> Vec<usize> {
+        let on = self.base_assumptions(true);
+        (0..self.symmetry_vars.len())
+            .filter(|&ci| on.contains(&self.symmetry_vars[ci]))
+            .collect()
+    }
+
     /// The handles of the lemmas in force.
     pub fn lemmas_in_force(&self) -> Vec<LemmaId> {
         (0..self.lemmas.len())
