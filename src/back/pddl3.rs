@@ -153,12 +153,14 @@ impl<'a> Lower<'a> {
             Body::SometimeAfter(a, c) => {
                 Constraint::SometimeAfter(self.formula(a, env), self.formula(c, env))
             }
-            Body::Within(t, f) => Constraint::Within(*t, self.formula(f, env)),
+            Body::Within(t, f) => Constraint::Within(*t as f64, self.formula(f, env)),
             Body::AlwaysWithin(t, a, c) => {
-                Constraint::AlwaysWithin(*t, self.formula(a, env), self.formula(c, env))
+                Constraint::AlwaysWithin(*t as f64, self.formula(a, env), self.formula(c, env))
             }
-            Body::HoldDuring(a, c, f) => Constraint::HoldDuring(*a, *c, self.formula(f, env)),
-            Body::HoldAfter(t, f) => Constraint::HoldAfter(*t, self.formula(f, env)),
+            Body::HoldDuring(a, c, f) => {
+                Constraint::HoldDuring(*a as f64, *c as f64, self.formula(f, env))
+            }
+            Body::HoldAfter(t, f) => Constraint::HoldAfter(*t as f64, self.formula(f, env)),
             Body::Implication { .. } => Constraint::And(Vec::new()),
         }
     }

@@ -83,13 +83,13 @@ fn convert(
         Constraint::AtEnd(x) => Body::AtEnd(f(x)),
         Constraint::Always(x) => Body::Always(f(x)),
         Constraint::Sometime(x) => Body::Sometime(f(x)),
-        Constraint::Within(t, x) => Body::Within(*t, f(x)),
+        Constraint::Within(t, x) => Body::Within(steps(*t), f(x)),
         Constraint::AtMostOnce(x) => Body::AtMostOnce(f(x)),
         Constraint::SometimeAfter(a, b) => Body::SometimeAfter(f(a), f(b)),
         Constraint::SometimeBefore(a, b) => Body::SometimeBefore(f(a), f(b)),
-        Constraint::AlwaysWithin(t, a, b) => Body::AlwaysWithin(*t, f(a), f(b)),
-        Constraint::HoldDuring(a, b, x) => Body::HoldDuring(*a, *b, f(x)),
-        Constraint::HoldAfter(t, x) => Body::HoldAfter(*t, f(x)),
+        Constraint::AlwaysWithin(t, a, b) => Body::AlwaysWithin(steps(*t), f(a), f(b)),
+        Constraint::HoldDuring(a, b, x) => Body::HoldDuring(steps(*a), steps(*b), f(x)),
+        Constraint::HoldAfter(t, x) => Body::HoldAfter(steps(*t), f(x)),
     };
     let (label, soft) = match pref {
         Some((name,)) => (name, true),
@@ -160,4 +160,9 @@ pub fn report(task: &Task, scene: &crate::ir::scene::Scene, spec: &Spec) -> Vec<
         .iter()
         .map(|c| eval::report_one(task, scene, c))
         .collect()
+}
+
+/// A PDDL3 time bound read as a step count: truncated, negative and NaN as 0, saturating.
+fn steps(t: f64) -> u64 {
+    t.max(0.0) as u64
 }

@@ -117,11 +117,7 @@ impl Resolver<'_, '_> {
                             b.span,
                             "`hold-during` ends before it starts",
                         )
-                        .with_label(format!(
-                            "{} is less than {}",
-                            crate::ir::fmt_number(y),
-                            crate::ir::fmt_number(x)
-                        ))
+                        .with_label(format!("{y} is less than {x}"))
                         .with_help("write `hold-during FROM TO φ` with FROM <= TO"),
                     );
                 }
@@ -137,19 +133,26 @@ impl Resolver<'_, '_> {
     }
 
     /// A step count: a whole number, not negative.
-    fn steps(&mut self, n: &ast::Number) -> f64 {
-        if n.value < 0.0 || n.value.fract() != 0.0 {
-            self.err(
-                Diagnostic::error(
-                    codes::MALFORMED,
-                    n.span,
-                    "a step count must be a whole number, not negative",
-                )
-                .with_label("not a step count")
-                .with_help("castl counts time in plan steps: 0, 1, 2, ..."),
-            );
+    fn steps(&mut self, n: &ast::Number) -> u64 {
+        if let Some(i) = n.int {
+            return i;
         }
-        n.value
+        let (msg, label) = if n.value < 0.0 {
+            ("a step count must not be negative", "negative")
+        } else if n.value.fract() != 0.0 {
+            ("a step count must be a whole number", "not an integer")
+        } else {
+            (
+                "this step count is too large: at most 18446744073709551615",
+                "too large",
+            )
+        };
+        self.err(
+            Diagnostic::error(codes::MALFORMED, n.span, msg)
+                .with_label(label)
+                .with_help("castl counts time in plan steps: 0, 1, 2, ..."),
+        );
+        0
     }
 
     fn forbid(

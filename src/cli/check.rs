@@ -22,7 +22,7 @@ pub fn run(
             if ok {
                 out!("{}", summary_text(&s, &checked));
             } else {
-                eprintln!("{}", verdict_line(&s));
+                errln!("{}", verdict_line(&s));
             }
         }
         Format::Json => {

@@ -62,7 +62,7 @@ pub fn classical(
     ) {
         Ok(c) => {
             if c.stats.soft_left_out > 0 {
-                eprintln!(
+                errln!(
                     "note: {} soft constraint(s) (preferences) left out: classical PDDL has no preferences",
                     c.stats.soft_left_out
                 );
@@ -110,10 +110,10 @@ pub fn run_pddl(t: &TaskArgs, no_conditional_effects: bool, dir: &Path) -> u8 {
     };
     if let Err(e) = write("domain.pddl", &c.domain).and_then(|_| write("problem.pddl", &c.problem))
     {
-        eprintln!("error[E0901]: cannot write {e}");
+        errln!("error[E0901]: cannot write {e}");
         return super::EXIT_BAD_INPUT;
     }
-    eprintln!(
+    errln!(
         "wrote {}/domain.pddl and problem.pddl: {} actions ({} dropped), {} monitor fluents, {} precondition literals",
         dir.display(),
         c.stats.actions,
@@ -158,10 +158,10 @@ pub fn run_pddl3(t: &TaskArgs, dir: &Path) -> u8 {
         .and_then(|_| std::fs::write(dir.join("domain.pddl"), &domain))
         .and_then(|_| std::fs::write(dir.join("problem.pddl"), &problem));
     if let Err(e) = written {
-        eprintln!("error[E0901]: cannot write into {}: {e}", dir.display());
+        errln!("error[E0901]: cannot write into {}: {e}", dir.display());
         return super::EXIT_BAD_INPUT;
     }
-    eprintln!(
+    errln!(
         "wrote {}/domain.pddl and problem.pddl (PDDL3)",
         dir.display()
     );

@@ -8,6 +8,14 @@
 macro_rules! out {
     ($($t:tt)*) => { $crate::cli::emit(&format!($($t)*)) };
 }
+/// `eprint!` for the CLI: a closed stderr is ignored (the exit code still says how it went)
+/// instead of a panic.
+macro_rules! errout {
+    ($($t:tt)*) => { $crate::cli::emit_err(&format!($($t)*)) };
+}
+macro_rules! errln {
+    ($($t:tt)*) => { $crate::cli::emit_err(&format!("{}\n", format!($($t)*))) };
+}
 macro_rules! outln {
     ($($t:tt)*) => { $crate::cli::emit(&format!("{}\n", format!($($t)*))) };
 }
@@ -69,7 +77,7 @@ cargo run --release --features z3 -- bench solve --timeout 60 --python /tmp/fd/b
         #[arg(long)]
         corpus: Option<PathBuf>,
         /// Seconds per task and solver.
-        #[arg(long, default_value_t = 60.0)]
+        #[arg(long, default_value_t = 60.0, value_parser = seconds)]
         timeout: f64,
         /// A Python interpreter with `pip install up-fast-downward`, to race Fast Downward.
         #[arg(long)]
@@ -175,16 +183,16 @@ pub(crate) fn print_verified(
     match crate::pipeline::verify(p, actions) {
         Err(v) => {
             if rejected == solve::EXIT_INTERNAL {
-                eprintln!(
+                errln!(
                     "internal error: castl found a plan that its own validator rejects; this is a bug in castl, please report it"
                 );
             } else {
-                eprintln!(
+                errln!(
                     "error: the planner's plan, mapped back, fails validation against the original task and constraints:"
                 );
             }
             for f in &v.failures {
-                eprintln!("  step {:?} {:?}: {}", f.step, f.action, f.message);
+                errln!("  step {:?} {:?}: {}", f.step, f.action, f.message);
             }
             rejected
         }
@@ -192,7 +200,7 @@ pub(crate) fn print_verified(
             let text = format!("{}{trailer}", vp.text);
             if write_output(output, &text, s) {
                 if output.is_some() {
-                    eprintln!("Plan valid: {} steps, cost {}", vp.verdict.steps, vp.cost);
+                    errln!("Plan valid: {} steps, cost {}", vp.verdict.steps, vp.cost);
                 }
                 EXIT_OK
             } else {
@@ -302,7 +310,7 @@ Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
         #[arg(long, default_value_t = 40)]
         max_horizon: usize,
         /// Give up after this many seconds.
-        #[arg(long)]
+        #[arg(long, value_parser = seconds)]
         timeout: Option<f64>,
         /// Write the plan to this file instead of stdout.
         #[arg(short, long)]
@@ -364,7 +372,7 @@ Exit codes: 0 plan (validated), 1 no plan (the planner proved there is none), 2 
         #[arg(long, default_value = "python3")]
         python: String,
         /// Give the planner this many seconds.
-        #[arg(long)]
+        #[arg(long, value_parser = seconds)]
         timeout: Option<f64>,
         /// Keep the temporary directory (its path goes to stderr).
         #[arg(long)]
@@ -398,6 +406,20 @@ Exit codes: 0 printed, 2 errors in the input."
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+}
+
+/// A number of seconds for `--timeout`: finite, not negative, at most 10^9 (31 years).
+fn seconds(s: &str) -> Result<f64, String> {
+    let x: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number of seconds (write e.g. 30 or 2.5)"))?;
+    if !x.is_finite() || !(0.0..=1e9).contains(&x) {
+        return Err(format!(
+            "`{s}` is not a time limit castl can keep: give 0 to 1000000000 seconds, or leave --timeout out for no limit"
+        ));
+    }
+    Ok(x)
 }
 
 /// Runs the command line and returns the process exit code.
@@ -574,13 +596,20 @@ impl Session {
             return;
         }
         let color = std::io::stderr().is_terminal() && std::env::var_os("NO_COLOR").is_none();
-        eprint!("{}", diag::render_text(&self.map, &self.diags, color));
+        errout!("{}", diag::render_text(&self.map, &self.diags, color));
     }
 
     pub fn diagnostics_json(&mut self) -> serde_json::Value {
         self.diags.coalesce();
         diag::render_json(&self.map, &self.diags)
     }
+}
+
+/// Writes to stderr, ignoring a closed one; see [`errln!`].
+pub fn emit_err(text: &str) {
+    use std::io::Write;
+    let mut e = std::io::stderr().lock();
+    let _ = e.write_all(text.as_bytes()).and_then(|()| e.flush());
 }
 
 /// Writes to stdout; see [`out!`].

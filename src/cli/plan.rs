@@ -59,15 +59,15 @@ pub fn run(t: &TaskArgs, opts: &PlanOptions, output: Option<&Path>) -> u8 {
                 _ => EXIT_PLANNER_FAILED,
             };
             match code {
-                EXIT_NEGATIVE | EXIT_TIMEOUT => eprintln!("no plan: {e}"),
-                EXIT_BAD_INPUT => eprintln!("error[E0901]: {e}"),
-                _ => eprintln!("error: {e}"),
+                EXIT_NEGATIVE | EXIT_TIMEOUT => errln!("no plan: {e}"),
+                EXIT_BAD_INPUT => errln!("error[E0901]: {e}"),
+                _ => errln!("error: {e}"),
             }
             code
         }
     };
     if opts.keep {
-        eprintln!("kept {}", dir.display());
+        errln!("kept {}", dir.display());
     } else {
         let _ = std::fs::remove_dir_all(&dir);
     }

@@ -72,24 +72,24 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
                         format!("{{{}}}", v.join(" "))
                     })
                     .collect();
-                eprintln!(
+                errln!(
                     "interchangeable objects, used in order: {}",
                     names.join(" ")
                 );
             }
             Event::Classes(_) | Event::Bound(Some(0)) => {}
             Event::Bound(Some(n)) => {
-                eprintln!("lower bound (LM-cut): {n} steps; shorter horizons are skipped")
+                errln!("lower bound (LM-cut): {n} steps; shorter horizons are skipped")
             }
             Event::Bound(None) => {
-                eprintln!("lower bound (LM-cut): the goal is unreachable even ignoring deletes")
+                errln!("lower bound (LM-cut): the goal is unreachable even ignoring deletes")
             }
             Event::Horizon {
                 horizon,
                 answer,
                 size,
                 elapsed,
-            } => eprintln!(
+            } => errln!(
                 "horizon {horizon:>3}: {:<7} {} vars, {} assertions, {:.2}s",
                 format!("{answer:?}").to_lowercase(),
                 size.vars,
@@ -117,7 +117,7 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
             super::print_verified(&mut s, &p, &actions, &trailer, output, EXIT_INTERNAL)
         }
         Outcome::Timeout { reached } => {
-            eprintln!(
+            errln!(
                 "no plan found: the time limit ran out after horizon {reached} (no plan of {reached} steps or fewer exists)"
             );
             EXIT_NEGATIVE
@@ -128,25 +128,25 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
             core,
             lower_bound,
         } => {
-            eprintln!("no plan of at most {bound} steps satisfies the goal and the constraints");
+            errln!("no plan of at most {bound} steps satisfies the goal and the constraints");
             match goal_reachable {
                 Some(false) => {
-                    eprintln!(
+                    errln!(
                         "  the goal alone is not reachable within {bound} steps either: try a larger --max-horizon"
                     );
                     if let Some(n) = lower_bound.filter(|&n| n > bound) {
-                        eprintln!("  (by the LM-cut bound, every plan takes at least {n} steps)");
+                        errln!("  (by the LM-cut bound, every plan takes at least {n} steps)");
                     }
                 }
                 Some(true) => {
-                    eprintln!(
+                    errln!(
                         "  the goal alone is reachable within {bound} steps; these constraints together rule every plan out:"
                     );
                     print_core(&s, &p, &core.constraints);
                 }
-                None => eprintln!(
-                    "  (whether the goal alone is reachable is unknown: the solver gave up)"
-                ),
+                None => {
+                    errln!("  (whether the goal alone is reachable is unknown: the solver gave up)")
+                }
             }
             EXIT_NEGATIVE
         }
@@ -163,6 +163,6 @@ fn print_core(s: &Session, p: &Prepared, core: &[usize]) {
             .0
             .map(|sp| format!("{}: ", s.map.locate(sp)))
             .unwrap_or_default();
-        eprintln!("    {place}{}", statement_dsl(&unlower_one(&p.task, c)));
+        errln!("    {place}{}", statement_dsl(&unlower_one(&p.task, c)));
     }
 }

@@ -14,7 +14,11 @@ pub fn run(t: &TaskArgs, plan_path: &Path, format: Format, all: bool) -> u8 {
     let mut s = Session::new();
     let checked = crate::pipeline::check(&mut s, &t.inputs());
     let plan_file = s.load(plan_path);
-    let task = checked.task().filter(|_| !s.diags.has_errors());
+    let task = if s.diags.has_errors() {
+        None
+    } else {
+        crate::pipeline::one_task(&mut s, &checked)
+    };
     let parsed_plan = match (&task, plan_file) {
         (Some(t), Some(f)) => plan::parse(f, s.src.map.text(f), t, &mut s.src.diags),
         _ => None,
@@ -23,7 +27,7 @@ pub fn run(t: &TaskArgs, plan_path: &Path, format: Format, all: bool) -> u8 {
         match format {
             Format::Text => {
                 s.print_diagnostics();
-                eprintln!("bad input: the plan was not validated");
+                errln!("bad input: the plan was not validated");
             }
             Format::Json => {
                 let d = s.diagnostics_json();

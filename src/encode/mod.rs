@@ -56,6 +56,12 @@ pub struct Encoder<'g, O: Outlet> {
     pub active: Vec<bool>,
     semantics: Semantics,
     interference: Option<std::rc::Rc<Interference>>,
+    /// Some hard constraint counts steps (`within`, ...): then an empty step may only
+    /// follow empty steps, so that state i is the state after i actions, as the validator
+    /// reads it. Other constraints do not see repeated states, and get no such clauses.
+    counts_steps: bool,
+    /// Per step, "some action is taken at t" (only with `counts_steps`).
+    busy: Vec<Var>,
     /// Pairs of fluents no reachable state holds together, asserted at every state.
     mutexes: Vec<(crate::ground::FluentId, crate::ground::FluentId)>,
     /// Symmetry breaking (see `set_symmetry`): per ordered pair of consecutive members of a
@@ -112,6 +118,11 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             active: g.constraints.iter().map(|c| !c.soft).collect(),
             semantics: Semantics::Sequential,
             interference: None,
+            counts_steps: g
+                .constraints
+                .iter()
+                .any(|c| !c.soft && c.parts.iter().any(|p| p.counts_steps())),
+            busy: Vec::new(),
             mutexes: crate::ground::mutex::mutexes(g),
             symmetry: Vec::new(),
             classes: Vec::new(),
@@ -318,6 +329,9 @@ impl<'g, O: Outlet> Encoder<'g, O> {
                 self.at_most_one(&touching, &format!("amo!{t}"));
             }
         }
+        if self.counts_steps {
+            self.busy_step(t, &acts);
+        }
         self.steps += 1;
         self.symmetry_step(t);
         self.state_constraints(t + 1);
@@ -327,6 +341,23 @@ impl<'g, O: Outlet> Encoder<'g, O> {
                 self.assert_lemma(i, t);
             }
         }
+    }
+
+    /// Empty steps come last: `busy@t ⇒ some action at t`, and an action at t needs
+    /// `busy@t-1`. A plan of k actions then takes steps 0..k-1 (its states are the ones the
+    /// validator numbers), and longer horizons repeat the final state, which persists.
+    fn busy_step(&mut self, t: usize, acts: &[Var]) {
+        let b = self.var(format!("busy!{t}"));
+        self.assert(&Expr::implies(
+            Expr::Var(b),
+            Expr::or(acts.iter().map(|&a| Expr::Var(a)).collect()),
+        ));
+        if let Some(&prev) = self.busy.last() {
+            for &a in acts {
+                self.assert(&Expr::implies(Expr::Var(a), Expr::Var(prev)));
+            }
+        }
+        self.busy.push(b);
     }
 
     /// The literal that activates horizon `h` (the goal at h and the parts that depend on h).

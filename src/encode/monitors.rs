@@ -126,14 +126,23 @@ impl<O: Outlet> Encoder<'_, O> {
                     .map(|i| {
                         Expr::implies(
                             at(f, i),
-                            Expr::or((i..=(i + n).min(h)).map(|j| at(g, j)).collect()),
+                            Expr::or(
+                                (i..=i.saturating_add(*n).min(h))
+                                    .map(|j| at(g, j))
+                                    .collect(),
+                            ),
                         )
                     })
                     .collect(),
             ),
-            ConstraintPart::HoldDuring(a, b, f) => Expr::and((*a..*b).map(|i| at(f, i)).collect()),
+            // States a..b, the last state persisting: the distinct ones, so that the size
+            // follows the horizon, not the bound.
+            ConstraintPart::HoldDuring(a, b, f) if a < b => {
+                Expr::and(((*a).min(h)..=(*b - 1).min(h)).map(|i| at(f, i)).collect())
+            }
+            ConstraintPart::HoldDuring(..) => Expr::True,
             ConstraintPart::HoldAfter(n, f) => {
-                Expr::and(((n + 1)..=(n + 1).max(h)).map(|i| at(f, i)).collect())
+                Expr::and((n.saturating_add(1).min(h)..=h).map(|i| at(f, i)).collect())
             }
             ConstraintPart::Always(_)
             | ConstraintPart::SometimeBefore(..)

@@ -225,7 +225,8 @@ pub fn run(
             why: e.to_string(),
             command: shown.clone(),
         })?;
-    let limit = timeout.map(Duration::from_secs_f64);
+    // A limit too large to represent (or not a number) means no limit.
+    let limit = timeout.and_then(|t| Duration::try_from_secs_f64(t).ok());
     let (status, secs) = wait_limited(&mut child, start, limit);
     let Some(status) = status else {
         return Err(PlanError::Timeout {

@@ -99,7 +99,7 @@ impl<'a> Grounder<'a> {
         env: &[(&str, ObjId)],
         actions: &[GroundAction],
     ) -> ConstraintPart {
-        let n = |x: f64| x.max(0.0) as usize;
+        let n = |x: u64| usize::try_from(x).unwrap_or(usize::MAX);
         match b {
             Body::Goal(f) | Body::AtEnd(f) => ConstraintPart::AtEnd(self.sformula(f, env)),
             Body::Always(f) => ConstraintPart::Always(self.sformula(f, env)),

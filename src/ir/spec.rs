@@ -106,10 +106,10 @@ pub enum Body {
     SometimeBefore(SFormula, SFormula),
     SometimeAfter(SFormula, SFormula),
     AtEnd(SFormula),
-    Within(f64, SFormula),
-    AlwaysWithin(f64, SFormula, SFormula),
-    HoldDuring(f64, f64, SFormula),
-    HoldAfter(f64, SFormula),
+    Within(u64, SFormula),
+    AlwaysWithin(u64, SFormula, SFormula),
+    HoldDuring(u64, u64, SFormula),
+    HoldAfter(u64, SFormula),
 }
 
 impl Body {

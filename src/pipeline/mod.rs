@@ -261,11 +261,46 @@ pub fn prepare(src: &mut Sources, inputs: &TaskInputs) -> Option<Prepared> {
     if src.diags.has_errors() {
         return None;
     }
-    let task = checked.parsed.into_task()?;
+    let task = one_task(src, &checked)?;
     let spec = checked.spec.unwrap_or(Spec {
         constraints: vec![],
     });
     ground_task(src, task, spec, checked.scene)
+}
+
+/// The task of a check that read exactly one domain and one problem; otherwise an E0008
+/// at the second problem (or a note that there is none).
+pub fn one_task(src: &mut Sources, checked: &Checked) -> Option<Task> {
+    if let Some(t) = checked.task() {
+        return Some(t);
+    }
+    let problems = &checked.parsed.problems;
+    let d = match problems.get(1) {
+        Some(second) => {
+            let msg = format!(
+                "{} problems were given (`{}`, `{}`{}); this command takes exactly one",
+                problems.len(),
+                problems[0].name,
+                second.name,
+                if problems.len() > 2 { ", ..." } else { "" }
+            );
+            let help = "keep one `(define (problem ...))` per file, or pass the file that holds both the domain and the problem alone";
+            match second.spans.name {
+                Some(sp) => Diagnostic::error(codes::NO_DEFINE, sp, msg)
+                    .with_label("another problem")
+                    .with_help(help),
+                None => Diagnostic::error_nowhere(codes::NO_DEFINE, msg).with_help(help),
+            }
+        }
+        None if checked.parsed.domain.is_none() => {
+            Diagnostic::error_nowhere(codes::NO_DEFINE, "no domain was given")
+                .with_help("pass the domain file first: `castl COMMAND DOMAIN PROBLEM`")
+        }
+        None => Diagnostic::error_nowhere(codes::NO_DEFINE, "no problem was given")
+            .with_help("pass the problem file after the domain: `castl COMMAND DOMAIN PROBLEM`"),
+    };
+    src.diags.push(d);
+    None
 }
 
 /// Grounds a checked task with its constraints and scene.

@@ -80,8 +80,10 @@ impl Default for Options {
 
 impl Options {
     /// A deadline `secs` from now (`None`: no limit).
+    /// A limit too large to represent (or not a number) means no limit.
     pub fn deadline_in(secs: Option<f64>) -> Option<Instant> {
-        secs.map(|t| Instant::now() + Duration::from_secs_f64(t))
+        let d = Duration::try_from_secs_f64(secs?).ok()?;
+        Instant::now().checked_add(d)
     }
 }
 

@@ -240,11 +240,11 @@ pub fn validate(
                 break;
             }
         }
-        for (name, body) in preferences_in(&action.precondition) {
-            let violated = !ev.holds(body, &env, &state);
+        for (name, binders, body) in preferences_in(&action.precondition) {
+            let violated = preference_violations(&ev, &binders, body, &env, &state);
             match pre_prefs.iter_mut().find(|(p, _)| *p == name) {
-                Some(e) => e.1 += violated as usize,
-                None => pre_prefs.push((name, violated as usize)),
+                Some(e) => e.1 += violated,
+                None => pre_prefs.push((name, violated)),
             }
         }
         // Effects, from the state before.
@@ -292,7 +292,7 @@ pub fn validate(
         }
     }
     // Constraints over the whole sequence (only if the plan ran to its end).
-    let mut prefs = Vec::new();
+    let mut prefs: Vec<PreferenceResult> = Vec::new();
     if !stopped {
         let n = plan.steps.len();
         for inst in &instances {
@@ -330,13 +330,19 @@ pub fn validate(
             }
         }
         // Preferences: goal ones, constraint ones, precondition ones.
-        for (name, body) in preferences_in(&task.problem.goal) {
-            let ok = ev.holds(body, &Vec::new(), &state);
-            prefs.push(PreferenceResult {
-                name,
-                place: "goal",
-                violations: usize::from(!ok),
-            });
+        for (name, binders, body) in preferences_in(&task.problem.goal) {
+            let violations = preference_violations(&ev, &binders, body, &Vec::new(), &state);
+            match prefs
+                .iter_mut()
+                .find(|p| p.name == name && p.place == "goal")
+            {
+                Some(p) => p.violations += violations,
+                None => prefs.push(PreferenceResult {
+                    name,
+                    place: "goal",
+                    violations,
+                }),
+            }
         }
         let mut soft: Vec<(String, usize)> = Vec::new();
         for inst in &instances {
@@ -505,7 +511,7 @@ fn at(trace: &[bool], i: usize) -> bool {
 fn decide(body: &Body, traces: &[Vec<bool>], n: usize) -> Option<(usize, String)> {
     let t = &traces[0];
     let first = |p: &dyn Fn(usize) -> bool| (0..=n).find(|&i| p(i));
-    let steps = |x: f64| x.max(0.0) as usize;
+    let steps = |x: u64| usize::try_from(x).unwrap_or(usize::MAX);
     match body {
         Body::Always(_) => first(&|i| !t[i]).map(|i| {
             (
@@ -571,7 +577,8 @@ fn decide(body: &Body, traces: &[Vec<bool>], n: usize) -> Option<(usize, String)
         }
         Body::Within(k, _) => {
             let k = steps(*k);
-            let upto = k;
+            // States past the plan's end repeat the final one.
+            let upto = k.min(n);
             (!(0..=upto).any(|i| at(t, i))).then(|| {
                 (
                     upto.min(n),
@@ -583,12 +590,12 @@ fn decide(body: &Body, traces: &[Vec<bool>], n: usize) -> Option<(usize, String)
             let u = &traces[1];
             let k = steps(*k);
             for i in 0..=n {
-                if t[i] && !(i..=i + k).any(|j| at(u, j)) {
+                if t[i] && !(i..=i.saturating_add(k).min(n)).any(|j| at(u, j)) {
                     return Some((
                         i,
                         format!(
                             "the first formula is true in state {i}, but the second is true in none of the states {i} to {}",
-                            i + k
+                            i.saturating_add(k)
                         ),
                     ));
                 }
@@ -597,7 +604,10 @@ fn decide(body: &Body, traces: &[Vec<bool>], n: usize) -> Option<(usize, String)
         }
         Body::HoldDuring(a, b, _) => {
             let (a, b) = (steps(*a), steps(*b));
-            (a..b).find(|&i| !at(t, i)).map(|i| {
+            // States past the plan's end repeat the final one: from a, up to the first of
+            // them (or a itself when a is past the end).
+            let hi = b.min(n.saturating_add(1).max(a.saturating_add(1)));
+            (a..hi).find(|&i| !at(t, i)).map(|i| {
                 (
                     i.min(n),
                     format!(
@@ -610,7 +620,8 @@ fn decide(body: &Body, traces: &[Vec<bool>], n: usize) -> Option<(usize, String)
         Body::HoldAfter(k, _) => {
             let k = steps(*k);
             // States k+1 .. n, and the final state, which persists after the plan's end.
-            ((k + 1)..=n.max(k + 1)).find(|&i| !at(t, i)).map(|i| {
+            let from = k.saturating_add(1);
+            (from..=n.max(from)).find(|&i| !at(t, i)).map(|i| {
                 (
                     i.min(n),
                     format!("the formula is false in state {i}, after state {k}"),
@@ -644,22 +655,48 @@ fn constraint_hint(body: &Body, step: usize) -> String {
     }
 }
 
-/// Named preferences in a formula (goal or precondition), with their bodies.
-fn preferences_in(f: &Formula) -> Vec<(String, &Formula)> {
+/// Named preferences in a formula (goal or precondition), with the `forall` binders above
+/// each and its body. A preference under `forall` stands for one preference per binding,
+/// all with its name (PDDL3), so each violated binding counts once.
+fn preferences_in(f: &Formula) -> Vec<(String, Vec<crate::ir::Param>, &Formula)> {
     let mut out = Vec::new();
-    fn walk<'f>(f: &'f Formula, out: &mut Vec<(String, &'f Formula)>) {
+    fn walk<'f>(
+        f: &'f Formula,
+        binders: &mut Vec<crate::ir::Param>,
+        out: &mut Vec<(String, Vec<crate::ir::Param>, &'f Formula)>,
+    ) {
         match f {
             Formula::Preference(name, body) => out.push((
                 name.clone().unwrap_or_else(|| "anonymous".to_string()),
+                binders.clone(),
                 body,
             )),
-            Formula::And(xs) => xs.iter().for_each(|x| walk(x, out)),
-            Formula::Forall(_, x) => walk(x, out),
+            Formula::And(xs) => xs.iter().for_each(|x| walk(x, binders, out)),
+            Formula::Forall(ps, x) => {
+                let n = binders.len();
+                binders.extend(ps.iter().cloned());
+                walk(x, binders, out);
+                binders.truncate(n);
+            }
             _ => {}
         }
     }
-    walk(f, &mut out);
+    walk(f, &mut Vec::new(), &mut out);
     out
+}
+
+/// How many bindings of a preference's binders (under `env`) violate its body in `state`.
+fn preference_violations(
+    ev: &Evaluator,
+    binders: &[crate::ir::Param],
+    body: &Formula,
+    env: &Env,
+    state: &State,
+) -> usize {
+    ev.bindings(binders, env)
+        .iter()
+        .filter(|b| !ev.holds(body, b, state))
+        .count()
 }
 
 fn eval_cost(e: &NumExpr, env: &Env, numeric: &HashMap<(u32, Vec<ObjId>), f64>) -> Option<f64> {

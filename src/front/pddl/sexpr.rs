@@ -82,6 +82,10 @@ impl Sexp {
     }
 }
 
+/// How deep PDDL lists may nest. Real domains stay below 30; the bound keeps the parser and
+/// every later phase (each recursing once per level) far from the end of the stack.
+pub const MAX_DEPTH: usize = 500;
+
 /// Parses one file into its top-level items. Bracket and token errors go to `diags`.
 pub fn parse(file: FileId, text: &str, diags: &mut Diagnostics) -> Option<Vec<Sexp>> {
     if let Some(d) = check_brackets(file, text) {
@@ -174,6 +178,19 @@ fn check_brackets(file: FileId, text: &str) -> Option<Diagnostic> {
                     }
                 }
                 stack.push(Open { at: i, line, col });
+                if stack.len() > MAX_DEPTH {
+                    return Some(
+                        Diagnostic::error(
+                            codes::SYNTAX,
+                            Span::new(file, i, i + 1),
+                            format!("lists nest deeper than {MAX_DEPTH} levels here"),
+                        )
+                        .with_label("too deep")
+                        .with_help(
+                            "write the formula flatter: `(and (and a b) c)` is `(and a b c)`",
+                        ),
+                    );
+                }
             }
             ')' if stack.pop().is_none() => {
                 return Some(

@@ -46,6 +46,9 @@ pub struct Binder {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Number {
     pub value: f64,
+    /// The exact value when the literal is a whole number that fits in a `u64` (step
+    /// counts are read from it, never from `value`, which rounds above 2^53).
+    pub int: Option<u64>,
     pub span: Span,
 }
 
@@ -68,6 +71,34 @@ pub enum Body {
     AlwaysWithin(Number, Formula, Formula),
     HoldDuring(Number, Number, Formula),
     HoldAfter(Number, Formula),
+}
+
+impl Statement {
+    /// Every formula of the statement: its prefix filters, then its body's.
+    pub fn body_formulas(&self) -> impl Iterator<Item = &Formula> {
+        let prefix = self.prefix.iter().filter_map(|q| q.filter.as_deref());
+        let body: Vec<&Formula> = match &self.body {
+            Body::Goal(f)
+            | Body::Always(f)
+            | Body::Never(f)
+            | Body::Sometime(f)
+            | Body::AtMostOnce(f)
+            | Body::AtEnd(f)
+            | Body::Within(_, f)
+            | Body::HoldDuring(_, _, f)
+            | Body::HoldAfter(_, f) => vec![f],
+            Body::SometimeBefore(a, b)
+            | Body::SometimeAfter(a, b)
+            | Body::AlwaysWithin(_, a, b) => vec![a, b],
+            Body::Forbid {
+                filter, condition, ..
+            } => filter
+                .iter()
+                .chain(condition.iter().map(|(_, f)| f))
+                .collect(),
+        };
+        prefix.chain(body)
+    }
 }
 
 impl Body {

@@ -15,6 +15,23 @@ type P<'i> = Pair<'i, Rule>;
 /// Parses DSL text. A syntax error is one diagnostic (pest stops at the first), with what was
 /// expected there.
 pub fn parse(file: FileId, text: &str, diags: &mut Diagnostics) -> Option<SpecAst> {
+    // The grammar recurses once per level: bound the nesting before it runs.
+    if let Some(at) = too_deep(text, 2 * super::MAX_DEPTH) {
+        let end = text[at..].chars().next().map_or(at, |c| at + c.len_utf8());
+        diags.push(
+            Diagnostic::error(
+                codes::SPEC_SYNTAX,
+                Span::new(file, at, end),
+                format!(
+                    "this formula nests deeper than {} levels",
+                    super::MAX_DEPTH
+                ),
+            )
+            .with_label("too deep")
+            .with_help("write it flatter: `not not φ` is `φ`, and a long conjunction can be several constraints"),
+        );
+        return None;
+    }
     match SpecParser::parse(Rule::spec, text) {
         Ok(mut pairs) => {
             let spec = pairs.next()?;
@@ -192,8 +209,10 @@ impl Builder<'_> {
     }
 
     fn number(&self, p: &P<'_>) -> Number {
+        let text = p.as_str();
         Number {
-            value: p.as_str().parse().unwrap_or(0.0),
+            value: text.parse().unwrap_or(0.0),
+            int: text.parse::<u64>().ok(),
             span: self.span(p),
         }
     }
@@ -423,4 +442,88 @@ impl Builder<'_> {
         };
         Formula { kind, span }
     }
+}
+
+/// Where the text first nests deeper than `limit` (parentheses, `not`, quantifiers and
+/// `implies` chains, read from the tokens alone), if it does. It over-estimates a little
+/// (siblings joined by `and`/`or` reset the count of `not`s, quantifiers and `implies`
+/// last to the closing parenthesis), so it is called with twice the real limit; the
+/// parsed formula's depth is then checked exactly.
+fn too_deep(text: &str, limit: usize) -> Option<usize> {
+    const STARTS: &[&str] = &[
+        "goal",
+        "always",
+        "never",
+        "forbid",
+        "sometime",
+        "sometime-before",
+        "sometime-after",
+        "at-most-once",
+        "at-end",
+        "within",
+        "always-within",
+        "hold-during",
+        "hold-after",
+    ];
+    // Per open parenthesis: the `not`s and the longer-lived nesting words since it.
+    let mut stack: Vec<(usize, usize)> = vec![(0, 0)];
+    let bytes = text.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        let c = bytes[i];
+        match c {
+            b'#' => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'"' => {
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' && bytes[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'(' => stack.push((0, 0)),
+            b')' if stack.len() > 1 => {
+                stack.pop();
+            }
+            b',' => {
+                if let Some(top) = stack.last_mut() {
+                    top.0 = 0;
+                }
+            }
+            b';' if stack.len() == 1 => stack[0] = (0, 0),
+            _ if c.is_ascii_alphabetic() || c == b'_' => {
+                let start = i;
+                while i < bytes.len()
+                    && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'-' || bytes[i] == b'_')
+                {
+                    i += 1;
+                }
+                let word = &text[start..i];
+                if let Some(top) = stack.last_mut() {
+                    match word {
+                        "not" => top.0 += 1,
+                        "forall" | "exists" | "implies" => top.1 += 1,
+                        "and" | "or" => top.0 = 0,
+                        w if STARTS.contains(&w) && stack.len() == 1 => stack[0] = (0, 0),
+                        _ => {}
+                    }
+                }
+                let depth: usize = stack.len() + stack.iter().map(|(a, b)| a + b).sum::<usize>();
+                if depth > limit {
+                    return Some(start);
+                }
+                continue;
+            }
+            _ => {}
+        }
+        let depth: usize = stack.len() + stack.iter().map(|(a, b)| a + b).sum::<usize>();
+        if depth > limit {
+            return Some(i);
+        }
+        i += 1;
+    }
+    None
 }

@@ -239,6 +239,7 @@ impl Reader<'_> {
         match v.as_f64() {
             Some(x) => Some(Number {
                 value: x,
+                int: v.as_u64(),
                 span: self.span(ptr),
             }),
             None => {
@@ -388,6 +389,7 @@ impl Reader<'_> {
             Value::String(s) => Some(Term::Str(s.clone(), self.span(ptr))),
             Value::Number(n) => Some(Term::Number(Number {
                 value: n.as_f64().unwrap_or(0.0),
+                int: n.as_u64(),
                 span: self.span(ptr),
             })),
             Value::Object(m) if m.len() == 1 && m.contains_key("attr") => self

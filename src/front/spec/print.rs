@@ -33,7 +33,7 @@ pub fn statement_dsl(st: &Statement) -> String {
         s.push_str(" . ");
     }
     let f = |x: &Formula| formula_dsl(x, 0);
-    let n = |x: &Number| fmt_number(x.value);
+    let n = |x: &Number| x.int.map_or_else(|| fmt_number(x.value), |i| i.to_string());
     let body = match &st.body {
         Body::Goal(x)
         | Body::Always(x)
@@ -179,7 +179,7 @@ fn statement_json(st: &Statement) -> Value {
         );
     }
     let f = formula_json;
-    let n = |x: &Number| num_json(x.value);
+    let n = |x: &Number| x.int.map_or_else(|| num_json(x.value), |i| json!(i));
     let body = match &st.body {
         Body::Goal(x)
         | Body::Always(x)
@@ -298,8 +298,9 @@ pub fn unlower_one(task: &Task, c: &ir::SpecConstraint) -> Statement {
         fd: FormulaDisplay::for_task(task),
     };
     let f = |x: &SFormula| u.formula(x);
-    let n = |x: f64| Number {
-        value: x,
+    let n = |x: u64| Number {
+        value: x as f64,
+        int: Some(x),
         span: NOSPAN,
     };
     let body = match &c.body {
@@ -370,6 +371,7 @@ impl Un<'_> {
         match v {
             AttrValue::Num(x) => Term::Number(Number {
                 value: *x,
+                int: None,
                 span: NOSPAN,
             }),
             AttrValue::Str(s) if crate::ir::is_plain_name(s) => Term::Name(ident(s)),
