@@ -103,14 +103,7 @@ pub fn run_pddl(t: &TaskArgs, no_conditional_effects: bool, dir: &Path) -> u8 {
     let Some(c) = classical(&mut s, &p, no_conditional_effects) else {
         return super::EXIT_BAD_INPUT;
     };
-    let write = |name: &str, text: &str| -> Result<(), String> {
-        std::fs::create_dir_all(dir)
-            .and_then(|_| std::fs::write(dir.join(name), text))
-            .map_err(|e| format!("{}: {e}", dir.join(name).display()))
-    };
-    if let Err(e) = write("domain.pddl", &c.domain).and_then(|_| write("problem.pddl", &c.problem))
-    {
-        errln!("error[E0901]: cannot write {e}");
+    if !write_pair(&mut s, dir, &c.domain, &c.problem) {
         return super::EXIT_BAD_INPUT;
     }
     errln!(
@@ -154,11 +147,7 @@ pub fn run_pddl3(t: &TaskArgs, dir: &Path) -> u8 {
     };
     let domain = print_domain(&out.domain);
     let problem = print_problem(&out.domain, &out.problem);
-    let written = std::fs::create_dir_all(dir)
-        .and_then(|_| std::fs::write(dir.join("domain.pddl"), &domain))
-        .and_then(|_| std::fs::write(dir.join("problem.pddl"), &problem));
-    if let Err(e) = written {
-        errln!("error[E0901]: cannot write into {}: {e}", dir.display());
+    if !write_pair(&mut s, dir, &domain, &problem) {
         return super::EXIT_BAD_INPUT;
     }
     errln!(
@@ -166,4 +155,22 @@ pub fn run_pddl3(t: &TaskArgs, dir: &Path) -> u8 {
         dir.display()
     );
     super::EXIT_OK
+}
+
+/// `DIR/domain.pddl` and `DIR/problem.pddl`, both or neither, never over an input.
+fn write_pair(s: &mut Session, dir: &Path, domain: &str, problem: &str) -> bool {
+    if let Err(e) = std::fs::create_dir_all(dir) {
+        errln!("error[E0901]: cannot create {}: {e}", dir.display());
+        return false;
+    }
+    let files = [
+        (dir.join("domain.pddl"), domain),
+        (dir.join("problem.pddl"), problem),
+    ];
+    if super::write_files(&files, s) {
+        true
+    } else {
+        s.print_diagnostics();
+        false
+    }
 }

@@ -10,7 +10,8 @@ use std::path::Path;
 
 /// Whether a file is PDDL: its first character after white space and `;` comments is `(`.
 fn looks_like_pddl(text: &str) -> bool {
-    text.lines()
+    text.trim_start_matches('\u{feff}')
+        .split(['\n', '\r'])
         .map(str::trim)
         .find(|l| !l.is_empty() && !l.starts_with(';'))
         .is_some_and(|l| l.starts_with('('))

@@ -28,7 +28,7 @@ mod plan;
 mod solve;
 mod validate;
 
-use crate::diag::{self, Diagnostic, FileId, codes};
+use crate::diag::{self, FileId};
 use crate::pipeline::Sources;
 use clap::{Parser, Subcommand, ValueEnum};
 use std::io::IsTerminal;
@@ -644,19 +644,23 @@ fn corpus_dir(given: Option<PathBuf>) -> PathBuf {
         .unwrap_or_else(|| PathBuf::from("../shared/corpus"))
 }
 
+/// Writes files all or none, never over an input (`pipeline::output`); a failure is a
+/// diagnostic in the session.
+pub fn write_files(files: &[(PathBuf, &str)], session: &mut Session) -> bool {
+    let inputs = session.paths.clone();
+    match crate::pipeline::output::write_all(files, &inputs) {
+        Ok(()) => true,
+        Err(d) => {
+            session.diags.push(d);
+            false
+        }
+    }
+}
+
 /// Writes a string to a file or stdout.
 pub fn write_output(path: Option<&Path>, text: &str, session: &mut Session) -> bool {
     match path {
-        Some(p) => match std::fs::write(p, text) {
-            Ok(()) => true,
-            Err(e) => {
-                session.diags.push(Diagnostic::error_nowhere(
-                    codes::IO,
-                    format!("cannot write `{}`: {e}", display_path(p)),
-                ));
-                false
-            }
-        },
+        Some(p) => write_files(&[(p.to_path_buf(), text)], session),
         None => {
             out!("{text}");
             true

@@ -65,8 +65,14 @@ pub struct LineCol {
 
 impl SourceFile {
     fn new(name: String, text: String) -> SourceFile {
+        // Lines end at `\n`, `\r\n` or a lone `\r` (old Mac files), as every editor reads them.
         let mut line_starts = vec![0];
-        line_starts.extend(text.match_indices('\n').map(|(i, _)| i + 1));
+        let b = text.as_bytes();
+        line_starts.extend(
+            (0..b.len())
+                .filter(|&i| b[i] == b'\n' || (b[i] == b'\r' && b.get(i + 1) != Some(&b'\n')))
+                .map(|i| i + 1),
+        );
         SourceFile {
             name,
             text,
@@ -301,7 +307,9 @@ impl Diagnostics {
 pub fn render_text(map: &SourceMap, diags: &Diagnostics, color: bool) -> String {
     let mut files = SimpleFiles::new();
     for f in &map.files {
-        files.add(f.name.clone(), f.text.clone());
+        // codespan breaks lines at `\n` only: a lone `\r` becomes one (same length, so every
+        // offset stays where it was).
+        files.add(f.name.clone(), lone_cr_as_lf(&f.text));
     }
     let config = term::Config::default();
     let mut out = String::new();
@@ -483,4 +491,21 @@ pub fn list_names<'a>(names: impl IntoIterator<Item = &'a str>, max: usize) -> S
     } else {
         format!("{}, … ({} in all)", all[..max].join(", "), all.len())
     }
+}
+
+/// The text with every `\r` not followed by `\n` replaced by `\n`.
+fn lone_cr_as_lf(text: &str) -> String {
+    if !text.contains('\r') {
+        return text.to_string();
+    }
+    let b = text.as_bytes();
+    let mut out = String::with_capacity(text.len());
+    for (i, c) in text.char_indices() {
+        if c == '\r' && b.get(i + 1) != Some(&b'\n') {
+            out.push('\n');
+        } else {
+            out.push(c);
+        }
+    }
+    out
 }

@@ -11,11 +11,20 @@ pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> 
     let errors = diags.error_count();
     let mut plan = Plan::default();
     let mut timed: Vec<(f64, usize, Step)> = Vec::new();
-    let mut offset = 0;
-    for (i, raw) in text.split_inclusive('\n').enumerate() {
+    // A byte-order mark is not part of the first step; lines end at `\n`, `\r\n` or `\r`.
+    let mut offset = if text.starts_with('\u{feff}') { 3 } else { 0 };
+    let mut line_no = 0;
+    let mut after_cr = false;
+    for raw in text[offset..].split_inclusive(['\n', '\r']) {
         let line_start = offset;
         offset += raw.len();
-        let line_no = i + 1;
+        // The `\n` of a `\r\n` ends the line the `\r` ended.
+        let crlf_tail = after_cr && raw == "\n";
+        after_cr = raw.ends_with('\r');
+        if crlf_tail {
+            continue;
+        }
+        line_no += 1;
         let (code, comment) = match raw.find(';') {
             Some(k) => (&raw[..k], Some(&raw[k + 1..])),
             None => (raw, None),

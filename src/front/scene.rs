@@ -20,6 +20,12 @@ pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> 
         let (a, b) = locate(text, ptr).unwrap_or((0, 0));
         Span::new(file, a, b)
     };
+    if serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok() {
+        if let Some(d) = crate::front::spec::json::duplicate_key_error(file, text, codes::SCENE) {
+            diags.push(d);
+            return None;
+        }
+    }
     let value: Value = match serde_json::from_str(text) {
         Ok(v) => v,
         Err(e) => {

@@ -11,6 +11,7 @@
 //!   validator, with its IPC text ([`VerifiedPlan`]); every plan castl prints comes from it.
 //! - [`summary`]: what `castl check` prints, as text or JSON.
 
+pub mod output;
 pub mod summary;
 
 use crate::check::{self, ConstraintReport};
@@ -78,6 +79,8 @@ impl TaskInputs {
 pub struct Sources {
     pub map: SourceMap,
     pub diags: Diagnostics,
+    /// The files read from disk, so that no output overwrites one.
+    pub paths: Vec<PathBuf>,
 }
 
 /// A path as the user gave it, with `/` separators, so output is the same on every machine.
@@ -100,6 +103,7 @@ impl Sources {
 
     /// Reads a file into the source map; an unreadable file is an E0901 diagnostic.
     pub fn load_path(&mut self, path: &Path) -> Option<FileId> {
+        self.paths.push(path.to_path_buf());
         match std::fs::read(path) {
             Ok(bytes) => {
                 let text = match String::from_utf8(bytes) {

@@ -156,14 +156,15 @@ fn check_brackets(file: FileId, text: &str) -> Option<Diagnostic> {
         match c {
             ';' => {
                 while let Some(&(_, c2)) = chars.peek() {
-                    if c2 == '\n' {
+                    if c2 == '\n' || c2 == '\r' {
                         break;
                     }
                     chars.next();
                 }
                 continue;
             }
-            '\n' => {
+            '\r' if text.as_bytes().get(i + 1) == Some(&b'\n') => continue,
+            '\n' | '\r' => {
                 line += 1;
                 col = 0;
                 line_start_seen = true;

@@ -37,6 +37,12 @@ pub const FORMULA_KEYS: &[&str] = &[
 
 /// Parses the JSON form.
 pub fn parse(file: FileId, text: &str, diags: &mut Diagnostics) -> Option<SpecAst> {
+    if serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok() {
+        if let Some(d) = duplicate_key_error(file, text, codes::SPEC_JSON) {
+            diags.push(d);
+            return None;
+        }
+    }
     let value: Value = match serde_json::from_str(text) {
         Ok(v) => v,
         Err(e) => {
@@ -720,4 +726,81 @@ fn value_end(b: &[u8], p: usize) -> Option<usize> {
             Some(i)
         }
     }
+}
+
+/// The first key given twice in one JSON object: the byte ranges of its first and its
+/// second occurrence (quotes included), and the key. serde_json keeps the last silently; an
+/// LLM that writes a key twice means something, so castl refuses to guess. Iterative, so any
+/// nesting is safe; keys compare by their text as written.
+pub fn duplicate_key(text: &str) -> Option<((usize, usize), (usize, usize), String)> {
+    enum Frame<'t> {
+        Object {
+            keys: rustc_hash::FxHashMap<&'t str, (usize, usize)>,
+            want_key: bool,
+        },
+        Array,
+    }
+    let bytes = text.as_bytes();
+    let mut stack: Vec<Frame<'_>> = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        match bytes[i] {
+            b'{' => stack.push(Frame::Object {
+                keys: Default::default(),
+                want_key: true,
+            }),
+            b'[' => stack.push(Frame::Array),
+            b'}' | b']' => {
+                stack.pop();
+            }
+            b',' => {
+                if let Some(Frame::Object { want_key, .. }) = stack.last_mut() {
+                    *want_key = true;
+                }
+            }
+            b'"' => {
+                let start = i;
+                i += 1;
+                while i < bytes.len() && bytes[i] != b'"' {
+                    if bytes[i] == b'\\' {
+                        i += 1;
+                    }
+                    i += 1;
+                }
+                let end = (i + 1).min(bytes.len());
+                if let Some(Frame::Object { keys, want_key }) = stack.last_mut() {
+                    if *want_key {
+                        *want_key = false;
+                        let key = text.get(start + 1..end.saturating_sub(1)).unwrap_or("");
+                        if let Some(&first) = keys.get(key) {
+                            return Some((first, (start, end), key.to_string()));
+                        }
+                        keys.insert(key, (start, end));
+                    }
+                }
+            }
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
+/// The E0202 (or scene E0206) error for a key given twice.
+pub(crate) fn duplicate_key_error(
+    file: FileId,
+    text: &str,
+    code: crate::diag::Code,
+) -> Option<Diagnostic> {
+    let (first, again, key) = duplicate_key(text)?;
+    Some(
+        Diagnostic::error(
+            code,
+            Span::new(file, again.0, again.1),
+            format!("`{key}` is given twice in one object"),
+        )
+        .with_label("given again here")
+        .with_secondary(Span::new(file, first.0, first.1), "first given here")
+        .with_help("keep one of them: JSON readers disagree on which one counts"),
+    )
 }

@@ -1,0 +1,62 @@
+//! Writing outputs without losing inputs: an output that is one of the inputs (the same
+//! file, by device and inode, not by name) is refused, and every file is written to a
+//! temporary file beside it and renamed into place only once all of them are written, so a
+//! failure leaves every old file as it was.
+
+use crate::diag::{Diagnostic, codes};
+use crate::pipeline::display_path;
+use std::os::unix::fs::MetadataExt;
+use std::path::{Path, PathBuf};
+
+/// Whether two paths name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+/// Writes every `(path, text)`, all or none; refuses a path that is one of `inputs`.
+pub fn write_all(files: &[(PathBuf, &str)], inputs: &[PathBuf]) -> Result<(), Diagnostic> {
+    for (p, _) in files {
+        if let Some(i) = inputs.iter().find(|i| same_file(p, i)) {
+            return Err(Diagnostic::error_nowhere(
+                codes::IO,
+                format!(
+                    "refusing to write `{}`: it is the input `{}`",
+                    display_path(p),
+                    display_path(i)
+                ),
+            )
+            .with_help("write the output somewhere else (-o)"));
+        }
+    }
+    let mut temps: Vec<PathBuf> = Vec::new();
+    let fail = |temps: &[PathBuf], p: &Path, e: std::io::Error| {
+        for t in temps {
+            let _ = std::fs::remove_file(t);
+        }
+        Diagnostic::error_nowhere(
+            codes::IO,
+            format!("cannot write `{}`: {e}", display_path(p)),
+        )
+        .with_help("check that the folder exists and is writable; nothing was replaced")
+    };
+    for (p, text) in files {
+        let name = p.file_name().map_or_else(
+            || "out".to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let tmp = p.with_file_name(format!(".{name}.castl-{}.tmp", std::process::id()));
+        if let Err(e) = std::fs::write(&tmp, text) {
+            return Err(fail(&temps, p, e));
+        }
+        temps.push(tmp);
+    }
+    for ((p, _), tmp) in files.iter().zip(&temps) {
+        if let Err(e) = std::fs::rename(tmp, p) {
+            return Err(fail(&temps, p, e));
+        }
+    }
+    Ok(())
+}
