@@ -12,6 +12,8 @@ pub const EXIT_INVALID_PLAN: u8 = 3;
 pub const EXIT_PLANNER_FAILED: u8 = 4;
 /// Exit code: the planner ran out of time.
 pub const EXIT_TIMEOUT: u8 = 5;
+/// Exit code: stopped by SIGINT or SIGTERM (128 + SIGINT, as shells report it).
+pub const EXIT_INTERRUPTED: u8 = 130;
 
 #[derive(Debug, Clone)]
 pub struct PlanOptions {
@@ -36,6 +38,8 @@ pub fn run(t: &TaskArgs, opts: &PlanOptions, output: Option<&Path>) -> u8 {
         .map_or(0, |d| d.subsec_nanos());
     let dir = std::env::temp_dir().join(format!("castl-plan-{}-{nanos}", std::process::id()));
     let planner = Planner::from_name(&opts.planner, &opts.python, opts.planner_args.clone());
+    // Ctrl-C or a TERM stops the planner's whole group, and the directory is still removed.
+    external::stop_on_signals();
     let code = match external::run(&c, &planner, &dir, opts.timeout) {
         Ok(plan) => {
             let trailer = format!(
@@ -56,6 +60,7 @@ pub fn run(t: &TaskArgs, opts: &PlanOptions, output: Option<&Path>) -> u8 {
                 e if e.is_verdict() => EXIT_NEGATIVE,
                 PlanError::CannotWrite { .. } => EXIT_BAD_INPUT,
                 PlanError::Timeout { .. } => EXIT_TIMEOUT,
+                PlanError::Interrupted => EXIT_INTERRUPTED,
                 _ => EXIT_PLANNER_FAILED,
             };
             match code {

@@ -51,6 +51,8 @@ pub enum PlanError {
     CannotStart { why: String, command: String },
     #[error("the planner ran out of time after {secs:.1} s (--timeout)\n  command: {command}")]
     Timeout { secs: f64, command: String },
+    #[error("interrupted: the planner was stopped")]
+    Interrupted,
     #[error(
         "the planner proved the compiled task unsolvable, so no plan satisfies the goal and the constraints"
     )]
@@ -111,6 +113,24 @@ pub fn fd_script(python: &str) -> Option<PathBuf> {
     path.is_file().then_some(path)
 }
 
+/// Set when the user asks castl to stop (SIGINT, SIGTERM; see [`stop_on_signals`]): the
+/// planner's whole process group is killed at the next poll and `run` returns
+/// [`PlanError::Interrupted`], so the caller can clean up.
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Turns SIGINT and SIGTERM into a request to stop the planner (once per process; later
+/// calls do nothing).
+pub fn stop_on_signals() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
+    });
+}
+
+fn interrupted() -> bool {
+    INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
+}
+
 /// Ends a process started in its own process group (`process_group(0)`), with everything
 /// it started.
 pub fn kill_group(child: &mut Child) {
@@ -130,7 +150,7 @@ pub fn wait_limited(
     let status = loop {
         match child.try_wait() {
             Ok(Some(st)) => break Some(st),
-            Ok(None) if limit.is_some_and(|l| start.elapsed() > l) => {
+            Ok(None) if interrupted() || limit.is_some_and(|l| start.elapsed() > l) => {
                 kill_group(child);
                 let _ = child.wait();
                 break None;
@@ -228,6 +248,9 @@ pub fn run(
     // A limit too large to represent (or not a number) means no limit.
     let limit = timeout.and_then(|t| Duration::try_from_secs_f64(t).ok());
     let (status, secs) = wait_limited(&mut child, start, limit);
+    if interrupted() {
+        return Err(PlanError::Interrupted);
+    }
     let Some(status) = status else {
         return Err(PlanError::Timeout {
             secs,

@@ -43,10 +43,9 @@ pub fn write_all(files: &[(PathBuf, &str)], inputs: &[PathBuf]) -> Result<(), Di
         .with_help("check that the folder exists and is writable; nothing was replaced")
     };
     for (p, text) in files {
-        let name = p.file_name().map_or_else(
-            || "out".to_string(),
-            |n| n.to_string_lossy().into_owned(),
-        );
+        let name = p
+            .file_name()
+            .map_or_else(|| "out".to_string(), |n| n.to_string_lossy().into_owned());
         let tmp = p.with_file_name(format!(".{name}.castl-{}.tmp", std::process::id()));
         if let Err(e) = std::fs::write(&tmp, text) {
             return Err(fail(&temps, p, e));
