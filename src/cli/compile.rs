@@ -1,6 +1,6 @@
 //! `castl compile --target smtlib`: the planning encoding as SMT-LIB 2.6 text.
 
-use super::{Session, TaskArgs, finish, prepare};
+use super::{Session, TaskArgs, prepare};
 use crate::back::smtlib::TextOutlet;
 use crate::encode::Encoder;
 use std::path::Path;
@@ -32,7 +32,24 @@ pub fn run_smtlib(t: &TaskArgs, opts: Options, output: Option<&Path>) -> u8 {
         },
         opts.horizon
     );
-    let mut e = Encoder::new(&p.grounded, TextOutlet::new(&title));
+    // Streamed: a long horizon never sits in memory whole. To a file through a temporary,
+    // renamed into place at the end.
+    let (sink, pending): (Box<dyn std::io::Write>, _) = match output {
+        Some(path) => {
+            let inputs = s.paths.clone();
+            match crate::pipeline::output::create(path, &inputs) {
+                Ok((f, pending)) => (Box::new(std::io::BufWriter::new(f)), Some(pending)),
+                Err(d) => {
+                    s.diags.push(*d);
+                    s.print_diagnostics();
+                    return super::EXIT_BAD_INPUT;
+                }
+            }
+        }
+        None => (Box::new(std::io::BufWriter::new(std::io::stdout())), None),
+    };
+    s.print_diagnostics();
+    let mut e = Encoder::new(&p.grounded, TextOutlet::streaming(&title, sink));
     if opts.incremental {
         for h in 0..=opts.horizon {
             e.check(h);
@@ -40,8 +57,24 @@ pub fn run_smtlib(t: &TaskArgs, opts: Options, output: Option<&Path>) -> u8 {
     } else {
         e.check(opts.horizon);
     }
-    let text = std::mem::take(&mut e.out.text);
-    finish(s, output, &text)
+    let written = e.out.finish();
+    drop(e);
+    match (written, pending) {
+        (Err(e), _) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(141),
+        (Err(e), _) => {
+            errln!("error[E0901]: cannot write the SMT-LIB text: {e}");
+            super::EXIT_BAD_INPUT
+        }
+        (Ok(()), Some(pending)) => match pending.commit() {
+            Ok(()) => super::EXIT_OK,
+            Err(d) => {
+                s.diags.push(*d);
+                s.print_diagnostics();
+                super::EXIT_BAD_INPUT
+            }
+        },
+        (Ok(()), None) => super::EXIT_OK,
+    }
 }
 
 /// The task with its constraints compiled away, or the diagnostics of what cannot be.

@@ -163,9 +163,33 @@ impl TaskArgs {
 /// Loads, checks and grounds a task; on a mistake prints the diagnostics and gives the exit
 /// code.
 pub(crate) fn prepare(s: &mut Session, t: &TaskArgs) -> Result<crate::pipeline::Prepared, u8> {
-    crate::pipeline::prepare(s, &t.inputs()).ok_or_else(|| {
-        s.print_diagnostics();
-        EXIT_BAD_INPUT
+    prepare_until(s, t, None)
+}
+
+/// [`prepare`] with grounding stopped at a deadline: then "no plan found" and exit 1, as when
+/// the search runs out of time.
+pub(crate) fn prepare_until(
+    s: &mut Session,
+    t: &TaskArgs,
+    deadline: Option<std::time::Instant>,
+) -> Result<crate::pipeline::Prepared, u8> {
+    let limits = crate::pipeline::Limits {
+        deadline,
+        ..Default::default()
+    };
+    crate::pipeline::prepare_with(s, &t.inputs(), limits).ok_or_else(|| {
+        let timed_out = s
+            .diags
+            .sorted()
+            .iter()
+            .any(|d| d.code == diag::codes::TIME_LIMIT);
+        if timed_out {
+            errln!("no plan found: the time limit ran out while grounding (before any horizon)");
+            EXIT_NEGATIVE
+        } else {
+            s.print_diagnostics();
+            EXIT_BAD_INPUT
+        }
     })
 }
 
@@ -651,7 +675,7 @@ pub fn write_files(files: &[(PathBuf, &str)], session: &mut Session) -> bool {
     match crate::pipeline::output::write_all(files, &inputs) {
         Ok(()) => true,
         Err(d) => {
-            session.diags.push(d);
+            session.diags.push(*d);
             false
         }
     }

@@ -25,7 +25,8 @@ pub struct SolveOptions {
 
 pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
     let mut s = Session::new();
-    let p = match super::prepare(&mut s, t) {
+    let deadline = solve::Options::deadline_in(opts.timeout);
+    let p = match super::prepare_until(&mut s, t, deadline) {
         Ok(p) => p,
         Err(code) => return code,
     };
@@ -37,7 +38,7 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
         },
         symmetry: opts.symmetry,
         max_horizon: opts.max_horizon,
-        deadline: solve::Options::deadline_in(opts.timeout),
+        deadline,
     };
     let bad = solve::unsupported(&p.spec, &p.grounded, &search);
     if !bad.is_empty() {

@@ -44,6 +44,7 @@ codes! {
     DUPLICATE_SECTION = "E0007": "a section given twice";
     NO_DEFINE = "E0008": "a file without a domain or problem, or with one too many";
     UNSUPPORTED = "E0010": "a PDDL feature castl parses but does not support (durative actions, numeric conditions)";
+    TOO_LARGE = "E0011": "a task too large to ground within castl's work budget (too many objects, parameters or nested quantifiers)";
     // Meaning.
     UNDEFINED_TYPE = "E0101": "a type that is not declared";
     UNDEFINED_PREDICATE = "E0102": "a predicate that is not declared";
@@ -78,4 +79,5 @@ codes! {
     // Input and output.
     IO = "E0901": "a file that cannot be read or written";
     NO_BACKEND = "E0902": "a solver backend this build of castl does not have";
+    TIME_LIMIT = "E0903": "the time limit (--timeout) ran out before the search began";
 }

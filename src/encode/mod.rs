@@ -60,6 +60,9 @@ pub struct Encoder<'g, O: Outlet> {
     /// follow empty steps, so that state i is the state after i actions, as the validator
     /// reads it. Other constraints do not see repeated states, and get no such clauses.
     counts_steps: bool,
+    /// The deadline of `new_until`, checked while a step is encoded, and whether it passed.
+    deadline: Option<std::time::Instant>,
+    expired: bool,
     /// Per step, "some action is taken at t" (only with `counts_steps`).
     busy: Vec<Var>,
     /// Pairs of fluents no reachable state holds together, asserted at every state.
@@ -99,6 +102,17 @@ impl<O: Outlet> std::fmt::Debug for Encoder<'_, O> {
 impl<'g, O: Outlet> Encoder<'g, O> {
     /// Starts an encoding: state 0 with the initial state, and the constraints' literals.
     pub fn new(g: &'g Grounded, out: O) -> Self {
+        Self::new_until(g, out, None)
+    }
+
+    /// Whether encoding stopped at the deadline given to [`Encoder::new_until`] (a step left
+    /// half-encoded: check nothing more).
+    pub fn expired(&self) -> bool {
+        self.expired
+    }
+
+    /// The same, with the mutex analysis stopped at `deadline` (then with no invariants).
+    pub fn new_until(g: &'g Grounded, out: O, deadline: Option<std::time::Instant>) -> Self {
         let mut e = Encoder {
             g,
             out,
@@ -123,7 +137,9 @@ impl<'g, O: Outlet> Encoder<'g, O> {
                 .iter()
                 .any(|c| !c.soft && c.parts.iter().any(|p| p.counts_steps())),
             busy: Vec::new(),
-            mutexes: crate::ground::mutex::mutexes(g),
+            deadline,
+            expired: false,
+            mutexes: crate::ground::mutex::mutexes_until(g, deadline),
             symmetry: Vec::new(),
             classes: Vec::new(),
             symmetry_vars: Vec::new(),
@@ -282,6 +298,14 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         let mut add_causes: Vec<Vec<Expr>> = vec![Vec::new(); nf];
         let mut del_causes: Vec<Vec<Expr>> = vec![Vec::new(); nf];
         for (ai, a) in self.g.actions.iter().enumerate() {
+            if ai % 65_536 == 65_535
+                && self
+                    .deadline
+                    .is_some_and(|d| std::time::Instant::now() >= d)
+            {
+                self.expired = true;
+                return;
+            }
             let av = Expr::Var(acts[ai]);
             let pre = self.at(&a.pre, t);
             self.assert(&Expr::implies(av.clone(), pre));

@@ -53,6 +53,11 @@ struct Grounder<'a> {
     index: AtomMap,
     /// A reusable atom for lookups, so that reading an atom allocates nothing.
     scratch: std::cell::RefCell<GroundAtom>,
+    limits: Limits,
+    /// Work spent so far, why grounding stopped (if it did), and what was being ground.
+    work: std::cell::Cell<u64>,
+    stopped: std::cell::Cell<Option<Stop>>,
+    at: std::cell::Cell<Option<crate::diag::Span>>,
 }
 
 fn mark_changed(e: &Effect, s: &mut [bool]) {
@@ -65,10 +70,82 @@ fn mark_changed(e: &Effect, s: &mut [bool]) {
 }
 
 /// Grounds a task and its spec. Features the encoders cannot express are errors here.
+/// What grounding may spend: a deadline, and a budget of work (bindings tried, bindings
+/// and actions made), beyond which the task is "too large" (a located error, never an
+/// out-of-memory abort).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Limits {
+    pub deadline: Option<std::time::Instant>,
+    pub max_work: u64,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        // About a minute of grounding and a few GB at most; the 500-block task takes 2% of it.
+        Limits {
+            deadline: None,
+            max_work: 400_000_000,
+        }
+    }
+}
+
+/// Why grounding stopped early.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Stop {
+    Deadline,
+    TooLarge,
+}
+
+fn stopped_diagnostic(stop: Stop, at: Option<crate::diag::Span>, work: u64) -> Diagnostic {
+    let (code, msg, label, help) = match stop {
+        Stop::Deadline => (
+            codes::TIME_LIMIT,
+            "the time limit ran out while grounding".to_string(),
+            "grounding this",
+            "give more time (--timeout), or a smaller task".to_string(),
+        ),
+        Stop::TooLarge => (
+            codes::TOO_LARGE,
+            format!("this task is too large to ground: more than {work} bindings"),
+            "expanding this",
+            "fewer objects, fewer parameters per action, or fewer nested quantifiers".to_string(),
+        ),
+    };
+    match at {
+        Some(sp) => Diagnostic::error(code, sp, msg).with_label(label),
+        None => Diagnostic::error_nowhere(code, msg),
+    }
+    .with_help(help)
+}
+
+/// Grounds a task and its spec with the default limits (no deadline).
 pub fn ground(
     task: &Task,
     spec: Option<&Spec>,
     scene: &Scene,
+    diags: &mut Diagnostics,
+) -> Option<Grounded> {
+    ground_with(task, spec, scene, Limits::default(), diags)
+}
+
+/// Grounds a task and its spec within `limits`. A deadline that passes is an E0903, a
+/// budget exceeded an E0011 at what was being ground (an action schema, the goal, a
+/// constraint).
+pub fn ground_with(
+    task: &Task,
+    spec: Option<&Spec>,
+    scene: &Scene,
+    limits: Limits,
+    diags: &mut Diagnostics,
+) -> Option<Grounded> {
+    ground_inner(task, spec, scene, limits, diags)
+}
+
+fn ground_inner(
+    task: &Task,
+    spec: Option<&Spec>,
+    scene: &Scene,
+    limits: Limits,
     diags: &mut Diagnostics,
 ) -> Option<Grounded> {
     if !task.domain.derived.is_empty() {
@@ -86,6 +163,7 @@ pub fn ground(
         return None;
     }
     let (mut c, distinct) = Grounder::new(task, scene);
+    c.limits = limits;
     for a in &task.domain.actions {
         for p in a.params.iter().chain(&a.vars) {
             c.objects(&p.ty);
@@ -149,6 +227,9 @@ pub fn ground(
     }
     let mut args: Vec<ObjId> = Vec::new();
     while next < r.queue.len() {
+        if c.stopped.get().is_some() {
+            break;
+        }
         let pred = r.queue[next].pred;
         args.clear();
         args.extend_from_slice(&r.queue[next].args);
@@ -243,6 +324,10 @@ pub fn ground(
     let mut actions = Vec::new();
     actions.reserve_exact(orders.iter().map(Vec::len).sum());
     for (ai, a) in task.domain.actions.iter().enumerate() {
+        c.at.set(task.domain.spans.actions.get(ai).copied());
+        if c.stopped.get().is_some() {
+            break;
+        }
         let params = &params[ai];
         for &i in &orders[ai] {
             let b = bindings[ai].get(i as usize).to_vec();
@@ -302,6 +387,7 @@ pub fn ground(
     );
 
     // Goal and constraints.
+    c.at.set(task.problem.spans.goal);
     let goal = c.formula(&task.problem.goal, &Vec::new());
     let mut constraints = Vec::new();
     if let Some(spec) = spec {
@@ -311,6 +397,7 @@ pub fn ground(
                 .clone()
                 .unwrap_or_else(|| format!("constraint-{}", i + 1));
             let mut parts = Vec::new();
+            c.at.set(sc.loc.0);
             for env in c.prefix(&sc.prefix) {
                 parts.push(c.kind(&sc.body, &env, &actions));
             }
@@ -323,6 +410,10 @@ pub fn ground(
                 });
             }
         }
+    }
+    if let Some(stop) = c.stopped.get() {
+        diags.push(stopped_diagnostic(stop, c.at.get(), c.work.get()));
+        return None;
     }
     let stats = Stats {
         fluents: fluents.len(),
@@ -374,6 +465,10 @@ impl<'a> Grounder<'a> {
                 pred: crate::ir::PredId(0),
                 args: Vec::new(),
             }),
+            limits: Limits::default(),
+            work: std::cell::Cell::new(0),
+            stopped: std::cell::Cell::new(None),
+            at: std::cell::Cell::new(None),
         };
         (c, distinct)
     }
@@ -400,6 +495,31 @@ impl<'a> Grounder<'a> {
         }
     }
 
+    /// Spends `n` units of work; false once grounding must stop (the budget is spent or the
+    /// deadline, checked every few thousand units, has passed).
+    fn tick(&self, n: u64) -> bool {
+        if self.stopped.get().is_some() {
+            return false;
+        }
+        let before = self.work.get();
+        let now = before.saturating_add(n);
+        self.work.set(now);
+        if now > self.limits.max_work {
+            self.stopped.set(Some(Stop::TooLarge));
+            return false;
+        }
+        if before >> 12 != now >> 12
+            && self
+                .limits
+                .deadline
+                .is_some_and(|d| std::time::Instant::now() >= d)
+        {
+            self.stopped.set(Some(Stop::Deadline));
+            return false;
+        }
+        true
+    }
+
     fn bindings<'s>(
         &mut self,
         ps: &'s [Param],
@@ -408,6 +528,13 @@ impl<'a> Grounder<'a> {
         let mut out = vec![env.to_vec()];
         for p in ps {
             let objs = self.objects(&p.ty);
+            // Each binding costs its width: the budget bounds memory as well as time.
+            let cost = (out.len() as u64)
+                .saturating_mul(objs.len() as u64)
+                .saturating_mul(env.len() as u64 + ps.len() as u64 + 1);
+            if !self.tick(cost) {
+                return Vec::new();
+            }
             out = out
                 .into_iter()
                 .flat_map(|b| {

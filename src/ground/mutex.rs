@@ -48,6 +48,15 @@ impl Pairs {
 
 /// The mutex pairs (p < q) of a ground task, sorted; empty above [`MAX_FLUENTS`].
 pub fn mutexes(g: &Grounded) -> Vec<(FluentId, FluentId)> {
+    mutexes_until(g, None)
+}
+
+/// The same, stopping at `deadline` with none at all: a fixpoint cut short would claim
+/// pairs unreachable that are not, and no invariant is always sound.
+pub fn mutexes_until(
+    g: &Grounded,
+    deadline: Option<std::time::Instant>,
+) -> Vec<(FluentId, FluentId)> {
     let n = g.fluents.len();
     if n > MAX_FLUENTS || n == 0 {
         return Vec::new();
@@ -90,6 +99,9 @@ pub fn mutexes(g: &Grounded) -> Vec<(FluentId, FluentId)> {
     let mut changed = true;
     while changed {
         changed = false;
+        if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            return Vec::new();
+        }
         for a in &acts {
             let ok = a
                 .pre

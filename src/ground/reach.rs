@@ -170,6 +170,10 @@ pub(super) struct Reach {
     pub(super) bindings: Vec<BindingTable>,
 }
 
+/// The work a ground action is charged (see `Limits`): with the default budget, at most
+/// two million ground actions.
+const ACTION_COST: u64 = 200;
+
 impl Grounder<'_> {
     /// The bindings of schema `ai` with `fixed` fixed (found into `out`, a scratch of the
     /// schema's width), each recorded in `r`.
@@ -183,6 +187,7 @@ impl Grounder<'_> {
         r: &mut Reach,
     ) {
         out.clear();
+        self.at.set(self.task.domain.spans.actions.get(ai).copied());
         self.enumerate(sc, fixed, &r.atoms, out);
         for i in 0..out.len {
             self.discover(ai, out.get(i), tpl, r);
@@ -198,6 +203,11 @@ impl Grounder<'_> {
         r: &mut Reach,
     ) {
         if !r.found[ai].insert(b) {
+            return;
+        }
+        // A ground action costs about what it will take in memory, so the budget caps the
+        // task at a few million actions.
+        if !self.tick(ACTION_COST) {
             return;
         }
         if let Some(t) = tpl {
@@ -279,6 +289,9 @@ impl Grounder<'_> {
             Some(x) => x,
             None => &sc.domains[i],
         };
+        if !self.tick(domain.len() as u64) {
+            return;
+        }
         for &o in domain {
             cur.push(o);
             let ok = sc.at_level[i]

@@ -17,6 +17,7 @@ pub mod summary;
 use crate::check::{self, ConstraintReport};
 use crate::diag::{self, Diagnostic, Diagnostics, FileId, SourceMap, codes};
 use crate::front::{pddl, scene, spec};
+pub use crate::ground::Limits;
 use crate::ground::{Grounded, ground};
 use crate::ir::plan::Plan;
 use crate::ir::scene::Scene;
@@ -261,6 +262,16 @@ impl Prepared {
 /// Loads, checks and grounds a task (a problem is required). `None` on any error, which is
 /// in `src.diags`.
 pub fn prepare(src: &mut Sources, inputs: &TaskInputs) -> Option<Prepared> {
+    prepare_with(src, inputs, crate::ground::Limits::default())
+}
+
+/// [`prepare`] within grounding limits (a deadline, a work budget): a deadline that passes
+/// is an E0903 in `src.diags`.
+pub fn prepare_with(
+    src: &mut Sources,
+    inputs: &TaskInputs,
+    limits: crate::ground::Limits,
+) -> Option<Prepared> {
     let checked = check(src, inputs);
     if src.diags.has_errors() {
         return None;
@@ -269,7 +280,14 @@ pub fn prepare(src: &mut Sources, inputs: &TaskInputs) -> Option<Prepared> {
     let spec = checked.spec.unwrap_or(Spec {
         constraints: vec![],
     });
-    ground_task(src, task, spec, checked.scene)
+    let grounded =
+        crate::ground::ground_with(&task, Some(&spec), &checked.scene, limits, &mut src.diags)?;
+    Some(Prepared {
+        task,
+        spec,
+        scene: checked.scene,
+        grounded,
+    })
 }
 
 /// The task of a check that read exactly one domain and one problem; otherwise an E0008

@@ -17,30 +17,34 @@ fn same_file(a: &Path, b: &Path) -> bool {
 }
 
 /// Writes every `(path, text)`, all or none; refuses a path that is one of `inputs`.
-pub fn write_all(files: &[(PathBuf, &str)], inputs: &[PathBuf]) -> Result<(), Diagnostic> {
+pub fn write_all(files: &[(PathBuf, &str)], inputs: &[PathBuf]) -> Result<(), Box<Diagnostic>> {
     for (p, _) in files {
         if let Some(i) = inputs.iter().find(|i| same_file(p, i)) {
-            return Err(Diagnostic::error_nowhere(
-                codes::IO,
-                format!(
-                    "refusing to write `{}`: it is the input `{}`",
-                    display_path(p),
-                    display_path(i)
-                ),
-            )
-            .with_help("write the output somewhere else (-o)"));
+            return Err(Box::new(
+                Diagnostic::error_nowhere(
+                    codes::IO,
+                    format!(
+                        "refusing to write `{}`: it is the input `{}`",
+                        display_path(p),
+                        display_path(i)
+                    ),
+                )
+                .with_help("write the output somewhere else (-o)"),
+            ));
         }
     }
     let mut temps: Vec<PathBuf> = Vec::new();
-    let fail = |temps: &[PathBuf], p: &Path, e: std::io::Error| {
+    let fail = |temps: &[PathBuf], p: &Path, e: std::io::Error| -> Box<Diagnostic> {
         for t in temps {
             let _ = std::fs::remove_file(t);
         }
-        Diagnostic::error_nowhere(
-            codes::IO,
-            format!("cannot write `{}`: {e}", display_path(p)),
+        Box::new(
+            Diagnostic::error_nowhere(
+                codes::IO,
+                format!("cannot write `{}`: {e}", display_path(p)),
+            )
+            .with_help("check that the folder exists and is writable; nothing was replaced"),
         )
-        .with_help("check that the folder exists and is writable; nothing was replaced")
     };
     for (p, text) in files {
         let name = p
@@ -58,4 +62,73 @@ pub fn write_all(files: &[(PathBuf, &str)], inputs: &[PathBuf]) -> Result<(), Di
         }
     }
     Ok(())
+}
+
+/// A file being written through a temporary beside it, renamed into place by
+/// [`Pending::commit`]; dropped uncommitted, the temporary is removed.
+#[derive(Debug)]
+pub struct Pending {
+    tmp: PathBuf,
+    path: PathBuf,
+    done: bool,
+}
+
+/// Opens a temporary for `path` (refused when `path` is one of `inputs`).
+pub fn create(
+    path: &Path,
+    inputs: &[PathBuf],
+) -> Result<(std::fs::File, Pending), Box<Diagnostic>> {
+    if let Some(i) = inputs.iter().find(|i| same_file(path, i)) {
+        return Err(Box::new(
+            Diagnostic::error_nowhere(
+                codes::IO,
+                format!(
+                    "refusing to write `{}`: it is the input `{}`",
+                    display_path(path),
+                    display_path(i)
+                ),
+            )
+            .with_help("write the output somewhere else (-o)"),
+        ));
+    }
+    let name = path
+        .file_name()
+        .map_or_else(|| "out".to_string(), |n| n.to_string_lossy().into_owned());
+    let tmp = path.with_file_name(format!(".{name}.castl-{}.tmp", std::process::id()));
+    match std::fs::File::create(&tmp) {
+        Ok(f) => Ok((
+            f,
+            Pending {
+                tmp,
+                path: path.to_path_buf(),
+                done: false,
+            },
+        )),
+        Err(e) => Err(Box::new(Diagnostic::error_nowhere(
+            codes::IO,
+            format!("cannot write `{}`: {e}", display_path(path)),
+        ))),
+    }
+}
+
+impl Pending {
+    /// Moves the finished file into place.
+    pub fn commit(mut self) -> Result<(), Box<Diagnostic>> {
+        self.done = true;
+        std::fs::rename(&self.tmp, &self.path).map_err(|e| {
+            let _ = std::fs::remove_file(&self.tmp);
+            Box::new(Diagnostic::error_nowhere(
+                codes::IO,
+                format!("cannot write `{}`: {e}", display_path(&self.path)),
+            ))
+        })
+    }
+}
+
+impl Drop for Pending {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }

@@ -170,7 +170,7 @@ impl<'g, O: Outlet> Search<'g, O> {
     /// sequential plans, the LM-cut bound (a partial bound at the deadline).
     pub fn new(g: &'g Grounded, outlet: O, opts: &Options, on: &mut dyn FnMut(Event)) -> Self {
         let start = Instant::now();
-        let mut e = Encoder::new(g, outlet);
+        let mut e = Encoder::new_until(g, outlet, opts.deadline);
         e.set_semantics(opts.semantics);
         let classes = if opts.symmetry {
             crate::ground::symmetry::classes(g)
@@ -232,8 +232,13 @@ impl<'g, O: Outlet> Search<'g, O> {
                     };
                 }
                 self.encoder.add_step();
+                if self.encoder.expired() {
+                    return Outcome::Timeout {
+                        reached: h.saturating_sub(1),
+                    };
+                }
             }
-            if self.expired() {
+            if self.expired() || self.encoder.expired() {
                 return Outcome::Timeout {
                     reached: h.saturating_sub(1),
                 };

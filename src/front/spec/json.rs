@@ -728,11 +728,19 @@ fn value_end(b: &[u8], p: usize) -> Option<usize> {
     }
 }
 
+/// A key given twice in one object: the byte ranges of both, quotes included.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct DuplicateKey {
+    pub first: (usize, usize),
+    pub again: (usize, usize),
+    pub key: String,
+}
+
 /// The first key given twice in one JSON object: the byte ranges of its first and its
 /// second occurrence (quotes included), and the key. serde_json keeps the last silently; an
 /// LLM that writes a key twice means something, so castl refuses to guess. Iterative, so any
 /// nesting is safe; keys compare by their text as written.
-pub fn duplicate_key(text: &str) -> Option<((usize, usize), (usize, usize), String)> {
+pub fn duplicate_key(text: &str) -> Option<DuplicateKey> {
     enum Frame<'t> {
         Object {
             keys: rustc_hash::FxHashMap<&'t str, (usize, usize)>,
@@ -773,7 +781,11 @@ pub fn duplicate_key(text: &str) -> Option<((usize, usize), (usize, usize), Stri
                         *want_key = false;
                         let key = text.get(start + 1..end.saturating_sub(1)).unwrap_or("");
                         if let Some(&first) = keys.get(key) {
-                            return Some((first, (start, end), key.to_string()));
+                            return Some(DuplicateKey {
+                                first,
+                                again: (start, end),
+                                key: key.to_string(),
+                            });
                         }
                         keys.insert(key, (start, end));
                     }
@@ -792,7 +804,7 @@ pub(crate) fn duplicate_key_error(
     text: &str,
     code: crate::diag::Code,
 ) -> Option<Diagnostic> {
-    let (first, again, key) = duplicate_key(text)?;
+    let DuplicateKey { first, again, key } = duplicate_key(text)?;
     Some(
         Diagnostic::error(
             code,
