@@ -532,3 +532,267 @@ fn more_than_one_problem_is_a_located_error_for_every_command() {
     assert!(src.diags.has_errors());
     let _ = P01;
 }
+
+// 8. Duplicate JSON keys were last-wins without a word.
+
+#[test]
+fn a_json_key_given_twice_is_an_error_in_specs_and_scenes() {
+    let d = scratch("dup");
+    let s = write(
+        &d,
+        "dup.json",
+        r#"{"constraints": [{"label": "keep-a-off-b", "never": {"atom": ["on","a","b"]}}], "constraints": []}"#,
+    );
+    let o = castl(&["check", BW, P04, "--spec", &s]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("E0202")
+            && e.contains("`constraints` is given twice")
+            && e.contains("dup.json:1:81"),
+        "{e}"
+    );
+    let sc = write(
+        &d,
+        "scene.json",
+        r#"{"objects": {"a": {"color": "red", "color": "blue"}}}"#,
+    );
+    let o = castl(&["check", BW, P04, "--scene", &sc]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("E0206") && e.contains("`color` is given twice"),
+        "{e}"
+    );
+    // The same key in two objects is fine.
+    let ok = write(
+        &d,
+        "ok.json",
+        r#"{"objects": {"a": {"color": "red"}, "b": {"color": "blue"}}}"#,
+    );
+    let o = castl(&["check", BW, P04, "--scene", &ok]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+// 9. File kinds guessed from the text; BOMs and CR-only line endings.
+
+#[test]
+fn boms_and_cr_only_line_endings_read_as_editors_read_them() {
+    let d = scratch("cr");
+    let domain = std::fs::read_to_string(repo().join(BW)).expect("domain");
+    let cr = write(&d, "cr.pddl", &domain.replace('\n', "\r"));
+    let bom = write(&d, "bom.pddl", &format!("\u{feff}{domain}"));
+    for f in [&cr, &bom] {
+        let o = castl(&["fmt", f]);
+        assert_eq!(o.status.code(), Some(0), "{f}: {}", stderr(&o));
+        assert!(String::from_utf8_lossy(&o.stdout).starts_with("(define (domain blocks)"));
+    }
+    // A mistake in a CR-only file is placed on its own line.
+    let broken = write(
+        &d,
+        "broken.pddl",
+        &domain
+            .replace('\n', "\r")
+            .replace("(holding ?x)\r", "(holdin ?x)\r"),
+    );
+    let o = castl(&["check", &broken]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(!e.contains("broken.pddl:1:"), "every error on line 1: {e}");
+    // Plans with a BOM, CR-only or CRLF endings.
+    for (name, text) in [
+        ("bom.plan", "\u{feff}(pick-up b)\n(stack b a)\n"),
+        ("cr.plan", "(pick-up b)\r(stack b a)\r"),
+        ("crlf.plan", "(pick-up b)\r\n(stack b a)\r\n"),
+    ] {
+        let p = write(&d, name, text);
+        let o = castl(&["validate", BW, P01, &p, "--format", "json"]);
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(out.contains("\"steps\": 2"), "{name}: {out} {}", stderr(&o));
+        let bad = write(&d, name, &text.replace("(stack b a)", "(fly b a)"));
+        let o = castl(&["validate", BW, P01, &bad]);
+        assert!(
+            stderr(&o).contains(&format!("{name}:2:")),
+            "{name}: {}",
+            stderr(&o)
+        );
+    }
+}
+
+// 10. `-o` naming an input overwrote it; two outputs were not all-or-none.
+
+#[test]
+fn no_output_overwrites_an_input_and_outputs_are_all_or_none() {
+    let d = scratch("lost");
+    let dom = write(
+        &d,
+        "domain.pddl",
+        &std::fs::read_to_string(repo().join(BW)).expect("d"),
+    );
+    let prob = write(
+        &d,
+        "problem.pddl",
+        &std::fs::read_to_string(repo().join(P04)).expect("p"),
+    );
+    let spec = write(&d, "s.spec", "never on(a, b)\n");
+    let alias = d.join("alias.pddl");
+    let _ = std::fs::remove_file(&alias);
+    std::os::unix::fs::symlink(&prob, &alias).expect("symlink");
+    let before: Vec<String> = [&dom, &prob, &spec]
+        .iter()
+        .map(|p| std::fs::read_to_string(p).expect("read"))
+        .collect();
+    let dir = d.to_string_lossy().into_owned();
+    let alias = alias.to_string_lossy().into_owned();
+    for cmd in [
+        vec!["solve", &dom, &prob, "-o", &prob],
+        vec!["solve", &dom, &prob, "--spec", &spec, "-o", &spec],
+        vec![
+            "compile",
+            &dom,
+            &prob,
+            "--target",
+            "smtlib",
+            "--horizon",
+            "2",
+            "-o",
+            &dom,
+        ],
+        vec!["compile", &dom, &prob, "--target", "pddl", "-o", &dir],
+        vec!["compile", &dom, &prob, "--target", "pddl3", "-o", &dir],
+        vec!["fmt", &alias, "--domain", &dom, "-o", &prob],
+    ] {
+        let o = castl(&cmd);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{cmd:?}: {e}");
+        assert!(e.contains("refusing to write"), "{cmd:?}: {e}");
+    }
+    let after: Vec<String> = [&dom, &prob, &spec]
+        .iter()
+        .map(|p| std::fs::read_to_string(p).expect("read"))
+        .collect();
+    assert_eq!(before, after, "an input changed");
+    // problem.pddl unwritable (a directory there): domain.pddl is not replaced either.
+    let out = scratch("pair");
+    std::fs::write(out.join("domain.pddl"), "old").expect("w");
+    std::fs::create_dir_all(out.join("problem.pddl")).expect("dir");
+    let o = castl(&[
+        "compile",
+        BW,
+        P04,
+        "--target",
+        "pddl",
+        "-o",
+        &out.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read_to_string(out.join("domain.pddl")).expect("r"),
+        "old"
+    );
+    let leftovers = std::fs::read_dir(&out).expect("ls").count();
+    assert_eq!(leftovers, 2, "a temporary file was left behind");
+}
+
+// 11. SIGINT/SIGTERM to `castl plan` left the planner running and its directory behind.
+
+#[test]
+fn a_signal_stops_the_planner_and_removes_the_directory() {
+    let marker = format!("sleep 30.{}", std::process::id());
+    let dirs = || {
+        std::fs::read_dir(std::env::temp_dir())
+            .map(|rd| {
+                rd.flatten()
+                    .filter(|e| e.file_name().to_string_lossy().starts_with("castl-plan-"))
+                    .count()
+            })
+            .unwrap_or(0)
+    };
+    let before = dirs();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_castl"))
+        .current_dir(repo())
+        .args(["plan", BW, P01, "--planner", &marker])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    // Wait until the planner runs.
+    let running = || {
+        Command::new("pgrep")
+            .args(["-f", &marker])
+            .output()
+            .is_ok_and(|o| !o.stdout.is_empty())
+    };
+    let t0 = std::time::Instant::now();
+    while !running() && t0.elapsed().as_secs() < 20 {
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    assert!(running(), "the planner never started");
+    let _ = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status();
+    let status = child.wait().expect("wait");
+    assert_eq!(status.code(), Some(130));
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    assert!(!running(), "the planner outlived castl");
+    assert!(dirs() <= before, "the temporary directory was left behind");
+}
+
+// 12. Work without bounds: the deadline holds while grounding, and too large is an error.
+
+#[test]
+fn grounding_keeps_the_deadline_and_a_budget() {
+    let d = scratch("work");
+    // Ten nested `exists` over five blocks, as in the reproducer.
+    let mut goal = "(on a e)".to_string();
+    for i in 0..10 {
+        goal = format!("(exists (?v{i} - block) {goal})");
+    }
+    let p = write(
+        &d,
+        "ex10.pddl",
+        &format!(
+            "(define (problem deep) (:domain blocks) (:objects b e a c d - block)\n(:init (clear d) (clear c) (ontable d) (ontable a) (on c e) (on e b) (on b a) (handempty))\n(:goal (and {goal} (on a e))))\n"
+        ),
+    );
+    let t0 = std::time::Instant::now();
+    let o = castl(&["solve", BW, &p, "--timeout", "2"]);
+    let secs = t0.elapsed().as_secs_f64();
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("time limit"), "{}", stderr(&o));
+    // Generous: the machine may be loaded; the point is that it stops, not how fast.
+    assert!(secs < 20.0, "took {secs:.1} s under --timeout 2");
+    // A 4-ary action over 40 objects: 2.5 million groundings of each schema.
+    let objs: Vec<String> = (0..40).map(|i| format!("o{i}")).collect();
+    let dom = write(
+        &d,
+        "d4.pddl",
+        "(define (domain four) (:requirements :strips)\n (:predicates (r ?a ?b ?c ?d) (mark ?a) (done))\n (:action link :parameters (?a ?b ?c ?d) :precondition (and (mark ?a) (mark ?b) (mark ?c) (mark ?d)) :effect (r ?a ?b ?c ?d))\n (:action finish :parameters (?a ?b ?c ?d) :precondition (r ?a ?b ?c ?d) :effect (done)))\n",
+    );
+    let prob = write(
+        &d,
+        "p4.pddl",
+        &format!(
+            "(define (problem p) (:domain four) (:objects {}) (:init {}) (:goal (done)))\n",
+            objs.join(" "),
+            objs.iter()
+                .map(|o| format!("(mark {o})"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        ),
+    );
+    let o = castl(&[
+        "compile",
+        &dom,
+        &prob,
+        "--target",
+        "smtlib",
+        "--horizon",
+        "1",
+    ]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("E0011") && e.contains("too large") && e.contains("d4.pddl:"),
+        "{e}"
+    );
+}

@@ -324,7 +324,7 @@ fn ground_inner(
     let mut actions = Vec::new();
     actions.reserve_exact(orders.iter().map(Vec::len).sum());
     for (ai, a) in task.domain.actions.iter().enumerate() {
-        c.at.set(task.domain.spans.actions.get(ai).copied());
+        c.focus(task.domain.spans.actions.get(ai).copied());
         if c.stopped.get().is_some() {
             break;
         }
@@ -387,7 +387,7 @@ fn ground_inner(
     );
 
     // Goal and constraints.
-    c.at.set(task.problem.spans.goal);
+    c.focus(task.problem.spans.goal);
     let goal = c.formula(&task.problem.goal, &Vec::new());
     let mut constraints = Vec::new();
     if let Some(spec) = spec {
@@ -397,7 +397,7 @@ fn ground_inner(
                 .clone()
                 .unwrap_or_else(|| format!("constraint-{}", i + 1));
             let mut parts = Vec::new();
-            c.at.set(sc.loc.0);
+            c.focus(sc.loc.0);
             for env in c.prefix(&sc.prefix) {
                 parts.push(c.kind(&sc.body, &env, &actions));
             }
@@ -492,6 +492,13 @@ impl<'a> Grounder<'a> {
                 .find(|(n, _)| n == v)
                 .map(|(_, o)| *o)
                 .unwrap_or_else(|| unreachable!("the checker binds {v}")),
+        }
+    }
+
+    /// Says what is being ground (for the "too large" error), unless grounding stopped.
+    fn focus(&self, at: Option<crate::diag::Span>) {
+        if self.stopped.get().is_none() {
+            self.at.set(at);
         }
     }
 

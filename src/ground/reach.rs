@@ -187,7 +187,7 @@ impl Grounder<'_> {
         r: &mut Reach,
     ) {
         out.clear();
-        self.at.set(self.task.domain.spans.actions.get(ai).copied());
+        self.focus(self.task.domain.spans.actions.get(ai).copied());
         self.enumerate(sc, fixed, &r.atoms, out);
         for i in 0..out.len {
             self.discover(ai, out.get(i), tpl, r);

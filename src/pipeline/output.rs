@@ -56,9 +56,36 @@ pub fn write_all(files: &[(PathBuf, &str)], inputs: &[PathBuf]) -> Result<(), Bo
         }
         temps.push(tmp);
     }
+    // Into place one by one, each old file kept aside until all are in, and put back if a
+    // later one cannot be moved.
+    let mut done: Vec<(&PathBuf, Option<PathBuf>)> = Vec::new();
     for ((p, _), tmp) in files.iter().zip(&temps) {
-        if let Err(e) = std::fs::rename(tmp, p) {
+        let old = p.is_file().then(|| tmp.with_extension("old"));
+        let moved = match &old {
+            Some(o) => std::fs::rename(p, o).and_then(|()| std::fs::rename(tmp, p)),
+            None => std::fs::rename(tmp, p),
+        };
+        if let Err(e) = moved {
+            if let Some(o) = &old {
+                let _ = std::fs::rename(o, p);
+            }
+            for (q, o) in done.into_iter().rev() {
+                match o {
+                    Some(o) => {
+                        let _ = std::fs::rename(o, q);
+                    }
+                    None => {
+                        let _ = std::fs::remove_file(q);
+                    }
+                }
+            }
             return Err(fail(&temps, p, e));
+        }
+        done.push((p, old));
+    }
+    for (_, o) in done {
+        if let Some(o) = o {
+            let _ = std::fs::remove_file(o);
         }
     }
     Ok(())
