@@ -27,10 +27,10 @@ pub fn check_spec(
         vars: Vec::new(),
     };
     let mut out = Vec::new();
-    let mut labels: Vec<(&str, Span)> = Vec::new();
+    let mut labels: std::collections::HashMap<&str, Span> = Default::default();
     for st in &spec.statements {
         if let Some(l) = &st.label {
-            if let Some((_, first)) = labels.iter().find(|(n, _)| *n == l.name) {
+            if let Some(first) = labels.get(l.name.as_str()) {
                 r.diags.push(
                     Diagnostic::error(
                         codes::DUPLICATE,
@@ -42,7 +42,7 @@ pub fn check_spec(
                     .with_help("give each constraint its own label"),
                 );
             } else {
-                labels.push((&l.name, l.span));
+                labels.entry(&l.name).or_insert(l.span);
             }
         }
         let before = r.diags.error_count();

@@ -306,16 +306,19 @@ pub fn lower_domain(define: &Sexp, diags: &mut Diagnostics) -> Option<Domain> {
     let mut constraints = None;
     let mut constraint_spans = Vec::new();
     {
+        // Names seen so far, so that a repeat is found in constant time (80,000 actions).
+        let mut action_index: std::collections::HashMap<String, usize> = Default::default();
         let names = Names::domain_only(&dom);
         let mut r = FormReader::new(names, diags, &mut features);
         for (k, s) in &secs {
             match *k {
                 ":action" => {
                     if let Some((a, name_span)) = read_action(&mut r, s) {
-                        if let Some(i) = actions.iter().position(|b: &Action| b.name == a.name) {
+                        if let Some(&i) = action_index.get(&a.name) {
                             r.err(duplicate("action", &a.name, name_span, action_spans[i]));
                             continue;
                         }
+                        action_index.insert(a.name.clone(), actions.len());
                         actions.push(a);
                         action_spans.push(name_span);
                     }
@@ -383,12 +386,12 @@ fn read_types(dom: &mut Domain, items: &[Sexp], features: &mut Features, diags: 
         dom.spans.types.push(span);
         TypeId(dom.types.len() as u32 - 1)
     };
-    let mut declared_at: Vec<(String, Span)> = Vec::new();
+    let mut declared_at: std::collections::HashMap<String, Span> = Default::default();
     for e in &entries {
         if matches!(e.name.as_str(), "object") {
             continue;
         }
-        if let Some((_, first)) = declared_at.iter().find(|(n, _)| *n == e.name) {
+        if let Some(&first) = declared_at.get(&e.name) {
             // `a - t1 a - t2` declares two parents in some IPC files; the same parent twice is a slip.
             diags.push(
                 Diagnostic::warning(
@@ -397,10 +400,10 @@ fn read_types(dom: &mut Domain, items: &[Sexp], features: &mut Features, diags: 
                     format!("the type `{}` is declared twice", e.name),
                 )
                 .with_label("declared again here")
-                .with_secondary(*first, "first declared here"),
+                .with_secondary(first, "first declared here"),
             );
         } else {
-            declared_at.push((e.name.clone(), e.span));
+            declared_at.entry(e.name.clone()).or_insert(e.span);
         }
         declare(dom, &e.name, e.span);
     }
@@ -469,6 +472,12 @@ fn read_objects(
 ) -> Vec<(Object, Span)> {
     let entries = typed_list(items, AtomKind::Name, diags);
     let mut out: Vec<(Object, Span)> = Vec::new();
+    // Names seen so far and names taken before, found in constant time (80,000 objects).
+    let mut seen: std::collections::HashMap<String, usize> = Default::default();
+    let mut taken: std::collections::HashMap<&str, &Object> = Default::default();
+    for o in dom.constants.iter().chain(earlier) {
+        taken.entry(o.name.as_str()).or_insert(o);
+    }
     let mut fr_diags = Diagnostics::new();
     for e in entries {
         let ty = match &e.ty {
@@ -480,7 +489,7 @@ fn read_objects(
             }
             None => TypeSpec::object(),
         };
-        if let Some((prev, first)) = out.iter().find(|(o, _)| o.name == e.name) {
+        if let Some((prev, first)) = seen.get(&e.name).map(|&i| &out[i]) {
             if prev.ty == ty {
                 diags.push(
                     Diagnostic::warning(
@@ -499,12 +508,7 @@ fn read_objects(
             }
             continue;
         }
-        if let Some(c) = dom
-            .constants
-            .iter()
-            .chain(earlier)
-            .find(|o| o.name == e.name)
-        {
+        if let Some(c) = taken.get(e.name.as_str()) {
             if c.ty == ty || e.ty.is_none() {
                 diags.push(
                     Diagnostic::warning(
@@ -532,6 +536,7 @@ fn read_objects(
             }
             continue;
         }
+        seen.insert(e.name.clone(), out.len());
         out.push((Object { name: e.name, ty }, e.span));
     }
     diags.extend(fr_diags);
