@@ -114,6 +114,19 @@ cargo run --release -- bench compile --python /tmp/up/bin/python"
         #[arg(long)]
         python: Option<String>,
     },
+    /// The front end (`check`) on growing generated inputs: time per item and growth, and
+    /// Fast Downward's translator on the same PDDL.
+    #[command(
+        after_help = "Example:\n  cargo run --release -- bench frontend --python /tmp/fd/bin/python"
+    )]
+    Frontend {
+        /// Runs per size (the median is reported).
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
+        /// A Python interpreter with `pip install up-fast-downward`, to time FD's parser.
+        #[arg(long)]
+        python: Option<String>,
+    },
     /// Validate the corpus's longest plans with castl and with unified-planning's validator.
     #[command(
         after_help = "Example:\n  python3 -m venv /tmp/up && /tmp/up/bin/pip install unified-planning\n  \
@@ -567,6 +580,9 @@ pub fn run(cli: Cli) -> u8 {
             runs,
             python,
         }) => bench::run_ground(&corpus_dir(corpus), runs, python.as_deref()),
+        Command::Bench(BenchCommand::Frontend { runs, python }) => {
+            bench::run_frontend(runs, python.as_deref())
+        }
         Command::Bench(BenchCommand::Compile { corpus, python }) => {
             bench::run_compile(&corpus_dir(corpus), python.as_deref())
         }

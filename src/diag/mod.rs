@@ -54,6 +54,8 @@ pub struct SourceFile {
     pub name: String,
     pub text: String,
     line_starts: Vec<usize>,
+    /// ASCII only: a column is a byte difference (no counting along a long line).
+    ascii: bool,
 }
 
 /// A line/column position, both 1-based; the column counts characters.
@@ -75,9 +77,27 @@ impl SourceFile {
         );
         SourceFile {
             name,
+            ascii: text.is_ascii(),
             text,
             line_starts,
         }
+    }
+
+    /// The byte range of the line holding `offset`, without its line break.
+    pub fn line_span(&self, offset: usize) -> (usize, usize) {
+        let offset = offset.min(self.text.len());
+        let line = self.line_starts.partition_point(|&s| s <= offset) - 1;
+        let start = self.line_starts[line];
+        let mut end = self
+            .line_starts
+            .get(line + 1)
+            .copied()
+            .unwrap_or(self.text.len());
+        let b = self.text.as_bytes();
+        while end > start && (b[end - 1] == b'\n' || b[end - 1] == b'\r') {
+            end -= 1;
+        }
+        (start, end)
     }
 
     /// The 1-based line and character column of a byte offset.
@@ -85,10 +105,13 @@ impl SourceFile {
         let offset = offset.min(self.text.len());
         let line = self.line_starts.partition_point(|&s| s <= offset) - 1;
         let start = self.line_starts[line];
-        let column = self
-            .text
-            .get(start..offset)
-            .map_or(offset - start, |s| s.chars().count());
+        let column = if self.ascii {
+            offset - start
+        } else {
+            self.text
+                .get(start..offset)
+                .map_or(offset - start, |s| s.chars().count())
+        };
         LineCol {
             line: line + 1,
             column: column + 1,
@@ -262,10 +285,11 @@ impl Diagnostics {
     pub fn coalesce(&mut self) {
         const SHOWN: usize = 8;
         let mut out: Vec<(Diagnostic, usize)> = Vec::with_capacity(self.items.len());
+        // The first diagnostic of each (severity, code, message), found in constant time.
+        let mut first: std::collections::HashMap<(bool, Code, String), usize> = Default::default();
         for d in std::mem::take(&mut self.items) {
-            let same = out.iter_mut().find(|(o, _)| {
-                o.severity == d.severity && o.code == d.code && o.message == d.message
-            });
+            let key = (d.severity == Severity::Error, d.code, d.message.clone());
+            let same = first.get(&key).map(|&i| &mut out[i]);
             match (same, d.span) {
                 (Some((first, more)), Some(span)) => {
                     if *more < SHOWN {
@@ -276,7 +300,10 @@ impl Diagnostics {
                     }
                     *more += 1;
                 }
-                _ => out.push((d, 0)),
+                _ => {
+                    first.entry(key).or_insert(out.len());
+                    out.push((d, 0));
+                }
             }
         }
         self.items = out
@@ -315,6 +342,12 @@ pub fn render_text(map: &SourceMap, diags: &Diagnostics, color: bool) -> String 
     let mut out = String::new();
     let styles = term::Styles::default();
     for d in diags.sorted() {
+        // A label on a very long line (a one-line JSON spec, a 2,000-object `:objects` line)
+        // is shown in a window around it: the whole line would drown the message.
+        if touches_long_line(map, d) {
+            out.push_str(&render_windowed(map, d));
+            continue;
+        }
         let cd = to_codespan(d);
         let rendered = if color {
             let mut buf = term::termcolor::Buffer::ansi();
@@ -338,6 +371,100 @@ pub fn render_text(map: &SourceMap, diags: &Diagnostics, color: bool) -> String 
             }
         }
     }
+    out
+}
+
+/// Lines longer than this are shown in a window around each label.
+const LONG_LINE: usize = 300;
+/// Characters shown on each side of a label in such a window.
+const WINDOW: usize = 60;
+
+fn touches_long_line(map: &SourceMap, d: &Diagnostic) -> bool {
+    d.span
+        .into_iter()
+        .chain(d.labels.iter().map(|l| l.span))
+        .any(|s| {
+            let Some(f) = map.files.get(s.file.0 as usize) else {
+                return false;
+            };
+            let (a, b) = f.line_span(s.start as usize);
+            b - a > LONG_LINE
+        })
+}
+
+/// The largest char boundary of `text` at or below `i`.
+fn floor_boundary(text: &str, mut i: usize) -> usize {
+    i = i.min(text.len());
+    while i > 0 && !text.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// A diagnostic in codespan's plain layout, each label's line cut to a window around it.
+fn render_windowed(map: &SourceMap, d: &Diagnostic) -> String {
+    let mut out = format!("{}[{}]: {}\n", severity_word(d.severity), d.code, d.message);
+    let mut labels: Vec<(Span, &str, char)> = Vec::new();
+    if let Some(s) = d.span {
+        labels.push((s, &d.label, '^'));
+    }
+    labels.extend(d.labels.iter().map(|l| (l.span, l.message.as_str(), '-')));
+    let gutter = labels
+        .iter()
+        .map(|(s, _, _)| {
+            map.get(s.file)
+                .line_col(s.start as usize)
+                .line
+                .to_string()
+                .len()
+        })
+        .max()
+        .unwrap_or(1);
+    let pad = " ".repeat(gutter);
+    if let Some(s) = d.span.or(labels.first().map(|l| l.0)) {
+        let _ = writeln!(out, "{pad} ┌─ {}", map.locate(s));
+    }
+    for (s, msg, mark) in labels {
+        let f = map.get(s.file);
+        let text = f.text.as_str();
+        let lc = f.line_col(s.start as usize);
+        let (ls, le) = f.line_span(s.start as usize);
+        let a = floor_boundary(text, (s.start as usize).saturating_sub(WINDOW).max(ls));
+        let span_end = (s.end as usize).min(le).max(s.start as usize);
+        let b = floor_boundary(text, (span_end + WINDOW).min(le));
+        let left = if a > ls { "…" } else { "" };
+        let right = if b < le { "…" } else { "" };
+        let shown: String = text[a..b]
+            .chars()
+            .map(|c| if c == '\t' { ' ' } else { c })
+            .collect();
+        let _ = writeln!(out, "{pad} │");
+        let _ = writeln!(out, "{:>gutter$} │ {left}{shown}{right}", lc.line);
+        let lead = left.chars().count()
+            + text[a..floor_boundary(text, s.start as usize)]
+                .chars()
+                .count();
+        let width = text[floor_boundary(text, s.start as usize)..floor_boundary(text, span_end)]
+            .chars()
+            .count()
+            .clamp(1, 2 * WINDOW);
+        let marks: String = std::iter::repeat_n(mark, width).collect();
+        let _ = writeln!(out, "{pad} │ {}{marks} {msg}", " ".repeat(lead));
+    }
+    let mut notes: Vec<String> = d.notes.clone();
+    if let Some(p) = &d.pointer {
+        notes.insert(0, format!("at JSON pointer {p}"));
+    }
+    if let Some(h) = &d.help {
+        notes.push(format!("help: {h}"));
+    }
+    if !notes.is_empty() {
+        let _ = writeln!(out, "{pad} │");
+    }
+    for n in notes {
+        let _ = writeln!(out, "{pad} = {n}");
+    }
+    out.push('\n');
     out
 }
 

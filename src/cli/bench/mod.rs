@@ -4,11 +4,13 @@
 //! control of the peers comes from `crate::external`; the tables are printed here.
 
 mod compile;
+mod frontend;
 mod ground;
 mod solve;
 mod validate;
 
 pub use compile::run_compile;
+pub use frontend::run_frontend;
 pub use ground::run_ground;
 pub use solve::run_solve;
 pub use validate::run;

@@ -669,6 +669,19 @@ pub fn attach_pointers(file: FileId, text: &str, diags: &mut Diagnostics) {
         return;
     }
     let index = pointer_index(text);
+    // Pre-order, so sorted by start with parents first: the innermost value holding a span
+    // is the last one starting at or before it, or one of that one's ancestors.
+    let mut parent: Vec<Option<usize>> = vec![None; index.len()];
+    let mut open: Vec<usize> = Vec::new();
+    for (i, (s, e, _)) in index.iter().enumerate() {
+        while open.last().is_some_and(|&j| index[j].1 <= *s) {
+            open.pop();
+        }
+        parent[i] = open.last().copied();
+        if e > s {
+            open.push(i);
+        }
+    }
     for d in diags.iter_mut() {
         let Some(span) = d.span.filter(|s| s.file == file) else {
             continue;
@@ -677,11 +690,14 @@ pub fn attach_pointers(file: FileId, text: &str, diags: &mut Diagnostics) {
             continue;
         }
         let (a, b) = (span.start as usize, span.end as usize);
-        d.pointer = index
-            .iter()
-            .filter(|(s, e, _)| *s <= a && b <= *e)
-            .min_by_key(|(s, e, _)| e - s)
-            .map(|(_, _, p)| p.clone());
+        let mut k = index.partition_point(|(s, _, _)| *s <= a).checked_sub(1);
+        while let Some(i) = k {
+            if index[i].0 <= a && b <= index[i].1 {
+                break;
+            }
+            k = parent[i];
+        }
+        d.pointer = k.map(|i| index[i].2.clone());
     }
 }
 
