@@ -243,6 +243,9 @@ impl Diagnostic {
 #[derive(Debug, Clone, Default)]
 pub struct Diagnostics {
     items: Vec<Diagnostic>,
+    /// How many of `items` are errors: phases ask after every statement, so it is kept,
+    /// not counted (20,000 warnings made that quadratic).
+    errors: usize,
 }
 
 impl Diagnostics {
@@ -250,13 +253,14 @@ impl Diagnostics {
         Self::default()
     }
     pub fn push(&mut self, d: Diagnostic) {
+        self.errors += usize::from(d.is_error());
         self.items.push(d);
     }
     pub fn has_errors(&self) -> bool {
-        self.items.iter().any(Diagnostic::is_error)
+        self.errors > 0
     }
     pub fn error_count(&self) -> usize {
-        self.items.iter().filter(|d| d.is_error()).count()
+        self.errors
     }
     pub fn warning_count(&self) -> usize {
         self.items.len() - self.error_count()
@@ -271,6 +275,7 @@ impl Diagnostics {
         self.items.iter()
     }
     pub fn extend(&mut self, other: Diagnostics) {
+        self.errors += other.errors;
         self.items.extend(other.items);
     }
     /// The diagnostics in a stable order: by file, then position, then code; pass order breaks ties.
@@ -319,8 +324,10 @@ impl Diagnostics {
                 d
             })
             .collect();
+        self.errors = self.items.iter().filter(|d| d.is_error()).count();
     }
 
+    /// For adding what a later pass knows (a JSON pointer); a diagnostic's severity stays.
     pub fn iter_mut(&mut self) -> std::slice::IterMut<'_, Diagnostic> {
         self.items.iter_mut()
     }
