@@ -796,3 +796,127 @@ fn grounding_keeps_the_deadline_and_a_budget() {
         "{e}"
     );
 }
+
+// 14-16. Diagnostics an LLM can act on.
+
+#[test]
+fn lookalike_and_unused_variables_are_warned() {
+    let d = scratch("vars");
+    for (text, code, what) in [
+        (
+            "forall ?b: block . forbid stack(?x, ?b2) until on(?b, d)\n",
+            "W0204",
+            "`?b2` is a new variable",
+        ),
+        (
+            "forall ?b: block . never holding(a)\n",
+            "W0203",
+            "`?b` is bound but never used",
+        ),
+    ] {
+        let s = write(&d, "v.spec", text);
+        let o = castl(&["check", BW, P04, "--spec", &s]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(0), "{text}: {e}");
+        assert!(e.contains(code) && e.contains(what), "{text}: {e}");
+    }
+    // Distinct short names are different variables, not slips.
+    let s = write(
+        &d,
+        "ok.spec",
+        "forall ?b: block . forbid stack(?x, ?b) until on(?b, d)\n",
+    );
+    let o = castl(&["check", BW, P04, "--spec", &s]);
+    assert!(!stderr(&o).contains("W020"), "{}", stderr(&o));
+}
+
+#[test]
+fn names_and_keywords_as_llms_write_them_get_a_did_you_mean() {
+    let d = scratch("dym");
+    for (text, hint) in [
+        ("not-ever on(a, b)\n", "did you mean `never`?"),
+        ("at_most_once holding(a)\n", "did you mean `at-most-once`?"),
+        ("some on(a, b)\n", "did you mean `sometime`?"),
+        ("forbid put-on(a, b)\n", "did you mean `stack`?"),
+        ("never on(block_a, b)\n", "did you mean `a`?"),
+    ] {
+        let s = write(&d, "k.spec", text);
+        let o = castl(&["check", BW, P04, "--spec", &s]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{text}: {e}");
+        assert!(e.contains(hint), "{text}: {e}");
+    }
+    // Every code explains itself.
+    for (code, _) in castl::diag::codes::ALL {
+        let o = castl(&["explain", code.as_str()]);
+        assert_eq!(o.status.code(), Some(0), "{code}");
+        assert!(
+            String::from_utf8_lossy(&o.stdout).contains("What fixes it"),
+            "{code} has no fix"
+        );
+    }
+}
+
+/// Every W0202 that says a constraint constrains nothing is checked against all plans of up
+/// to four steps: with and without it, every plan gets the same verdict. And the condition
+/// of a `forbid` may read the pattern's variables without a false "never holds".
+#[test]
+fn vacuity_warnings_are_true_of_every_short_plan() {
+    for text in [
+        "forbid pick-up(a) until ontable(a)\n",
+        "forall ?b: block where ?b != ?b . never holding(?b)\n",
+        "forall ?b: block where ?b = a and ?b = b . never holding(?b)\n",
+    ] {
+        let with = case(&repo().join(BW), &repo().join(P01), Some(text), None);
+        let without = case(&repo().join(BW), &repo().join(P01), None, None);
+        // The checker warned (W0202 or W0201: it constrains nothing).
+        let mut src = Sources::new();
+        let inputs = TaskInputs {
+            domain: Input::path(repo().join(BW)),
+            problem: Some(Input::path(repo().join(P01))),
+            spec: Some(Input::text("spec", text)),
+            scene: None,
+        };
+        let _ = castl::pipeline::check(&mut src, &inputs);
+        let warned = src
+            .diags
+            .iter()
+            .any(|d| d.code.as_str() == "W0202" || d.code.as_str() == "W0201");
+        assert!(warned, "{text}: no warning");
+        let g = grounded(&without);
+        for plan in all_plans(&g, 4) {
+            let p = g.plan(&without.task, &plan);
+            let a = validate(
+                &with.task,
+                Some(&with.spec),
+                &with.scene,
+                &p,
+                Options { all: true },
+            );
+            let b = validate(
+                &without.task,
+                Some(&without.spec),
+                &without.scene,
+                &p,
+                Options { all: true },
+            );
+            assert_eq!(a.valid, b.valid, "{text}: plan {plan:?} differs");
+        }
+    }
+    let k = repo().join("domains/kitchen");
+    let mut src = Sources::new();
+    let inputs = TaskInputs {
+        domain: Input::path(k.join("domain.pddl")),
+        problem: Some(Input::path(k.join("p01.pddl"))),
+        spec: Some(Input::text(
+            "spec",
+            "forbid move_tray(?t, kitchen, ?p) unless exists ?u: tray where ?u != ?t . at(?u, kitchen)\n",
+        )),
+        scene: None,
+    };
+    let _ = castl::pipeline::check(&mut src, &inputs);
+    assert!(
+        !src.diags.iter().any(|d| d.code.as_str() == "W0202"),
+        "a false W0202 on a condition that reads the pattern's variable"
+    );
+}

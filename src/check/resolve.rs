@@ -83,6 +83,42 @@ impl Resolver<'_, '_> {
         self.vars.clear();
         let prefix: Vec<Quant> = st.prefix.iter().map(|q| self.quant(q)).collect();
         let body = self.body(&st.body);
+        // A prefix variable the constraint never reads: the statement repeats without
+        // depending on it, which is rarely what was meant (a misspelt use of it is).
+        let mut used = std::collections::HashSet::new();
+        let filters = st.prefix.iter().filter(|q| q.filter.is_some()).count();
+        for f in st.body_formulas().skip(filters) {
+            formula_vars(f, &mut used);
+        }
+        if let ast::Body::Forbid { action, .. } = &st.body {
+            action.args.iter().for_each(|t| term_vars(t, &mut used));
+        }
+        for (i, q) in st.prefix.iter().enumerate() {
+            // A later quantifier's filter may read it (its own filter does not count: the
+            // constraint would still not depend on which one it is).
+            let mut here = used.clone();
+            for later in &st.prefix[i + 1..] {
+                if let Some(f) = &later.filter {
+                    formula_vars(f, &mut here);
+                }
+            }
+            for b in &q.binders {
+                if !here.contains(b.var.name.as_str()) {
+                    self.diags.push(
+                        Diagnostic::warning(
+                            codes::UNUSED_VARIABLE,
+                            b.var.span,
+                            format!("`{}` is bound but never used", b.var.name),
+                        )
+                        .with_label("not used in the constraint")
+                        .with_help(format!(
+                            "the constraint repeats for every `{}` without depending on it: use `{}` in it, or drop it",
+                            b.var.name, b.var.name
+                        )),
+                    );
+                }
+            }
+        }
         SpecConstraint {
             label: st.label.as_ref().map(|l| l.name.clone()),
             prefix,
@@ -241,6 +277,26 @@ impl Resolver<'_, '_> {
                             self.wrong_type(t.span(), &v.name, &qt, &p.name, &a.name, &p.ty);
                         }
                     } else {
+                        // A new variable that looks like a bound one is most likely a slip:
+                        // it matches any object instead.
+                        if let Some(b) = self.vars.iter().find(|b| lookalike(&b.name, &v.name)) {
+                            let bound = b.name.clone();
+                            self.diags.push(
+                                Diagnostic::warning(
+                                    codes::LOOKALIKE_VARIABLE,
+                                    v.span,
+                                    format!(
+                                        "`{}` is a new variable: it matches any `{}`, not the bound `{bound}`",
+                                        v.name,
+                                        d.spec_name(&p.ty)
+                                    ),
+                                )
+                                .with_label("any object here")
+                                .with_help(format!(
+                                    "write `{bound}` to mean the quantified one; if another variable is meant, give it a name unlike `{bound}`"
+                                )),
+                            );
+                        }
                         params.push(Param {
                             name: v.name.clone(),
                             ty: p.ty.clone(),
@@ -1000,10 +1056,12 @@ impl Resolver<'_, '_> {
             ..
         } = &c.body
         {
-            let n: usize = envs
+            // The matches, with the pattern's own variables bound: a condition may read them.
+            let matches: Vec<super::eval::Binding> = envs
                 .iter()
-                .map(|e| super::eval::ground_actions(self.ctx, params, filter.as_ref(), e).len())
-                .sum();
+                .flat_map(|e| super::eval::ground_actions(self.ctx, params, filter.as_ref(), e))
+                .collect();
+            let n = matches.len();
             if n == 0 {
                 self.diags.push(
                     Diagnostic::warning(
@@ -1014,8 +1072,31 @@ impl Resolver<'_, '_> {
                     .with_label("forbids nothing")
                     .with_help("check the pattern's objects and the filter"),
                 );
-            } else if let Some((_, cond)) = condition {
-                match all(self, cond) {
+            } else if let Some((reading, cond)) = condition {
+                let fold = |ctx: &StaticEval<'_>, f: &SFormula| -> Tri {
+                    let vals: Vec<Tri> = matches.iter().map(|m| ctx.eval(f, m)).collect();
+                    if vals.iter().all(|v| *v == Tri::True) {
+                        Tri::True
+                    } else if vals.iter().all(|v| *v == Tri::False) {
+                        Tri::False
+                    } else {
+                        Tri::Unknown
+                    }
+                };
+                let init = self.ctx.in_init();
+                if *reading == Reading::Latched && fold(&init, cond) == Tri::True {
+                    self.diags.push(
+                        Diagnostic::warning(
+                            codes::TRIVIAL,
+                            st.span,
+                            format!("the `until` condition of {label} already holds in the initial state"),
+                        )
+                        .with_label("forbids nothing")
+                        .with_help("`until φ` releases the action once φ has held, and it holds from the start; if φ must hold when the action is taken, write `unless`"),
+                    );
+                    return;
+                }
+                match fold(self.ctx, cond) {
                     Tri::True => self.diags.push(
                         Diagnostic::warning(codes::TRIVIAL, st.span, format!("the condition of {label} always holds once attributes are evaluated"))
                             .with_label("forbids nothing"),
@@ -1128,4 +1209,57 @@ fn first_fluent(ctx: &StaticEval<'_>, f: &SFormula) -> Option<crate::ir::PredId>
             .or_else(|| first_fluent(ctx, x)),
         _ => None,
     }
+}
+
+/// The variables a formula mentions (bound or not), by name.
+fn formula_vars<'f>(f: &'f ast::Formula, out: &mut std::collections::HashSet<&'f str>) {
+    use ast::FormulaKind as K;
+    match &f.kind {
+        K::True | K::False => {}
+        K::Atom(a) => a.args.iter().for_each(|t| term_vars(t, out)),
+        K::Cmp(a, _, b) => {
+            term_vars(a, out);
+            term_vars(b, out);
+        }
+        K::Not(x) => formula_vars(x, out),
+        K::And(xs) | K::Or(xs) => xs.iter().for_each(|x| formula_vars(x, out)),
+        K::Implies(a, b) => {
+            formula_vars(a, out);
+            formula_vars(b, out);
+        }
+        K::Forall(q, x) | K::Exists(q, x) => {
+            if let Some(g) = &q.filter {
+                formula_vars(g, out);
+            }
+            formula_vars(x, out);
+        }
+    }
+}
+
+fn term_vars<'f>(t: &'f ast::Term, out: &mut std::collections::HashSet<&'f str>) {
+    match t {
+        ast::Term::Var(v) => {
+            out.insert(v.name.as_str());
+        }
+        ast::Term::App(a) => a.args.iter().for_each(|x| term_vars(x, out)),
+        ast::Term::Name(_) | ast::Term::Number(_) | ast::Term::Str(..) => {}
+    }
+}
+
+/// Whether two different variable names look like one meant as the other: one is the other
+/// with digits, `_` or `'` added (`?b`, `?b2`), or both are long and one letter apart
+/// (`?block`, `?blok`). Short distinct names (`?x`, `?b`) are different variables.
+fn lookalike(a: &str, b: &str) -> bool {
+    if a == b {
+        return false;
+    }
+    let (a, b) = (a.trim_start_matches('?'), b.trim_start_matches('?'));
+    let suffix = |long: &str, short: &str| {
+        !short.is_empty()
+            && long.strip_prefix(short).is_some_and(|rest| {
+                rest.chars()
+                    .all(|c| c.is_ascii_digit() || c == '_' || c == '\'')
+            })
+    };
+    suffix(a, b) || suffix(b, a) || (a.len() >= 4 && b.len() >= 4 && strsim::levenshtein(a, b) == 1)
 }

@@ -418,6 +418,11 @@ Exit codes: 0 plan (validated), 1 no plan (the planner proved there is none), 2 
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+    /// Explain a diagnostic code (`castl explain E0105`), or list them all.
+    Explain {
+        /// The code, such as E0105 or W0202; none lists every code.
+        code: Option<String>,
+    },
     /// Benchmarks: time castl against a peer on the same files, in one run.
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -473,6 +478,52 @@ pub fn main() -> ExitCode {
         }
     };
     ExitCode::from(run(cli))
+}
+
+/// `castl explain [CODE]`.
+fn explain(code: Option<&str>) -> u8 {
+    use crate::diag::codes::ALL;
+    let Some(want) = code else {
+        for (c, what) in ALL {
+            outln!("{c}  {what}");
+        }
+        return EXIT_OK;
+    };
+    let want = want.trim().to_ascii_uppercase();
+    match ALL.iter().find(|(c, _)| c.as_str() == want) {
+        Some((c, what)) => {
+            let kind = if c.as_str().starts_with('W') {
+                "warning"
+            } else {
+                "error"
+            };
+            outln!("{c} ({kind}): {what}.");
+            if let Some(fix) = c.fix() {
+                outln!("\nWhat fixes it: {fix}.");
+            }
+            let area = match &c.as_str()[1..3] {
+                "00" => "PDDL syntax",
+                "01" => "PDDL meaning (names, types, arities)",
+                "02" => "constraint specs and scenes (docs/constraints.md)",
+                "03" => "plan files",
+                _ => "input and output",
+            };
+            outln!(
+                "\nArea: {area}. `castl check --format json` gives every diagnostic with its code, place and help."
+            );
+            EXIT_OK
+        }
+        None => {
+            let codes: Vec<&str> = ALL.iter().map(|(c, _)| c.as_str()).collect();
+            let dym = diag::did_you_mean(&want, codes.iter().copied())
+                .map(|s| format!("{s} "))
+                .unwrap_or_default();
+            errln!(
+                "error: `{want}` is not a castl diagnostic code\n  = help: {dym}`castl explain` lists them all"
+            );
+            EXIT_BAD_INPUT
+        }
+    }
 }
 
 /// Runs a parsed command; returns the exit code.
@@ -597,6 +648,7 @@ pub fn run(cli: Cli) -> u8 {
             domain,
             output,
         } => fmt::run(&file, to, domain.as_deref(), output.as_deref()),
+        Command::Explain { code } => explain(code.as_deref()),
     }
 }
 

@@ -71,6 +71,8 @@ codes! {
     NOT_STATIC = "E0208": "a `where` filter that tests something the plan changes (filters are evaluated at compile time)";
     EMPTY_QUANTIFIER = "W0201": "a quantifier over no object, after filters";
     TRIVIAL = "W0202": "a constraint that is always true or always false once attributes are evaluated";
+    UNUSED_VARIABLE = "W0203": "a variable bound by a quantifier that the constraint never uses";
+    LOOKALIKE_VARIABLE = "W0204": "a new pattern variable (any object) whose name is close to a bound one";
     // Plans.
     PLAN_SYNTAX = "E0301": "a plan line that is not `(action arg ...)` (optionally time-stamped)";
     PLAN_ACTION = "E0302": "a plan step naming an action the domain does not have";
@@ -80,4 +82,170 @@ codes! {
     IO = "E0901": "a file that cannot be read or written";
     NO_BACKEND = "E0902": "a solver backend this build of castl does not have";
     TIME_LIMIT = "E0903": "the time limit (--timeout) ran out before the search began";
+}
+
+/// What usually fixes each code: the help line of a diagnostic that carries none of its own,
+/// and the last paragraph of `castl explain CODE`.
+pub const FIXES: &[(Code, &str)] = &[
+    (
+        UNCLOSED,
+        "add the missing `)`; the list the message points at is the one left open",
+    ),
+    (
+        UNEXPECTED_CLOSE,
+        "remove the `)`, or add the `(` it was meant to close",
+    ),
+    (
+        SYNTAX,
+        "PDDL is `(keyword ...)` lists of names, `?variables` and numbers; check the text at the mark",
+    ),
+    (
+        MALFORMED,
+        "write the form as its keyword requires: see the PDDL reference for sections, docs/constraints.md for specs",
+    ),
+    (
+        UNKNOWN_SECTION,
+        "use a section PDDL defines (`:types`, `:predicates`, `:action`, `:objects`, `:init`, `:goal`, ...)",
+    ),
+    (
+        UNKNOWN_REQUIREMENT,
+        "use a PDDL requirement flag (`:strips`, `:typing`, `:negative-preconditions`, ...), or drop it",
+    ),
+    (DUPLICATE_SECTION, "merge the two sections into one"),
+    (
+        NO_DEFINE,
+        "give each file one `(define (domain ...))` or `(define (problem ...))`, and pass the domain then the problem",
+    ),
+    (
+        UNSUPPORTED,
+        "castl plans classical tasks: compile the feature away first, or use `castl validate`, which reads more",
+    ),
+    (
+        TOO_LARGE,
+        "ground a smaller task: fewer objects, fewer parameters per action, or fewer nested quantifiers",
+    ),
+    (
+        UNDEFINED_TYPE,
+        "declare the type in `:types`, or use one that is declared",
+    ),
+    (
+        UNDEFINED_PREDICATE,
+        "declare the predicate in `:predicates`, or use one that is declared (with its arity)",
+    ),
+    (
+        UNDEFINED_OBJECT,
+        "declare the object in `:objects` (or as a domain constant), or use one that exists",
+    ),
+    (
+        UNDEFINED_VARIABLE,
+        "bind the variable in `:parameters` or a quantifier, or use a bound one",
+    ),
+    (
+        WRONG_ARITY,
+        "give as many arguments as the declaration has parameters; the message shows the declaration",
+    ),
+    (
+        WRONG_TYPE,
+        "pass an object of the parameter's type, or change the declaration",
+    ),
+    (DUPLICATE, "rename one of the two, or remove the repeat"),
+    (
+        UNDEFINED_FUNCTION,
+        "declare the function in `:functions`, or use one that is declared",
+    ),
+    (
+        UNDEFINED_ACTION,
+        "use an action of the domain; the message lists them",
+    ),
+    (
+        CYCLIC_TYPES,
+        "make the type hierarchy a tree: no type may be its own ancestor",
+    ),
+    (
+        DOMAIN_MISMATCH,
+        "make the problem's `(:domain NAME)` the domain's name",
+    ),
+    (MISSING_REQUIREMENT, "add the flag to `:requirements`"),
+    (REDECLARED, "remove the second declaration"),
+    (
+        NO_EFFECT,
+        "remove it: the initial state lists what is true, everything else is false",
+    ),
+    (
+        SPEC_SYNTAX,
+        "write the constraint as docs/constraints.md shows: `never on(a, b)`, `forbid pick-up(?b) until clear(?b)`",
+    ),
+    (
+        SPEC_JSON,
+        "write the JSON as docs/constraints.md's JSON form shows, each key once",
+    ),
+    (
+        UNKNOWN_ATTRIBUTE,
+        "use an attribute the scene gives its objects; the message lists them",
+    ),
+    (
+        ATTRIBUTE_VALUE,
+        "compare with a value the attribute takes; the message lists them",
+    ),
+    (
+        UNSOLVABLE,
+        "the initial state breaks the constraint: change the constraint or the initial state",
+    ),
+    (
+        SCENE,
+        "name only the problem's objects in the scene, with string, number, boolean or list values, each key once",
+    ),
+    (
+        AMBIGUOUS,
+        "rename the attribute or the predicate, so that each name means one thing",
+    ),
+    (
+        NOT_STATIC,
+        "test only attributes and static predicates in `where`; move fluent tests into the body",
+    ),
+    (
+        EMPTY_QUANTIFIER,
+        "check the quantifier's type and filter: as written it ranges over nothing",
+    ),
+    (
+        TRIVIAL,
+        "as written it constrains nothing or everything: check the attribute values, filters and condition",
+    ),
+    (
+        UNUSED_VARIABLE,
+        "use the variable in the constraint, or drop it from the quantifier",
+    ),
+    (
+        LOOKALIKE_VARIABLE,
+        "write the bound variable's name if that is what is meant",
+    ),
+    (
+        PLAN_SYNTAX,
+        "write one step per line as `(action arg ...)`, optionally `TIME: (action ...) [DURATION]`",
+    ),
+    (
+        PLAN_ACTION,
+        "use an action of the domain; the message lists the close ones",
+    ),
+    (
+        PLAN_ARITY,
+        "give the step as many objects as the action has parameters",
+    ),
+    (PLAN_OBJECT, "use an object of the problem"),
+    (
+        IO,
+        "check the path, that the file exists and is readable, and that the output folder is writable",
+    ),
+    (
+        NO_BACKEND,
+        "rebuild with the feature (`cargo build --features z3`), or use the default backend",
+    ),
+    (TIME_LIMIT, "give more time (--timeout), or a smaller task"),
+];
+
+impl Code {
+    /// What usually fixes it (see [`FIXES`]).
+    pub fn fix(self) -> Option<&'static str> {
+        FIXES.iter().find(|(c, _)| *c == self).map(|(_, f)| *f)
+    }
 }

@@ -252,7 +252,11 @@ impl Diagnostics {
     pub fn new() -> Self {
         Self::default()
     }
-    pub fn push(&mut self, d: Diagnostic) {
+    pub fn push(&mut self, mut d: Diagnostic) {
+        // Every diagnostic names its fix: the code's usual one when the phase gave none.
+        if d.help.is_none() {
+            d.help = d.code.fix().map(str::to_string);
+        }
         self.errors += usize::from(d.is_error());
         self.items.push(d);
     }
@@ -593,10 +597,16 @@ pub fn did_you_mean<'a>(
     closest(wanted, candidates).map(|c| format!("did you mean `{c}`?"))
 }
 
-/// The candidate closest to `wanted` by edit distance, if it is close enough to be a likely typo.
+/// The candidate closest to `wanted`: by edit distance when it is close enough to be a
+/// typo; else by the forms LLMs write names in (`block3` for `b3`, `block_a` for `a`,
+/// `put-on` for `stack`), when exactly one candidate has that form.
 pub fn closest<'a>(wanted: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    let all: Vec<&'a str> = candidates.into_iter().collect();
+    if let Some(c) = synonym(wanted, &all) {
+        return Some(c);
+    }
     let mut best: Option<(f64, &str)> = None;
-    for c in candidates {
+    for &c in &all {
         let score = strsim::normalized_damerau_levenshtein(wanted, c);
         // A name contained in the other (`table` vs `on-table`) counts as close too, unless the
         // shorter is a mere fragment of the longer (`on` in `ontable`, `?r` in `?robot`).
@@ -611,7 +621,92 @@ pub fn closest<'a>(wanted: &str, candidates: impl IntoIterator<Item = &'a str>) 
             best = Some((score, c));
         }
     }
-    best.map(|(_, c)| c)
+    best.map(|(_, c)| c).or_else(|| by_form(wanted, &all))
+}
+
+/// Words LLMs use for the usual planning actions, with the names domains give them.
+const SYNONYMS: &[(&[&str], &[&str])] = &[
+    (
+        &[
+            "put-on",
+            "puton",
+            "place-on",
+            "put-on-top",
+            "stack-on",
+            "stackon",
+        ],
+        &["stack"],
+    ),
+    (
+        &["take-off", "takeoff", "remove", "unstack-from", "pick-off"],
+        &["unstack"],
+    ),
+    (
+        &["pickup", "pick", "grasp", "grab", "take", "lift"],
+        &["pick-up", "pickup"],
+    ),
+    (
+        &["putdown", "put", "place", "drop", "release", "set-down"],
+        &["put-down", "putdown"],
+    ),
+    (
+        &["go", "goto", "go-to", "walk", "drive", "navigate"],
+        &["move"],
+    ),
+];
+
+/// The one candidate that is the usual name of what `wanted` says (`put-on`: `stack`).
+fn synonym<'a>(wanted: &str, all: &[&'a str]) -> Option<&'a str> {
+    let w = wanted.to_ascii_lowercase();
+    let (_, means) = SYNONYMS
+        .iter()
+        .find(|(says, _)| says.contains(&w.as_str()))?;
+    let mut it = all.iter().filter(|c| means.contains(c));
+    match (it.next(), it.next()) {
+        (Some(c), None) => Some(*c),
+        _ => None,
+    }
+}
+
+/// The one candidate `wanted` names in another form, if exactly one fits.
+fn by_form<'a>(wanted: &str, all: &[&'a str]) -> Option<&'a str> {
+    let w = wanted.to_ascii_lowercase();
+    let unique = |fits: &dyn Fn(&str) -> bool| -> Option<&'a str> {
+        let mut it = all.iter().filter(|c| fits(c));
+        match (it.next(), it.next()) {
+            (Some(c), None) => Some(*c),
+            _ => None,
+        }
+    };
+    // Separators and case: `Pick_Up` for `pick-up`.
+    let squash = |s: &str| -> String {
+        s.chars()
+            .filter(|c| c.is_ascii_alphanumeric())
+            .collect::<String>()
+            .to_ascii_lowercase()
+    };
+    let sw = squash(&w);
+    if let Some(c) = unique(&|c: &str| squash(c) == sw) {
+        return Some(c);
+    }
+    // A word and a number, `block3` or `block_3`, for a name of the word's initial and the
+    // number, `b3`; or a word and a name, `block_a`, for the name, `a`.
+    let letters: String = sw.chars().take_while(|c| c.is_ascii_alphabetic()).collect();
+    let digits: String = sw[letters.len()..].to_string();
+    if letters.len() >= 2 && !digits.is_empty() && digits.chars().all(|c| c.is_ascii_digit()) {
+        let short = format!("{}{digits}", &letters[..1]);
+        if let Some(c) = unique(&|c: &str| squash(c) == short || squash(c) == digits) {
+            return Some(c);
+        }
+    }
+    if let Some((_, tail)) = w.rsplit_once(['_', '-']) {
+        if !tail.is_empty() {
+            if let Some(c) = unique(&|c: &str| c == tail) {
+                return Some(c);
+            }
+        }
+    }
+    None
 }
 
 /// A short list of names for a hint: "a, b, c" or "a, b, c, … (12 in all)".
@@ -642,4 +737,26 @@ fn lone_cr_as_lf(text: &str) -> String {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod name_tests {
+    use super::closest;
+
+    #[test]
+    fn names_as_llms_write_them_find_the_real_one() {
+        let objs = ["b1", "b2", "b3", "a", "table0"];
+        assert_eq!(closest("block3", objs), Some("b3"));
+        assert_eq!(closest("block_3", objs), Some("b3"));
+        assert_eq!(closest("block_a", objs), Some("a"));
+        assert_eq!(closest("Table0", objs), Some("table0"));
+        let acts = ["pick-up", "put-down", "stack", "unstack"];
+        assert_eq!(closest("put-on", acts), Some("stack"));
+        assert_eq!(closest("take-off", acts), Some("unstack"));
+        assert_eq!(closest("pickup", acts), Some("pick-up"));
+        assert_eq!(closest("Pick_Up", acts), Some("pick-up"));
+        // Typos still go by edit distance; nothing far is suggested.
+        assert_eq!(closest("stak", acts), Some("stack"));
+        assert_eq!(closest("teleport", acts), None);
+    }
 }

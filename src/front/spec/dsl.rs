@@ -118,6 +118,10 @@ fn syntax_error(file: FileId, text: &str, e: &pest::error::Error<Rule>) -> Diagn
         ))
     } else if found.starts_with('(') {
         Some("atoms are written `pred(a, b)`, not PDDL's `(pred a b)`".to_string())
+    } else if let Some(k) = keyword_meant(found) {
+        Some(format!(
+            "did you mean `{k}`? (the constraint language's keywords are in docs/constraints.md)"
+        ))
     } else if expected.contains(&"a constraint") {
         Some("each constraint starts with `goal`, `always`, `never`, `forbid`, `sometime`, ... (see docs/constraints.md)".to_string())
     } else {
@@ -125,6 +129,45 @@ fn syntax_error(file: FileId, text: &str, e: &pest::error::Error<Rule>) -> Diagn
     };
     d = d.with_help_opt(hint);
     d
+}
+
+/// The keyword a misspelt or paraphrased word most likely means: `not-ever`, `at_most_once`,
+/// `some`, `eventually`.
+fn keyword_meant(found: &str) -> Option<&'static str> {
+    const SAYS: &[(&str, &str)] = &[
+        ("not-ever", "never"),
+        ("never-ever", "never"),
+        ("nowhere", "never"),
+        ("globally", "always"),
+        ("invariant", "always"),
+        ("eventually", "sometime"),
+        ("finally", "sometime"),
+        ("some", "sometime"),
+        ("once", "at-most-once"),
+        ("before", "sometime-before"),
+        ("after", "sometime-after"),
+        ("forbidden", "forbid"),
+        ("prohibit", "forbid"),
+        ("disallow", "forbid"),
+        ("except", "unless"),
+        ("when", "where"),
+        ("if", "where"),
+        ("all", "forall"),
+        ("every", "forall"),
+        ("any", "exists"),
+        ("exist", "exists"),
+    ];
+    let word = found
+        .split(|c: char| !(c.is_ascii_alphanumeric() || c == '-' || c == '_'))
+        .next()?;
+    if word.is_empty() || KEYWORDS.contains(&word) {
+        return None;
+    }
+    let w = word.to_ascii_lowercase();
+    if let Some((_, k)) = SAYS.iter().find(|(s, _)| *s == w) {
+        return Some(k);
+    }
+    crate::diag::closest(&w, KEYWORDS.iter().copied())
 }
 
 /// The keywords, for hints.
