@@ -920,3 +920,141 @@ fn vacuity_warnings_are_true_of_every_short_plan() {
         "a false W0202 on a condition that reads the pattern's variable"
     );
 }
+
+// 17. The smaller ones.
+
+#[test]
+fn the_smaller_reliability_fixes_hold() {
+    let d = scratch("small");
+    // A planner that writes a binary plan failed, it did not plan wrongly: exit 4.
+    let o = castl(&[
+        "plan",
+        BW,
+        P01,
+        "--planner",
+        "printf '\\000\\001\\377' > {plan}",
+    ]);
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not text"), "{}", stderr(&o));
+    // NUL bytes are not echoed raw.
+    let nul = write(
+        &d,
+        "nul.pddl",
+        "(define (domain x)\n (:predicates (p\0q)))\n",
+    );
+    let o = castl(&["check", &nul]);
+    assert!(!o.stderr.contains(&0u8), "a NUL reached the terminal");
+    // A type glued to its dash gets the right hint.
+    let glued = write(
+        &d,
+        "glued.pddl",
+        "(define (domain x) (:requirements :typing) (:types goods)\n (:predicates (p ?x -goods)))\n",
+    );
+    let o = castl(&["check", &glued]);
+    let e = stderr(&o);
+    assert!(e.contains("`- goods`") && !e.contains("?-goods"), "{e}");
+    // Options that do nothing for the target are errors, not ignored.
+    let out = d.join("o").to_string_lossy().into_owned();
+    for args in [
+        vec![
+            "compile",
+            BW,
+            P01,
+            "--target",
+            "pddl",
+            "-o",
+            &out,
+            "--horizon",
+            "3",
+        ],
+        vec![
+            "compile",
+            BW,
+            P01,
+            "--target",
+            "pddl3",
+            "-o",
+            &out,
+            "--incremental",
+        ],
+        vec![
+            "compile",
+            BW,
+            P01,
+            "--target",
+            "smtlib",
+            "--horizon",
+            "1",
+            "--no-conditional-effects",
+        ],
+    ] {
+        let o = castl(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+    }
+    // --help names every exit code.
+    let help = String::from_utf8_lossy(&castl(&["--help"]).stdout)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    for code in [
+        "0 success",
+        "1 a negative",
+        "2 bad input",
+        "3 an internal",
+        "4 the external",
+        "5 the external",
+    ] {
+        assert!(help.contains(code), "--help lacks `{code}`");
+    }
+    assert!(!help.contains("later"));
+    // castl's own PDDL3 output draws no requirement warning from castl.
+    for (dir, problem, spec, scene) in [
+        ("blocksworld", "p04", "p04-glob", None),
+        (
+            "blocksworld",
+            "p04",
+            "p04-impl-glob-attr",
+            Some("scene-p04"),
+        ),
+        ("kitchen", "p01", "p01-glob", None),
+        ("kitchen", "p01", "p01-impl-glob-attr", Some("scene-p01")),
+    ] {
+        let base = format!("domains/{dir}");
+        let o3 = d.join(format!("p3-{spec}")).to_string_lossy().into_owned();
+        let dom = format!("{base}/domain.pddl");
+        let prob = format!("{base}/{problem}.pddl");
+        let sp = format!("{base}/specs/{spec}.spec");
+        let sc = scene.map(|s| format!("{base}/{s}.json"));
+        let mut args = vec![
+            "compile", &dom, &prob, "--spec", &sp, "--target", "pddl3", "-o", &o3,
+        ];
+        if let Some(s) = &sc {
+            args.extend(["--scene", s]);
+        }
+        let o = castl(&args);
+        assert_eq!(o.status.code(), Some(0), "{spec}: {}", stderr(&o));
+        let o = castl(&[
+            "check",
+            &format!("{o3}/domain.pddl"),
+            &format!("{o3}/problem.pddl"),
+        ]);
+        assert!(!stderr(&o).contains("W0102"), "{spec}: {}", stderr(&o));
+    }
+    // A warning about a 2,000-character line shows a window of it, not all of it.
+    let objs: Vec<String> = (0..400).map(|i| format!("blk{i}")).collect();
+    let long = write(
+        &d,
+        "long.pddl",
+        &format!(
+            "(define (problem p) (:domain blocks) (:objects {} - block) (:init (handempty) (nosuch blk399)) (:goal (handempty)))\n",
+            objs.join(" ")
+        ),
+    );
+    let o = castl(&["check", BW, &long]);
+    let e = stderr(&o);
+    assert!(
+        e.lines().all(|l| l.chars().count() < 400),
+        "a long line echoed whole: {} bytes",
+        e.len()
+    );
+}

@@ -360,8 +360,72 @@ pub fn lower(
     if cond {
         require(reqs, Requirement::ConditionalEffects);
     }
+    // What the constraints' formulas use needs its flag too (castl's own check says so).
+    let mut used = Vec::new();
+    for c in &out {
+        constraint_features(c, &mut used);
+    }
+    for r in used {
+        require(reqs, r);
+    }
     if !out.is_empty() {
         problem.constraints = Some(Constraint::And(out));
     }
     Ok(Pddl3 { domain, problem })
+}
+
+/// The requirement flags a constraint's formulas need.
+fn constraint_features(c: &Constraint, out: &mut Vec<Requirement>) {
+    match c {
+        Constraint::And(xs) => xs.iter().for_each(|x| constraint_features(x, out)),
+        Constraint::Forall(_, x) => {
+            out.push(Requirement::UniversalPreconditions);
+            constraint_features(x, out);
+        }
+        Constraint::Preference(_, x) => constraint_features(x, out),
+        Constraint::AtEnd(f)
+        | Constraint::Always(f)
+        | Constraint::Sometime(f)
+        | Constraint::Within(_, f)
+        | Constraint::AtMostOnce(f)
+        | Constraint::HoldDuring(_, _, f)
+        | Constraint::HoldAfter(_, f) => formula_features(f, out),
+        Constraint::SometimeAfter(a, b)
+        | Constraint::SometimeBefore(a, b)
+        | Constraint::AlwaysWithin(_, a, b) => {
+            formula_features(a, out);
+            formula_features(b, out);
+        }
+    }
+}
+
+fn formula_features(f: &crate::ir::Formula, out: &mut Vec<Requirement>) {
+    use crate::ir::Formula as F;
+    match f {
+        F::True | F::Atom(_) => {}
+        F::Eq(..) => out.push(Requirement::Equality),
+        F::Not(x) => {
+            out.push(Requirement::NegativePreconditions);
+            formula_features(x, out);
+        }
+        F::And(xs) => xs.iter().for_each(|x| formula_features(x, out)),
+        F::Or(xs) => {
+            out.push(Requirement::DisjunctivePreconditions);
+            xs.iter().for_each(|x| formula_features(x, out));
+        }
+        F::Imply(a, b) => {
+            out.push(Requirement::DisjunctivePreconditions);
+            formula_features(a, out);
+            formula_features(b, out);
+        }
+        F::Forall(_, x) => {
+            out.push(Requirement::UniversalPreconditions);
+            formula_features(x, out);
+        }
+        F::Exists(_, x) => {
+            out.push(Requirement::ExistentialPreconditions);
+            formula_features(x, out);
+        }
+        F::Preference(_, x) => formula_features(x, out),
+    }
 }

@@ -47,8 +47,12 @@ pub const EXIT_BAD_INPUT: u8 = 2;
     name = "castl",
     version,
     about = "Compile task constraints for planning to solver input, and check plans.",
-    long_about = "castl reads a PDDL domain and problem (and, later, a constraint spec), checks them, \
-and lowers them to solver input.\n\nExit codes: 0 success, 1 a negative verdict, 2 bad input or usage.",
+    long_about = "castl reads a PDDL domain and problem, a constraint spec and a scene, checks them, \
+lowers them to solver input (SMT-LIB, PDDL3, classical PDDL), plans, and validates plans.\n\n\
+Exit codes: 0 success, 1 a negative verdict (an invalid plan, no plan), 2 bad input or usage, \
+3 an internal error (castl found a plan its own validator rejects; for `plan`, the planner's plan \
+fails validation), 4 the external planner failed (`plan`), 5 the external planner ran out of time \
+(`plan`), 130 interrupted (`plan`).",
     after_help = "Examples:\n  castl check domains/blocksworld/domain.pddl domains/blocksworld/p01.pddl\n  castl check domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl --spec domains/blocksworld/specs/p04-impl.spec\n  castl fmt domains/blocksworld/domain.pddl\n\nThe constraint language: docs/constraints.md"
 )]
 pub struct Cli {
@@ -229,7 +233,11 @@ pub(crate) fn print_verified(
                 );
             }
             for f in &v.failures {
-                errln!("  step {:?} {:?}: {}", f.step, f.action, f.message);
+                match (f.step, &f.action) {
+                    (Some(i), Some(a)) => errln!("  step {i}, {a}: {}", f.message),
+                    (Some(i), None) => errln!("  step {i}: {}", f.message),
+                    _ => errln!("  end of plan: {}", f.message),
+                }
             }
             rejected
         }
@@ -570,6 +578,25 @@ pub fn run(cli: Cli) -> u8 {
             },
             output.as_deref(),
         ),
+        Command::Compile {
+            target: Target::Pddl | Target::Pddl3,
+            horizon,
+            incremental,
+            ..
+        } if horizon.is_some() || incremental => {
+            errln!(
+                "error: --horizon and --incremental are for --target smtlib; the PDDL targets have no horizon"
+            );
+            EXIT_BAD_INPUT
+        }
+        Command::Compile {
+            target: Target::Smtlib | Target::Pddl3,
+            no_conditional_effects: true,
+            ..
+        } => {
+            errln!("error: --no-conditional-effects is for --target pddl");
+            EXIT_BAD_INPUT
+        }
         Command::Compile {
             task,
             target: Target::Smtlib,

@@ -447,7 +447,11 @@ fn render_windowed(map: &SourceMap, d: &Diagnostic) -> String {
         let right = if b < le { "…" } else { "" };
         let shown: String = text[a..b]
             .chars()
-            .map(|c| if c == '\t' { ' ' } else { c })
+            .map(|c| match c {
+                '\t' => ' ',
+                c if c.is_ascii_control() => '?',
+                c => c,
+            })
             .collect();
         let _ = writeln!(out, "{pad} │");
         let _ = writeln!(out, "{:>gutter$} │ {left}{shown}{right}", lc.line);
@@ -722,9 +726,11 @@ pub fn list_names<'a>(names: impl IntoIterator<Item = &'a str>, max: usize) -> S
     }
 }
 
-/// The text with every `\r` not followed by `\n` replaced by `\n`.
+/// The text with every `\r` not followed by `\n` replaced by `\n`, and other control
+/// characters (a NUL in a corrupt file) by `?`, byte for byte, so no offset moves and no
+/// terminal receives them raw.
 fn lone_cr_as_lf(text: &str) -> String {
-    if !text.contains('\r') {
+    if !text.contains(|c: char| c.is_ascii_control() && c != '\n' && c != '\t') {
         return text.to_string();
     }
     let b = text.as_bytes();
@@ -732,6 +738,8 @@ fn lone_cr_as_lf(text: &str) -> String {
     for (i, c) in text.char_indices() {
         if c == '\r' && b.get(i + 1) != Some(&b'\n') {
             out.push('\n');
+        } else if c.is_ascii_control() && c != '\n' && c != '\t' && c != '\r' {
+            out.push('?');
         } else {
             out.push(c);
         }

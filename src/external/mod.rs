@@ -51,6 +51,8 @@ pub enum PlanError {
     CannotStart { why: String, command: String },
     #[error("the planner ran out of time after {secs:.1} s (--timeout)\n  command: {command}")]
     Timeout { secs: f64, command: String },
+    #[error("the planner wrote a plan file that is not text (binary or not UTF-8): {file}")]
+    Unreadable { file: String },
     #[error("interrupted: the planner was stopped")]
     Interrupted,
     #[error(
@@ -277,7 +279,14 @@ pub fn run(
             }
         });
     };
-    let text = std::fs::read_to_string(&pf).unwrap_or_default();
+    let text = match std::fs::read(&pf).map(String::from_utf8) {
+        Ok(Ok(t)) if !t.contains('\0') => t,
+        _ => {
+            return Err(PlanError::Unreadable {
+                file: pf.display().to_string(),
+            });
+        }
+    };
     let by_name: std::collections::HashMap<&str, usize> =
         c.actions.iter().map(|(n, g)| (n.as_str(), *g)).collect();
     let mut actions = Vec::new();

@@ -86,11 +86,15 @@ pub fn typed_list(items: &[Sexp], kind: AtomKind, diags: &mut Diagnostics) -> Ve
                     format!("expected {want}, found {}", it.describe()),
                 )
                 .with_label(format!("expected {want}"));
-                if kind == AtomKind::Variable && it.name().is_some() {
-                    d = d.with_help(format!(
-                        "variables start with `?`: `?{}`",
-                        it.name().unwrap_or_default()
-                    ));
+                match it.name() {
+                    // `?x -goods`: a type glued to its dash.
+                    Some(n) if n.starts_with('-') && n.len() > 1 => {
+                        d = d.with_help(format!("a type follows `-` and a space: `- {}`", &n[1..]));
+                    }
+                    Some(n) if kind == AtomKind::Variable => {
+                        d = d.with_help(format!("variables start with `?`: `?{n}`"));
+                    }
+                    _ => {}
                 }
                 diags.push(d);
             }
