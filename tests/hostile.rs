@@ -866,6 +866,9 @@ fn vacuity_warnings_are_true_of_every_short_plan() {
         "forbid pick-up(a) until ontable(a)\n",
         "forall ?b: block where ?b != ?b . never holding(?b)\n",
         "forall ?b: block where ?b = a and ?b = b . never holding(?b)\n",
+        "always on(a, b) or not on(a, b)\n",
+        "never holding(a) and not holding(a)\n",
+        "forall ?x: block . always clear(?x) or not clear(?x)\n",
     ] {
         let with = case(&repo().join(BW), &repo().join(P01), Some(text), None);
         let without = case(&repo().join(BW), &repo().join(P01), None, None);

@@ -286,6 +286,81 @@ impl<'a> StaticEval<'a> {
         }
     }
 
+    /// Whether a quantifier-free formula is true in every state, false in every state, or
+    /// neither, by its truth table over the ground fluent atoms it names (static atoms and
+    /// attributes as they are): `Tri::True`, `Tri::False`, or `Unknown` (also when it names
+    /// more than 10 fluent atoms, or has a quantifier). Every assignment is tried, reachable
+    /// or not, so an answer is never a false finding.
+    pub fn truth_table(&self, f: &SFormula, env: &Binding) -> Tri {
+        fn atoms(
+            c: &StaticEval<'_>,
+            f: &SFormula,
+            env: &Binding,
+            out: &mut Vec<GroundAtom>,
+        ) -> bool {
+            match f {
+                SFormula::True | SFormula::False | SFormula::Eq(..) | SFormula::Attr(_) => true,
+                SFormula::Atom(a) => {
+                    if !c.is_fluent(a.pred) {
+                        return true;
+                    }
+                    let Some(args) = a.args.iter().map(|t| c.obj(t, env)).collect() else {
+                        return false;
+                    };
+                    let g = GroundAtom { pred: a.pred, args };
+                    if !out.contains(&g) {
+                        out.push(g);
+                    }
+                    true
+                }
+                SFormula::Not(x) => atoms(c, x, env, out),
+                SFormula::And(xs) | SFormula::Or(xs) => xs.iter().all(|x| atoms(c, x, env, out)),
+                SFormula::Imply(a, b) => atoms(c, a, env, out) && atoms(c, b, env, out),
+                SFormula::Forall(..) | SFormula::Exists(..) => false,
+            }
+        }
+        let mut fl = Vec::new();
+        if !atoms(self, f, env, &mut fl) || fl.len() > 10 || fl.is_empty() {
+            return Tri::Unknown;
+        }
+        let statics: HashSet<GroundAtom> = self
+            .init
+            .iter()
+            .filter(|a| !self.is_fluent(a.pred))
+            .cloned()
+            .collect();
+        let (mut any_true, mut any_false) = (false, false);
+        for bits in 0u32..(1 << fl.len()) {
+            let mut state = statics.clone();
+            for (i, a) in fl.iter().enumerate() {
+                if bits >> i & 1 == 1 {
+                    state.insert(a.clone());
+                }
+            }
+            let ctx = StaticEval {
+                task: self.task,
+                scene: self.scene,
+                init: state,
+                fluent: self.fluent.clone(),
+                init_mode: true,
+                budget: std::cell::Cell::new(BUDGET),
+            };
+            match ctx.eval(f, env) {
+                Tri::True => any_true = true,
+                Tri::False => any_false = true,
+                Tri::Unknown => return Tri::Unknown,
+            }
+            if any_true && any_false {
+                return Tri::Unknown;
+            }
+        }
+        match (any_true, any_false) {
+            (true, false) => Tri::True,
+            (false, true) => Tri::False,
+            _ => Tri::Unknown,
+        }
+    }
+
     /// The same context, reading fluents from the initial state.
     pub fn in_init(&self) -> StaticEval<'a> {
         StaticEval {

@@ -1023,7 +1023,20 @@ impl Resolver<'_, '_> {
         };
         if let Some((sat, viol)) = verdict {
             let f = c.body.formulas()[0];
-            let v = all(self, f);
+            let mut v = all(self, f);
+            // `always φ or not φ`: true (or false) in every state, whatever the plan.
+            if v == Tri::Unknown && matches!(c.body, Body::Always(_) | Body::Never(_)) {
+                let t: Vec<Tri> = envs
+                    .iter()
+                    .take(64)
+                    .map(|e| self.ctx.truth_table(f, e))
+                    .collect();
+                if envs.len() <= 64 && t.iter().all(|x| *x == Tri::True) {
+                    v = Tri::True;
+                } else if envs.len() <= 64 && t.iter().all(|x| *x == Tri::False) {
+                    v = Tri::False;
+                }
+            }
             if v == sat {
                 self.diags.push(
                     Diagnostic::warning(
