@@ -105,6 +105,18 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         Self::new_until(g, out, None)
     }
 
+    /// Checks the deadline of [`Encoder::new_until`]; once it has passed, `expired` stays set.
+    fn past_deadline(&mut self) -> bool {
+        if !self.expired
+            && self
+                .deadline
+                .is_some_and(|d| std::time::Instant::now() >= d)
+        {
+            self.expired = true;
+        }
+        self.expired
+    }
+
     /// Whether encoding stopped at the deadline given to [`Encoder::new_until`] (a step left
     /// half-encoded: check nothing more).
     pub fn expired(&self) -> bool {
@@ -298,12 +310,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         let mut add_causes: Vec<Vec<Expr>> = vec![Vec::new(); nf];
         let mut del_causes: Vec<Vec<Expr>> = vec![Vec::new(); nf];
         for (ai, a) in self.g.actions.iter().enumerate() {
-            if ai % 65_536 == 65_535
-                && self
-                    .deadline
-                    .is_some_and(|d| std::time::Instant::now() >= d)
-            {
-                self.expired = true;
+            if ai % 16_384 == 16_383 && self.past_deadline() {
                 return;
             }
             let av = Expr::Var(acts[ai]);
@@ -331,6 +338,9 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             }
         }
         for f in 0..nf {
+            if f % 16_384 == 16_383 && self.past_deadline() {
+                return;
+            }
             let (now, next) = (
                 Expr::Var(self.fluent_vars[t][f]),
                 Expr::Var(self.fluent_vars[t + 1][f]),
@@ -341,6 +351,9 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             let dels = std::mem::take(&mut del_causes[f]);
             self.assert(&Expr::implies(became_true, Expr::or(adds)));
             self.assert(&Expr::implies(became_false, Expr::or(dels)));
+        }
+        if self.past_deadline() {
+            return;
         }
         match self.semantics {
             Semantics::Sequential => self.at_most_one(&acts, &format!("amo!{t}")),

@@ -330,6 +330,9 @@ fn ground_inner(
         }
         let params = &params[ai];
         for &i in &orders[ai] {
+            if !c.tick(1) {
+                break;
+            }
             let b = bindings[ai].get(i as usize).to_vec();
             let (pre, effects, cost) = match &templates[ai] {
                 Some(t) => {
