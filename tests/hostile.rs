@@ -35,6 +35,17 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
     p.to_string_lossy().into_owned()
 }
 
+/// How many `castl plan` temporary directories exist now.
+fn plan_dirs() -> usize {
+    std::fs::read_dir(std::env::temp_dir())
+        .map(|rd| {
+            rd.flatten()
+                .filter(|e| e.file_name().to_string_lossy().starts_with("castl-plan-"))
+                .count()
+        })
+        .unwrap_or(0)
+}
+
 const BW: &str = "domains/blocksworld/domain.pddl";
 const P01: &str = "domains/blocksworld/p01.pddl";
 const P04: &str = "domains/blocksworld/p04.pddl";
@@ -186,15 +197,7 @@ fn every_spec_castl_accepts_round_trips_through_json() {
 
 #[test]
 fn unusable_timeouts_are_rejected_before_anything_runs() {
-    let temp_dirs = || {
-        std::fs::read_dir(std::env::temp_dir())
-            .map(|rd| {
-                rd.flatten()
-                    .filter(|e| e.file_name().to_string_lossy().starts_with("castl-plan-"))
-                    .count()
-            })
-            .unwrap_or(0)
-    };
+    let temp_dirs = plan_dirs;
     let before = temp_dirs();
     for t in ["inf", "nan", "18446744073709551616", "-1", "soon"] {
         let arg = format!("--timeout={t}");
@@ -699,15 +702,7 @@ fn no_output_overwrites_an_input_and_outputs_are_all_or_none() {
 #[test]
 fn a_signal_stops_the_planner_and_removes_the_directory() {
     let marker = format!("sleep 30.{}", std::process::id());
-    let dirs = || {
-        std::fs::read_dir(std::env::temp_dir())
-            .map(|rd| {
-                rd.flatten()
-                    .filter(|e| e.file_name().to_string_lossy().starts_with("castl-plan-"))
-                    .count()
-            })
-            .unwrap_or(0)
-    };
+    let dirs = plan_dirs;
     let before = dirs();
     let mut child = Command::new(env!("CARGO_BIN_EXE_castl"))
         .current_dir(repo())

@@ -5,28 +5,10 @@
 //! build has, and the backends agree.
 
 mod common;
-use castl::back::sat::SatOutlet;
-use castl::encode::{Answer, Encoder, Outlet};
+use castl::encode::{Answer, Encoder};
 use castl::ground::{Fact, Index};
 use castl::solve::{self, Outcome, Search};
 use common::*;
-
-fn backends() -> Vec<&'static str> {
-    let mut v = vec!["sat"];
-    if cfg!(feature = "z3") {
-        v.push("z3");
-    }
-    v
-}
-
-fn outlet(backend: &str) -> Box<dyn Outlet> {
-    match backend {
-        "sat" => Box::new(SatOutlet::new(None)),
-        #[cfg(feature = "z3")]
-        "z3" => Box::new(castl::back::z3::Z3Outlet::new(None)),
-        other => panic!("no backend {other}"),
-    }
-}
 
 /// Blocksworld p01 (goal: b on a, c on d... a 6-step plan) with "never pick up b while it is
 /// on the table" as a lemma: b can then never leave the table.

@@ -6,7 +6,7 @@
 mod common;
 use castl::back::sat::SatOutlet;
 use castl::back::smtlib::TextOutlet;
-use castl::encode::{Answer, Encoder, Lemma, Outlet, Semantics};
+use castl::encode::{Answer, Encoder, Lemma, Semantics};
 use castl::ir::plan::Plan;
 use castl::validate::{Options, validate};
 use common::*;
@@ -14,23 +14,6 @@ use std::path::Path;
 use std::process::Command;
 
 /// The live backends this build has, by name.
-fn backends() -> Vec<&'static str> {
-    let mut v = vec!["sat"];
-    if cfg!(feature = "z3") {
-        v.push("z3");
-    }
-    v
-}
-
-fn outlet(backend: &str) -> Box<dyn Outlet> {
-    match backend {
-        "sat" => Box::new(SatOutlet::new(None)),
-        #[cfg(feature = "z3")]
-        "z3" => Box::new(castl::back::z3::Z3Outlet::new(None)),
-        other => panic!("no backend {other}"),
-    }
-}
-
 /// Solves with every backend; returns the plan (validated) or `None` when there is none up
 /// to `max`, after checking that every backend gives the same length.
 fn solve(c: &Case, max: usize) -> Option<Plan> {

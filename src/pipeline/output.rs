@@ -16,22 +16,28 @@ fn same_file(a: &Path, b: &Path) -> bool {
     }
 }
 
+/// An error when `path` is one of `inputs` (the same file, not the same name).
+fn refuse_inputs(path: &Path, inputs: &[PathBuf]) -> Result<(), Box<Diagnostic>> {
+    match inputs.iter().find(|i| same_file(path, i)) {
+        Some(i) => Err(Box::new(
+            Diagnostic::error_nowhere(
+                codes::IO,
+                format!(
+                    "refusing to write `{}`: it is the input `{}`",
+                    display_path(path),
+                    display_path(i)
+                ),
+            )
+            .with_help("write the output somewhere else (-o)"),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Writes every `(path, text)`, all or none; refuses a path that is one of `inputs`.
 pub fn write_all(files: &[(PathBuf, &str)], inputs: &[PathBuf]) -> Result<(), Box<Diagnostic>> {
     for (p, _) in files {
-        if let Some(i) = inputs.iter().find(|i| same_file(p, i)) {
-            return Err(Box::new(
-                Diagnostic::error_nowhere(
-                    codes::IO,
-                    format!(
-                        "refusing to write `{}`: it is the input `{}`",
-                        display_path(p),
-                        display_path(i)
-                    ),
-                )
-                .with_help("write the output somewhere else (-o)"),
-            ));
-        }
+        refuse_inputs(p, inputs)?;
     }
     let mut temps: Vec<PathBuf> = Vec::new();
     let fail = |temps: &[PathBuf], p: &Path, e: std::io::Error| -> Box<Diagnostic> {
@@ -105,19 +111,7 @@ pub fn create(
     path: &Path,
     inputs: &[PathBuf],
 ) -> Result<(std::fs::File, Pending), Box<Diagnostic>> {
-    if let Some(i) = inputs.iter().find(|i| same_file(path, i)) {
-        return Err(Box::new(
-            Diagnostic::error_nowhere(
-                codes::IO,
-                format!(
-                    "refusing to write `{}`: it is the input `{}`",
-                    display_path(path),
-                    display_path(i)
-                ),
-            )
-            .with_help("write the output somewhere else (-o)"),
-        ));
-    }
+    refuse_inputs(path, inputs)?;
     let name = path
         .file_name()
         .map_or_else(|| "out".to_string(), |n| n.to_string_lossy().into_owned());

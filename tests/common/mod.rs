@@ -374,3 +374,22 @@ pub fn shortest(g: &castl::ground::Grounded, max: usize) -> Option<Vec<usize>> {
 pub fn plan_of(c: &Case, g: &castl::ground::Grounded, actions: &[usize]) -> castl::ir::plan::Plan {
     g.plan(&c.task, actions)
 }
+
+/// The live backends this build has: the embedded SAT solver, and Z3 with the feature.
+pub fn backends() -> Vec<&'static str> {
+    let mut v = vec!["sat"];
+    if cfg!(feature = "z3") {
+        v.push("z3");
+    }
+    v
+}
+
+/// A live outlet of a backend named by [`backends`].
+pub fn outlet(backend: &str) -> Box<dyn castl::encode::Outlet> {
+    match backend {
+        "sat" => Box::new(castl::back::sat::SatOutlet::new(None)),
+        #[cfg(feature = "z3")]
+        "z3" => Box::new(castl::back::z3::Z3Outlet::new(None)),
+        other => panic!("no backend {other}"),
+    }
+}
