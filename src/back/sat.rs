@@ -246,6 +246,9 @@ impl SatOutlet {
 }
 
 impl Outlet for SatOutlet {
+    fn wants_names(&self) -> bool {
+        false
+    }
     fn declare(&mut self, v: Var, _name: &str) {
         debug_assert_eq!(v.0 as usize, self.map.len());
         let l = self.fresh();

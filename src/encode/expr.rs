@@ -94,6 +94,11 @@ pub trait Outlet {
     fn core(&mut self) -> Vec<Var>;
     /// A comment, for text outlets (others ignore it).
     fn comment(&mut self, _text: &str) {}
+    /// Whether `declare` reads the names: a solver that does not lets the encoder skip
+    /// making a `String` for each of its (millions of) variables.
+    fn wants_names(&self) -> bool {
+        true
+    }
 }
 
 /// A boxed outlet is an outlet, so a caller can choose the backend at run time.
@@ -112,6 +117,9 @@ impl<O: Outlet + ?Sized> Outlet for Box<O> {
     }
     fn core(&mut self) -> Vec<Var> {
         (**self).core()
+    }
+    fn wants_names(&self) -> bool {
+        (**self).wants_names()
     }
     fn comment(&mut self, text: &str) {
         (**self).comment(text);

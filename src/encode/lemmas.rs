@@ -214,7 +214,7 @@ impl<O: Outlet> Encoder<'_, O> {
     /// every later one, until it is retracted. The handle names it in cores.
     pub fn add_lemma(&mut self, l: Lemma) -> LemmaId {
         let id = LemmaId(self.lemmas.len());
-        let var = self.var(format!("lemma!{}", id.0));
+        let var = self.var(|| format!("lemma!{}", id.0));
         let mut objects: Vec<crate::ir::ObjId> = self.g.actions[l.action].args.clone();
         for &(f, _) in &l.state {
             objects.extend(self.g.fluents[f as usize].args.iter().copied());

@@ -39,6 +39,9 @@ pub struct Encoder<'g, O: Outlet> {
     pub g: &'g Grounded,
     pub out: O,
     names: Vec<String>,
+    /// Variables made so far, and whether the outlet reads their names.
+    count: u32,
+    named: bool,
     /// fluent var at state t: fluent_vars[t][f]
     fluent_vars: Vec<Vec<Var>>,
     action_vars: Vec<Vec<Var>>,
@@ -125,10 +128,13 @@ impl<'g, O: Outlet> Encoder<'g, O> {
 
     /// The same, with the mutex analysis stopped at `deadline` (then with no invariants).
     pub fn new_until(g: &'g Grounded, out: O, deadline: Option<std::time::Instant>) -> Self {
+        let named = out.wants_names();
         let mut e = Encoder {
             g,
             out,
             names: Vec::new(),
+            count: 0,
+            named,
             fluent_vars: Vec::new(),
             action_vars: Vec::new(),
             horizon_vars: Vec::new(),
@@ -161,7 +167,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             "castl: bounded planning, one Bool per fluent per state and per action per step",
         );
         for c in &g.constraints {
-            let v = e.var(format!("constraint!{}", c.name));
+            let v = e.var(|| format!("constraint!{}", c.name));
             e.constraint_vars.push(v);
         }
         e.new_state();
@@ -180,10 +186,17 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         e
     }
 
-    fn var(&mut self, name: String) -> Var {
-        let v = Var(self.names.len() as u32);
-        self.out.declare(v, &name);
-        self.names.push(name);
+    /// A new variable; its name is made only when the outlet reads names.
+    fn var(&mut self, name: impl FnOnce() -> String) -> Var {
+        let v = Var(self.count);
+        self.count += 1;
+        if self.named {
+            let name = name();
+            self.out.declare(v, &name);
+            self.names.push(name);
+        } else {
+            self.out.declare(v, "");
+        }
         self.size.vars += 1;
         v
     }
@@ -196,7 +209,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         if vars.len() < 2 {
             return;
         }
-        let first = self.names.len() as u32;
+        let first = self.count;
         let mut vm =
             rustsat::instances::BasicVarManager::from_next_free(rustsat::types::Var::new(first));
         let mut cnf = rustsat::instances::Cnf::new();
@@ -211,7 +224,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         }
         let next = rustsat::instances::ManageVars::n_used(&vm);
         for i in first..next {
-            let v = self.var(format!("{prefix}.{}", i - first));
+            let v = self.var(|| format!("{prefix}.{}", i - first));
             debug_assert_eq!(v.0, i);
         }
         for cl in cnf {
@@ -246,8 +259,9 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         }
     }
 
+    /// A variable's name (empty when the outlet reads no names, as the SAT solver).
     pub fn name(&self, v: Var) -> &str {
-        &self.names[v.0 as usize]
+        self.names.get(v.0 as usize).map_or("", String::as_str)
     }
 
     /// The number of steps encoded so far.
@@ -258,7 +272,10 @@ impl<'g, O: Outlet> Encoder<'g, O> {
     fn new_state(&mut self) {
         let t = self.fluent_vars.len();
         let vars: Vec<Var> = (0..self.g.fluents.len())
-            .map(|f| self.var(format!("{}@{t}", self.g.fluent_names[f])))
+            .map(|f| {
+                let g = self.g;
+                self.var(|| format!("{}@{t}", g.fluent_names[f]))
+            })
             .collect();
         if t > 0 && !self.mutexes.is_empty() {
             self.out.comment(&format!(
@@ -300,7 +317,10 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         let t = self.steps;
         self.new_state();
         let acts: Vec<Var> = (0..self.g.actions.len())
-            .map(|a| self.var(format!("{}@{t}", self.g.action_names[a])))
+            .map(|a| {
+                let g = self.g;
+                self.var(|| format!("{}@{t}", g.action_names[a]))
+            })
             .collect();
         self.action_vars.push(acts.clone());
         self.out
@@ -384,7 +404,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
     /// `busy@t-1`. A plan of k actions then takes steps 0..k-1 (its states are the ones the
     /// validator numbers), and longer horizons repeat the final state, which persists.
     fn busy_step(&mut self, t: usize, acts: &[Var]) {
-        let b = self.var(format!("busy!{t}"));
+        let b = self.var(|| format!("busy!{t}"));
         self.assert(&Expr::implies(
             Expr::Var(b),
             Expr::or(acts.iter().map(|&a| Expr::Var(a)).collect()),
@@ -404,7 +424,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         }
         while self.horizon_vars.len() <= h {
             let hh = self.horizon_vars.len();
-            let v = self.var(format!("horizon@{hh}"));
+            let v = self.var(|| format!("horizon@{hh}"));
             self.horizon_vars.push(v);
             self.out.comment(&format!(
                 "horizon {hh}: the goal and the parts that depend on the last state"

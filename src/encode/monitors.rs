@@ -18,7 +18,7 @@ impl<O: Outlet> Encoder<'_, O> {
                     ConstraintPart::SometimeBefore(f, g) => {
                         // seen@t ⇔ seen@t-1 ∨ g@t;  f@t ⇒ seen@t-1 (strict)
                         let prev = self.monitors[k][pi].first().and_then(|m| m.last()).copied();
-                        let seen = self.var(format!("seen!{}.{pi}@{t}", c.name));
+                        let seen = self.var(|| format!("seen!{}.{pi}@{t}", c.name));
                         let gt = self.at(g, t);
                         let prev_e = prev.map_or(Expr::False, Expr::Var);
                         out.push(Expr::iff(
@@ -38,8 +38,8 @@ impl<O: Outlet> Encoder<'_, O> {
                         }
                         let pp = self.monitors[k][pi][0].last().copied();
                         let qp = self.monitors[k][pi][1].last().copied();
-                        let p = self.var(format!("held!{}.{pi}@{t}", c.name));
-                        let q = self.var(format!("fell!{}.{pi}@{t}", c.name));
+                        let p = self.var(|| format!("held!{}.{pi}@{t}", c.name));
+                        let q = self.var(|| format!("fell!{}.{pi}@{t}", c.name));
                         let ft = self.at(f, t);
                         out.push(Expr::iff(
                             Expr::Var(p),
@@ -66,7 +66,7 @@ impl<O: Outlet> Encoder<'_, O> {
                         for (mi, (_, cond)) in matches.iter().enumerate() {
                             if let Some((Reading::Latched, f)) = cond {
                                 let prev = self.monitors[k][pi][mi].last().copied();
-                                let seen = self.var(format!("latched!{}.{pi}.{mi}@{t}", c.name));
+                                let seen = self.var(|| format!("latched!{}.{pi}.{mi}@{t}", c.name));
                                 let ft = self.at(f, t);
                                 out.push(Expr::iff(
                                     Expr::Var(seen),

@@ -41,7 +41,7 @@ impl<O: Outlet> Encoder<'_, O> {
                 }
                 if writes {
                     // Only the direction the chain needs: a writer sets seen, seen persists.
-                    let n = self.var(format!("{prefix}{dir}.{pos}"));
+                    let n = self.var(|| format!("{prefix}{dir}.{pos}"));
                     self.assert(&Expr::implies(av, Expr::Var(n)));
                     if let Some(s) = seen {
                         self.assert(&Expr::implies(Expr::Var(s), Expr::Var(n)));

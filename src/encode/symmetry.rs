@@ -43,7 +43,7 @@ impl<O: Outlet> Encoder<'_, O> {
         }
         self.classes = classes.to_vec();
         self.symmetry_vars = (0..classes.len())
-            .map(|ci| self.var(format!("symmetry!{ci}")))
+            .map(|ci| self.var(|| format!("symmetry!{ci}")))
             .collect();
         self.used = vec![Vec::new(); self.symmetry.len()];
         for t in 0..self.steps {
@@ -64,7 +64,7 @@ impl<O: Outlet> Encoder<'_, O> {
         }
         for p in 0..self.symmetry.len() {
             let s = self.symmetry_vars[self.symmetry[p].0];
-            let u = self.var(format!("used!{p}@{t}"));
+            let u = self.var(|| format!("used!{p}@{t}"));
             let mut why: Vec<Expr> = self.symmetry[p]
                 .1
                 .iter()
