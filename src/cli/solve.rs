@@ -99,8 +99,27 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
             ),
         }
     };
-    let outcome = solve::solve(&p.grounded, outlet, &search, &mut on);
+    let mut engine = solve::Search::new(&p.grounded, outlet, &search, &mut on);
+    let from = engine.first_horizon();
+    let outcome = engine.run(from, &mut on);
+    // The encoder's solver holds millions of clauses on a large task: the process frees them
+    // at exit far faster than their destructors would (a second at 500 blocks, which
+    // `--timeout` would otherwise overrun), so neither it nor the ground task is dropped.
+    std::mem::forget(engine);
     s.print_diagnostics();
+    let code = report(&mut s, &p, &opts, outcome, output);
+    std::mem::forget(p);
+    code
+}
+
+/// Prints an outcome and gives the exit code.
+fn report(
+    s: &mut Session,
+    p: &Prepared,
+    opts: &SolveOptions,
+    outcome: Outcome,
+    output: Option<&Path>,
+) -> u8 {
     match outcome {
         Outcome::Plan { horizon, actions } => {
             let how = if opts.parallel {
@@ -115,7 +134,7 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
                 p.grounded.fluents.len(),
                 p.grounded.actions.len()
             );
-            super::print_verified(&mut s, &p, &actions, &trailer, output, EXIT_INTERNAL)
+            super::print_verified(s, p, &actions, &trailer, output, EXIT_INTERNAL)
         }
         Outcome::Timeout { reached } => {
             errln!(
@@ -143,7 +162,7 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
                     errln!(
                         "  the goal alone is reachable within {bound} steps; these constraints together rule every plan out:"
                     );
-                    print_core(&s, &p, &core.constraints);
+                    print_core(s, p, &core.constraints);
                 }
                 None => {
                     errln!("  (whether the goal alone is reachable is unknown: the solver gave up)")
