@@ -4,20 +4,8 @@ mod common;
 use common::*;
 use std::process::{Command, Output};
 
-fn castl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_castl"))
-        .current_dir(repo())
-        .args(args)
-        .output()
-        .expect("run castl")
-}
-
 fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn snap(name: &str, text: &str) {

@@ -8,19 +8,7 @@ use castl::pipeline::{Input, Sources, TaskInputs};
 use castl::validate::{Options, validate};
 use common::*;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn castl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_castl"))
-        .current_dir(repo())
-        .args(args)
-        .output()
-        .expect("run castl")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use std::process::Command;
 
 /// A scratch directory of this test process.
 fn scratch(tag: &str) -> PathBuf {
@@ -44,6 +32,16 @@ fn plan_dirs() -> usize {
                 .count()
         })
         .unwrap_or(0)
+}
+
+/// Checks a spec text (in a file under `d`) against blocksworld p04: it must be rejected
+/// (exit 2), and the stderr is returned.
+fn rejected_spec(d: &Path, name: &str, text: &str) -> String {
+    let s = write(d, name, text);
+    let o = castl(&["check", BW, P04, "--spec", &s]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{text}: {e}");
+    e
 }
 
 const BW: &str = "domains/blocksworld/domain.pddl";
@@ -152,10 +150,7 @@ fn deep_nesting_is_a_located_error_and_moderate_nesting_works() {
             format!("never {}handempty\n", "not ".repeat(100_000)),
         ),
     ] {
-        let s = write(&d, &format!("{name}.spec"), &text);
-        let o = castl(&["check", BW, P04, "--spec", &s]);
-        let e = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{name}: {e}");
+        let e = rejected_spec(&d, &format!("{name}.spec"), &text);
         assert!(
             e.contains("E0201") && e.contains("deeper than 100"),
             "{name}: {e}"
@@ -235,10 +230,7 @@ fn step_counts_are_exact_integers_with_located_errors() {
         ("within 18446744073709551616 holding(a)\n", "too large"),
         ("hold-during 5 2 holding(a)\n", "ends before it starts"),
     ] {
-        let s = write(&d, "bad.spec", text);
-        let o = castl(&["check", BW, P04, "--spec", &s]);
-        let e = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{text}: {e}");
+        let e = rejected_spec(&d, "bad.spec", text);
         assert!(e.contains(what) && e.contains("bad.spec:1:"), "{text}: {e}");
     }
     // The largest counts: p04's plan is valid, and solve finds a plan.
@@ -835,10 +827,7 @@ fn names_and_keywords_as_llms_write_them_get_a_did_you_mean() {
         ("forbid put-on(a, b)\n", "did you mean `stack`?"),
         ("never on(block_a, b)\n", "did you mean `a`?"),
     ] {
-        let s = write(&d, "k.spec", text);
-        let o = castl(&["check", BW, P04, "--spec", &s]);
-        let e = stderr(&o);
-        assert_eq!(o.status.code(), Some(2), "{text}: {e}");
+        let e = rejected_spec(&d, "k.spec", text);
         assert!(e.contains(hint), "{text}: {e}");
     }
     // Every code explains itself.

@@ -994,16 +994,7 @@ impl Resolver<'_, '_> {
         if envs.is_empty() {
             return; // the prefix already warned
         }
-        let all = |r: &Self, f: &SFormula| -> Tri {
-            let vals: Vec<Tri> = envs.iter().map(|e| r.ctx.eval(f, e)).collect();
-            if vals.iter().all(|v| *v == Tri::True) {
-                Tri::True
-            } else if vals.iter().all(|v| *v == Tri::False) {
-                Tri::False
-            } else {
-                Tri::Unknown
-            }
-        };
+        let all = |r: &Self, f: &SFormula| -> Tri { agree(envs.iter().map(|e| r.ctx.eval(f, e))) };
         // The value of the first formula that satisfies the constraint outright, and the one
         // that violates it (for some classes no value of it alone does).
         let verdict: Option<(Tri, Option<Tri>)> = match &c.body {
@@ -1087,14 +1078,7 @@ impl Resolver<'_, '_> {
                 );
             } else if let Some((reading, cond)) = condition {
                 let fold = |ctx: &StaticEval<'_>, f: &SFormula| -> Tri {
-                    let vals: Vec<Tri> = matches.iter().map(|m| ctx.eval(f, m)).collect();
-                    if vals.iter().all(|v| *v == Tri::True) {
-                        Tri::True
-                    } else if vals.iter().all(|v| *v == Tri::False) {
-                        Tri::False
-                    } else {
-                        Tri::Unknown
-                    }
+                    agree(matches.iter().map(|m| ctx.eval(f, m)))
                 };
                 let init = self.ctx.in_init();
                 if *reading == Reading::Latched && fold(&init, cond) == Tri::True {
@@ -1275,4 +1259,22 @@ fn lookalike(a: &str, b: &str) -> bool {
             })
     };
     suffix(a, b) || suffix(b, a) || (a.len() >= 4 && b.len() >= 4 && strsim::levenshtein(a, b) == 1)
+}
+
+/// `True` when every value is true, `False` when every one is false, else `Unknown`
+/// (`True` for none at all, as before: callers skip empty sets).
+fn agree(vals: impl Iterator<Item = Tri>) -> Tri {
+    let (mut t, mut f, mut u) = (false, false, false);
+    for v in vals {
+        match v {
+            Tri::True => t = true,
+            Tri::False => f = true,
+            Tri::Unknown => u = true,
+        }
+    }
+    match (t, f, u) {
+        (_, false, false) => Tri::True,
+        (false, true, false) => Tri::False,
+        _ => Tri::Unknown,
+    }
 }

@@ -138,16 +138,6 @@ pub fn ground_with(
     limits: Limits,
     diags: &mut Diagnostics,
 ) -> Option<Grounded> {
-    ground_inner(task, spec, scene, limits, diags)
-}
-
-fn ground_inner(
-    task: &Task,
-    spec: Option<&Spec>,
-    scene: &Scene,
-    limits: Limits,
-    diags: &mut Diagnostics,
-) -> Option<Grounded> {
     if !task.domain.derived.is_empty() {
         let span = task.domain.spans.derived.first().copied();
         let msg = "unsupported by the planning encoders: derived predicates (:derived-predicates)";

@@ -17,8 +17,8 @@ pub mod summary;
 use crate::check::{self, ConstraintReport};
 use crate::diag::{self, Diagnostic, Diagnostics, FileId, SourceMap, codes};
 use crate::front::{pddl, scene, spec};
+use crate::ground::Grounded;
 pub use crate::ground::Limits;
-use crate::ground::{Grounded, ground};
 use crate::ir::plan::Plan;
 use crate::ir::scene::Scene;
 use crate::ir::spec::Spec;
@@ -262,16 +262,12 @@ impl Prepared {
 /// Loads, checks and grounds a task (a problem is required). `None` on any error, which is
 /// in `src.diags`.
 pub fn prepare(src: &mut Sources, inputs: &TaskInputs) -> Option<Prepared> {
-    prepare_with(src, inputs, crate::ground::Limits::default())
+    prepare_with(src, inputs, Limits::default())
 }
 
 /// [`prepare`] within grounding limits (a deadline, a work budget): a deadline that passes
 /// is an E0903 in `src.diags`.
-pub fn prepare_with(
-    src: &mut Sources,
-    inputs: &TaskInputs,
-    limits: crate::ground::Limits,
-) -> Option<Prepared> {
+pub fn prepare_with(src: &mut Sources, inputs: &TaskInputs, limits: Limits) -> Option<Prepared> {
     let checked = check(src, inputs);
     if src.diags.has_errors() {
         return None;
@@ -280,14 +276,7 @@ pub fn prepare_with(
     let spec = checked.spec.unwrap_or(Spec {
         constraints: vec![],
     });
-    let grounded =
-        crate::ground::ground_with(&task, Some(&spec), &checked.scene, limits, &mut src.diags)?;
-    Some(Prepared {
-        task,
-        spec,
-        scene: checked.scene,
-        grounded,
-    })
+    ground_task(src, task, spec, checked.scene, limits)
 }
 
 /// The task of a check that read exactly one domain and one problem; otherwise an E0008
@@ -325,9 +314,15 @@ pub fn one_task(src: &mut Sources, checked: &Checked) -> Option<Task> {
     None
 }
 
-/// Grounds a checked task with its constraints and scene.
-pub fn ground_task(src: &mut Sources, task: Task, spec: Spec, scene: Scene) -> Option<Prepared> {
-    let grounded = ground(&task, Some(&spec), &scene, &mut src.diags)?;
+/// Grounds a checked task with its constraints and scene, within `limits`.
+pub fn ground_task(
+    src: &mut Sources,
+    task: Task,
+    spec: Spec,
+    scene: Scene,
+    limits: Limits,
+) -> Option<Prepared> {
+    let grounded = crate::ground::ground_with(&task, Some(&spec), &scene, limits, &mut src.diags)?;
     Some(Prepared {
         task,
         spec,

@@ -393,3 +393,17 @@ pub fn outlet(backend: &str) -> Box<dyn castl::encode::Outlet> {
         other => panic!("no backend {other}"),
     }
 }
+
+/// Runs the `castl` binary in the repository's folder.
+pub fn castl(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_castl"))
+        .current_dir(repo())
+        .args(args)
+        .output()
+        .expect("run castl")
+}
+
+/// A command's standard error, as text.
+pub fn stderr(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
