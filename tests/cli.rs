@@ -404,6 +404,11 @@ fn plan_with_a_command_template_maps_back_and_names_each_failure() {
     // A plan that fails validation against the original task: exit 3.
     let bad = run("echo '(put-down_a)' > {plan}", &[]);
     assert_eq!(bad.status.code(), Some(3), "{}", stderr(&bad));
+    assert!(
+        stderr(&bad).contains("the planner's plan") && !stderr(&bad).contains("bug in castl"),
+        "{}",
+        stderr(&bad)
+    );
     // Out of time: exit 5, and nothing the planner started is left running.
     let marker = format!("sleep 7.{}", std::process::id() % 1000);
     let slow = run(&format!("{marker} & {marker}; wait"), &["--timeout", "0.3"]);

@@ -210,28 +210,38 @@ pub(crate) fn prepare_until(
     })
 }
 
+/// Who found a plan: castl's own search (a rejection is a bug in castl) or an external
+/// planner (a rejection is the planner's).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum PlanFrom {
+    Castl,
+    Planner,
+}
+
 /// The end of every command that prints a plan castl found or was given: the plan passes
-/// the independent validator (else `rejected`, with the failures on stderr), then its text
-/// and `trailer` go to the file or stdout.
+/// the independent validator (else exit 3, the failures on stderr under a headline that says
+/// whose plan it was), then its text and `trailer` go to the file or stdout.
 pub(crate) fn print_verified(
     s: &mut Session,
     p: &crate::pipeline::Prepared,
     actions: &[usize],
     trailer: &str,
     output: Option<&Path>,
-    rejected: u8,
+    from: PlanFrom,
 ) -> u8 {
     match crate::pipeline::verify(p, actions) {
         Err(v) => {
-            if rejected == solve::EXIT_INTERNAL {
-                errln!(
-                    "internal error: castl found a plan that its own validator rejects; this is a bug in castl, please report it"
-                );
-            } else {
-                errln!(
-                    "error: the planner's plan, mapped back, fails validation against the original task and constraints:"
-                );
-            }
+            let (rejected, headline) = match from {
+                PlanFrom::Castl => (
+                    solve::EXIT_INTERNAL,
+                    "internal error: castl found a plan that its own validator rejects; this is a bug in castl, please report it",
+                ),
+                PlanFrom::Planner => (
+                    plan::EXIT_INVALID_PLAN,
+                    "error: the planner's plan, mapped back, fails validation against the original task and constraints:",
+                ),
+            };
+            errln!("{headline}");
             for f in &v.failures {
                 match (f.step, &f.action) {
                     (Some(i), Some(a)) => errln!("  step {i}, {a}: {}", f.message),

@@ -52,7 +52,7 @@ pub fn run(t: &TaskArgs, opts: &PlanOptions, output: Option<&Path>) -> u8 {
                 &plan.actions,
                 &trailer,
                 output,
-                EXIT_INVALID_PLAN,
+                super::PlanFrom::Planner,
             )
         }
         Err(e) => {

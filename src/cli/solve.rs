@@ -134,7 +134,7 @@ fn report(
                 p.grounded.fluents.len(),
                 p.grounded.actions.len()
             );
-            super::print_verified(s, p, &actions, &trailer, output, EXIT_INTERNAL)
+            super::print_verified(s, p, &actions, &trailer, output, super::PlanFrom::Castl)
         }
         Outcome::Timeout { reached } => {
             errln!(
