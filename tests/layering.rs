@@ -25,11 +25,20 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ),
     ("solve", &["encode", "ground", "back", "ir", "diag"]),
     ("external", &["back", "ir", "diag"]),
+    ("motion", &["ir"]),
+    ("motion_check", &["ir"]),
+    (
+        "tamp",
+        &[
+            "pipeline", "solve", "encode", "ground", "motion", "motion_check", "ir", "diag",
+        ],
+    ),
+    ("generate", &["motion"]),
     (
         "cli",
         &[
             "pipeline", "solve", "external", "front", "check", "ground", "encode", "back",
-            "validate", "ir", "diag", "names",
+            "validate", "ir", "diag", "names", "tamp", "motion", "generate",
         ],
     ),
 ];

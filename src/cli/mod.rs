@@ -24,8 +24,10 @@ mod bench;
 mod check;
 mod compile;
 mod fmt;
+mod generate;
 mod plan;
 mod solve;
+mod tamp;
 mod validate;
 
 use crate::diag::{self, FileId};
@@ -67,6 +69,34 @@ pub enum Format {
     Text,
     /// One JSON object on stdout.
     Json,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum GenCommand {
+    /// A BlocksWorld-on-tables problem and its scene (tables, block poses, colours) from a
+    /// seed: DIR/domain.pddl, DIR/problem.pddl, DIR/scene.json.
+    #[command(
+        after_help = "Examples:\n  castl gen blocksworld --class 1 --seed 3 -o env1\n  \
+castl gen blocksworld --tables 3 --blocks 10 --seed 7 -o env2\n\n\
+Class 1 is 2 tables and 4-6 blocks, class 2 is 3 tables and 8-12 blocks (the CaStL paper's\n\
+environments); --tables and --blocks override. The same arguments give the same bytes."
+    )]
+    Blocksworld {
+        /// The number of tables (1 to 4).
+        #[arg(long)]
+        tables: Option<usize>,
+        /// The number of blocks (1 to 40).
+        #[arg(long)]
+        blocks: Option<usize>,
+        /// The environment class: 1 (2 tables, 4-6 blocks) or 2 (3 tables, 8-12 blocks).
+        #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
+        class: Option<u8>,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The directory to write into.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
 }
 
 #[derive(Debug, Subcommand)]
@@ -436,6 +466,40 @@ Exit codes: 0 plan (validated), 1 no plan (the planner proved there is none), 2 
         #[arg(short, long)]
         output: Option<PathBuf>,
     },
+    /// Task and motion planning: solve the task with its constraints, ground every step in
+    /// Panda arm motions, and turn motion failures into lemmas for the task planner.
+    #[command(
+        after_help = "Examples:\n  castl tamp domains/blocksworld-tables/domain.pddl domains/blocksworld-tables/fig1.pddl \\\n      \
+--scene domains/blocksworld-tables/fig1.json --spec domains/blocksworld-tables/fig1.spec\n  \
+castl tamp D P --scene S --spec C --format json --out run/\n\n\
+Prints the plan (IPC format) and `;` lines: counts, times and each lemma with its cause.\n\
+--out DIR writes trajectory.json (joint waypoints per step) and SVG pictures: a top and a side\n\
+view per step with the gripper's path, and one per lemma with the blocked grasp marked.\n\
+Exit codes: 0 plan with checked motions, 1 no motion-feasible plan (or time out), 2 bad input,\n\
+3 an internal error (a plan or motion castl's own checks reject)."
+    )]
+    Tamp {
+        #[command(flatten)]
+        task: TaskArgs,
+        /// The seed of every random draw (sampling, IK restarts, RRT-Connect).
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Give up after this many seconds (the CaStL paper's limit is 60).
+        #[arg(long, value_parser = seconds, default_value_t = 60.0)]
+        timeout: f64,
+        /// Motion attempts with fresh seeds before a sampling failure becomes a lemma.
+        #[arg(long, default_value_t = 2)]
+        retries: usize,
+        /// The longest task plan to try, in steps.
+        #[arg(long, default_value_t = 24)]
+        max_horizon: usize,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+        /// Write trajectories (JSON) and pictures (SVG) into this directory.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
     /// Explain a diagnostic code (`castl explain E0105`), or list them all.
     Explain {
         /// The code, such as E0105 or W0202; none lists every code.
@@ -444,6 +508,9 @@ Exit codes: 0 plan (validated), 1 no plan (the planner proved there is none), 2 
     /// Benchmarks: time castl against a peer on the same files, in one run.
     #[command(subcommand)]
     Bench(BenchCommand),
+    /// Generate environments (problems with their scenes).
+    #[command(subcommand)]
+    Gen(GenCommand),
     /// Print a PDDL file or a constraint spec in canonical form; convert specs between DSL and JSON.
     #[command(
         after_help = "Examples:\n  castl fmt domains/blocksworld/domain.pddl\n  \
@@ -566,6 +633,32 @@ pub fn run(cli: Cli) -> u8 {
             all,
             format,
         } => validate::run(&task, &plan, format, all),
+        Command::Gen(GenCommand::Blocksworld {
+            tables,
+            blocks,
+            class,
+            seed,
+            output,
+        }) => generate::blocksworld(tables, blocks, class, seed, &output),
+        Command::Tamp {
+            task,
+            seed,
+            timeout,
+            retries,
+            max_horizon,
+            format,
+            out,
+        } => tamp::run(
+            &task,
+            &tamp::TampArgs {
+                seed,
+                timeout: Some(timeout),
+                retries,
+                max_horizon,
+                format,
+                out,
+            },
+        ),
         Command::Solve {
             task,
             backend,

@@ -69,6 +69,8 @@ codes! {
     SCENE = "E0206": "a scene that names an unknown object or gives a value of no supported kind";
     AMBIGUOUS = "E0207": "a name that is both a predicate and an attribute";
     NOT_STATIC = "E0208": "a `where` filter that tests something the plan changes (filters are evaluated at compile time)";
+    GEOMETRY = "E0209": "scene geometry that cannot stand (a size that is not positive, overlapping bodies, a floating block, a number that is not finite)";
+    SCENE_STATE = "E0210": "scene geometry that disagrees with the problem's initial state (a block `on-table` one table but standing on another)";
     EMPTY_QUANTIFIER = "W0201": "a quantifier over no object, after filters";
     TRIVIAL = "W0202": "a constraint that is always true or always false once attributes are evaluated";
     UNUSED_VARIABLE = "W0203": "a variable bound by a quantifier that the constraint never uses";
@@ -202,6 +204,14 @@ pub const FIXES: &[(Code, &str)] = &[
     (
         NOT_STATIC,
         "test only attributes and static predicates in `where`; move fluent tests into the body",
+    ),
+    (
+        GEOMETRY,
+        "give every box positive finite sizes, rest each block on a table or a block and each table on the floor (z = 0), and keep boxes apart",
+    ),
+    (
+        SCENE_STATE,
+        "make the scene agree with `:init`: a block `on-table` a table stands on it, a block `on` another stands on that one",
     ),
     (
         EMPTY_QUANTIFIER,

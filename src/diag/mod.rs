@@ -137,6 +137,13 @@ impl SourceMap {
     pub fn get(&self, id: FileId) -> &SourceFile {
         &self.files[id.0 as usize]
     }
+    /// The last file added under this display name.
+    pub fn find(&self, name: &str) -> Option<FileId> {
+        self.files
+            .iter()
+            .rposition(|f| f.name == name)
+            .map(|i| FileId(i as u32))
+    }
     pub fn text(&self, id: FileId) -> &str {
         &self.get(id).text
     }

@@ -5,11 +5,25 @@
 //! ```
 //! Values are strings, numbers, booleans, or arrays of strings and numbers. Attributes are read
 //! by constraint filters at compile time; no solver sees them.
+//!
+//! Motion grounding reads geometry from the same file: an object's reserved `"geometry"` entry
+//! (a box: its kind, the pose of its centre `[x, y, z]` or `[x, y, z, yaw]`, and its extents, in
+//! metres and radians) and a top-level `"robot"` (its base pose and an optional home
+//! configuration). Scenes without them read as before.
+//!
+//! ```json
+//! {"robot": {"base": [0, 0, 0, 0]},
+//!  "objects": {"t0": {"geometry": {"kind": "table", "pose": [0.5, 0, 0.1], "size": [0.4, 0.6, 0.2]}},
+//!              "b1": {"color": "red", "geometry": {"kind": "block", "pose": [0.5, 0, 0.22], "size": [0.04, 0.04, 0.04]}}}}
+//! ```
+//! Geometry that cannot stand is an error (E0209): a size that is not positive, two boxes that
+//! overlap, a block that rests on nothing, a table off the floor.
 
 use crate::diag::{Diagnostic, Diagnostics, FileId, Span, codes, did_you_mean, list_names};
 use crate::front::spec::json::{attach_pointers, locate};
-use crate::ir::Task;
 pub use crate::ir::scene::{AttrValue, Scene};
+use crate::ir::scene::{Body, BodyKind, Pose, Robot};
+use crate::ir::{ObjId, Task};
 use serde_json::Value;
 use std::collections::BTreeMap;
 
@@ -52,6 +66,9 @@ pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> 
         return None;
     };
     let mut scene = Scene::default();
+    if let Some(r) = value.get("robot") {
+        scene.robot = robot(r, &span, &mut local);
+    }
     for (name, attrs) in objects {
         let p = format!("/objects/{}", name.replace('~', "~0").replace('/', "~1"));
         let Some(o) = task.find_object(&name.to_lowercase()) else {
@@ -88,6 +105,12 @@ pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> 
         let mut out = BTreeMap::new();
         for (k, v) in m {
             let q = format!("{p}/{}", k.replace('~', "~0").replace('/', "~1"));
+            if k == "geometry" {
+                if let Some(b) = body(name, v, &q, &span, &mut local) {
+                    scene.bodies.insert(o, b);
+                }
+                continue;
+            }
             match value_of(v) {
                 Some(x) => {
                     out.insert(k.to_lowercase(), x);
@@ -106,6 +129,9 @@ pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> 
             }
         }
         scene.attrs.insert(o, out);
+    }
+    if !local.has_errors() {
+        stands(task, &scene, &mut local);
     }
     attach_pointers(file, text, &mut local);
     let ok = !local.has_errors();
@@ -128,4 +154,328 @@ fn value_of(v: &Value) -> Option<AttrValue> {
         ),
         Value::Null | Value::Object(_) => return None,
     })
+}
+
+/// Tolerance for resting contact and overlap: a tenth of a millimetre.
+const EPS: f64 = 1e-4;
+
+fn geometry_error(span: Span, msg: String, label: &str, help: &str) -> Diagnostic {
+    Diagnostic::error(codes::GEOMETRY, span, msg)
+        .with_label(label)
+        .with_help(help)
+}
+
+/// `n` finite numbers at `ptr` (or between `lo` and `n` of them).
+fn numbers(
+    v: &Value,
+    lo: usize,
+    n: usize,
+    what: &str,
+    ptr: &str,
+    span: &dyn Fn(&str) -> Span,
+    diags: &mut Diagnostics,
+) -> Option<Vec<f64>> {
+    let xs = v.as_array().and_then(|xs| {
+        xs.iter()
+            .map(Value::as_f64)
+            .collect::<Option<Vec<f64>>>()
+            .filter(|xs| (lo..=n).contains(&xs.len()))
+    });
+    let count = if lo == n {
+        format!("{n}")
+    } else {
+        format!("{lo} or {n}")
+    };
+    match xs {
+        Some(xs) if xs.iter().all(|x| x.is_finite()) => Some(xs),
+        _ => {
+            diags.push(geometry_error(
+                span(ptr),
+                format!("{what} must be a list of {count} finite numbers"),
+                "not a list of numbers",
+                &format!("write it as `[{}]`", vec!["0.1"; lo].join(", ")),
+            ));
+            None
+        }
+    }
+}
+
+fn pose_of(xs: &[f64]) -> Pose {
+    Pose {
+        x: xs[0],
+        y: xs[1],
+        z: xs[2],
+        yaw: xs.get(3).copied().unwrap_or(0.0),
+    }
+}
+
+fn robot(v: &Value, span: &dyn Fn(&str) -> Span, diags: &mut Diagnostics) -> Option<Robot> {
+    let Some(m) = v.as_object() else {
+        diags.push(geometry_error(
+            span("/robot"),
+            "`robot` must be an object".into(),
+            "expected `{\"base\": [x, y, z, yaw]}`",
+            "write `\"robot\": {\"base\": [0, 0, 0, 0]}`",
+        ));
+        return None;
+    };
+    let mut base = Pose {
+        x: 0.0,
+        y: 0.0,
+        z: 0.0,
+        yaw: 0.0,
+    };
+    let mut home = None;
+    let mut ok = true;
+    for (k, x) in m {
+        let ptr = format!("/robot/{k}");
+        match k.as_str() {
+            "base" => match numbers(x, 3, 4, "the robot's base pose", &ptr, span, diags) {
+                Some(xs) => base = pose_of(&xs),
+                None => ok = false,
+            },
+            "home" => match numbers(
+                x,
+                1,
+                16,
+                "the robot's home configuration",
+                &ptr,
+                span,
+                diags,
+            ) {
+                Some(xs) => home = Some(xs),
+                None => ok = false,
+            },
+            _ => {
+                diags.push(
+                    Diagnostic::error(
+                        codes::SCENE,
+                        span(&ptr),
+                        format!("`robot` has no field `{k}`"),
+                    )
+                    .with_label("unknown field")
+                    .with_help(
+                        did_you_mean(k, ["base", "home"])
+                            .unwrap_or_else(|| "its fields are `base` and `home`".into()),
+                    ),
+                );
+                ok = false;
+            }
+        }
+    }
+    ok.then(|| Robot {
+        base,
+        home,
+        span: span("/robot"),
+    })
+}
+
+fn body(
+    name: &str,
+    v: &Value,
+    ptr: &str,
+    span: &dyn Fn(&str) -> Span,
+    diags: &mut Diagnostics,
+) -> Option<Body> {
+    let shape = "`{\"kind\": \"block\", \"pose\": [x, y, z, yaw], \"size\": [dx, dy, dz]}`";
+    let Some(m) = v.as_object() else {
+        diags.push(geometry_error(
+            span(ptr),
+            format!("the geometry of `{name}` must be an object"),
+            "not an object",
+            &format!("write it as {shape}"),
+        ));
+        return None;
+    };
+    let (mut kind, mut pose, mut size) = (None, None, None);
+    let mut ok = true;
+    for (k, x) in m {
+        let q = format!("{ptr}/{k}");
+        match k.as_str() {
+            "kind" => {
+                let kinds = BodyKind::ALL.iter().map(|(_, s)| *s);
+                match x
+                    .as_str()
+                    .and_then(|s| BodyKind::ALL.iter().find(|(_, n)| *n == s))
+                {
+                    Some((kk, _)) => kind = Some(*kk),
+                    None => {
+                        let got = x.as_str().unwrap_or("");
+                        diags.push(geometry_error(
+                            span(&q),
+                            format!("`{}` is not a kind of body", x),
+                            "unknown kind",
+                            &did_you_mean(got, kinds.clone()).unwrap_or_else(|| {
+                                format!("the kinds are {}", list_names(kinds, 3))
+                            }),
+                        ));
+                        ok = false;
+                    }
+                }
+            }
+            "pose" => {
+                pose = numbers(x, 3, 4, &format!("the pose of `{name}`"), &q, span, diags);
+                ok &= pose.is_some();
+            }
+            "size" => {
+                size = numbers(x, 3, 3, &format!("the size of `{name}`"), &q, span, diags);
+                match &size {
+                    Some(s) if s.iter().any(|&d| d <= 0.0) => {
+                        diags.push(geometry_error(
+                            span(&q),
+                            format!(
+                                "the size of `{name}` must be positive along every axis, not {s:?}"
+                            ),
+                            "not a positive size",
+                            "give the box's full extents in metres, e.g. `[0.04, 0.04, 0.04]`",
+                        ));
+                        ok = false;
+                    }
+                    Some(_) => {}
+                    None => ok = false,
+                }
+            }
+            _ => {
+                diags.push(
+                    Diagnostic::error(
+                        codes::SCENE,
+                        span(&q),
+                        format!("a geometry has no field `{k}`"),
+                    )
+                    .with_label("unknown field")
+                    .with_help(
+                        did_you_mean(k, ["kind", "pose", "size"])
+                            .unwrap_or_else(|| format!("a geometry is {shape}")),
+                    ),
+                );
+                ok = false;
+            }
+        }
+    }
+    for (field, missing) in [
+        ("kind", kind.is_none()),
+        ("pose", pose.is_none()),
+        ("size", size.is_none()),
+    ] {
+        if missing && ok {
+            diags.push(geometry_error(
+                span(ptr),
+                format!("the geometry of `{name}` has no `{field}`"),
+                "incomplete geometry",
+                &format!("a geometry is {shape}"),
+            ));
+            ok = false;
+        }
+    }
+    if !ok {
+        return None;
+    }
+    let s = size?;
+    Some(Body {
+        kind: kind?,
+        pose: pose_of(&pose?),
+        size: [s[0], s[1], s[2]],
+        span: span(ptr),
+    })
+}
+
+/// The corners of a body's footprint, counter-clockwise.
+fn footprint(b: &Body) -> [(f64, f64); 4] {
+    let (c, s) = (b.pose.yaw.cos(), b.pose.yaw.sin());
+    let (hx, hy) = (b.size[0] / 2.0, b.size[1] / 2.0);
+    [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
+        .map(|(u, v)| (b.pose.x + c * u - s * v, b.pose.y + s * u + c * v))
+}
+
+/// How deep two footprints overlap: the smallest penetration over the separating axes
+/// (negative or zero when they are apart or touch).
+fn footprint_overlap(a: &Body, b: &Body) -> f64 {
+    let (pa, pb) = (footprint(a), footprint(b));
+    let mut depth = f64::INFINITY;
+    for yaw in [a.pose.yaw, b.pose.yaw] {
+        for axis in [(yaw.cos(), yaw.sin()), (-yaw.sin(), yaw.cos())] {
+            let proj = |p: &[(f64, f64); 4]| {
+                let ds = p.map(|(x, y)| x * axis.0 + y * axis.1);
+                (
+                    ds.iter().copied().fold(f64::INFINITY, f64::min),
+                    ds.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                )
+            };
+            let ((a0, a1), (b0, b1)) = (proj(&pa), proj(&pb));
+            depth = depth.min(a1.min(b1) - a0.max(b0));
+        }
+    }
+    depth
+}
+
+/// Whether the point lies on the body's footprint.
+fn over(b: &Body, x: f64, y: f64) -> bool {
+    let (c, s) = (b.pose.yaw.cos(), b.pose.yaw.sin());
+    let (dx, dy) = (x - b.pose.x, y - b.pose.y);
+    let (u, v) = (c * dx + s * dy, -s * dx + c * dy);
+    u.abs() <= b.size[0] / 2.0 + EPS && v.abs() <= b.size[1] / 2.0 + EPS
+}
+
+/// Bodies that overlap, blocks that rest on nothing, tables off the floor.
+fn stands(task: &Task, scene: &Scene, diags: &mut Diagnostics) {
+    let name = |o| task.object(o).name.as_str();
+    let bodies: Vec<(ObjId, &Body)> = scene.bodies.iter().map(|(o, b)| (*o, b)).collect();
+    for (i, &(oa, a)) in bodies.iter().enumerate() {
+        for &(ob, b) in &bodies[i + 1..] {
+            let dz = a.top().min(b.top()) - a.bottom().max(b.bottom());
+            let dxy = footprint_overlap(a, b);
+            if dz > EPS && dxy > EPS {
+                diags.push(
+                    geometry_error(
+                        b.span,
+                        format!(
+                            "`{}` and `{}` overlap by {:.1} mm",
+                            name(oa),
+                            name(ob),
+                            1000.0 * dz.min(dxy)
+                        ),
+                        "overlaps another body",
+                        "move one of them: solid boxes may touch but not overlap",
+                    )
+                    .with_secondary(a.span, format!("`{}` is here", name(oa))),
+                );
+            }
+        }
+        match a.kind {
+            BodyKind::Table if a.bottom().abs() > EPS => diags.push(geometry_error(
+                a.span,
+                format!(
+                    "the table `{}` does not stand on the floor: its bottom is at z = {:.3} m",
+                    name(oa),
+                    a.bottom()
+                ),
+                "off the floor",
+                &format!(
+                    "a table's pose is its centre: put it at z = {:.3} (half its height)",
+                    a.size[2] / 2.0
+                ),
+            )),
+            BodyKind::Block => {
+                let rests = bodies.iter().any(|&(os, s)| {
+                    os != oa
+                        && s.kind != BodyKind::Obstacle
+                        && (s.top() - a.bottom()).abs() <= 1e-3
+                        && over(s, a.pose.x, a.pose.y)
+                });
+                if !rests {
+                    diags.push(geometry_error(
+                        a.span,
+                        format!(
+                            "the block `{}` rests on nothing: its bottom (z = {:.3} m) meets no table or block top under its centre",
+                            name(oa),
+                            a.bottom()
+                        ),
+                        "floating block",
+                        "set z to the supporting top plus half the block's height",
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
 }

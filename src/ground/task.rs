@@ -55,6 +55,16 @@ impl Prop {
             _ => Prop::Or(parts),
         }
     }
+    /// Whether the formula holds in a state (a truth value per fluent).
+    pub fn holds(&self, s: &[bool]) -> bool {
+        match self {
+            Prop::True => true,
+            Prop::False => false,
+            Prop::Lit(f, v) => s.get(*f as usize).copied().unwrap_or(false) == *v,
+            Prop::And(xs) => xs.iter().all(|x| x.holds(s)),
+            Prop::Or(xs) => xs.iter().any(|x| x.holds(s)),
+        }
+    }
     /// The fluents the formula needs true whatever else holds: the positive literals of its
     /// top-level conjunction (what the delete relaxation and the mutex analysis keep of a
     /// precondition or goal), sorted, once each.
@@ -117,6 +127,20 @@ impl GroundAction {
         v.sort_unstable();
         v.dedup();
         v
+    }
+    /// Applies the effects to a state (conditions read before any change; deletes first,
+    /// then adds, as PDDL does). The precondition is not checked.
+    pub fn apply(&self, s: &mut [bool]) {
+        let fire: Vec<bool> = self.effects.iter().map(|e| e.cond.holds(s)).collect();
+        for add in [false, true] {
+            for (e, &f) in self.effects.iter().zip(&fire) {
+                if f && e.add == add {
+                    if let Some(x) = s.get_mut(e.fluent as usize) {
+                        *x = add;
+                    }
+                }
+            }
+        }
     }
 }
 

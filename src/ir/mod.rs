@@ -12,6 +12,7 @@ mod display;
 pub mod plan;
 pub mod scene;
 pub mod spec;
+pub mod trajectory;
 
 pub use display::{FormulaDisplay, fmt_number};
 

@@ -1,6 +1,8 @@
-//! Static attributes of objects (from a scene file), read by constraint filters at compile time.
+//! Static attributes of objects (from a scene file), read by constraint filters at compile time,
+//! and the scene's geometry (boxes with poses, the robot's base), read by motion grounding.
 
 use super::ObjId;
+use crate::diag::Span;
 use std::collections::BTreeMap;
 
 /// An attribute's value.
@@ -39,10 +41,78 @@ impl AttrValue {
     }
 }
 
-/// The attributes of each object, by object id then attribute name.
+/// The attributes of each object, by object id then attribute name, and the geometry when the
+/// scene file has one.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Scene {
     pub attrs: BTreeMap<ObjId, BTreeMap<String, AttrValue>>,
+    /// Boxes of the objects that have a `"geometry"` entry.
+    pub bodies: BTreeMap<ObjId, Body>,
+    /// The robot's mounting, when the scene has a `"robot"` entry.
+    pub robot: Option<Robot>,
+}
+
+/// What a body is to motion grounding.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum BodyKind {
+    /// Stands on the floor; blocks stand on it.
+    Table,
+    /// Can be grasped; stands on a table or on another block.
+    Block,
+    /// Fixed geometry the symbolic model does not know (a wall, a lamp): never moves.
+    Obstacle,
+}
+
+impl BodyKind {
+    pub const ALL: &[(BodyKind, &str)] = &[
+        (BodyKind::Table, "table"),
+        (BodyKind::Block, "block"),
+        (BodyKind::Obstacle, "obstacle"),
+    ];
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(k, _)| *k == self)
+            .map_or("obstacle", |(_, s)| s)
+    }
+}
+
+/// A pose on the floor plane: the box's centre and its rotation about the vertical axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    /// Radians, counter-clockwise seen from above.
+    pub yaw: f64,
+}
+
+/// A box: its kind, the pose of its centre and its full extents along its own axes (metres).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    pub kind: BodyKind,
+    pub pose: Pose,
+    pub size: [f64; 3],
+    /// The body's `"geometry"` entry in the scene file.
+    pub span: Span,
+}
+
+impl Body {
+    pub fn bottom(&self) -> f64 {
+        self.pose.z - self.size[2] / 2.0
+    }
+    pub fn top(&self) -> f64 {
+        self.pose.z + self.size[2] / 2.0
+    }
+}
+
+/// The robot's base pose and its home configuration (joint angles, radians), as the scene gives
+/// them; `None` fields take the motion planner's defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Robot {
+    pub base: Pose,
+    pub home: Option<Vec<f64>>,
+    pub span: Span,
 }
 
 impl Scene {

@@ -1,0 +1,75 @@
+//! `castl gen`: generated environments, checked by castl's own front end before they are
+//! written.
+
+use super::{EXIT_BAD_INPUT, EXIT_OK, Session};
+use crate::generate::{self, Class, Params};
+use crate::pipeline::{Input, TaskInputs};
+use std::path::{Path, PathBuf};
+
+pub fn blocksworld(
+    tables: Option<usize>,
+    blocks: Option<usize>,
+    class: Option<u8>,
+    seed: u64,
+    out: &Path,
+) -> u8 {
+    let base = Params::of_class(Class(class.unwrap_or(1)), seed);
+    let p = Params {
+        tables: tables.unwrap_or(base.tables),
+        blocks: blocks.unwrap_or(base.blocks),
+        seed,
+    };
+    let g = match generate::blocksworld(&p) {
+        Ok(g) => g,
+        Err(e) => {
+            errln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    // What castl writes, castl reads without a complaint.
+    let mut s = Session::new();
+    let inputs = TaskInputs {
+        domain: Input::text("domain.pddl", g.domain),
+        problem: Some(Input::text("problem.pddl", g.problem.clone())),
+        spec: None,
+        scene: Some(Input::text("scene.json", g.scene.clone())),
+    };
+    let checked = crate::pipeline::check(&mut s, &inputs);
+    let task = checked.task();
+    let ok = task.as_ref().is_some_and(|t| {
+        !s.diags.has_errors()
+            && crate::tamp::check_world(
+                t,
+                &checked.scene,
+                crate::diag::Span::new(crate::diag::FileId(0), 0, 0),
+                &mut s.diags,
+            )
+    });
+    if !ok {
+        errln!(
+            "internal error: the generated task fails castl's own checks; this is a bug in castl, please report it"
+        );
+        s.print_diagnostics();
+        return super::solve::EXIT_INTERNAL;
+    }
+    if let Err(e) = std::fs::create_dir_all(out) {
+        errln!("error[E0901]: cannot create {}: {e}", out.display());
+        return EXIT_BAD_INPUT;
+    }
+    let files: Vec<(PathBuf, &str)> = vec![
+        (out.join("domain.pddl"), g.domain),
+        (out.join("problem.pddl"), &g.problem),
+        (out.join("scene.json"), &g.scene),
+    ];
+    if !super::write_files(&files, &mut s) {
+        s.print_diagnostics();
+        return EXIT_BAD_INPUT;
+    }
+    errln!(
+        "wrote {}: {} tables, {} blocks (domain.pddl, problem.pddl, scene.json)",
+        crate::pipeline::display_path(out),
+        p.tables,
+        p.blocks
+    );
+    EXIT_OK
+}
