@@ -30,7 +30,14 @@ const ALLOWED: &[(&str, &[&str])] = &[
     (
         "tamp",
         &[
-            "pipeline", "solve", "encode", "ground", "motion", "motion_check", "ir", "diag",
+            "pipeline",
+            "solve",
+            "encode",
+            "ground",
+            "motion",
+            "motion_check",
+            "ir",
+            "diag",
         ],
     ),
     ("generate", &["motion"]),

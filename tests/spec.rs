@@ -69,7 +69,11 @@ fn snap(name: &str, text: &str) {
 #[test]
 fn bundled_specs_check_clean() {
     let mut n = 0;
-    for dir in ["domains/blocksworld/specs", "domains/kitchen/specs"] {
+    for dir in [
+        "domains/blocksworld/specs",
+        "domains/kitchen/specs",
+        "domains/blocksworld-tables/specs",
+    ] {
         for f in spec_files(&repo().join(dir)) {
             let (mut s, c) = check_file(&f);
             s.diags.coalesce();
@@ -128,7 +132,11 @@ fn checked_ir(path: &Path, text: &str) -> Spec {
 
 #[test]
 fn dsl_json_round_trip_is_the_identity() {
-    for dir in ["domains/blocksworld/specs", "domains/kitchen/specs"] {
+    for dir in [
+        "domains/blocksworld/specs",
+        "domains/kitchen/specs",
+        "domains/blocksworld-tables/specs",
+    ] {
         for f in spec_files(&repo().join(dir)) {
             let text = std::fs::read_to_string(&f).expect("spec");
             let (map, d, ast) = parse_text("a", &text);

@@ -97,6 +97,7 @@ fn text(task: &crate::ir::Task, r: &Report, a: &TampArgs, s: &mut Session) {
             errout!("{summary}");
         }
     }
+    errln!("{}", tamp::picture::times(r));
     if let Some(d) = &a.out {
         errln!("wrote trajectories and pictures to {}", display_path(d));
     }

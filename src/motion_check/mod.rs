@@ -274,29 +274,28 @@ impl Replay<'_> {
     }
 }
 
-fn yaw_of(i: &Isometry3<f64>) -> f64 {
-    i.rotation.euler_angles().2
+/// The tool centre point's pose at `q`, by the URDF chain (for comparing kinematics).
+pub fn tool_pose(base: &Isometry3<f64>, q: &[f64; 7]) -> Isometry3<f64> {
+    kinematics(base, q).tcp
 }
 
-/// Replays the motions from the scene's initial state; `finals` lists where each block must
-/// stand at the end (`None`: in the hand).
-pub fn check(
-    scene: &Scene,
-    motions: &[StepMotion],
-    finals: &[(ObjId, Option<ObjId>)],
-) -> Result<u64, Rejected> {
-    let base = scene.robot.as_ref().map_or(Isometry3::identity(), |r| {
+/// What one configuration hits in the scene's initial state, the hand open and empty
+/// (`None`: free).
+pub fn config_hits(scene: &Scene, q: &[f64; 7]) -> Option<String> {
+    let mut r = replay(scene);
+    r.config(q, MAX_OPENING).err()
+}
+
+fn base_of(scene: &Scene) -> Isometry3<f64> {
+    scene.robot.as_ref().map_or(Isometry3::identity(), |r| {
         Isometry3::from_parts(
             Translation3::new(r.base.x, r.base.y, r.base.z),
             UnitQuaternion::from_euler_angles(0.0, 0.0, r.base.yaw),
         )
-    });
-    let home = scene
-        .robot
-        .as_ref()
-        .and_then(|r| r.home.as_ref())
-        .filter(|h| h.len() == 7)
-        .map_or(READY, |h| std::array::from_fn(|i| h[i]));
+    })
+}
+
+fn replay(scene: &Scene) -> Replay<'_> {
     let bodies = scene
         .bodies
         .iter()
@@ -314,13 +313,34 @@ pub fn check(
             )
         })
         .collect();
-    let mut r = Replay {
-        base,
+    Replay {
+        base: base_of(scene),
         bodies,
         held: None,
         scene,
         tested: 0,
-    };
+    }
+}
+
+fn yaw_of(i: &Isometry3<f64>) -> f64 {
+    i.rotation.euler_angles().2
+}
+
+/// Replays the motions from the scene's initial state; `finals` lists where each block must
+/// stand at the end (`None`: in the hand).
+pub fn check(
+    scene: &Scene,
+    motions: &[StepMotion],
+    finals: &[(ObjId, Option<ObjId>)],
+) -> Result<u64, Rejected> {
+    let base = base_of(scene);
+    let home = scene
+        .robot
+        .as_ref()
+        .and_then(|r| r.home.as_ref())
+        .filter(|h| h.len() == 7)
+        .map_or(READY, |h| std::array::from_fn(|i| h[i]));
+    let mut r = replay(scene);
     let _ = r.scene;
     let mut q = home;
     for m in motions {

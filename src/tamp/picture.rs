@@ -14,7 +14,18 @@ fn secs(d: std::time::Duration) -> f64 {
     (d.as_secs_f64() * 1000.0).round() / 1000.0
 }
 
-/// The account after the plan (`;` lines when printed with it).
+/// The times, on one line (kept apart from [`summary`], whose text is the same on every run).
+pub fn times(r: &Report) -> String {
+    format!(
+        "time: task planning {:.3} s, motion {:.3} s, motion check {:.3} s",
+        secs(r.task_time),
+        secs(r.motion_time),
+        secs(r.check_time)
+    )
+}
+
+/// The account after the plan (`;` lines when printed with it): the same bytes for the same
+/// input and seed.
 pub fn summary(_task: &Task, r: &Report) -> String {
     let mut s = String::new();
     let head = match &r.verdict {
@@ -39,8 +50,19 @@ pub fn summary(_task: &Task, r: &Report) -> String {
                     .iter()
                     .map(|c| format!("the constraint `{c}`")),
             );
-            if !why.is_empty() {
-                let _ = write!(h, ": {} rule out every plan", why.join(", "));
+            match why.len() {
+                0 => {}
+                1 => {
+                    let _ = write!(h, ": {} rules out every plan", why[0]);
+                }
+                n => {
+                    let _ = write!(
+                        h,
+                        ": {} and {} rule out every plan",
+                        why[..n - 1].join(", "),
+                        why[n - 1]
+                    );
+                }
             }
             h
         }
@@ -57,13 +79,6 @@ pub fn summary(_task: &Task, r: &Report) -> String {
         r.stats.queries,
         r.stats.ik_calls,
         r.stats.collision_checks
-    );
-    let _ = writeln!(
-        s,
-        "time: task planning {:.3} s, motion {:.3} s, motion check {:.3} s",
-        secs(r.task_time),
-        secs(r.motion_time),
-        secs(r.check_time)
     );
     for l in &r.lemmas {
         let when = if l.facts.is_empty() {

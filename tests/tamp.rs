@@ -1,0 +1,434 @@
+//! `castl tamp`, `castl gen blocksworld` and scene geometry, end to end through the binary.
+
+mod common;
+use common::*;
+use std::path::Path;
+
+const D: &str = "domains/blocksworld-tables/domain.pddl";
+const DIR: &str = "domains/blocksworld-tables";
+
+fn stdout(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn tamp(problem: &str, scene: &str, spec: Option<&str>, extra: &[&str]) -> std::process::Output {
+    let p = format!("{DIR}/{problem}");
+    let sc = format!("{DIR}/{scene}");
+    let mut args = vec!["tamp", D, &p, "--scene", &sc];
+    let spec_path;
+    if let Some(s) = spec {
+        spec_path = format!("{DIR}/specs/{s}");
+        args.extend(["--spec", &spec_path]);
+    }
+    args.extend(extra);
+    castl(&args)
+}
+
+fn steps(out: &str) -> Vec<&str> {
+    out.lines().filter(|l| l.starts_with('(')).collect()
+}
+
+#[test]
+fn fig1_moves_the_green_neighbour_first_and_never_an_orange_block() {
+    let o = tamp("fig1.pddl", "fig1.json", Some("fig1.spec"), &[]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    let plan = steps(&out);
+    assert_eq!(plan.len(), 4, "{out}");
+    assert_eq!(plan[0], "(pick-up green table0)");
+    assert_eq!(plan[2], "(pick-up red table0)");
+    assert_eq!(plan[3], "(put-down red table1)");
+    assert!(!out.contains("(pick-up orange"), "{out}");
+    // The direct plan failed in motion, and the lemma says why.
+    assert!(
+        out.contains("lemma 1: never (pick-up red table0) while")
+            && out.contains("puts the fingers into `orange1`, `orange2`, `green`"),
+        "{out}"
+    );
+    assert!(out.contains("passed the independent motion check"), "{out}");
+    // The printed plan is a plan file the validator accepts, constraint and all.
+    let d = tempdir("fig1");
+    let plan_file = d.join("fig1.plan");
+    std::fs::write(&plan_file, &out).expect("write");
+    let v = castl(&[
+        "validate",
+        D,
+        &format!("{DIR}/fig1.pddl"),
+        plan_file.to_str().expect("path"),
+        "--spec",
+        &format!("{DIR}/specs/fig1.spec"),
+        "--scene",
+        &format!("{DIR}/fig1.json"),
+    ]);
+    assert_eq!(v.status.code(), Some(0), "{}", stderr(&v));
+}
+
+fn tempdir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("castl-tamp-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+#[test]
+fn walled_is_motion_infeasible_under_the_constraint_and_says_why() {
+    let o = tamp("walled.pddl", "walled.json", Some("walled.spec"), &[]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(stdout(&o).is_empty());
+    assert!(
+        e.contains("no motion-feasible plan of up to 24 steps: lemma 1 and the constraint `keep-orange` rule out every plan"),
+        "{e}"
+    );
+    assert!(
+        e.contains("lemma 1: never (pick-up red table0) while (on-table orange1 table0)"),
+        "{e}"
+    );
+    // Without the constraint an orange block may move, and the task is feasible.
+    let o = tamp("walled.pddl", "walled.json", None, &[]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    assert!(steps(&out)[0].starts_with("(pick-up orange"), "{out}");
+}
+
+#[test]
+fn same_seed_same_bytes_and_out_writes_trajectories_and_pictures() {
+    let (a, b) = (tempdir("a"), tempdir("b"));
+    let run = |d: &Path| {
+        tamp(
+            "fig1.pddl",
+            "fig1.json",
+            Some("fig1.spec"),
+            &["--seed", "5", "--out", d.to_str().expect("path")],
+        )
+    };
+    let (x, y) = (run(&a), run(&b));
+    assert_eq!(x.status.code(), Some(0), "{}", stderr(&x));
+    assert_eq!(stdout(&x), stdout(&y), "stdout differs between two runs");
+    let names = |d: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .expect("dir")
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let files = names(&a);
+    assert_eq!(files, names(&b));
+    for want in [
+        "trajectory.json",
+        "step-01.svg",
+        "step-04.svg",
+        "final.svg",
+        "lemma-01.svg",
+    ] {
+        assert!(
+            files.iter().any(|f| f == want),
+            "{want} missing from {files:?}"
+        );
+    }
+    for f in &files {
+        assert_eq!(
+            std::fs::read(a.join(f)).ok(),
+            std::fs::read(b.join(f)).ok(),
+            "{f} differs"
+        );
+    }
+    let t: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(a.join("trajectory.json")).expect("read"))
+            .expect("json");
+    let steps = t["steps"].as_array().expect("steps");
+    assert_eq!(steps.len(), 4);
+    assert_eq!(steps[0]["action"], "(pick-up green table0)");
+    let segs = steps[0]["segments"].as_array().expect("segments");
+    assert_eq!(
+        segs.iter()
+            .map(|s| s["phase"].as_str().unwrap_or(""))
+            .collect::<Vec<_>>(),
+        ["transit", "approach", "retreat"]
+    );
+    assert_eq!(segs[0]["waypoints"][0].as_array().map(Vec::len), Some(7));
+    let lemma = std::fs::read_to_string(a.join("lemma-01.svg")).expect("svg");
+    assert!(
+        lemma.starts_with("<svg")
+            && lemma.contains("blocked by (magenta): orange1, orange2, green"),
+        "{lemma}"
+    );
+    let step = std::fs::read_to_string(a.join("step-03.svg")).expect("svg");
+    assert!(step.contains("<polyline") && step.contains("step 3: (pick-up red table0)"));
+    // Another seed may sample other motions, but the plan and the lemmas are the same.
+    let z = tamp(
+        "fig1.pddl",
+        "fig1.json",
+        Some("fig1.spec"),
+        &["--seed", "6"],
+    );
+    assert_eq!(steps_of(&stdout(&z)), steps_of(&stdout(&x)));
+}
+
+fn steps_of(s: &str) -> Vec<String> {
+    s.lines()
+        .filter(|l| l.starts_with('(') || l.starts_with("; lemma"))
+        .map(String::from)
+        .collect()
+}
+
+#[test]
+fn json_has_the_plan_the_motions_the_lemmas_counts_and_times() {
+    let o = tamp(
+        "fig1.pddl",
+        "fig1.json",
+        Some("fig1.spec"),
+        &["--format", "json"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("one JSON object");
+    assert_eq!(v["verdict"], "solved");
+    assert_eq!(v["plan"].as_array().map(Vec::len), Some(4));
+    assert_eq!(v["steps"].as_array().map(Vec::len), Some(4));
+    assert!(
+        v["steps"]
+            .as_array()
+            .expect("steps")
+            .iter()
+            .all(|s| s["motion"] == "ok")
+    );
+    let l = &v["lemmas"][0];
+    assert_eq!(l["kind"], "grasp-blocked");
+    assert_eq!(l["action"], "(pick-up red table0)");
+    assert_eq!(l["step"], 1);
+    assert!(
+        l["while"]
+            .as_array()
+            .is_some_and(|w| w.iter().any(|f| f == "(on-table green table0)")),
+        "{l}"
+    );
+    assert!(v["counts"]["task_plans"].as_u64() >= Some(2));
+    assert!(v["counts"]["collision_checks"].as_u64() > Some(0));
+    assert!(v["times"]["motion_s"].as_f64().is_some());
+    // No motion-feasible plan: exit 1, and what ruled the rest out.
+    let o = tamp(
+        "walled.pddl",
+        "walled.json",
+        Some("walled.spec"),
+        &["--format", "json"],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+    assert_eq!(v["verdict"], "no-plan");
+    assert_eq!(v["ruled_out_by"]["constraints"][0], "keep-orange");
+    assert_eq!(v["ruled_out_by"]["lemmas"][0], 1);
+}
+
+#[test]
+fn generated_environments_are_deterministic_valid_and_solved() {
+    for (class, seed) in [("1", "1"), ("1", "3"), ("2", "1"), ("2", "4")] {
+        let (a, b) = (
+            tempdir(&format!("g{class}{seed}a")),
+            tempdir(&format!("g{class}{seed}b")),
+        );
+        for d in [&a, &b] {
+            let o = castl(&[
+                "gen",
+                "blocksworld",
+                "--class",
+                class,
+                "--seed",
+                seed,
+                "-o",
+                d.to_str().expect("path"),
+            ]);
+            assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        }
+        for f in ["domain.pddl", "problem.pddl", "scene.json"] {
+            assert_eq!(
+                std::fs::read(a.join(f)).ok(),
+                std::fs::read(b.join(f)).ok(),
+                "{f}"
+            );
+        }
+        let scene: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(a.join("scene.json")).expect("scene"))
+                .expect("json");
+        let objects = scene["objects"].as_object().expect("objects");
+        let tables = objects.keys().filter(|k| k.starts_with("table")).count();
+        let blocks = objects.keys().filter(|k| k.starts_with("block")).count();
+        match class {
+            "1" => assert!(
+                tables == 2 && (4..=6).contains(&blocks),
+                "{tables} {blocks}"
+            ),
+            _ => assert!(
+                tables == 3 && (8..=12).contains(&blocks),
+                "{tables} {blocks}"
+            ),
+        }
+        // Attribute constraints work on generated scenes.
+        let spec = a.join("spec.spec");
+        let colour = objects["block0"]["color"].as_str().expect("a colour");
+        std::fs::write(&spec, format!("keep: forall ?b: block where color(?b) = {colour} and ?b != block0 . never holding(?b)\n")).expect("spec");
+        let p = |f: &str| a.join(f).to_string_lossy().into_owned();
+        let o = castl(&[
+            "check",
+            &p("domain.pddl"),
+            &p("problem.pddl"),
+            "--spec",
+            &p("spec.spec"),
+            "--scene",
+            &p("scene.json"),
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let o = castl(&[
+            "tamp",
+            &p("domain.pddl"),
+            &p("problem.pddl"),
+            "--scene",
+            &p("scene.json"),
+        ]);
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "class {class} seed {seed}: {}{}",
+            stdout(&o),
+            stderr(&o)
+        );
+    }
+    // The bundled generated environments are exactly what the generator writes.
+    for (class, seed) in [("1", "1"), ("2", "1")] {
+        let d = tempdir(&format!("bundled{class}"));
+        let o = castl(&[
+            "gen",
+            "blocksworld",
+            "--class",
+            class,
+            "--seed",
+            seed,
+            "-o",
+            d.to_str().expect("path"),
+        ]);
+        assert_eq!(o.status.code(), Some(0));
+        let bundled = repo().join(format!("{DIR}/gen/class{class}-seed{seed}"));
+        for f in ["problem.pddl", "scene.json"] {
+            assert_eq!(
+                std::fs::read_to_string(d.join(f)).ok(),
+                std::fs::read_to_string(bundled.join(f)).ok(),
+                "{}/{f}: regenerate with `castl gen blocksworld --class {class} --seed {seed} -o {}`",
+                bundled.display(),
+                bundled.display()
+            );
+        }
+    }
+    let o = castl(&[
+        "gen",
+        "blocksworld",
+        "--tables",
+        "9",
+        "-o",
+        "/nonexistent/x",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--tables must be 1 to 4"));
+}
+
+/// Writes a scene with one change to the Fig. 1 scene and runs `check` and `tamp` on it.
+fn bad_scene(tag: &str, from: &str, to: &str) -> (String, String) {
+    let text = std::fs::read_to_string(repo().join(format!("{DIR}/fig1.json"))).expect("scene");
+    assert!(text.contains(from), "{from}");
+    let d = tempdir(tag);
+    let f = d.join("scene.json");
+    std::fs::write(&f, text.replacen(from, to, 1)).expect("write");
+    let fs = f.to_string_lossy().into_owned();
+    let p = format!("{DIR}/fig1.pddl");
+    let o = castl(&["tamp", D, &p, "--scene", &fs]);
+    assert_eq!(o.status.code(), Some(2), "{tag}: {}", stderr(&o));
+    (stderr(&o), fs)
+}
+
+#[test]
+fn bad_geometry_is_a_located_error() {
+    let cases = [
+        (
+            "negative",
+            r#""size": [0.04, 0.04, 0.04]}}"#,
+            r#""size": [0.04, -0.04, 0.04]}}"#,
+            "E0209",
+            "must be positive",
+        ),
+        (
+            "overlap",
+            r#""pose": [0.455, -0.25, 0.12]"#,
+            r#""pose": [0.47, -0.25, 0.12]"#,
+            "E0209",
+            "overlap by",
+        ),
+        (
+            "floating",
+            r#""pose": [0.45, 0.3, 0.12]"#,
+            r#""pose": [0.45, 0.3, 0.2]"#,
+            "E0209",
+            "rests on nothing",
+        ),
+        (
+            "nan",
+            r#""pose": [0.45, 0.3, 0.12]"#,
+            r#""pose": [0.45, "NaN", 0.12]"#,
+            "E0209",
+            "finite numbers",
+        ),
+        (
+            "kind",
+            r#""kind": "table", "pose": [0.5, 0.3"#,
+            r#""kind": "tabel", "pose": [0.5, 0.3"#,
+            "E0209",
+            "did you mean `table`",
+        ),
+        (
+            "table-off-floor",
+            r#""pose": [0.5, 0.3, 0.05]"#,
+            r#""pose": [0.5, 0.3, 0.3]"#,
+            "E0209",
+            "does not stand on the floor",
+        ),
+        (
+            "moved",
+            r#""pose": [0.45, 0.3, 0.12]"#,
+            r#""pose": [0.45, -0.35, 0.12]"#,
+            "E0210",
+            "but in the problem's :init it stands on `table1`",
+        ),
+    ];
+    for (tag, from, to, code, msg) in cases {
+        let (e, file) = bad_scene(tag, from, to);
+        assert!(e.contains(code) && e.contains(msg), "{tag}: {e}");
+        // Located: file:line:col.
+        assert!(e.contains(&format!("{file}:")), "{tag}: {e}");
+    }
+    // A block without geometry is pointed at where the problem declares it.
+    let (e, _) = bad_scene(
+        "missing",
+        r#""blue": {"color": "blue", "geometry": {"kind": "block", "pose": [0.45, 0.3, 0.12], "size": [0.04, 0.04, 0.04]}}"#,
+        r#""blue": {"color": "blue"}"#,
+    );
+    assert!(
+        e.contains("E0209") && e.contains("`blue` has no geometry") && e.contains("fig1.pddl:"),
+        "{e}"
+    );
+    // Every scene without geometry still reads; tamp says what it needs.
+    let o = castl(&[
+        "tamp",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+        "--scene",
+        "domains/blocksworld/scene-p04.json",
+    ]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("has no motion") && e.contains("domain.pddl:"),
+        "{e}"
+    );
+    let o = castl(&["tamp", D, &format!("{DIR}/fig1.pddl")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--scene"));
+}
