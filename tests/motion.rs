@@ -66,7 +66,7 @@ fn the_dh_table_and_the_urdf_chain_agree() {
 #[test]
 fn the_planners_cover_holds_the_checkers_shapes() {
     let mut r = Rng::new(2);
-    let (mut both, mut planner_only) = (0, 0);
+    let (mut both, mut planner_only, mut selfs) = (0, 0, 0);
     for i in 0..3000 {
         let q = random_config(&mut r);
         let f = panda::fk(&Isometry3::identity(), &q);
@@ -101,7 +101,13 @@ fn the_planners_cover_holds_the_checkers_shapes() {
         // Self-collision and the floor count for both; only box hits are compared here.
         let checker_box = checker
             .as_deref()
-            .is_some_and(|m| m.contains("hits object"));
+            .is_some_and(|m| m.contains("hits object") || m.contains("hits itself"));
+        if checker
+            .as_deref()
+            .is_some_and(|m| m.contains("hits itself"))
+        {
+            selfs += 1;
+        }
         if checker_box {
             assert!(
                 planner.is_some(),
@@ -112,6 +118,10 @@ fn the_planners_cover_holds_the_checkers_shapes() {
             planner_only += 1;
         }
     }
+    assert!(
+        selfs > 20,
+        "too few self-collisions ({selfs}) to mean anything"
+    );
     assert!(
         both > 100,
         "the test hit too few boxes ({both}) to mean anything"

@@ -161,6 +161,26 @@ cargo run --release -- bench compile --python /tmp/up/bin/python"
         #[arg(long)]
         python: Option<String>,
     },
+    /// Motion planning: castl's RRT-Connect and collision checks against OMPL's RRTConnect
+    /// with pybullet's, on the same generated scenes and queries; castl's TAMP loop per case.
+    #[command(
+        after_help = "Example:\n  python3 -m venv /tmp/mp && /tmp/mp/bin/pip install ompl pybullet\n  \
+cargo run --release -- bench motion --python /tmp/mp/bin/python"
+    )]
+    Motion {
+        /// Generated environments per class (seeds 1..=N).
+        #[arg(long, default_value_t = 6)]
+        seeds: u64,
+        /// Runs per query (medians are reported).
+        #[arg(long, default_value_t = 3)]
+        runs: usize,
+        /// Seconds per query for the peer.
+        #[arg(long, default_value_t = 10.0, value_parser = seconds)]
+        timeout: f64,
+        /// A Python interpreter with `pip install ompl pybullet`, to run the peer.
+        #[arg(long)]
+        python: Option<String>,
+    },
     /// Validate the corpus's longest plans with castl and with unified-planning's validator.
     #[command(
         after_help = "Example:\n  python3 -m venv /tmp/up && /tmp/up/bin/pip install unified-planning\n  \
@@ -761,6 +781,12 @@ pub fn run(cli: Cli) -> u8 {
             runs,
             python,
         }) => bench::run_ground(&corpus_dir(corpus), runs, python.as_deref()),
+        Command::Bench(BenchCommand::Motion {
+            seeds,
+            runs,
+            timeout,
+            python,
+        }) => bench::run_motion(seeds, runs, timeout, python.as_deref()),
         Command::Bench(BenchCommand::Frontend { runs, python }) => {
             bench::run_frontend(runs, python.as_deref())
         }

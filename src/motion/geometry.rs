@@ -87,3 +87,56 @@ pub struct Sphere {
     pub centre: Point3<f64>,
     pub radius: f64,
 }
+
+/// The distance from a point to the segment `pq`.
+pub fn point_segment(c: &Point3<f64>, p: &Point3<f64>, q: &Point3<f64>) -> f64 {
+    let d = q - p;
+    let len2 = d.norm_squared();
+    let t = if len2 > 0.0 {
+        ((c - p).dot(&d) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (c - (p + d * t)).norm()
+}
+
+/// The distance between the segments `p1q1` and `p2q2` (the closest points by clamped
+/// parameters, as in Ericson's Real-Time Collision Detection, 5.1.9).
+pub fn segment_segment(
+    p1: &Point3<f64>,
+    q1: &Point3<f64>,
+    p2: &Point3<f64>,
+    q2: &Point3<f64>,
+) -> f64 {
+    let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+    let (a, e, f) = (d1.norm_squared(), d2.norm_squared(), d2.dot(&r));
+    let eps = 1e-12;
+    let (s, t) = if a <= eps && e <= eps {
+        (0.0, 0.0)
+    } else if a <= eps {
+        (0.0, (f / e).clamp(0.0, 1.0))
+    } else {
+        let c = d1.dot(&r);
+        if e <= eps {
+            ((-c / a).clamp(0.0, 1.0), 0.0)
+        } else {
+            let b = d1.dot(&d2);
+            let denom = a * e - b * b;
+            let mut s = if denom > eps {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t = (b * s + f) / e;
+            if t < 0.0 {
+                t = 0.0;
+                s = (-c / a).clamp(0.0, 1.0);
+            } else if t > 1.0 {
+                t = 1.0;
+                s = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            (s, t)
+        }
+    };
+    ((p1 + d1 * s) - (p2 + d2 * t)).norm()
+}

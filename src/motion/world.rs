@@ -1,6 +1,6 @@
 //! The geometric state the planner tracks, and whether a configuration collides in it.
 
-use super::geometry::{Obb, Sphere};
+use super::geometry::{Obb, Sphere, point_segment, segment_segment};
 use super::panda::{self, Config, Frames, HAND, HELD};
 use crate::ir::ObjId;
 use crate::ir::scene::{Body, BodyKind, Pose};
@@ -106,17 +106,36 @@ impl World {
         let hand = f.hand_boxes(opening, panda::BOX_MARGIN);
         let held = self.held_box(&f);
         let fl = floor();
+        // Each capsule's axis and cover radius, and where its spheres are in `scratch`
+        // (pushed capsule by capsule, in order).
+        let mut caps = [(
+            0usize,
+            nalgebra::Point3::origin(),
+            nalgebra::Point3::origin(),
+            0.0,
+            0usize,
+            0usize,
+        ); panda::CAPSULES.len()];
+        let mut at = 0;
+        for (i, &(g, a, b, r)) in panda::CAPSULES.iter().enumerate() {
+            let end = at + scratch[at..].iter().take_while(|(h, _)| *h == g).count();
+            caps[i] = (g, f.point(a), f.point(b), r + panda::MARGIN, at, end);
+            at = end;
+        }
         // The arm and the hand against the world.
         for (&o, t) in &self.things {
             if held.as_ref().is_some_and(|(h, _)| *h == o) {
                 continue;
             }
             let (c, r) = (t.obb.centre(), t.obb.radius());
-            for (_, s) in scratch.iter() {
-                if (s.centre - c).norm() < r + s.radius
-                    && t.obb.sphere_depth(&s.centre, s.radius) > 0.0
-                {
-                    return Some(Hit::Body(o));
+            for &(_, p, q, rc, lo, hi) in &caps {
+                if point_segment(&c, &p, &q) >= r + rc {
+                    continue;
+                }
+                for (_, s) in &scratch[lo..hi] {
+                    if t.obb.sphere_depth(&s.centre, s.radius) > 0.0 {
+                        return Some(Hit::Body(o));
+                    }
                 }
             }
             if hand.iter().any(|b| b.overlaps(&t.obb, 0.0)) {
@@ -129,8 +148,8 @@ impl World {
                 }
             }
         }
-        for (g, s) in scratch.iter() {
-            if *g >= 2 && fl.sphere_depth(&s.centre, s.radius) > 0.0 {
+        for &(g, p, q, rc, _, _) in &caps {
+            if g >= 2 && p.z.min(q.z) < rc {
                 return Some(Hit::Floor);
             }
         }
@@ -142,23 +161,34 @@ impl World {
                 return Some(Hit::Floor);
             }
         }
-        // The arm against itself.
-        for (i, (ga, a)) in scratch.iter().enumerate() {
-            for (gb, b) in &scratch[i + 1..] {
-                if !panda::adjacent(*ga, *gb) && (a.centre - b.centre).norm() < a.radius + b.radius
+        // The arm against itself: capsule pairs by their axes' distance (the covers' radii,
+        // so at least as strict as the spheres), and the hand and the held block against the
+        // spheres of the links they may meet.
+        for (i, a) in caps.iter().enumerate() {
+            for b in &caps[i + 1..] {
+                if !panda::adjacent(a.0, b.0) && segment_segment(&a.1, &a.2, &b.1, &b.2) < a.3 + b.3
                 {
                     return Some(Hit::Itself);
                 }
             }
-            if !panda::adjacent(*ga, HAND)
-                && hand
-                    .iter()
-                    .any(|h| h.sphere_depth(&a.centre, a.radius) > 0.0)
-            {
-                return Some(Hit::Itself);
+            let near = |o: &Obb| point_segment(&o.centre(), &a.1, &a.2) < o.radius() + a.3;
+            if !panda::adjacent(a.0, HAND) {
+                for h in hand.iter().filter(|h| near(h)) {
+                    if scratch[a.4..a.5]
+                        .iter()
+                        .any(|(_, s)| h.sphere_depth(&s.centre, s.radius) > 0.0)
+                    {
+                        return Some(Hit::Itself);
+                    }
+                }
             }
             if let Some((_, hb)) = &held {
-                if !panda::adjacent(*ga, HELD) && hb.sphere_depth(&a.centre, a.radius) > 0.0 {
+                if !panda::adjacent(a.0, HELD)
+                    && near(hb)
+                    && scratch[a.4..a.5]
+                        .iter()
+                        .any(|(_, s)| hb.sphere_depth(&s.centre, s.radius) > 0.0)
+                {
                     return Some(Hit::Itself);
                 }
             }

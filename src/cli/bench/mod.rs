@@ -6,12 +6,14 @@
 mod compile;
 mod frontend;
 mod ground;
+mod motion;
 mod solve;
 mod validate;
 
 pub use compile::run_compile;
 pub use frontend::run_frontend;
 pub use ground::run_ground;
+pub use motion::run_motion;
 pub use solve::run_solve;
 pub use validate::run;
 
