@@ -432,3 +432,41 @@ fn bad_geometry_is_a_located_error() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--scene"));
 }
+
+/// `castl bench motion` runs castl's planner on the TAMP runs' transits and, when
+/// `$CASTL_MOTION_PYTHON` has OMPL and pybullet (CI installs them), the peer on the same
+/// queries. Figures are not asserted (the machines are noisy), only that both ran and solved.
+#[test]
+fn bench_motion_runs_castl_and_the_peer_on_the_same_queries() {
+    let python = std::env::var("CASTL_MOTION_PYTHON").ok();
+    let mut args = vec!["bench", "motion", "--seeds", "1", "--runs", "1"];
+    if let Some(p) = &python {
+        args.extend(["--python", p.as_str()]);
+    } else {
+        eprintln!("note: CASTL_MOTION_PYTHON is not set; the peer is not run");
+    }
+    let o = castl(&args);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    for class in ["1", "2"] {
+        let row = out
+            .lines()
+            .find(|l| l.starts_with(class) && l.contains(" ms "))
+            .unwrap_or_else(|| panic!("no class-{class} row in\n{out}"));
+        let cols: Vec<&str> = row.split_whitespace().collect();
+        let queries: usize = cols[1].parse().expect("a query count");
+        assert!(queries >= 1, "{row}");
+        assert!(
+            row.contains(&format!("{queries}/{queries}")),
+            "castl solved every query: {row}"
+        );
+        if python.is_some() {
+            assert!(
+                row.matches(&format!("{queries}/{queries}")).count() == 2,
+                "the peer solved them too: {row}"
+            );
+            assert!(row.contains('x'), "a ratio: {row}");
+        }
+    }
+    assert!(out.contains("whole TAMP loop per case"), "{out}");
+}
