@@ -99,9 +99,7 @@ fn the_planners_cover_holds_the_checkers_shapes() {
         let mut g = grounder(&scene);
         let planner = g.hit(&q);
         // Self-collision and the floor count for both; only box hits are compared here.
-        let checker_box = checker
-            .as_deref()
-            .is_some_and(|m| m.contains("hits object") || m.contains("hits itself"));
+        let checker_box = checker.as_deref().is_some_and(|m| m.contains(" hits "));
         if checker
             .as_deref()
             .is_some_and(|m| m.contains("hits itself"))
@@ -303,6 +301,7 @@ fn the_motion_check_catches_planted_faults() {
     let Verdict::Solved { motions, .. } = r.verdict else {
         panic!("{:?}", r.verdict)
     };
+    let names: Vec<String> = c.task.objects().map(|(_, o)| o.name.clone()).collect();
     let (red, green) = (obj(&c, "red"), obj(&c, "green"));
     let (t0, t1, blue) = (obj(&c, "table0"), obj(&c, "table1"), obj(&c, "blue"));
     let o1 = obj(&c, "orange1");
@@ -315,11 +314,12 @@ fn the_motion_check_catches_planted_faults() {
         (o2, Some(t0)),
     ];
     finals.sort();
-    let tested = motion_check::check(&c.scene, &motions, &finals).expect("the real motions pass");
+    let tested =
+        motion_check::check(&c.scene, &motions, &finals, &names).expect("the real motions pass");
     assert!(tested > 1000, "{tested} configurations tested");
     let fails =
         |m: &[castl::ir::trajectory::StepMotion], f: &[(ObjId, Option<ObjId>)], what: &str| {
-            let e = motion_check::check(&c.scene, m, f).expect_err(what);
+            let e = motion_check::check(&c.scene, m, f, &names).expect_err(what);
             e.why
         };
     // 1. A joint beyond its limit.

@@ -404,6 +404,22 @@ fn bad_geometry_is_a_located_error() {
         // Located: file:line:col.
         assert!(e.contains(&format!("{file}:")), "{tag}: {e}");
     }
+    // The arm must start free: a base under a table.
+    let (e, _) = bad_scene(
+        "base",
+        r#""base": [0, 0, 0, 0]"#,
+        r#""base": [0.5, -0.25, 0, 0]"#,
+    );
+    assert!(
+        e.contains("E0209") && e.contains("the robot's home configuration puts the arm into"),
+        "{e}"
+    );
+    let (e, _) = bad_scene(
+        "home",
+        r#""base": [0, 0, 0, 0]"#,
+        r#""base": [0, 0, 0, 0], "home": [0, 0, 0]"#,
+    );
+    assert!(e.contains("has 3 joint angles; the Panda has 7"), "{e}");
     // A block without geometry is pointed at where the problem declares it.
     let (e, _) = bad_scene(
         "missing",

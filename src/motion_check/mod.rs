@@ -181,12 +181,17 @@ struct Replay<'a> {
     bodies: BTreeMap<ObjId, Block>,
     held: Option<(ObjId, Isometry3<f64>)>,
     scene: &'a Scene,
+    /// Object names by id, for messages.
+    names: Vec<String>,
     tested: u64,
 }
 
 impl Replay<'_> {
     fn name(&self, o: ObjId) -> String {
-        format!("object #{}", o.0)
+        match self.names.get(o.0 as usize) {
+            Some(n) => format!("`{n}`"),
+            None => format!("object #{}", o.0),
+        }
     }
 
     fn config(&mut self, q: &[f64; 7], opening: f64) -> Result<(), String> {
@@ -318,6 +323,7 @@ fn replay(scene: &Scene) -> Replay<'_> {
         bodies,
         held: None,
         scene,
+        names: Vec::new(),
         tested: 0,
     }
 }
@@ -327,11 +333,12 @@ fn yaw_of(i: &Isometry3<f64>) -> f64 {
 }
 
 /// Replays the motions from the scene's initial state; `finals` lists where each block must
-/// stand at the end (`None`: in the hand).
+/// stand at the end (`None`: in the hand); `names` are the objects' names by id, for messages.
 pub fn check(
     scene: &Scene,
     motions: &[StepMotion],
     finals: &[(ObjId, Option<ObjId>)],
+    names: &[String],
 ) -> Result<u64, Rejected> {
     let base = base_of(scene);
     let home = scene
@@ -341,6 +348,7 @@ pub fn check(
         .filter(|h| h.len() == 7)
         .map_or(READY, |h| std::array::from_fn(|i| h[i]));
     let mut r = replay(scene);
+    r.names = names.to_vec();
     let _ = r.scene;
     let mut q = home;
     for m in motions {
@@ -465,10 +473,10 @@ pub fn check(
             return Err(Rejected {
                 step: motions.len(),
                 why: format!(
-                    "at the end {} stands on {:?}, the plan's final state says {:?}",
+                    "at the end {} stands on {}, the plan's final state says {}",
                     r.name(b),
-                    got.map(|o| o.0),
-                    want.map(|o| o.0)
+                    got.map_or("nothing (in the hand)".into(), |o| r.name(o)),
+                    want.map_or("nothing (in the hand)".into(), |o| r.name(o))
                 ),
             });
         }

@@ -250,7 +250,50 @@ pub fn check_world(task: &Task, scene: &Scene, scene_file: Span, diags: &mut Dia
     }
     // The geometry's supports against :init.
     let world = motion::World::new(base_of(scene), &scene.bodies);
-    let g = Grounder::new(world, motion::panda::READY, Budget::default());
+    let mut g = Grounder::new(world, home_of(scene), Budget::default());
+    // The arm must start free.
+    let robot_span = scene.robot.as_ref().map_or(scene_file, |r| r.span);
+    if let Some(h) = scene.robot.as_ref().and_then(|r| r.home.as_ref()) {
+        if h.len() != motion::panda::DOF {
+            diags.push(
+                Diagnostic::error(
+                    codes::GEOMETRY,
+                    robot_span,
+                    format!(
+                        "the robot's home configuration has {} joint angles; the Panda has 7",
+                        h.len()
+                    ),
+                )
+                .with_label("wrong length")
+                .with_help(
+                    "give seven angles in radians, or leave `home` out for Franka's ready pose",
+                ),
+            );
+            return false;
+        }
+    }
+    if let Some(hit) = g.hit(&home_of(scene)) {
+        let what = match hit {
+            motion::world::Hit::Limits => "is outside the joint limits".to_string(),
+            motion::world::Hit::Body(o) | motion::world::Hit::Held(o) => {
+                format!("puts the arm into `{}`", task.object(o).name)
+            }
+            motion::world::Hit::Floor => "puts the arm into the floor".to_string(),
+            motion::world::Hit::Itself => "makes the arm hit itself".to_string(),
+        };
+        diags.push(
+            Diagnostic::error(
+                codes::GEOMETRY,
+                robot_span,
+                format!("the robot's home configuration {what}"),
+            )
+            .with_label("the arm starts here")
+            .with_help(
+                "move the robot's base or the bodies apart, or give a free `home` configuration",
+            ),
+        );
+        return false;
+    }
     let on_table = task.domain.find_pred("on-table");
     let on = task.domain.find_pred("on");
     let holding = task.domain.find_pred("holding");
@@ -547,7 +590,8 @@ pub fn tamp(p: &Prepared, opts: &Options) -> Result<Report, Bug> {
             let st = states(g, &actions);
             let last = st.last().cloned().unwrap_or_default();
             let finals = final_supports(task, g, &last);
-            let checked = crate::motion_check::check(&p.scene, &motions, &finals);
+            let names: Vec<String> = task.objects().map(|(_, o)| o.name.clone()).collect();
+            let checked = crate::motion_check::check(&p.scene, &motions, &finals, &names);
             report.check_time += t0.elapsed();
             if let Err(e) = checked {
                 return Err(Bug::BadMotion {
