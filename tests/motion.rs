@@ -298,7 +298,11 @@ fn the_motion_check_catches_planted_faults() {
     )
     .expect("prepares");
     let r = tamp::tamp(&p, &tamp::Options::default()).expect("no bug");
-    let Verdict::Solved { motions, .. } = r.verdict else {
+    let Verdict::Solved {
+        motions: tamp::Motions::Arm { motions, .. },
+        ..
+    } = r.verdict
+    else {
         panic!("{:?}", r.verdict)
     };
     let names: Vec<String> = c.task.objects().map(|(_, o)| o.name.clone()).collect();

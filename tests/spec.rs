@@ -73,6 +73,7 @@ fn bundled_specs_check_clean() {
         "domains/blocksworld/specs",
         "domains/kitchen/specs",
         "domains/blocksworld-tables/specs",
+        "domains/housechip/specs",
     ] {
         for f in spec_files(&repo().join(dir)) {
             let (mut s, c) = check_file(&f);
@@ -136,6 +137,7 @@ fn dsl_json_round_trip_is_the_identity() {
         "domains/blocksworld/specs",
         "domains/kitchen/specs",
         "domains/blocksworld-tables/specs",
+        "domains/housechip/specs",
     ] {
         for f in spec_files(&repo().join(dir)) {
             let text = std::fs::read_to_string(&f).expect("spec");

@@ -93,7 +93,7 @@ fn walled_is_motion_infeasible_under_the_constraint_and_says_why() {
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(stdout(&o).is_empty());
     assert!(
-        e.contains("no motion-feasible plan of up to 24 steps: lemma 1 and the constraint `keep-orange` rule out every plan"),
+        e.contains("no motion-feasible plan of up to 60 steps: lemma 1 and the constraint `keep-orange` rule out every plan"),
         "{e}"
     );
     assert!(

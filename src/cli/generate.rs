@@ -2,7 +2,7 @@
 //! written.
 
 use super::{EXIT_BAD_INPUT, EXIT_OK, Session};
-use crate::generate::{self, Class, Params};
+use crate::generate::{self, Class, HouseParams, Params};
 use crate::pipeline::{Input, TaskInputs};
 use std::path::{Path, PathBuf};
 
@@ -19,13 +19,47 @@ pub fn blocksworld(
         blocks: blocks.unwrap_or(base.blocks),
         seed,
     };
-    let g = match generate::blocksworld(&p) {
-        Ok(g) => g,
+    match generate::blocksworld(&p) {
+        Ok(g) => write(
+            &g,
+            out,
+            &format!("{} tables, {} blocks", p.tables, p.blocks),
+        ),
         Err(e) => {
             errln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            EXIT_BAD_INPUT
         }
+    }
+}
+
+pub fn housechip(
+    rooms: Option<usize>,
+    obstacles: Option<usize>,
+    class: Option<u8>,
+    seed: u64,
+    out: &Path,
+) -> u8 {
+    let base = HouseParams::of_class(Class(class.unwrap_or(1)), seed);
+    let p = HouseParams {
+        rooms: rooms.unwrap_or(base.rooms),
+        obstacles: obstacles.unwrap_or(base.obstacles),
+        seed,
     };
+    match generate::housechip(&p) {
+        Ok(g) => write(
+            &g,
+            out,
+            &format!("{} rooms, {} obstacles asked", p.rooms, p.obstacles),
+        ),
+        Err(e) => {
+            errln!("error: {e}");
+            EXIT_BAD_INPUT
+        }
+    }
+}
+
+/// Checks a generated task with castl's own front end and the TAMP checks, then writes it.
+fn write(g: &generate::Generated, out: &Path, what: &str) -> u8 {
     // What castl writes, castl reads without a complaint.
     let mut s = Session::new();
     let inputs = TaskInputs {
@@ -66,10 +100,8 @@ pub fn blocksworld(
         return EXIT_BAD_INPUT;
     }
     errln!(
-        "wrote {}: {} tables, {} blocks (domain.pddl, problem.pddl, scene.json)",
-        crate::pipeline::display_path(out),
-        p.tables,
-        p.blocks
+        "wrote {}: {what} (domain.pddl, problem.pddl, scene.json)",
+        crate::pipeline::display_path(out)
     );
     EXIT_OK
 }

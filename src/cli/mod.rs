@@ -97,6 +97,31 @@ environments); --tables and --blocks override. The same arguments give the same 
         #[arg(short, long)]
         output: PathBuf,
     },
+    /// A HouseChip problem and its map (rooms, locked doors, keys, obstacles) from a seed:
+    /// DIR/domain.pddl, DIR/problem.pddl, DIR/scene.json.
+    #[command(
+        after_help = "Examples:\n  castl gen housechip --class 1 --seed 3 -o house1\n  \
+castl gen housechip --rooms 10 --obstacles 2 --seed 7 -o house2\n\n\
+Class 1 is 4-6 rooms with one blocking obstacle, class 2 is 8-12 rooms with two (the CaStL\n\
+paper's environments); --rooms and --obstacles override. Obstacles stand behind doors the\n\
+task can do without, so a shortest plan may fail in motion and a detour exists."
+    )]
+    Housechip {
+        /// The number of rooms (2 to 30).
+        #[arg(long)]
+        rooms: Option<usize>,
+        /// Wardrobes that block extra doors (as many as there are extra doors, at most).
+        #[arg(long)]
+        obstacles: Option<usize>,
+        /// The environment class: 1 (4-6 rooms) or 2 (8-12 rooms).
+        #[arg(long, value_parser = clap::value_parser!(u8).range(1..=2))]
+        class: Option<u8>,
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The directory to write into.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
 }
 
 #[derive(Debug, Subcommand)]
@@ -511,7 +536,7 @@ Exit codes: 0 plan with checked motions, 1 no motion-feasible plan (or time out)
         #[arg(long, default_value_t = 2)]
         retries: usize,
         /// The longest task plan to try, in steps.
-        #[arg(long, default_value_t = 24)]
+        #[arg(long, default_value_t = 60)]
         max_horizon: usize,
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
@@ -660,6 +685,13 @@ pub fn run(cli: Cli) -> u8 {
             seed,
             output,
         }) => generate::blocksworld(tables, blocks, class, seed, &output),
+        Command::Gen(GenCommand::Housechip {
+            rooms,
+            obstacles,
+            class,
+            seed,
+            output,
+        }) => generate::housechip(rooms, obstacles, class, seed, &output),
         Command::Tamp {
             task,
             seed,

@@ -22,7 +22,7 @@
 use crate::diag::{Diagnostic, Diagnostics, FileId, Span, codes, did_you_mean, list_names};
 use crate::front::spec::json::{attach_pointers, locate};
 pub use crate::ir::scene::{AttrValue, Scene};
-use crate::ir::scene::{Body, BodyKind, Pose, Robot};
+use crate::ir::scene::{Body, BodyKind, Map, Pose, Region, RegionKind, Robot};
 use crate::ir::{ObjId, Task};
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -69,6 +69,9 @@ pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> 
     if let Some(r) = value.get("robot") {
         scene.robot = robot(r, &span, &mut local);
     }
+    if let Some(m) = value.get("map") {
+        scene.map = map_of(m, &span, &mut local);
+    }
     for (name, attrs) in objects {
         let p = format!("/objects/{}", name.replace('~', "~0").replace('/', "~1"));
         let Some(o) = task.find_object(&name.to_lowercase()) else {
@@ -106,7 +109,15 @@ pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> 
         for (k, v) in m {
             let q = format!("{p}/{}", k.replace('~', "~0").replace('/', "~1"));
             if k == "geometry" {
-                if let Some(b) = body(name, v, &q, &span, &mut local) {
+                let region = v
+                    .get("kind")
+                    .and_then(Value::as_str)
+                    .is_some_and(|k| RegionKind::ALL.iter().any(|(_, n)| *n == k));
+                if region {
+                    if let Some(r) = region_of(name, v, &q, &span, &mut local) {
+                        scene.regions.insert(o, r);
+                    }
+                } else if let Some(b) = body(name, v, &q, &span, &mut local) {
                     scene.bodies.insert(o, b);
                 }
                 continue;
@@ -132,6 +143,7 @@ pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> 
     }
     if !local.has_errors() {
         stands(task, &scene, &mut local);
+        map_stands(task, &scene, &mut local);
     }
     attach_pointers(file, text, &mut local);
     let ok = !local.has_errors();
@@ -293,7 +305,10 @@ fn body(
         let q = format!("{ptr}/{k}");
         match k.as_str() {
             "kind" => {
-                let kinds = BodyKind::ALL.iter().map(|(_, s)| *s);
+                let kinds = BodyKind::ALL
+                    .iter()
+                    .map(|(_, s)| *s)
+                    .chain(RegionKind::ALL.iter().map(|(_, s)| *s));
                 match x
                     .as_str()
                     .and_then(|s| BodyKind::ALL.iter().find(|(_, n)| *n == s))
@@ -306,7 +321,7 @@ fn body(
                             format!("`{}` is not a kind of body", x),
                             "unknown kind",
                             &did_you_mean(got, kinds.clone()).unwrap_or_else(|| {
-                                format!("the kinds are {}", list_names(kinds, 3))
+                                format!("the kinds are {}", list_names(kinds, 6))
                             }),
                         ));
                         ok = false;
@@ -476,6 +491,336 @@ fn stands(task: &Task, scene: &Scene, diags: &mut Diagnostics) {
                 }
             }
             _ => {}
+        }
+    }
+}
+
+fn unknown_field(span: Span, what: &str, k: &str, fields: &[&str]) -> Diagnostic {
+    Diagnostic::error(codes::SCENE, span, format!("{what} has no field `{k}`"))
+        .with_label("unknown field")
+        .with_help(
+            did_you_mean(k, fields.iter().copied()).unwrap_or_else(|| {
+                format!("its fields are {}", list_names(fields.iter().copied(), 8))
+            }),
+        )
+}
+
+fn map_of(v: &Value, span: &dyn Fn(&str) -> Span, diags: &mut Diagnostics) -> Option<Map> {
+    let Some(m) = v.as_object() else {
+        diags.push(geometry_error(
+            span("/map"),
+            "`map` must be an object".into(),
+            "not an object",
+            "write `\"map\": {\"resolution\": 1, \"wall\": 1, \"start\": [x, y]}`",
+        ));
+        return None;
+    };
+    let mut out = Map {
+        resolution: 1.0,
+        wall: 1.0,
+        start: [0.0, 0.0],
+        obstacles: Vec::new(),
+        visit_radius: 5.0,
+        span: span("/map"),
+    };
+    let mut ok = true;
+    let mut has_start = false;
+    for (k, x) in m {
+        let ptr = format!("/map/{k}");
+        match k.as_str() {
+            "resolution" | "wall" | "visit_radius" => match x.as_f64() {
+                Some(r) if r.is_finite() && r > 0.0 => match k.as_str() {
+                    "resolution" => out.resolution = r,
+                    "wall" => out.wall = r,
+                    _ => out.visit_radius = r,
+                },
+                _ => {
+                    diags.push(geometry_error(
+                        span(&ptr),
+                        format!("`{k}` must be a positive finite number"),
+                        "not a positive number",
+                        "give it in map units, e.g. `1`",
+                    ));
+                    ok = false;
+                }
+            },
+            "start" => match numbers(x, 2, 2, "the robot's start", &ptr, span, diags) {
+                Some(xs) => {
+                    out.start = [xs[0], xs[1]];
+                    has_start = true;
+                }
+                None => ok = false,
+            },
+            "obstacles" => {
+                let Some(xs) = x.as_array() else {
+                    diags.push(geometry_error(
+                        span(&ptr),
+                        "`obstacles` must be a list of rectangles `[x0, y0, x1, y1]`".into(),
+                        "not a list",
+                        "write `\"obstacles\": [[2, 2, 4, 6]]`",
+                    ));
+                    ok = false;
+                    continue;
+                };
+                for (i, r) in xs.iter().enumerate() {
+                    let p = format!("{ptr}/{i}");
+                    match numbers(r, 4, 4, "an obstacle", &p, span, diags) {
+                        Some(r) if r[0] < r[2] && r[1] < r[3] => {
+                            out.obstacles.push([r[0], r[1], r[2], r[3]])
+                        }
+                        Some(_) => {
+                            diags.push(geometry_error(
+                                span(&p),
+                                "an obstacle must have x0 < x1 and y0 < y1".into(),
+                                "empty rectangle",
+                                "write the lower-left corner first: `[x0, y0, x1, y1]`",
+                            ));
+                            ok = false;
+                        }
+                        None => ok = false,
+                    }
+                }
+            }
+            _ => {
+                diags.push(unknown_field(
+                    span(&ptr),
+                    "`map`",
+                    k,
+                    &["resolution", "wall", "start", "obstacles", "visit_radius"],
+                ));
+                ok = false;
+            }
+        }
+    }
+    if !has_start && ok {
+        diags.push(geometry_error(
+            span("/map"),
+            "the map has no `start` for the robot".into(),
+            "no start",
+            "add `\"start\": [x, y]` inside the robot's first room",
+        ));
+        ok = false;
+    }
+    ok.then_some(out)
+}
+
+fn region_of(
+    name: &str,
+    v: &Value,
+    ptr: &str,
+    span: &dyn Fn(&str) -> Span,
+    diags: &mut Diagnostics,
+) -> Option<Region> {
+    let m = v.as_object()?;
+    let kind = m
+        .get("kind")
+        .and_then(Value::as_str)
+        .and_then(|s| RegionKind::ALL.iter().find(|(_, n)| *n == s))
+        .map(|(k, _)| *k)?;
+    let (field, n, shape) = match kind {
+        RegionKind::Room => ("rect", 4, "`\"rect\": [x0, y0, x1, y1]`"),
+        RegionKind::Door => (
+            "gap",
+            4,
+            "`\"gap\": [x0, y0, x1, y1]` (a segment of a wall)",
+        ),
+        RegionKind::Key => ("at", 2, "`\"at\": [x, y]`"),
+    };
+    let mut rect = None;
+    let mut locked = None;
+    let mut ok = true;
+    for (k, x) in m {
+        let q = format!("{ptr}/{k}");
+        match k.as_str() {
+            "kind" => {}
+            "locked" if kind == RegionKind::Door => match x.as_bool() {
+                Some(b) => locked = Some(b),
+                None => {
+                    diags.push(geometry_error(
+                        span(&q),
+                        "`locked` must be true or false".into(),
+                        "not a boolean",
+                        "write `\"locked\": true`",
+                    ));
+                    ok = false;
+                }
+            },
+            f if f == field => match numbers(
+                x,
+                n,
+                n,
+                &format!("the {field} of `{name}`"),
+                &q,
+                span,
+                diags,
+            ) {
+                Some(xs) if n == 2 => rect = Some([xs[0], xs[1], xs[0], xs[1]]),
+                Some(xs) => rect = Some([xs[0], xs[1], xs[2], xs[3]]),
+                None => ok = false,
+            },
+            _ => {
+                let mut fields = vec!["kind", field];
+                if kind == RegionKind::Door {
+                    fields.push("locked");
+                }
+                diags.push(unknown_field(
+                    span(&q),
+                    &format!("a {}", kind.name()),
+                    k,
+                    &fields,
+                ));
+                ok = false;
+            }
+        }
+    }
+    let Some(mut r) = rect else {
+        if ok {
+            diags.push(geometry_error(
+                span(ptr),
+                format!("the {} `{name}` has no `{field}`", kind.name()),
+                "incomplete geometry",
+                &format!("give it {shape}"),
+            ));
+        }
+        return None;
+    };
+    match kind {
+        RegionKind::Room if !(r[0] < r[2] && r[1] < r[3]) => {
+            diags.push(geometry_error(
+                span(&format!("{ptr}/rect")),
+                format!("the room `{name}` must have x0 < x1 and y0 < y1"),
+                "empty rectangle",
+                "write the lower-left corner first: `[x0, y0, x1, y1]`",
+            ));
+            ok = false;
+        }
+        RegionKind::Door => {
+            // A segment, stored with its ends in order.
+            if r[0] > r[2] || r[1] > r[3] {
+                r = [r[2], r[3], r[0], r[1]];
+            }
+            let horizontal = r[1] == r[3] && r[0] < r[2];
+            let vertical = r[0] == r[2] && r[1] < r[3];
+            if !horizontal && !vertical {
+                diags.push(geometry_error(
+                    span(&format!("{ptr}/gap")),
+                    format!(
+                        "the door `{name}` must be a horizontal or vertical gap of some length"
+                    ),
+                    "not a wall segment",
+                    "give the two ends of the gap on the wall the rooms share: `[20, 8, 20, 12]`",
+                ));
+                ok = false;
+            }
+        }
+        _ => {}
+    }
+    ok.then(|| Region {
+        kind,
+        rect: r,
+        locked,
+        span: span(ptr),
+    })
+}
+
+/// Rooms that overlap, doors not in a shared wall, keys and the start inside walls.
+fn map_stands(task: &Task, scene: &Scene, diags: &mut Diagnostics) {
+    let name = |o: ObjId| task.object(o).name.as_str();
+    let wall = scene.map.as_ref().map_or(1.0, |m| m.wall);
+    let rooms: Vec<(ObjId, &Region)> = scene
+        .regions
+        .iter()
+        .filter(|(_, r)| r.kind == RegionKind::Room)
+        .map(|(o, r)| (*o, r))
+        .collect();
+    for (i, &(oa, a)) in rooms.iter().enumerate() {
+        for &(ob, b) in &rooms[i + 1..] {
+            let dx = a.rect[2].min(b.rect[2]) - a.rect[0].max(b.rect[0]);
+            let dy = a.rect[3].min(b.rect[3]) - a.rect[1].max(b.rect[1]);
+            if dx > EPS && dy > EPS {
+                diags.push(
+                    geometry_error(
+                        b.span,
+                        format!(
+                            "the rooms `{}` and `{}` overlap ({dx} × {dy})",
+                            name(oa),
+                            name(ob)
+                        ),
+                        "overlaps another room",
+                        "rooms may share a wall but not floor: move one of them",
+                    )
+                    .with_secondary(a.span, format!("`{}` is here", name(oa))),
+                );
+            }
+        }
+    }
+    let inside = |x: f64, y: f64| {
+        rooms
+            .iter()
+            .find(|(_, r)| r.holds(x, y, wall / 2.0))
+            .map(|(o, _)| *o)
+    };
+    for (&o, r) in &scene.regions {
+        match r.kind {
+            RegionKind::Door => {
+                let on = scene.door_rooms(r);
+                if on.len() != 2 {
+                    let msg = if on.is_empty() {
+                        format!(
+                            "the door `{}` is not in a wall: its gap lies on no room's edge",
+                            name(o)
+                        )
+                    } else if on.len() == 1 {
+                        format!(
+                            "the door `{}` is in an outer wall: only `{}` has that edge",
+                            name(o),
+                            name(on[0])
+                        )
+                    } else {
+                        format!(
+                            "the door `{}` lies on the edges of {} rooms",
+                            name(o),
+                            on.len()
+                        )
+                    };
+                    diags.push(geometry_error(
+                        r.span,
+                        msg,
+                        "not a door between two rooms",
+                        "put the gap on the wall two rooms share, within both rooms' edges",
+                    ));
+                }
+            }
+            RegionKind::Key if inside(r.rect[0], r.rect[1]).is_none() => {
+                diags.push(geometry_error(
+                    r.span,
+                    format!(
+                        "the key `{}` at ({}, {}) is inside a wall or outside every room",
+                        name(o),
+                        r.rect[0],
+                        r.rect[1]
+                    ),
+                    "not in a room",
+                    &format!(
+                        "put it at least {} (half a wall) inside a room's edges",
+                        wall / 2.0
+                    ),
+                ));
+            }
+            _ => {}
+        }
+    }
+    if let Some(m) = &scene.map {
+        if !rooms.is_empty() && inside(m.start[0], m.start[1]).is_none() {
+            diags.push(geometry_error(
+                m.span,
+                format!(
+                    "the robot's start ({}, {}) is inside a wall or outside every room",
+                    m.start[0], m.start[1]
+                ),
+                "not in a room",
+                "put the start inside the first room, away from its walls",
+            ));
         }
     }
 }

@@ -1,5 +1,5 @@
 //! Generated environments: `castl gen blocksworld` writes a BlocksWorld-on-tables problem and
-//! its scene (geometry and colours) from a seed, the same bytes for the same arguments on
+//! its scene, `castl gen housechip` a HouseChip problem and its map (geometry and colours) from a seed, the same bytes for the same arguments on
 //! every machine.
 //!
 //! Layout: the tables stand on an arc 0.5 m in front of the robot (0.55 m from four tables),
@@ -54,6 +54,8 @@ pub enum GenError {
     Blocks(usize),
     #[error("found no free spot for block {0} after 2000 tries: give fewer blocks or more tables")]
     Crowded(usize),
+    #[error("--rooms must be 2 to 30, not {0}")]
+    Rooms(usize),
 }
 
 const COLOURS: &[&str] = &["red", "orange", "blue", "green", "yellow", "purple"];
@@ -276,6 +278,287 @@ pub fn blocksworld(p: &Params) -> Result<Generated, GenError> {
     Ok(Generated {
         name,
         domain: DOMAIN,
+        problem: pr,
+        scene: sc,
+    })
+}
+
+/// A HouseChip environment's size.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HouseParams {
+    pub rooms: usize,
+    /// Obstacles (wardrobes) that block doors the task does not need.
+    pub obstacles: usize,
+    pub seed: u64,
+}
+
+impl HouseParams {
+    /// The CaStL paper's classes: 1 (4–6 rooms, one blocking obstacle), 2 (8–12 rooms, two).
+    pub fn of_class(class: Class, seed: u64) -> HouseParams {
+        let mut r = Rng::derive(seed, &[0x40a5e]);
+        match class.0 {
+            1 => HouseParams {
+                rooms: 4 + r.below(3),
+                obstacles: 1,
+                seed,
+            },
+            _ => HouseParams {
+                rooms: 8 + r.below(5),
+                obstacles: 2,
+                seed,
+            },
+        }
+    }
+}
+
+pub const HOUSE_DOMAIN: &str = include_str!("../../domains/housechip/domain.pddl");
+const KINDS: &[&str] = &["kitchen", "bedroom", "bath", "office", "storage"];
+
+/// A HouseChip map: rooms of 20 × 20 units on a grid, doors (4 wide) between neighbours, a
+/// spanning tree of them from `room0` plus some extra doors that close cycles; every door
+/// locked, its key in a room reachable before it; wardrobes behind some extra doors (never
+/// one the tree needs), so a shortest plan through them fails in motion and a detour exists.
+/// The goal visits two rooms (three from eight rooms up).
+pub fn housechip(p: &HouseParams) -> Result<Generated, GenError> {
+    if !(2..=30).contains(&p.rooms) {
+        return Err(GenError::Rooms(p.rooms));
+    }
+    let mut r = Rng::derive(p.seed, &[p.rooms as u64, p.obstacles as u64, 0x40]);
+    let n = p.rooms;
+    let cols = (n as f64).sqrt().ceil() as usize;
+    let pos = |i: usize| (i % cols, i / cols);
+    let rect = |i: usize| {
+        let (c, w) = pos(i);
+        [
+            20.0 * c as f64,
+            20.0 * w as f64,
+            20.0 * c as f64 + 20.0,
+            20.0 * w as f64 + 20.0,
+        ]
+    };
+    // Neighbour pairs (right, up).
+    let mut pairs = Vec::new();
+    for i in 0..n {
+        for j in i + 1..n {
+            let ((a, b), (c, d)) = (pos(i), pos(j));
+            if (a.abs_diff(c) == 1 && b == d) || (a == c && b.abs_diff(d) == 1) {
+                pairs.push((i, j));
+            }
+        }
+    }
+    // A random spanning tree from room 0 (Prim's order with random picks).
+    let mut parent: Vec<Option<usize>> = vec![None; n];
+    let mut inside = vec![false; n];
+    inside[0] = true;
+    let mut tree = Vec::new();
+    while tree.len() + 1 < n {
+        let frontier: Vec<(usize, usize)> = pairs
+            .iter()
+            .flat_map(|&(a, b)| [(a, b), (b, a)])
+            .filter(|&(a, b)| inside[a] && !inside[b])
+            .collect();
+        if frontier.is_empty() {
+            break;
+        }
+        let (a, b) = frontier[r.below(frontier.len())];
+        inside[b] = true;
+        parent[b] = Some(a);
+        tree.push((a, b));
+    }
+    let extra: Vec<(usize, usize)> = pairs
+        .iter()
+        .copied()
+        .filter(|&(a, b)| !tree.contains(&(a, b)) && !tree.contains(&(b, a)))
+        .filter(|_| r.unit() < 0.4)
+        .collect();
+    let ancestors = |mut i: usize| {
+        let mut v = vec![i];
+        while let Some(pp) = parent[i] {
+            v.push(pp);
+            i = pp;
+        }
+        v
+    };
+    // Doors: (from, to, gap) with the key's room.
+    struct Door {
+        a: usize,
+        b: usize,
+        gap: [f64; 4],
+        key_room: usize,
+        extra: bool,
+    }
+    let mut doors: Vec<Door> = Vec::new();
+    for (k, &(a, b)) in tree.iter().chain(extra.iter()).enumerate() {
+        let (ra, rb) = (rect(a), rect(b));
+        let off = r.range(7.0, 13.0).round();
+        let gap = if ra[2] == rb[0] || rb[2] == ra[0] {
+            let x = if ra[2] == rb[0] { ra[2] } else { ra[0] };
+            [x, ra[1] + off - 2.0, x, ra[1] + off + 2.0]
+        } else {
+            let y = if ra[3] == rb[1] { ra[3] } else { ra[1] };
+            [ra[0] + off - 2.0, y, ra[0] + off + 2.0, y]
+        };
+        let anc = ancestors(a);
+        doors.push(Door {
+            a,
+            b,
+            gap,
+            key_room: anc[r.below(anc.len())],
+            extra: k >= tree.len(),
+        });
+    }
+    // Wardrobes behind extra doors, on the far side from room 0's tree.
+    let mut obstacles: Vec<[f64; 4]> = Vec::new();
+    let mut blocked: Vec<usize> = (0..doors.len()).filter(|&d| doors[d].extra).collect();
+    let mut picked = Vec::new();
+    while picked.len() < p.obstacles && !blocked.is_empty() {
+        picked.push(blocked.remove(r.below(blocked.len())));
+    }
+    picked.sort_unstable();
+    for &d in &picked {
+        let dr = &doors[d];
+        let side = if r.unit() < 0.5 { dr.a } else { dr.b };
+        let rr = rect(side);
+        let g = dr.gap;
+        let o = if g[0] == g[2] {
+            // A vertical wall: the wardrobe stands on `side`'s side of it.
+            let (x0, x1) = if g[0] == rr[0] {
+                (g[0] + 0.5, g[0] + 3.5)
+            } else {
+                (g[0] - 3.5, g[0] - 0.5)
+            };
+            [x0, g[1] - 1.0, x1, g[3] + 1.0]
+        } else {
+            let (y0, y1) = if g[1] == rr[1] {
+                (g[1] + 0.5, g[1] + 3.5)
+            } else {
+                (g[1] - 3.5, g[1] - 0.5)
+            };
+            [g[0] - 1.0, y0, g[2] + 1.0, y1]
+        };
+        obstacles.push(o);
+    }
+    // Keys: a free spot in their room, away from walls and obstacles.
+    let mut keys: Vec<[f64; 2]> = Vec::new();
+    for d in &doors {
+        let rr = rect(d.key_room);
+        let mut at = [rr[0] + 5.0, rr[1] + 5.0];
+        for _ in 0..200 {
+            let c = [
+                r.range(rr[0] + 3.0, rr[2] - 3.0).round(),
+                r.range(rr[1] + 3.0, rr[3] - 3.0).round(),
+            ];
+            let clear = obstacles.iter().all(|o| {
+                c[0] < o[0] - 2.0 || c[0] > o[2] + 2.0 || c[1] < o[1] - 2.0 || c[1] > o[3] + 2.0
+            });
+            let apart = keys.iter().all(|k| (k[0] - c[0]).hypot(k[1] - c[1]) >= 2.0);
+            if clear && apart {
+                at = c;
+                break;
+            }
+        }
+        keys.push(at);
+    }
+    // Attributes.
+    let mut kinds = vec!["hall"];
+    for _ in 1..n {
+        kinds.push(KINDS[r.below(KINDS.len())]);
+    }
+    let goal_count = if n >= 8 { 3 } else { 2 };
+    let mut goal: Vec<usize> = Vec::new();
+    while goal.len() < goal_count.min(n - 1) {
+        let g = 1 + r.below(n - 1);
+        if !goal.contains(&g) {
+            goal.push(g);
+        }
+    }
+    goal.sort_unstable();
+    let dname = |d: &Door| format!("d{}-{}", d.a, d.b);
+    let name = format!("house-r{}-o{}-s{}", n, p.obstacles, p.seed);
+    let mut pr = String::new();
+    let _ = writeln!(
+        pr,
+        "; Generated by `castl gen housechip --rooms {} --obstacles {} --seed {}`.",
+        n, p.obstacles, p.seed
+    );
+    let _ = writeln!(pr, "(define (problem {name})\n  (:domain housechip)");
+    let rooms: Vec<String> = (0..n).map(|i| format!("room{i}")).collect();
+    let dnames: Vec<String> = doors.iter().map(dname).collect();
+    let knames: Vec<String> = (0..doors.len()).map(|i| format!("key{i}")).collect();
+    let _ = writeln!(
+        pr,
+        "  (:objects {} - room\n            {} - door\n            {} - key)",
+        rooms.join(" "),
+        dnames.join(" "),
+        knames.join(" ")
+    );
+    let _ = write!(pr, "  (:init (at room0)");
+    for (i, d) in doors.iter().enumerate() {
+        let dn = dname(d);
+        let _ = write!(
+            pr,
+            "\n         (connects {dn} room{a} room{b}) (connects {dn} room{b} room{a}) (locked {dn})\n         (key-at key{i} room{k}) (opens key{i} {dn})",
+            a = d.a,
+            b = d.b,
+            k = d.key_room
+        );
+    }
+    let goals: Vec<String> = goal.iter().map(|g| format!("(visited room{g})")).collect();
+    let _ = writeln!(pr, ")\n  (:goal (and {})))", goals.join(" "));
+    let mut sc = String::new();
+    let obs: Vec<String> = obstacles
+        .iter()
+        .map(|o| {
+            format!(
+                "[{}, {}, {}, {}]",
+                num(o[0]),
+                num(o[1]),
+                num(o[2]),
+                num(o[3])
+            )
+        })
+        .collect();
+    let _ = writeln!(
+        sc,
+        "{{\n  \"map\": {{\"resolution\": 1, \"wall\": 1, \"start\": [5, 5], \"visit_radius\": 5, \"obstacles\": [{}]}},\n  \"objects\": {{",
+        obs.join(", ")
+    );
+    let mut entries = Vec::new();
+    for (i, &kind) in kinds.iter().enumerate() {
+        let rr = rect(i);
+        let (furniture, bed) = match kind {
+            "bedroom" => (
+                "[\"bed\"]".to_string(),
+                format!(", \"bed-size\": {}", 1 + r.below(4)),
+            ),
+            "kitchen" => ("[\"table\", \"stove\"]".to_string(), String::new()),
+            "office" => ("[\"desk\"]".to_string(), String::new()),
+            "hall" => ("[\"sofa\"]".to_string(), String::new()),
+            _ => ("[]".to_string(), String::new()),
+        };
+        entries.push(format!(
+            "    \"room{i}\": {{\"kind\": \"{kind}\", \"furniture\": {furniture}{bed}, \"geometry\": {{\"kind\": \"room\", \"rect\": [{}, {}, {}, {}]}}}}",
+            num(rr[0]), num(rr[1]), num(rr[2]), num(rr[3])
+        ));
+    }
+    for d in &doors {
+        let g = d.gap;
+        entries.push(format!(
+            "    \"{}\": {{\"geometry\": {{\"kind\": \"door\", \"gap\": [{}, {}, {}, {}], \"locked\": true}}}}",
+            dname(d), num(g[0]), num(g[1]), num(g[2]), num(g[3])
+        ));
+    }
+    for (i, k) in keys.iter().enumerate() {
+        entries.push(format!(
+            "    \"key{i}\": {{\"geometry\": {{\"kind\": \"key\", \"at\": [{}, {}]}}}}",
+            num(k[0]),
+            num(k[1])
+        ));
+    }
+    let _ = writeln!(sc, "{}\n  }}\n}}", entries.join(",\n"));
+    Ok(Generated {
+        name,
+        domain: HOUSE_DOMAIN,
         problem: pr,
         scene: sc,
     })

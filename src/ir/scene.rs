@@ -50,6 +50,74 @@ pub struct Scene {
     pub bodies: BTreeMap<ObjId, Body>,
     /// The robot's mounting, when the scene has a `"robot"` entry.
     pub robot: Option<Robot>,
+    /// Rooms, doors and keys on a 2-D map (HouseChip), by object.
+    pub regions: BTreeMap<ObjId, Region>,
+    /// The 2-D map's settings, when the scene has a `"map"` entry.
+    pub map: Option<Map>,
+}
+
+/// What a region of a 2-D map is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum RegionKind {
+    /// A rectangle `[x0, y0, x1, y1]`, walled all round.
+    Room,
+    /// A gap `[x0, y0, x1, y1]` (a horizontal or vertical segment) in the wall two rooms share.
+    Door,
+    /// A point `[x, y]` in a room.
+    Key,
+}
+
+impl RegionKind {
+    pub const ALL: &[(RegionKind, &str)] = &[
+        (RegionKind::Room, "room"),
+        (RegionKind::Door, "door"),
+        (RegionKind::Key, "key"),
+    ];
+    pub fn name(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(k, _)| *k == self)
+            .map_or("room", |(_, s)| s)
+    }
+}
+
+/// A room, a door or a key on the map. Points are `[x0, y0, x1, y1]` (a key's twice).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Region {
+    pub kind: RegionKind,
+    pub rect: [f64; 4],
+    /// For a door, the scene's `"locked"` flag if it gives one.
+    pub locked: Option<bool>,
+    pub span: Span,
+}
+
+impl Region {
+    pub fn centre(&self) -> (f64, f64) {
+        (
+            (self.rect[0] + self.rect[2]) / 2.0,
+            (self.rect[1] + self.rect[3]) / 2.0,
+        )
+    }
+    /// Whether a point lies in the rectangle, `margin` inside its edges.
+    pub fn holds(&self, x: f64, y: f64, margin: f64) -> bool {
+        x >= self.rect[0] + margin
+            && x <= self.rect[2] - margin
+            && y >= self.rect[1] + margin
+            && y <= self.rect[3] - margin
+    }
+}
+
+/// A 2-D map's settings: the grid's cell size, the walls' thickness, the robot's start and
+/// the obstacles the symbolic model does not know (furniture, rectangles `[x0, y0, x1, y1]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Map {
+    pub resolution: f64,
+    pub wall: f64,
+    pub start: [f64; 2],
+    pub obstacles: Vec<[f64; 4]>,
+    /// How close to a room's centre a visit must come (the paper's 5 units).
+    pub visit_radius: f64,
+    pub span: Span,
 }
 
 /// What a body is to motion grounding.
@@ -116,6 +184,23 @@ pub struct Robot {
 }
 
 impl Scene {
+    /// The rooms a door's gap lies on the wall of (two, in a well-formed map).
+    pub fn door_rooms(&self, door: &Region) -> Vec<ObjId> {
+        let [x0, y0, x1, y1] = door.rect;
+        let on = |r: &Region| {
+            let [a0, b0, a1, b1] = r.rect;
+            if x0 == x1 {
+                (x0 == a0 || x0 == a1) && y0 >= b0 && y1 <= b1
+            } else {
+                (y0 == b0 || y0 == b1) && x0 >= a0 && x1 <= a1
+            }
+        };
+        self.regions
+            .iter()
+            .filter(|(_, r)| r.kind == RegionKind::Room && on(r))
+            .map(|(o, _)| *o)
+            .collect()
+    }
     pub fn get(&self, o: ObjId, attr: &str) -> Option<&AttrValue> {
         self.attrs.get(&o).and_then(|m| m.get(attr))
     }

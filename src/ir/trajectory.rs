@@ -55,3 +55,24 @@ pub struct StepMotion {
     pub onto: Option<ObjId>,
     pub segments: Vec<Segment>,
 }
+
+/// What a HouseChip step does on the map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Errand {
+    /// Through `door` from one room into the other.
+    Move { from: ObjId, to: ObjId, door: ObjId },
+    /// To the key, and pick it up.
+    Fetch { key: ObjId },
+    /// To the door, on this side, and unlock it.
+    Unlock { door: ObjId },
+    /// To within the visit radius of the room's centre.
+    Visit { room: ObjId },
+}
+
+/// The path of one HouseChip step: map points (cell centres), traversed by straight lines.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Route {
+    pub step: usize,
+    pub errand: Errand,
+    pub points: Vec<[f64; 2]>,
+}

@@ -9,6 +9,7 @@
 //! exact shapes.
 
 pub mod geometry;
+pub mod grid;
 pub mod ground;
 pub mod ik;
 pub mod panda;

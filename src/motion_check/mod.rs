@@ -9,6 +9,8 @@
 //! placement sets the block on its support; that segments join; and that the final block
 //! poses match the symbolic final state. It shares no code with `motion`: imports `ir` only.
 
+pub mod route;
+
 use crate::ir::ObjId;
 use crate::ir::scene::{BodyKind, Scene};
 use crate::ir::trajectory::{Grip, Phase, StepMotion};

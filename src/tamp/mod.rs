@@ -25,19 +25,25 @@
 //! Nothing here weakens the constraints: they are in the encoding throughout, and each task
 //! plan is validated against them before it is grounded.
 
-use crate::diag::{Diagnostic, Diagnostics, Span, codes};
+use crate::diag::{Diagnostics, Span};
 use crate::encode::{Core, LemmaId};
 use crate::ground::{Fact, FluentId, Grounded, Index};
-use crate::ir::scene::{BodyKind, Scene};
-use crate::ir::trajectory::StepMotion;
+use crate::ir::scene::Scene;
+use crate::ir::trajectory::{Route, StepMotion};
 use crate::ir::{ObjId, Task};
 use crate::motion::rng::Rng;
-use crate::motion::{self, Budget, Failure, Grounder, Primitive};
+use crate::motion::{self, Budget};
 use crate::pipeline::{Prepared, verify};
 use crate::solve::{self, Backend, Outcome, Search};
 use std::time::{Duration, Instant};
 
+mod blocks;
+mod house;
+mod house_picture;
 pub mod picture;
+
+pub use blocks::{base_of, home_of, primitive};
+pub use house::{BaseState, errand};
 
 /// How to run the loop.
 #[derive(Debug, Clone)]
@@ -59,11 +65,53 @@ impl Default for Options {
             seed: 0,
             timeout: Some(60.0),
             retries: 2,
-            max_horizon: 24,
+            max_horizon: 60,
             backend: Backend::Sat,
             budget: Budget::default(),
         }
     }
+}
+
+/// Which motion a domain is grounded in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// BlocksWorld on tables: a Panda arm (`pick-up`, `put-down`, `stack`, `unstack`).
+    Arm,
+    /// HouseChip: a mobile base on a 2-D map (`move`, `pick-up`, `unlock`, `visit`).
+    Base,
+}
+
+/// The kind of motion for a domain, by its actions' names (`None`: castl has no motion for it).
+pub fn kind(task: &Task) -> Option<Kind> {
+    let names: Vec<&str> = task
+        .domain
+        .actions
+        .iter()
+        .map(|a| a.name.as_str())
+        .collect();
+    if names.contains(&"move") && names.contains(&"visit") {
+        Some(Kind::Base)
+    } else if names.iter().any(|n| blocks::MOTION_ACTIONS.contains(n)) {
+        Some(Kind::Arm)
+    } else {
+        None
+    }
+}
+
+/// Why a step has no motion.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Cause {
+    Arm(motion::Failure),
+    Base(motion::grid::NoRoute),
+}
+
+/// What the scene looked like when a step failed, for its picture.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Scenery {
+    /// Where every body stood.
+    Arm(Snapshot),
+    /// Where the robot stood and which doors were open.
+    Base(house::BaseState),
 }
 
 /// A lemma the loop added, with its cause.
@@ -77,34 +125,15 @@ pub struct LemmaRecord {
     pub action: String,
     /// The facts under which the action is blocked, as atoms.
     pub facts: Vec<String>,
-    pub failure: Failure,
+    pub failure: Cause,
     /// The failure in words, with object names.
     pub cause: String,
-    /// Where every body stood when the step failed.
-    pub poses: Snapshot,
+    /// The scene when the step failed.
+    pub scenery: Scenery,
 }
 
 /// Where every body stands: the pose of each box's centre.
 pub type Snapshot = std::collections::BTreeMap<ObjId, crate::ir::scene::Pose>;
-
-fn snapshot(w: &motion::World) -> Snapshot {
-    w.things
-        .iter()
-        .map(|(&o, t)| {
-            let p = t.obb.pose.translation.vector;
-            let (_, _, yaw) = t.obb.pose.rotation.euler_angles();
-            (
-                o,
-                crate::ir::scene::Pose {
-                    x: p.x,
-                    y: p.y,
-                    z: p.z,
-                    yaw,
-                },
-            )
-        })
-        .collect()
-}
 
 /// One step's motion result in the last plan tried.
 #[derive(Debug, Clone, PartialEq)]
@@ -116,15 +145,40 @@ pub struct StepResult {
     pub tries: usize,
 }
 
+/// The motions of a solved plan.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Motions {
+    Arm {
+        motions: Vec<StepMotion>,
+        /// Where the bodies stand before each step, and at the end.
+        poses: Vec<Snapshot>,
+    },
+    Base {
+        routes: Vec<Route>,
+        /// The robot's state before each step, and at the end.
+        states: Vec<house::BaseState>,
+    },
+}
+
+impl Motions {
+    pub fn len(&self) -> usize {
+        match self {
+            Motions::Arm { motions, .. } => motions.len(),
+            Motions::Base { routes, .. } => routes.len(),
+        }
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
 #[derive(Debug, Clone, PartialEq)]
 pub enum Verdict {
     /// A plan whose every step has a motion, checked.
     Solved {
         actions: Vec<usize>,
         text: String,
-        motions: Vec<StepMotion>,
-        /// Where the bodies stand before each step, and at the end.
-        poses: Vec<Snapshot>,
+        motions: Motions,
     },
     /// No task plan up to the bound survives the lemmas and the constraints.
     NoPlan {
@@ -138,6 +192,7 @@ pub enum Verdict {
 /// The loop's account.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
+    pub kind: Kind,
     pub verdict: Verdict,
     pub attempts: usize,
     pub lemmas: Vec<LemmaRecord>,
@@ -158,206 +213,41 @@ pub enum Bug {
     BadMotion { step: usize, why: String },
     #[error("the search produced the same lemma twice ({0}): the lemma did not hold")]
     RepeatedLemma(String),
+    #[error("castl has no motion for this domain")]
+    NoMotion,
 }
 
-/// The motion primitive of a ground action, by the blocksworld-tables domain's action names.
-pub fn primitive(task: &Task, g: &Grounded, action: usize) -> Option<Primitive> {
-    let a = &g.actions[action];
-    let name = task.domain.action(a.schema).name.as_str();
-    let (x, y) = (*a.args.first()?, *a.args.get(1)?);
-    match name {
-        "pick-up" | "unstack" => Some(Primitive::Pick { block: x }),
-        "put-down" | "stack" => Some(Primitive::Place { block: x, onto: y }),
-        _ => None,
-    }
-}
-
-const MOTION_ACTIONS: &[&str] = &["pick-up", "unstack", "put-down", "stack"];
-
-/// Checks that the task and its scene can be grounded in motion: the domain's actions are
-/// the four castl moves, every block and table has geometry, and the geometry agrees with
-/// `:init`. Errors are located in the scene or the problem.
+/// Checks that the task and its scene can be grounded in motion (the domain's actions, the
+/// geometry, its agreement with `:init`). Errors are located in the scene or the problem.
 pub fn check_world(task: &Task, scene: &Scene, scene_file: Span, diags: &mut Diagnostics) -> bool {
-    let before = diags.error_count();
-    for (i, a) in task.domain.actions.iter().enumerate() {
-        if !MOTION_ACTIONS.contains(&a.name.as_str()) || a.params.len() != 2 {
-            let span = task
-                .domain
-                .spans
-                .actions
-                .get(i)
-                .copied()
-                .unwrap_or(scene_file);
-            diags.push(
-                Diagnostic::error(
-                    codes::UNSUPPORTED,
-                    span,
-                    format!("`{}` has no motion: castl tamp grounds pick-up, put-down, stack and unstack, each with two parameters", a.name),
-                )
-                .with_label("no motion for this action")
-                .with_help("use the blocksworld-tables domain (domains/blocksworld-tables/domain.pddl), or `castl solve` for the task alone"),
-            );
-        }
+    match kind(task) {
+        Some(Kind::Base) => house::check_house(task, scene, scene_file, diags),
+        _ => blocks::check_blocks(task, scene, scene_file, diags),
     }
-    let block_t = task.domain.find_type("block");
-    let table_t = task.domain.find_type("table");
-    for (o, obj) in task.objects() {
-        let is = |t: Option<crate::ir::TypeId>| {
-            t.is_some_and(|t| obj.ty.0.iter().any(|&x| task.domain.is_subtype(x, t)))
-        };
-        let want = if is(block_t) {
-            BodyKind::Block
-        } else if is(table_t) {
-            BodyKind::Table
-        } else {
-            continue;
-        };
-        let span = task
-            .problem
-            .spans
-            .objects
-            .get(o.0 as usize)
-            .copied()
-            .unwrap_or(scene_file);
-        match scene.bodies.get(&o) {
-            None => diags.push(
-                Diagnostic::error(
-                    codes::GEOMETRY,
-                    span,
-                    format!("`{}` has no geometry in the scene", obj.name),
-                )
-                .with_label("declared here")
-                .with_secondary(scene_file, "the scene")
-                .with_help(format!(
-                    "give it a `\"geometry\": {{\"kind\": \"{}\", \"pose\": [x, y, z], \"size\": [dx, dy, dz]}}` entry (castl gen blocksworld writes whole scenes)",
-                    want.name()
-                )),
-            ),
-            Some(b) if b.kind != want => diags.push(
-                Diagnostic::error(
-                    codes::GEOMETRY,
-                    b.span,
-                    format!("`{}` is a {} in the problem but a {} in the scene", obj.name, want.name(), b.kind.name()),
-                )
-                .with_label("wrong kind")
-                .with_help(format!("write `\"kind\": \"{}\"`", want.name())),
-            ),
-            Some(_) => {}
-        }
-    }
-    if diags.error_count() > before {
-        return false;
-    }
-    // The geometry's supports against :init.
-    let world = motion::World::new(base_of(scene), &scene.bodies);
-    let mut g = Grounder::new(world, home_of(scene), Budget::default());
-    // The arm must start free.
-    let robot_span = scene.robot.as_ref().map_or(scene_file, |r| r.span);
-    if let Some(h) = scene.robot.as_ref().and_then(|r| r.home.as_ref()) {
-        if h.len() != motion::panda::DOF {
-            diags.push(
-                Diagnostic::error(
-                    codes::GEOMETRY,
-                    robot_span,
-                    format!(
-                        "the robot's home configuration has {} joint angles; the Panda has 7",
-                        h.len()
-                    ),
-                )
-                .with_label("wrong length")
-                .with_help(
-                    "give seven angles in radians, or leave `home` out for Franka's ready pose",
-                ),
-            );
-            return false;
-        }
-    }
-    if let Some(hit) = g.hit(&home_of(scene)) {
-        let what = match hit {
-            motion::world::Hit::Limits => "is outside the joint limits".to_string(),
-            motion::world::Hit::Body(o) | motion::world::Hit::Held(o) => {
-                format!("puts the arm into `{}`", task.object(o).name)
-            }
-            motion::world::Hit::Floor => "puts the arm into the floor".to_string(),
-            motion::world::Hit::Itself => "makes the arm hit itself".to_string(),
-        };
-        diags.push(
-            Diagnostic::error(
-                codes::GEOMETRY,
-                robot_span,
-                format!("the robot's home configuration {what}"),
-            )
-            .with_label("the arm starts here")
-            .with_help(
-                "move the robot's base or the bodies apart, or give a free `home` configuration",
-            ),
-        );
-        return false;
-    }
-    let on_table = task.domain.find_pred("on-table");
-    let on = task.domain.find_pred("on");
-    let holding = task.domain.find_pred("holding");
-    for (&o, b) in &scene.bodies {
-        if b.kind != BodyKind::Block {
-            continue;
-        }
-        let name = &task.object(o).name;
-        let held = task
-            .problem
-            .init
-            .iter()
-            .any(|a| Some(a.pred) == holding && a.args == [o]);
-        let said: Vec<ObjId> = task
-            .problem
-            .init
-            .iter()
-            .filter(|a| {
-                (Some(a.pred) == on_table || Some(a.pred) == on) && a.args.first() == Some(&o)
-            })
-            .filter_map(|a| a.args.get(1).copied())
-            .collect();
-        let found = g.support_of(o);
-        let ok = !held && said.len() == 1 && Some(said[0]) == found;
-        if !ok {
-            let stands = found.map_or("on nothing".to_string(), |s| {
-                format!("on `{}`", task.object(s).name)
-            });
-            let init = match (held, said.as_slice()) {
-                (true, _) => "is held".to_string(),
-                (_, []) => "stands nowhere".to_string(),
-                (_, [s]) => format!("stands on `{}`", task.object(*s).name),
-                _ => "stands in two places".to_string(),
-            };
-            diags.push(
-                Diagnostic::error(
-                    codes::SCENE_STATE,
-                    b.span,
-                    format!("in the scene `{name}` stands {stands}, but in the problem's :init it {init}"),
-                )
-                .with_label("disagrees with :init")
-                .with_help("make the scene and `:init` agree (castl tamp starts with the hand empty)"),
-            );
-        }
-    }
-    diags.error_count() == before
 }
 
-pub fn base_of(scene: &Scene) -> nalgebra::Isometry3<f64> {
-    scene
-        .robot
-        .as_ref()
-        .map_or(nalgebra::Isometry3::identity(), |r| {
-            motion::world::iso(&r.base)
-        })
-}
-
-pub fn home_of(scene: &Scene) -> motion::panda::Config {
-    scene
-        .robot
-        .as_ref()
-        .and_then(|r| r.home.as_ref())
-        .filter(|h| h.len() == motion::panda::DOF)
-        .map_or(motion::panda::READY, |h| std::array::from_fn(|i| h[i]))
+/// A domain's motion grounding, step by step, as the loop drives it.
+trait Grounding {
+    /// Back to the initial world, for a new task plan.
+    fn begin(&mut self);
+    fn save(&mut self);
+    /// Back to the last `save`.
+    fn restore(&mut self);
+    fn step(&mut self, i: usize, action: usize, rng: &mut Rng) -> Result<(), Cause>;
+    /// Whether another seed may succeed.
+    fn sampled(&self, c: &Cause) -> bool;
+    /// The lemma's facts for a failure in state `s`; `None`: use [`Grounding::whole`].
+    fn facts(&self, c: &Cause, s: &[bool]) -> Option<Vec<FluentId>>;
+    /// "Exactly this situation": the facts a lemma falls back to.
+    fn whole(&self, s: &[bool]) -> Vec<FluentId>;
+    fn describe(&self, n: &Namer, c: &Cause) -> String;
+    fn scenery(&self) -> Scenery;
+    fn stats(&self) -> motion::Stats;
+    /// Folds this attempt's counters into the totals.
+    fn end_attempt(&mut self);
+    /// The motions of the whole plan, passed by the independent check; `last` is the plan's
+    /// final symbolic state.
+    fn finish(&mut self, last: &[bool]) -> Result<Motions, Bug>;
 }
 
 /// The symbolic states along a plan: `states[i]` holds before step i.
@@ -371,16 +261,18 @@ fn states(g: &Grounded, actions: &[usize]) -> Vec<Vec<bool>> {
     out
 }
 
-struct Namer<'a> {
+/// Names of objects and fluents, for messages.
+#[derive(Debug)]
+pub struct Namer<'a> {
     task: &'a Task,
     g: &'a Grounded,
 }
 
 impl Namer<'_> {
-    fn obj(&self, o: ObjId) -> &str {
+    pub fn obj(&self, o: ObjId) -> &str {
         &self.task.object(o).name
     }
-    fn fluent(&self, f: FluentId) -> String {
+    pub fn fluent(&self, f: FluentId) -> String {
         let a = &self.g.fluents[f as usize];
         let mut s = format!("({}", self.task.domain.pred(a.pred).name);
         for &x in &a.args {
@@ -390,65 +282,43 @@ impl Namer<'_> {
         s.push(')');
         s
     }
-    fn list(&self, os: &[ObjId]) -> String {
+    pub fn list(&self, os: &[ObjId]) -> String {
         os.iter()
             .map(|&o| format!("`{}`", self.obj(o)))
             .collect::<Vec<_>>()
             .join(", ")
     }
-    fn failure(&self, f: &Failure) -> String {
-        match f {
-            Failure::GraspBlocked { block, by } => format!(
-                "every top grasp of `{}` puts the fingers into {}",
-                self.obj(*block),
-                self.list(by)
-            ),
-            Failure::TooWide { block } => {
-                format!("`{}` is wider than the hand opens", self.obj(*block))
-            }
-            Failure::Unreachable { block } => format!(
-                "no collision-free arm configuration reaches the grasp or placement of `{}`",
-                self.obj(*block)
-            ),
-            Failure::NoPlacement { onto, by } => format!(
-                "no free spot on `{}`: every sample meets {}",
-                self.obj(*onto),
-                self.list(by)
-            ),
-            Failure::PlaceBlocked { onto, by } => format!(
-                "setting the block on `{}` puts it or the fingers into {}",
-                self.obj(*onto),
-                self.list(by)
-            ),
-            Failure::NoPath { iterations } => {
-                format!("RRT-Connect found no path within {iterations} iterations")
-            }
-            Failure::Inconsistent(why) => why.clone(),
-        }
-    }
-}
-
-/// The fluents that place a block in state `s`: `(on-table b t)`, `(on b c)` or `(holding b)`.
-fn place_facts(ix: &Index, task: &Task, g: &Grounded, s: &[bool], block: ObjId) -> Vec<FluentId> {
-    let preds: Vec<_> = ["on-table", "on", "holding"]
-        .iter()
-        .filter_map(|p| task.domain.find_pred(p))
-        .collect();
-    let _ = ix;
-    g.fluents
-        .iter()
-        .enumerate()
-        .filter(|(i, a)| s[*i] && preds.contains(&a.pred) && a.args.first() == Some(&block))
-        .map(|(i, _)| i as FluentId)
-        .collect()
 }
 
 /// Runs the loop on a prepared task (its spec and scene with geometry).
 pub fn tamp(p: &Prepared, opts: &Options) -> Result<Report, Bug> {
-    let start = Instant::now();
     let deadline = opts
         .timeout
-        .map(|s| start + Duration::from_secs_f64(s.clamp(0.0, 1e7)));
+        .map(|s| Instant::now() + Duration::from_secs_f64(s.clamp(0.0, 1e7)));
+    let budget = Budget {
+        deadline,
+        ..opts.budget
+    };
+    match kind(&p.task) {
+        Some(Kind::Arm) => {
+            let mut g = blocks::Blocks::new(&p.task, &p.grounded, &p.scene, budget);
+            run(p, opts, deadline, Kind::Arm, &mut g)
+        }
+        Some(Kind::Base) => {
+            let mut g = house::House::new(&p.task, &p.grounded, &p.scene, deadline);
+            run(p, opts, deadline, Kind::Base, &mut g)
+        }
+        None => Err(Bug::NoMotion),
+    }
+}
+
+fn run(
+    p: &Prepared,
+    opts: &Options,
+    deadline: Option<Instant>,
+    kind: Kind,
+    grounding: &mut dyn Grounding,
+) -> Result<Report, Bug> {
     let g = &p.grounded;
     let task = &p.task;
     let ix = Index::new(task, g);
@@ -459,6 +329,7 @@ pub fn tamp(p: &Prepared, opts: &Options) -> Result<Report, Bug> {
         ..solve::Options::default()
     };
     let mut report = Report {
+        kind,
         verdict: Verdict::Timeout,
         attempts: 0,
         lemmas: Vec::new(),
@@ -471,16 +342,11 @@ pub fn tamp(p: &Prepared, opts: &Options) -> Result<Report, Bug> {
     let Ok(outlet) = solve::outlet(opts.backend, deadline) else {
         return Ok(report);
     };
+    let expired = || deadline.is_some_and(|d| Instant::now() >= d);
     let t0 = Instant::now();
     let mut search = Search::new(g, outlet, &search_opts, &mut |_| {});
     let mut from = search.first_horizon();
     report.task_time += t0.elapsed();
-    let base = base_of(&p.scene);
-    let home = home_of(&p.scene);
-    let budget = Budget {
-        deadline,
-        ..opts.budget
-    };
     loop {
         let t0 = Instant::now();
         let outcome = search.run(from, &mut |_| {});
@@ -498,63 +364,45 @@ pub fn tamp(p: &Prepared, opts: &Options) -> Result<Report, Bug> {
                     core,
                     constraint_names,
                 };
+                report.stats = grounding.stats();
                 return Ok(report);
             }
-            Outcome::Timeout { .. } => return Ok(report),
+            Outcome::Timeout { .. } => {
+                report.stats = grounding.stats();
+                return Ok(report);
+            }
         };
         report.attempts += 1;
-        let plan_text = || {
-            actions
-                .iter()
-                .map(|&a| g.actions[a].name.clone())
-                .collect::<Vec<_>>()
-                .join(" ")
-        };
         let verified = verify(p, &actions).map_err(|v| {
+            let plan: Vec<&str> = actions
+                .iter()
+                .map(|&a| g.actions[a].name.as_str())
+                .collect();
             Bug::InvalidPlan(
-                plan_text(),
+                plan.join(" "),
                 v.failures
                     .first()
-                    .map(|f| format!("{f:?}"))
+                    .map(|f| f.message.clone())
                     .unwrap_or_default(),
             )
         })?;
         // Ground every step in order.
         let t0 = Instant::now();
-        let world = motion::World::new(base, &p.scene.bodies);
-        let mut grounder = Grounder::new(world, home, budget);
-        let mut motions = Vec::new();
-        let mut poses = vec![snapshot(&grounder.world)];
-        let mut failed: Option<(usize, Failure)> = None;
+        grounding.begin();
+        let mut failed: Option<(usize, Cause)> = None;
         report.steps.clear();
         for (i, &a) in actions.iter().enumerate() {
-            let Some(prim) = primitive(task, g, a) else {
-                failed = Some((
-                    i,
-                    Failure::Inconsistent(format!("{} has no motion", g.actions[a].name)),
-                ));
-                break;
-            };
             let mut tries = 0;
             let result = loop {
                 tries += 1;
                 let mut rng = Rng::derive(opts.seed, &[i as u64, tries as u64]);
-                let saved = grounder.clone();
-                match grounder.step(i, prim, &mut rng) {
-                    Ok(m) => break Ok(m),
-                    Err(f) => {
-                        let sampled = matches!(
-                            f,
-                            Failure::NoPath { .. }
-                                | Failure::Unreachable { .. }
-                                | Failure::NoPlacement { .. }
-                        );
-                        let stats = grounder.stats;
-                        grounder = saved;
-                        grounder.stats = stats;
-                        let expired = deadline.is_some_and(|d| Instant::now() >= d);
-                        if !sampled || tries > opts.retries || expired {
-                            break Err(f);
+                grounding.save();
+                match grounding.step(i, a, &mut rng) {
+                    Ok(()) => break Ok(()),
+                    Err(c) => {
+                        grounding.restore();
+                        if !grounding.sampled(&c) || tries > opts.retries || expired() {
+                            break Err(c);
                         }
                     }
                 }
@@ -563,47 +411,30 @@ pub fn tamp(p: &Prepared, opts: &Options) -> Result<Report, Bug> {
                 step: i,
                 action: g.actions[a].name.clone(),
                 ok: result.is_ok(),
-                failure: result.as_ref().err().map(|f| names.failure(f)),
+                failure: result.as_ref().err().map(|c| grounding.describe(&names, c)),
                 tries,
             });
-            match result {
-                Ok(m) => {
-                    motions.push(m);
-                    poses.push(snapshot(&grounder.world));
-                }
-                Err(f) => {
-                    failed = Some((i, f));
-                    break;
-                }
+            if let Err(c) = result {
+                failed = Some((i, c));
+                break;
             }
         }
-        report.stats.queries += grounder.stats.queries;
-        report.stats.collision_checks += grounder.stats.collision_checks;
-        report.stats.ik_calls += grounder.stats.ik_calls;
+        grounding.end_attempt();
         report.motion_time += t0.elapsed();
-        if deadline.is_some_and(|d| Instant::now() >= d) && failed.is_some() {
+        if expired() && failed.is_some() {
+            report.stats = grounding.stats();
             return Ok(report);
         }
-        let Some((i, failure)) = failed else {
-            // Check the motions with the independent checker.
+        let Some((i, cause)) = failed else {
             let t0 = Instant::now();
-            let st = states(g, &actions);
-            let last = st.last().cloned().unwrap_or_default();
-            let finals = final_supports(task, g, &last);
-            let names: Vec<String> = task.objects().map(|(_, o)| o.name.clone()).collect();
-            let checked = crate::motion_check::check(&p.scene, &motions, &finals, &names);
+            let last = states(g, &actions).pop().unwrap_or_default();
+            let motions = grounding.finish(&last);
             report.check_time += t0.elapsed();
-            if let Err(e) = checked {
-                return Err(Bug::BadMotion {
-                    step: e.step,
-                    why: e.why,
-                });
-            }
+            report.stats = grounding.stats();
             report.verdict = Verdict::Solved {
                 actions,
                 text: verified.text,
-                motions,
-                poses,
+                motions: motions?,
             };
             return Ok(report);
         };
@@ -611,61 +442,9 @@ pub fn tamp(p: &Prepared, opts: &Options) -> Result<Report, Bug> {
         let st = states(g, &actions);
         let s = &st[i];
         let a = actions[i];
-        let prim = primitive(task, g, a);
-        let movable = |o: &ObjId| {
-            p.scene
-                .bodies
-                .get(o)
-                .is_some_and(|b| b.kind == BodyKind::Block)
+        let literals = |fs: &[FluentId]| -> Vec<(Fact, bool)> {
+            fs.iter().map(|&f| (Fact::Fluent(f), true)).collect()
         };
-        let whole = || -> Vec<FluentId> {
-            let preds: Vec<_> = ["on-table", "on"]
-                .iter()
-                .filter_map(|p| task.domain.find_pred(p))
-                .collect();
-            (0..g.fluents.len())
-                .filter(|&f| s[f] && preds.contains(&g.fluents[f].pred))
-                .map(|f| f as FluentId)
-                .collect()
-        };
-        let mut facts: Vec<FluentId> = match (&failure, prim) {
-            (Failure::GraspBlocked { block, by }, _) => {
-                let mut v: Vec<FluentId> = by
-                    .iter()
-                    .filter(|o| movable(o))
-                    .flat_map(|&o| place_facts(&ix, task, g, s, o))
-                    .collect();
-                if v.is_empty() {
-                    v = place_facts(&ix, task, g, s, *block);
-                }
-                v
-            }
-            (Failure::TooWide { .. }, _) => Vec::new(),
-            (Failure::NoPlacement { by, .. }, _) => by
-                .iter()
-                .filter(|o| movable(o))
-                .flat_map(|&o| place_facts(&ix, task, g, s, o))
-                .collect(),
-            (Failure::PlaceBlocked { onto, by }, _) => {
-                let mut v: Vec<FluentId> = by
-                    .iter()
-                    .filter(|o| movable(o))
-                    .flat_map(|&o| place_facts(&ix, task, g, s, o))
-                    .collect();
-                v.extend(place_facts(&ix, task, g, s, *onto));
-                v
-            }
-            _ => whole(),
-        };
-        facts.sort_unstable();
-        facts.dedup();
-        let mut lemma = ix.lemma(
-            a,
-            &facts
-                .iter()
-                .map(|&f| (Fact::Fluent(f), true))
-                .collect::<Vec<_>>(),
-        );
         let exists = |l: &crate::ground::Lemma,
                       search: &Search<'_, Box<dyn crate::encode::Outlet>>| {
             search
@@ -674,15 +453,15 @@ pub fn tamp(p: &Prepared, opts: &Options) -> Result<Report, Bug> {
                 .iter()
                 .any(|id| search.encoder.lemma(*id).is_some_and(|(x, _)| x == l))
         };
+        let mut facts = grounding
+            .facts(&cause, s)
+            .unwrap_or_else(|| grounding.whole(s));
+        facts.sort_unstable();
+        facts.dedup();
+        let mut lemma = ix.lemma(a, &literals(&facts));
         if lemma.as_ref().is_none_or(|l| exists(l, &search)) {
-            facts = whole();
-            lemma = ix.lemma(
-                a,
-                &facts
-                    .iter()
-                    .map(|&f| (Fact::Fluent(f), true))
-                    .collect::<Vec<_>>(),
-            );
+            facts = grounding.whole(s);
+            lemma = ix.lemma(a, &literals(&facts));
         }
         let Some(lemma) = lemma.filter(|l| !exists(l, &search)) else {
             return Err(Bug::RepeatedLemma(g.actions[a].name.clone()));
@@ -694,31 +473,11 @@ pub fn tamp(p: &Prepared, opts: &Options) -> Result<Report, Bug> {
             step: i,
             action: g.actions[a].name.clone(),
             facts: facts.iter().map(|&f| names.fluent(f)).collect(),
-            cause: names.failure(&failure),
-            failure,
-            poses: poses.last().cloned().unwrap_or_default(),
+            cause: grounding.describe(&names, &cause),
+            failure: cause,
+            scenery: grounding.scenery(),
         });
         // The lemma removes plans; none shorter than this one appears.
         from = horizon;
     }
-}
-
-/// Where each block stands in a state: `(block, Some(support))`, `None` when held.
-fn final_supports(task: &Task, g: &Grounded, s: &[bool]) -> Vec<(ObjId, Option<ObjId>)> {
-    let on_table = task.domain.find_pred("on-table");
-    let on = task.domain.find_pred("on");
-    let holding = task.domain.find_pred("holding");
-    let mut out = Vec::new();
-    for (i, a) in g.fluents.iter().enumerate() {
-        if !s[i] {
-            continue;
-        }
-        if Some(a.pred) == on_table || Some(a.pred) == on {
-            out.push((a.args[0], Some(a.args[1])));
-        } else if Some(a.pred) == holding {
-            out.push((a.args[0], None));
-        }
-    }
-    out.sort();
-    out
 }

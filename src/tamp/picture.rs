@@ -2,7 +2,7 @@
 //! trajectories as JSON, and SVG pictures: a top and a side view of the scene before each step
 //! with the gripper's path, and one per lemma with the blocked grasp marked.
 
-use super::{Report, Snapshot, Verdict};
+use super::{Cause, Motions, Report, Scenery, Snapshot, Verdict};
 use crate::ir::scene::{AttrValue, BodyKind, Scene};
 use crate::ir::trajectory::StepMotion;
 use crate::ir::{ObjId, Task};
@@ -69,17 +69,21 @@ pub fn summary(_task: &Task, r: &Report) -> String {
         Verdict::Timeout => "no motion-feasible plan found: the time limit ran out".to_string(),
     };
     let _ = writeln!(s, "{head}");
-    let _ = writeln!(
-        s,
-        "{} task plan{}, {} lemma{}, {} motion queries, {} IK calls, {} collision checks",
+    let plans = format!(
+        "{} task plan{}, {} lemma{}",
         r.attempts,
         if r.attempts == 1 { "" } else { "s" },
         r.lemmas.len(),
         if r.lemmas.len() == 1 { "" } else { "s" },
-        r.stats.queries,
-        r.stats.ik_calls,
-        r.stats.collision_checks
     );
+    let _ = match r.kind {
+        super::Kind::Arm => writeln!(
+            s,
+            "{plans}, {} motion queries, {} IK calls, {} collision checks",
+            r.stats.queries, r.stats.ik_calls, r.stats.collision_checks
+        ),
+        super::Kind::Base => writeln!(s, "{plans}, {} path searches (A*)", r.stats.queries),
+    };
     for l in &r.lemmas {
         let when = if l.facts.is_empty() {
             String::new()
@@ -115,7 +119,7 @@ fn waypoints(m: &StepMotion) -> Value {
 }
 
 /// Numbers to 6 decimals (micro-radians, micrometres): stable output to diff.
-fn round(x: f64) -> f64 {
+pub(super) fn round(x: f64) -> f64 {
     (x * 1e6).round() / 1e6
 }
 
@@ -128,19 +132,37 @@ pub fn json(task: &Task, r: &Report) -> Value {
         Verdict::Timeout => "timeout",
     };
     let plan: Vec<Value> = match &r.verdict {
-        Verdict::Solved { text, motions, .. } => text
-            .lines()
-            .filter(|l| !l.starts_with(';'))
-            .zip(motions)
-            .map(|(a, m)| {
-                json!({
-                    "action": a,
-                    "block": name(m.block),
-                    "segments": m.segments.len(),
-                    "waypoints": m.segments.iter().map(|s| s.waypoints.len()).sum::<usize>(),
-                })
-            })
-            .collect(),
+        Verdict::Solved { text, motions, .. } => {
+            let steps = text.lines().filter(|l| !l.starts_with(';'));
+            match motions {
+                Motions::Arm { motions, .. } => steps
+                    .zip(motions)
+                    .map(|(a, m)| {
+                        json!({
+                            "action": a,
+                            "block": name(m.block),
+                            "segments": m.segments.len(),
+                            "waypoints": m.segments.iter().map(|s| s.waypoints.len()).sum::<usize>(),
+                        })
+                    })
+                    .collect(),
+                Motions::Base { routes, .. } => steps
+                    .zip(routes)
+                    .map(|(a, r)| {
+                        let len: f64 = r
+                            .points
+                            .windows(2)
+                            .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                            .sum();
+                        json!({
+                            "action": a,
+                            "points": r.points.len(),
+                            "length": round(len),
+                        })
+                    })
+                    .collect(),
+            }
+        }
         _ => Vec::new(),
     };
     let mut v = json!({
@@ -190,8 +212,13 @@ pub fn json(task: &Task, r: &Report) -> Value {
     v
 }
 
-fn kind(f: &crate::motion::Failure) -> &'static str {
+fn kind(c: &Cause) -> &'static str {
     use crate::motion::Failure::*;
+    let f = match c {
+        Cause::Arm(f) => f,
+        Cause::Base(r) if r.walled => return "walled-off",
+        Cause::Base(_) => return "path-blocked",
+    };
     match f {
         GraspBlocked { .. } => "grasp-blocked",
         TooWide { .. } => "too-wide",
@@ -203,15 +230,22 @@ fn kind(f: &crate::motion::Failure) -> &'static str {
     }
 }
 
-/// The files `--out` writes: `trajectory.json`, `step-NN.svg` per step, `lemma-NN.svg` per
-/// lemma.
+/// The files `--out` writes: for the arm, `trajectory.json`, `step-NN.svg` per step,
+/// `final.svg` and `lemma-NN.svg` per lemma; for HouseChip, `route.json`, `map-NN.svg` per
+/// step, `final.svg` and `lemma-NN.svg`.
 pub fn files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, String)> {
+    match r.kind {
+        super::Kind::Arm => arm_files(task, scene, r),
+        super::Kind::Base => super::house_picture::files(task, scene, r),
+    }
+}
+
+fn arm_files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, String)> {
     let mut out = Vec::new();
     let base = super::base_of(scene);
     if let Verdict::Solved {
         text,
-        motions,
-        poses,
+        motions: Motions::Arm { motions, poses },
         ..
     } = &r.verdict
     {
@@ -250,17 +284,24 @@ pub fn files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, String)> {
         }
     }
     for l in &r.lemmas {
+        let Scenery::Arm(poses) = &l.scenery else {
+            continue;
+        };
         let (target, by) = match &l.failure {
-            crate::motion::Failure::GraspBlocked { block, by } => (Some(*block), by.clone()),
-            crate::motion::Failure::NoPlacement { onto, by }
-            | crate::motion::Failure::PlaceBlocked { onto, by } => (Some(*onto), by.clone()),
+            Cause::Arm(crate::motion::Failure::GraspBlocked { block, by }) => {
+                (Some(*block), by.clone())
+            }
+            Cause::Arm(
+                crate::motion::Failure::NoPlacement { onto, by }
+                | crate::motion::Failure::PlaceBlocked { onto, by },
+            ) => (Some(*onto), by.clone()),
             _ => (None, Vec::new()),
         };
         let title = format!("lemma {}: {} fails: {}", l.id.0 + 1, l.action, l.cause);
         let mark = target.map(|t| (t, by));
         out.push((
             format!("lemma-{:02}.svg", l.id.0 + 1),
-            draw(task, scene, &l.poses, &title, &[], mark.as_ref()),
+            draw(task, scene, poses, &title, &[], mark.as_ref()),
         ));
     }
     out
@@ -275,7 +316,7 @@ fn colour(scene: &Scene, o: ObjId, kind: BodyKind) -> String {
     }
 }
 
-fn esc(s: &str) -> String {
+pub(super) fn esc(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")

@@ -78,7 +78,11 @@ pub fn run_motion(seeds: u64, runs: usize, timeout: f64, python: Option<&str>) -
             };
             let solved = matches!(r.verdict, Verdict::Solved { .. });
             loops.push((class, secs, solved));
-            if let Verdict::Solved { motions, poses, .. } = &r.verdict {
+            if let Verdict::Solved {
+                motions: tamp::Motions::Arm { motions, poses },
+                ..
+            } = &r.verdict
+            {
                 for (i, m) in motions.iter().enumerate() {
                     for s in &m.segments {
                         if s.phase != Phase::Transit || s.holding.is_some() {

@@ -1,0 +1,414 @@
+//! The HouseChip grounding: each step an errand of a mobile robot on the 2-D map (`motion::grid`,
+//! A*), its failures turned into lemmas, the paths re-checked by `motion_check::route`.
+
+use super::{Bug, Cause, Grounding, Motions, Namer, Scenery};
+use crate::diag::{Diagnostic, Diagnostics, Span, codes};
+use crate::ground::{FluentId, Grounded};
+use crate::ir::scene::{RegionKind, Scene};
+use crate::ir::trajectory::{Errand, Route};
+use crate::ir::{ObjId, Task};
+use crate::motion;
+use crate::motion::grid::{Grid, NoRoute};
+use crate::motion::rng::Rng;
+use std::collections::BTreeSet;
+use std::time::Instant;
+
+/// The robot on the map: where it stands, which doors are open.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaseState {
+    pub at: [f64; 2],
+    pub unlocked: BTreeSet<ObjId>,
+}
+
+/// The actions castl has errands for, with their parameter counts.
+const ACTIONS: &[(&str, usize)] = &[("move", 3), ("pick-up", 2), ("unlock", 3), ("visit", 1)];
+
+/// The errand of a ground action, by the housechip domain's action names.
+pub fn errand(task: &Task, g: &Grounded, action: usize) -> Option<Errand> {
+    let a = &g.actions[action];
+    let name = task.domain.action(a.schema).name.as_str();
+    let arg = |i: usize| a.args.get(i).copied();
+    Some(match name {
+        "move" => Errand::Move {
+            from: arg(0)?,
+            to: arg(1)?,
+            door: arg(2)?,
+        },
+        "pick-up" => Errand::Fetch { key: arg(0)? },
+        "unlock" => Errand::Unlock { door: arg(0)? },
+        "visit" => Errand::Visit { room: arg(0)? },
+        _ => return None,
+    })
+}
+
+fn is_of(task: &Task, o: ObjId, ty: &str) -> bool {
+    let Some(t) = task.domain.find_type(ty) else {
+        return false;
+    };
+    task.object(o)
+        .ty
+        .0
+        .iter()
+        .any(|&x| task.domain.is_subtype(x, t))
+}
+
+/// The HouseChip checks: the four errand actions, a map, geometry for every room, door and key,
+/// and the map agreeing with `:init` (where the robot starts, which rooms each door joins,
+/// where each key lies, which doors are locked).
+pub fn check_house(task: &Task, scene: &Scene, scene_file: Span, diags: &mut Diagnostics) -> bool {
+    let before = diags.error_count();
+    for (i, a) in task.domain.actions.iter().enumerate() {
+        if !ACTIONS
+            .iter()
+            .any(|(n, k)| *n == a.name && *k == a.params.len())
+        {
+            let span = task
+                .domain
+                .spans
+                .actions
+                .get(i)
+                .copied()
+                .unwrap_or(scene_file);
+            diags.push(
+                Diagnostic::error(
+                    codes::UNSUPPORTED,
+                    span,
+                    format!(
+                        "`{}` has no errand: castl tamp grounds HouseChip's move (3 parameters), pick-up (2), unlock (3) and visit (1)",
+                        a.name
+                    ),
+                )
+                .with_label("no motion for this action")
+                .with_help("use domains/housechip/domain.pddl, or `castl solve` for the task alone"),
+            );
+        }
+    }
+    let Some(map) = &scene.map else {
+        diags.push(
+            Diagnostic::error(codes::GEOMETRY, scene_file, "a HouseChip scene needs a `map`")
+                .with_label("no `map` in this scene")
+                .with_help("add `\"map\": {\"resolution\": 1, \"wall\": 1, \"start\": [x, y]}` (castl gen housechip writes whole maps)"),
+        );
+        return false;
+    };
+    for (o, obj) in task.objects() {
+        let want = ["room", "door", "key"]
+            .into_iter()
+            .zip([RegionKind::Room, RegionKind::Door, RegionKind::Key])
+            .find(|(t, _)| is_of(task, o, t));
+        let Some((tname, want)) = want else { continue };
+        let span = task
+            .problem
+            .spans
+            .objects
+            .get(o.0 as usize)
+            .copied()
+            .unwrap_or(scene_file);
+        match scene.regions.get(&o) {
+            None => diags.push(
+                Diagnostic::error(
+                    codes::GEOMETRY,
+                    span,
+                    format!("the {tname} `{}` has no geometry in the scene", obj.name),
+                )
+                .with_label("declared here")
+                .with_secondary(scene_file, "the scene")
+                .with_help(format!(
+                    "give it a `\"geometry\": {{\"kind\": \"{}\", ...}}` entry (docs/housechip.md)",
+                    want.name()
+                )),
+            ),
+            Some(r) if r.kind != want => diags.push(
+                Diagnostic::error(
+                    codes::GEOMETRY,
+                    r.span,
+                    format!(
+                        "`{}` is a {tname} in the problem but a {} in the scene",
+                        obj.name,
+                        r.kind.name()
+                    ),
+                )
+                .with_label("wrong kind")
+                .with_help(format!("write `\"kind\": \"{}\"`", want.name())),
+            ),
+            Some(_) => {}
+        }
+    }
+    if diags.error_count() > before {
+        return false;
+    }
+    let pred = |n: &str| task.domain.find_pred(n);
+    let init = |p: &str| -> Vec<&Vec<ObjId>> {
+        let id = pred(p);
+        task.problem
+            .init
+            .iter()
+            .filter(|a| Some(a.pred) == id)
+            .map(|a| &a.args)
+            .collect()
+    };
+    let room_at = |x: f64, y: f64| {
+        scene
+            .regions
+            .iter()
+            .find(|(_, r)| r.kind == RegionKind::Room && r.holds(x, y, 0.0))
+            .map(|(o, _)| *o)
+    };
+    let name = |o: ObjId| task.object(o).name.clone();
+    let mismatch = |span: Span, msg: String| {
+        Diagnostic::error(codes::SCENE_STATE, span, msg)
+            .with_label("disagrees with :init")
+            .with_help("make the map and `:init` agree")
+    };
+    // The start.
+    let start_room = room_at(map.start[0], map.start[1]);
+    let at: Vec<ObjId> = init("at")
+        .iter()
+        .filter_map(|a| a.first().copied())
+        .collect();
+    if at.len() != 1 || Some(at[0]) != start_room {
+        diags.push(mismatch(
+            map.span,
+            format!(
+                "the robot starts in {} on the map, but :init puts it {}",
+                start_room.map_or("no room".into(), |r| format!("`{}`", name(r))),
+                match at.as_slice() {
+                    [] => "nowhere".to_string(),
+                    [r] => format!("in `{}`", name(*r)),
+                    _ => "in several rooms".to_string(),
+                }
+            ),
+        ));
+    }
+    let connects = init("connects");
+    let key_at = init("key-at");
+    let locked = init("locked");
+    for (&o, r) in &scene.regions {
+        match r.kind {
+            RegionKind::Door => {
+                let mut geo = scene.door_rooms(r);
+                geo.sort();
+                let mut said: Vec<ObjId> = connects
+                    .iter()
+                    .filter(|a| a.len() == 3 && a[0] == o)
+                    .flat_map(|a| [a[1], a[2]])
+                    .collect();
+                said.sort();
+                said.dedup();
+                if geo != said {
+                    diags.push(mismatch(
+                        r.span,
+                        format!(
+                            "on the map `{}` joins {}, but :init's `connects` says {}",
+                            name(o),
+                            list(&geo, &name),
+                            list(&said, &name)
+                        ),
+                    ));
+                }
+                let is_locked = locked.iter().any(|a| a.first() == Some(&o));
+                if r.locked.is_some_and(|l| l != is_locked) {
+                    diags.push(mismatch(
+                        r.span,
+                        format!(
+                            "the map says `{}` is {}, :init says it is {}",
+                            name(o),
+                            if is_locked { "unlocked" } else { "locked" },
+                            if is_locked { "locked" } else { "unlocked" }
+                        ),
+                    ));
+                }
+            }
+            RegionKind::Key => {
+                let geo = room_at(r.rect[0], r.rect[1]);
+                let said: Vec<ObjId> = key_at
+                    .iter()
+                    .filter(|a| a.first() == Some(&o))
+                    .filter_map(|a| a.get(1).copied())
+                    .collect();
+                if said.len() != 1 || Some(said[0]) != geo {
+                    diags.push(mismatch(
+                        r.span,
+                        format!(
+                            "on the map `{}` lies in {}, but :init's `key-at` says {}",
+                            name(o),
+                            geo.map_or("no room".into(), |g| format!("`{}`", name(g))),
+                            list(&said, &name)
+                        ),
+                    ));
+                }
+            }
+            RegionKind::Room => {}
+        }
+    }
+    diags.error_count() == before
+}
+
+fn list(os: &[ObjId], name: &dyn Fn(ObjId) -> String) -> String {
+    if os.is_empty() {
+        "none".into()
+    } else {
+        os.iter()
+            .map(|&o| format!("`{}`", name(o)))
+            .collect::<Vec<_>>()
+            .join(" and ")
+    }
+}
+
+/// The mobile robot's grounding of a plan.
+pub(super) struct House<'a> {
+    task: &'a Task,
+    g: &'a Grounded,
+    scene: &'a Scene,
+    grid: Option<Grid>,
+    state: BaseState,
+    saved: Option<BaseState>,
+    routes: Vec<Route>,
+    states: Vec<BaseState>,
+    deadline: Option<Instant>,
+    stats: motion::Stats,
+}
+
+impl<'a> House<'a> {
+    pub(super) fn new(
+        task: &'a Task,
+        g: &'a Grounded,
+        scene: &'a Scene,
+        deadline: Option<Instant>,
+    ) -> Self {
+        let grid = scene.map.as_ref().map(|m| Grid::new(m, &scene.regions));
+        House {
+            task,
+            g,
+            scene,
+            grid,
+            state: initial(scene),
+            saved: None,
+            routes: Vec::new(),
+            states: Vec::new(),
+            deadline,
+            stats: motion::Stats::default(),
+        }
+    }
+}
+
+fn initial(scene: &Scene) -> BaseState {
+    BaseState {
+        at: scene.map.as_ref().map_or([0.0, 0.0], |m| m.start),
+        unlocked: scene
+            .regions
+            .iter()
+            .filter(|(_, r)| r.kind == RegionKind::Door && r.locked == Some(false))
+            .map(|(o, _)| *o)
+            .collect(),
+    }
+}
+
+/// The failure in words.
+pub(super) fn describe(n: &Namer, f: &NoRoute) -> String {
+    let what = match f.errand {
+        Errand::Move { from, to, door } => format!(
+            "from `{}` through `{}` into `{}`",
+            n.obj(from),
+            n.obj(door),
+            n.obj(to)
+        ),
+        Errand::Fetch { key } => format!("to the key `{}`", n.obj(key)),
+        Errand::Unlock { door } => format!("to the door `{}`", n.obj(door)),
+        Errand::Visit { room } => format!("to the centre of `{}`", n.obj(room)),
+    };
+    if f.walled {
+        format!("no path {what}: walls and locked doors close it off")
+    } else {
+        let obs: Vec<String> = f.obstacles.iter().map(|i| format!("#{}", i + 1)).collect();
+        format!("no path {what}: obstacle {} blocks the way", obs.join(", "))
+    }
+}
+
+impl Grounding for House<'_> {
+    fn begin(&mut self) {
+        self.state = initial(self.scene);
+        self.routes.clear();
+        self.states = vec![self.state.clone()];
+    }
+    fn save(&mut self) {
+        self.saved = Some(self.state.clone());
+    }
+    fn restore(&mut self) {
+        if let Some(s) = self.saved.take() {
+            self.state = s;
+        }
+    }
+    fn step(&mut self, i: usize, action: usize, _rng: &mut Rng) -> Result<(), Cause> {
+        let (Some(grid), Some(e)) = (&self.grid, errand(self.task, self.g, action)) else {
+            return Err(Cause::Base(NoRoute {
+                errand: Errand::Visit { room: ObjId(0) },
+                obstacles: Vec::new(),
+                walled: true,
+            }));
+        };
+        if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            return Err(Cause::Base(NoRoute {
+                errand: e,
+                obstacles: Vec::new(),
+                walled: false,
+            }));
+        }
+        self.stats.queries += 1;
+        let points = grid
+            .route(self.state.at, e, &self.state.unlocked)
+            .map_err(Cause::Base)?;
+        self.state.at = *points.last().unwrap_or(&self.state.at);
+        if let Errand::Unlock { door } = e {
+            self.state.unlocked.insert(door);
+        }
+        self.routes.push(Route {
+            step: i,
+            errand: e,
+            points,
+        });
+        self.states.push(self.state.clone());
+        Ok(())
+    }
+    fn sampled(&self, _: &Cause) -> bool {
+        // A* is exact: another try finds the same.
+        false
+    }
+    fn facts(&self, _: &Cause, _: &[bool]) -> Option<Vec<FluentId>> {
+        // "Never this errand": where in a room the robot stands is not a fluent (see
+        // docs/housechip.md for what that costs).
+        Some(Vec::new())
+    }
+    fn whole(&self, s: &[bool]) -> Vec<FluentId> {
+        (0..self.g.fluents.len())
+            .filter(|&f| s[f])
+            .map(|f| f as FluentId)
+            .collect()
+    }
+    fn describe(&self, n: &Namer, c: &Cause) -> String {
+        match c {
+            Cause::Base(f) => describe(n, f),
+            Cause::Arm(_) => String::new(),
+        }
+    }
+    fn scenery(&self) -> Scenery {
+        Scenery::Base(self.state.clone())
+    }
+    fn stats(&self) -> motion::Stats {
+        self.stats
+    }
+    fn end_attempt(&mut self) {}
+    fn finish(&mut self, _last: &[bool]) -> Result<Motions, Bug> {
+        let names: Vec<String> = self.task.objects().map(|(_, o)| o.name.clone()).collect();
+        crate::motion_check::route::check(self.scene, &self.routes, &names).map_err(|e| {
+            Bug::BadMotion {
+                step: e.step,
+                why: e.why,
+            }
+        })?;
+        Ok(Motions::Base {
+            routes: std::mem::take(&mut self.routes),
+            states: std::mem::take(&mut self.states),
+        })
+    }
+}
