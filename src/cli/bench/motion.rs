@@ -7,6 +7,7 @@
 //! with the scene as it stands at that step. Both planners extend by 0.25 rad and check edges
 //! at 0.01 rad, and both shortcut their paths. The robots differ in shape (castl's capsules,
 //! pybullet's meshes), so a query whose ends collide in the peer's model is counted apart.
+//! Last, HouseChip: castl's whole TAMP loop on generated maps (the paper gives 60 s a case).
 
 use super::super::{EXIT_BAD_INPUT, EXIT_OK};
 use super::median;
@@ -262,7 +263,74 @@ pub fn run_motion(seeds: u64, runs: usize, timeout: f64, python: Option<&str>) -
             );
         }
     }
+    house(seeds * 4);
     EXIT_OK
+}
+
+/// HouseChip: the whole TAMP loop per generated case (A* on the map's grid).
+fn house(seeds: u64) {
+    outln!("HouseChip, whole TAMP loop per generated case (seeds 1..={seeds}; A* on the grid):");
+    outln!(
+        "  {:<7} {:>6} {:>7} {:>20} {:>14} {:>12} {:>14}",
+        "class",
+        "cases",
+        "solved",
+        "median / p95 time",
+        "task plans",
+        "A* queries",
+        "A* median"
+    );
+    for class in [1u8, 2] {
+        let (mut times, mut plans, mut queries, mut astar) =
+            (Vec::new(), 0usize, 0usize, Vec::new());
+        let mut solved = 0;
+        for seed in 1..=seeds {
+            let params = generate::HouseParams::of_class(Class(class), seed);
+            let Ok(g) = generate::housechip(&params) else {
+                continue;
+            };
+            let mut src = Sources::new();
+            let inputs = TaskInputs {
+                domain: Input::text("domain.pddl", g.domain),
+                problem: Some(Input::text("problem.pddl", g.problem.clone())),
+                spec: None,
+                scene: Some(Input::text("scene.json", g.scene.clone())),
+            };
+            let t0 = Instant::now();
+            let Some(p) = crate::pipeline::prepare(&mut src, &inputs) else {
+                continue;
+            };
+            let Ok(r) = tamp::tamp(
+                &p,
+                &tamp::Options {
+                    seed,
+                    ..tamp::Options::default()
+                },
+            ) else {
+                continue;
+            };
+            times.push(t0.elapsed().as_secs_f64());
+            solved += usize::from(matches!(r.verdict, Verdict::Solved { .. }));
+            plans += r.attempts;
+            queries += r.stats.queries;
+            astar.push(r.motion_time.as_secs_f64() / r.stats.queries.max(1) as f64);
+        }
+        if times.is_empty() {
+            continue;
+        }
+        let n = times.len();
+        outln!(
+            "  {:<7} {:>6} {:>7} {:>9.3} / {:>6.3} s {:>14.2} {:>12} {:>11.1} us",
+            class,
+            n,
+            solved,
+            quantile(times.clone(), 0.5),
+            quantile(times, 0.95),
+            plans as f64 / n as f64,
+            queries,
+            1e6 * quantile(astar, 0.5)
+        );
+    }
 }
 
 fn peer_run(python: &str, job: &Value) -> Option<Vec<Value>> {
