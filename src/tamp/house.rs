@@ -304,8 +304,8 @@ fn initial(scene: &Scene) -> BaseState {
     }
 }
 
-/// The failure in words.
-pub(super) fn describe(n: &Namer, f: &NoRoute) -> String {
+/// The failure in words; `obstacles` are the map's, to say where the blocking ones stand.
+pub(super) fn describe(n: &Namer, f: &NoRoute, obstacles: &[[f64; 4]]) -> String {
     let what = match f.errand {
         Errand::Move { from, to, door } => format!(
             "from `{}` through `{}` into `{}`",
@@ -320,8 +320,16 @@ pub(super) fn describe(n: &Namer, f: &NoRoute) -> String {
     if f.walled {
         format!("no path {what}: walls and locked doors close it off")
     } else {
-        let obs: Vec<String> = f.obstacles.iter().map(|i| format!("#{}", i + 1)).collect();
-        format!("no path {what}: obstacle {} blocks the way", obs.join(", "))
+        let obs: Vec<String> = f
+            .obstacles
+            .iter()
+            .map(|&i| match obstacles.get(i) {
+                Some(o) => format!("#{} at [{}, {}, {}, {}]", i + 1, o[0], o[1], o[2], o[3]),
+                None => format!("#{}", i + 1),
+            })
+            .collect();
+        let verb = if obs.len() == 1 { "blocks" } else { "block" };
+        format!("no path {what}: obstacle {} {verb} the way", obs.join(", "))
     }
 }
 
@@ -387,7 +395,14 @@ impl Grounding for House<'_> {
     }
     fn describe(&self, n: &Namer, c: &Cause) -> String {
         match c {
-            Cause::Base(f) => describe(n, f),
+            Cause::Base(f) => describe(
+                n,
+                f,
+                self.scene
+                    .map
+                    .as_ref()
+                    .map_or(&[][..], |m| &m.obstacles[..]),
+            ),
             Cause::Arm(_) => String::new(),
         }
     }
