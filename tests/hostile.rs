@@ -817,6 +817,36 @@ fn lookalike_and_unused_variables_are_warned() {
     assert!(!stderr(&o).contains("W020"), "{}", stderr(&o));
 }
 
+/// A `forbid` pattern whose every match the static facts rule out (the gluten-free serve for
+/// children who are not allergic) forbids nothing, and says so; one that can apply does not.
+#[test]
+fn a_pattern_the_static_facts_rule_out_is_warned() {
+    let d = scratch("static-pattern");
+    let kd = "domains/kitchen/domain.pddl";
+    let kp = "domains/kitchen/p01.pddl";
+    let scene = "domains/kitchen/scene-p01.json";
+    let s = write(
+        &d,
+        "gf.spec",
+        "young-first-gf: forbid serve_sandwich_no_gluten(?s, ?c, ?t, ?p) where age(?c) > 8\n    until forall ?y: child where age(?y) < 6 . served(?y)\n",
+    );
+    let o = castl(&["check", kd, kp, "--spec", &s, "--scene", scene]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(0), "{e}");
+    assert!(
+        e.contains("W0205") && e.contains("all 128 of its matches") && e.contains("gf.spec:1:1"),
+        "{e}"
+    );
+    // Allergic children (ages 4 and 5) can be served gluten-free: no warning.
+    let s = write(
+        &d,
+        "ok.spec",
+        "forbid serve_sandwich_no_gluten(?s, ?c, ?t, ?p) where age(?c) < 6 until served(child2)\n",
+    );
+    let o = castl(&["check", kd, kp, "--spec", &s, "--scene", scene]);
+    assert!(!stderr(&o).contains("W0205"), "{}", stderr(&o));
+}
+
 #[test]
 fn names_and_keywords_as_llms_write_them_get_a_did_you_mean() {
     let d = scratch("dym");

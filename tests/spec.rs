@@ -240,15 +240,12 @@ fn check_json_lists_every_constraint_with_class_and_groundings() {
         .iter()
         .map(|c| c["class"].as_str().unwrap_or(""))
         .collect();
-    assert_eq!(
-        classes,
-        ["implication", "implication", "always", "always", "within"]
-    );
+    assert_eq!(classes, ["implication", "always", "always", "within"]);
     // 2 children older than 8 × 8 sandwiches × 2 trays × 4 places
     assert_eq!(cs[0]["groundings"], 128);
     assert_eq!(cs[0]["reading"], "latched");
     assert_eq!(cs[0]["label"], "young-first");
-    assert_eq!(cs[2]["groundings"], 1, "one blue tray");
+    assert_eq!(cs[1]["groundings"], 1, "one blue tray");
     snap(
         "check-json@kitchen-p01-spec",
         &String::from_utf8_lossy(&out.stdout),

@@ -81,6 +81,71 @@ impl<'a> StaticEval<'a> {
         self.fluent[p.0 as usize]
     }
 
+    /// An action's precondition with only the static facts known (fluents unknown, Kleene
+    /// logic): `False` means no state of any plan lets the action be taken with these
+    /// arguments. Quantifiers are left unknown.
+    pub fn precondition(&self, f: &crate::ir::Formula, env: &Binding) -> Tri {
+        use crate::ir::Formula as F;
+        let not = |t: Tri| match t {
+            Tri::True => Tri::False,
+            Tri::False => Tri::True,
+            Tri::Unknown => Tri::Unknown,
+        };
+        match f {
+            F::True | F::Preference(..) => Tri::True,
+            F::Atom(a) => {
+                if self.is_fluent(a.pred) {
+                    return Tri::Unknown;
+                }
+                let args: Option<Vec<ObjId>> = a.args.iter().map(|t| self.obj(t, env)).collect();
+                match args {
+                    Some(args) => {
+                        if self.init.contains(&GroundAtom { pred: a.pred, args }) {
+                            Tri::True
+                        } else {
+                            Tri::False
+                        }
+                    }
+                    None => Tri::Unknown,
+                }
+            }
+            F::Eq(x, y) => match (self.obj(x, env), self.obj(y, env)) {
+                (Some(a), Some(b)) if a == b => Tri::True,
+                (Some(_), Some(_)) => Tri::False,
+                _ => Tri::Unknown,
+            },
+            F::Not(x) => not(self.precondition(x, env)),
+            F::And(xs) => {
+                let mut out = Tri::True;
+                for x in xs {
+                    match self.precondition(x, env) {
+                        Tri::False => return Tri::False,
+                        Tri::Unknown => out = Tri::Unknown,
+                        Tri::True => {}
+                    }
+                }
+                out
+            }
+            F::Or(xs) => {
+                let mut out = Tri::False;
+                for x in xs {
+                    match self.precondition(x, env) {
+                        Tri::True => return Tri::True,
+                        Tri::Unknown => out = Tri::Unknown,
+                        Tri::False => {}
+                    }
+                }
+                out
+            }
+            F::Imply(a, b) => match (self.precondition(a, env), self.precondition(b, env)) {
+                (Tri::False, _) | (_, Tri::True) => Tri::True,
+                (Tri::True, Tri::False) => Tri::False,
+                _ => Tri::Unknown,
+            },
+            F::Forall(..) | F::Exists(..) => Tri::Unknown,
+        }
+    }
+
     fn obj(&self, t: &Term, env: &Binding) -> Option<ObjId> {
         match t {
             Term::Obj(o) => Some(*o),

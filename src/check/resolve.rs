@@ -982,6 +982,34 @@ impl Resolver<'_, '_> {
 
     /// Warnings and errors that need the resolved constraint: trivially true or false
     /// constraints, and `always φ` false in the initial state.
+    /// Whether some match of an action pattern can be taken in some state, as far as the
+    /// static facts tell.
+    fn some_match_applies(
+        &self,
+        action: crate::ir::ActionId,
+        args: &[crate::ir::Term],
+        matches: &[super::eval::Binding],
+    ) -> bool {
+        let a = self.ctx.task.domain.action(action);
+        matches.iter().any(|m| {
+            let env: super::eval::Binding = a
+                .params
+                .iter()
+                .zip(args)
+                .filter_map(|(p, t)| {
+                    let o = match t {
+                        crate::ir::Term::Obj(o) => Some(*o),
+                        crate::ir::Term::Var(v) => {
+                            m.iter().rev().find(|(n, _)| n == v).map(|(_, o)| *o)
+                        }
+                    };
+                    o.map(|o| (p.name.clone(), o))
+                })
+                .collect();
+            self.ctx.precondition(&a.precondition, &env) != super::eval::Tri::False
+        })
+    }
+
     fn after_checks(&mut self, st: &ast::Statement, c: &SpecConstraint) {
         self.ctx.reset_budget();
         let Some(envs) = super::eval::prefix_bindings_capped(self.ctx, &c.prefix) else {
@@ -1054,10 +1082,11 @@ impl Resolver<'_, '_> {
             }
         }
         if let Body::Implication {
+            action,
+            args,
             params,
             filter,
             condition,
-            ..
         } = &c.body
         {
             // The matches, with the pattern's own variables bound: a condition may read them.
@@ -1075,6 +1104,21 @@ impl Resolver<'_, '_> {
                     )
                     .with_label("forbids nothing")
                     .with_help("check the pattern's objects and the filter"),
+                );
+            } else if n <= 10_000 && !self.some_match_applies(*action, args, &matches) {
+                let schema = &self.ctx.task.domain.action(*action).name;
+                self.diags.push(
+                    Diagnostic::warning(
+                        codes::NEVER_APPLICABLE,
+                        st.span,
+                        format!(
+                            "{label} forbids only `{schema}` steps that no plan can take: the initial state's static facts rule out the precondition of all {n} of its matches"
+                        ),
+                    )
+                    .with_label("forbids nothing")
+                    .with_help(format!(
+                        "check the pattern and its filter against `{schema}`'s precondition (a static fact it needs is false for every match); another action may be meant"
+                    )),
                 );
             } else if let Some((reading, cond)) = condition {
                 let fold = |ctx: &StaticEval<'_>, f: &SFormula| -> Tri {

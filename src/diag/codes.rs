@@ -75,6 +75,7 @@ codes! {
     TRIVIAL = "W0202": "a constraint that is always true or always false once attributes are evaluated";
     UNUSED_VARIABLE = "W0203": "a variable bound by a quantifier that the constraint never uses";
     LOOKALIKE_VARIABLE = "W0204": "a new pattern variable (any object) whose name is close to a bound one";
+    NEVER_APPLICABLE = "W0205": "a `forbid` pattern whose every match the static facts of `:init` make inapplicable (it forbids steps no plan can take)";
     // Plans.
     PLAN_SYNTAX = "E0301": "a plan line that is not `(action arg ...)` (optionally time-stamped)";
     PLAN_ACTION = "E0302": "a plan step naming an action the domain does not have";
@@ -228,6 +229,10 @@ pub const FIXES: &[(Code, &str)] = &[
     (
         LOOKALIKE_VARIABLE,
         "write the bound variable's name if that is what is meant",
+    ),
+    (
+        NEVER_APPLICABLE,
+        "match the action the constraint is about: as written, the actions it forbids could never be taken anyway",
     ),
     (
         PLAN_SYNTAX,
