@@ -14,6 +14,7 @@ pub mod front;
 pub mod generate;
 pub mod ground;
 pub mod ir;
+pub mod llm;
 pub mod motion;
 pub mod motion_check;
 pub mod names;

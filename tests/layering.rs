@@ -41,11 +41,12 @@ const ALLOWED: &[(&str, &[&str])] = &[
         ],
     ),
     ("generate", &["motion"]),
+    ("llm", &["pipeline", "ir", "diag"]),
     (
         "cli",
         &[
             "pipeline", "solve", "external", "front", "check", "ground", "encode", "back",
-            "validate", "ir", "diag", "names", "tamp", "motion", "generate",
+            "validate", "ir", "diag", "names", "tamp", "motion", "generate", "llm",
         ],
     ),
 ];

@@ -28,6 +28,7 @@ mod generate;
 mod plan;
 mod solve;
 mod tamp;
+mod translate;
 mod validate;
 
 use crate::diag::{self, FileId};
@@ -545,6 +546,59 @@ Exit codes: 0 plan with checked motions, 1 no motion-feasible plan (or time out)
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// Translate a task in natural language into a checked PDDL goal and constraint spec with
+    /// an OpenAI-compatible LLM (stages: resolve, classify, goal, translate; castl's diagnostics
+    /// go back to the model until the result checks).
+    #[command(
+        after_help = "Examples:\n  OPENAI_API_KEY=... castl translate domains/housechip/domain.pddl domains/housechip/house1.pddl \\\n      \
+--scene domains/housechip/house1.json --task \"Visit the bedrooms, room1 first. Never enter the kitchen.\"\n  \
+CASTL_LLM_BASE_URL=http://localhost:11434/v1 CASTL_LLM_MODEL=llama3 castl translate D P --scene S --task \"...\"\n  \
+castl translate D P --scene S --task \"...\" --record run/   (then --replay run/ answers offline)\n\n\
+The server, model and key come from CASTL_LLM_BASE_URL, CASTL_LLM_MODEL and OPENAI_API_KEY\n\
+(--base-url and --model override); the key is never printed or recorded. Examples for the\n\
+prompts come from the domain's examples/ folder (--examples DIR).\n\
+Exit codes: 0 translated and checked, 1 the model gave nothing checkable within --attempts,\n\
+2 bad input, 4 the LLM server could not be used."
+    )]
+    Translate {
+        /// The domain file.
+        domain: PathBuf,
+        /// The problem file (its objects and initial state; the goal is written anew).
+        problem: PathBuf,
+        /// The scene (attributes the task may refer to).
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// The task, in natural language.
+        #[arg(long)]
+        task: String,
+        /// In-context examples (a folder of .md files; default: examples/ beside the domain).
+        #[arg(long)]
+        examples: Option<PathBuf>,
+        /// Corrective rounds per stage.
+        #[arg(long, default_value_t = 3)]
+        attempts: usize,
+        /// The server (`.../v1`), instead of $CASTL_LLM_BASE_URL.
+        #[arg(long)]
+        base_url: Option<String>,
+        /// The model, instead of $CASTL_LLM_MODEL.
+        #[arg(long)]
+        model: Option<String>,
+        /// Save every request and response here (no key).
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Answer from a recording instead of a server.
+        #[arg(long)]
+        replay: Option<PathBuf>,
+        /// Write the spec to this file.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Write the problem with its new goal to this file.
+        #[arg(long)]
+        problem_out: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+    },
     /// Explain a diagnostic code (`castl explain E0105`), or list them all.
     Explain {
         /// The code, such as E0105 or W0202; none lists every code.
@@ -692,6 +746,35 @@ pub fn run(cli: Cli) -> u8 {
             seed,
             output,
         }) => generate::housechip(rooms, obstacles, class, seed, &output),
+        Command::Translate {
+            domain,
+            problem,
+            scene,
+            task,
+            examples,
+            attempts,
+            base_url,
+            model,
+            record,
+            replay,
+            output,
+            problem_out,
+            format,
+        } => translate::run(&translate::TranslateArgs {
+            domain,
+            problem,
+            scene,
+            task,
+            examples,
+            attempts,
+            base_url,
+            model,
+            record,
+            replay,
+            output,
+            problem_out,
+            format,
+        }),
         Command::Tamp {
             task,
             seed,

@@ -1,0 +1,216 @@
+//! `castl translate`: a task in natural language to a checked PDDL goal and constraint spec,
+//! through an OpenAI-compatible LLM (or a replayed recording).
+
+use super::{EXIT_BAD_INPUT, EXIT_OK, Format, Session};
+use crate::llm::client::{ApiKey, Client, Config};
+use crate::llm::server::{Scripted, Server};
+use crate::llm::translate::{Request, translate};
+use crate::pipeline::{Input, display_path};
+use serde_json::{Value, json};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone)]
+pub struct TranslateArgs {
+    pub domain: PathBuf,
+    pub problem: PathBuf,
+    pub scene: Option<PathBuf>,
+    pub task: String,
+    pub examples: Option<PathBuf>,
+    pub attempts: usize,
+    pub base_url: Option<String>,
+    pub model: Option<String>,
+    pub record: Option<PathBuf>,
+    pub replay: Option<PathBuf>,
+    pub output: Option<PathBuf>,
+    pub problem_out: Option<PathBuf>,
+    pub format: Format,
+}
+
+/// Exit code: the LLM server could not be used (unreachable, refused, no key).
+pub const EXIT_LLM: u8 = 4;
+
+fn examples(dir: &Path) -> String {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map(|rd| {
+            rd.flatten()
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|x| x == "md") && !p.ends_with("README.md"))
+                .collect()
+        })
+        .unwrap_or_default();
+    files.sort();
+    files
+        .iter()
+        .filter_map(|f| std::fs::read_to_string(f).ok())
+        .collect::<Vec<_>>()
+        .join("\n---\n")
+}
+
+pub fn run(a: &TranslateArgs) -> u8 {
+    let mut config = Config::from_env();
+    if let Some(u) = &a.base_url {
+        config.base_url = u.clone();
+    }
+    if let Some(m) = &a.model {
+        config.model = m.clone();
+    }
+    // Replay: a loopback server answers with the recorded responses, in order.
+    let _server;
+    if let Some(dir) = &a.replay {
+        let mut answers = Vec::new();
+        for i in 1.. {
+            let f = dir.join(format!("{i:03}-response.json"));
+            let Ok(t) = std::fs::read_to_string(&f) else {
+                break;
+            };
+            match serde_json::from_str::<Value>(&t) {
+                Ok(v) => answers.push(Scripted::ok(v)),
+                Err(e) => {
+                    errln!(
+                        "error[E0901]: {} is not a recorded response: {e}",
+                        display_path(&f)
+                    );
+                    return EXIT_BAD_INPUT;
+                }
+            }
+        }
+        if answers.is_empty() {
+            errln!(
+                "error[E0901]: {} holds no recorded responses (001-response.json, ...)",
+                display_path(dir)
+            );
+            return EXIT_BAD_INPUT;
+        }
+        let Ok(s) = Server::start(answers) else {
+            errln!("error: cannot start the loopback replay server");
+            return EXIT_LLM;
+        };
+        config.base_url = s.url.clone();
+        config.key = Some(ApiKey::new("replay"));
+        _server = s;
+    }
+    let client = match Client::new(config) {
+        Ok(c) => c,
+        Err(e) => {
+            errln!("error: {e}");
+            return EXIT_LLM;
+        }
+    };
+    let ex_dir = a
+        .examples
+        .clone()
+        .unwrap_or_else(|| a.domain.parent().unwrap_or(Path::new(".")).join("examples"));
+    let ex = examples(&ex_dir);
+    let (d, p) = (Input::path(&a.domain), Input::path(&a.problem));
+    let sc = a.scene.as_ref().map(Input::path);
+    let req = Request {
+        domain: &d,
+        problem: &p,
+        scene: sc.as_ref(),
+        task: &a.task,
+        examples: &ex,
+        attempts: a.attempts,
+    };
+    let mut log: Vec<(Value, Value)> = Vec::new();
+    let mut rec = |q: &Value, r: &Value| log.push((q.clone(), r.clone()));
+    let result = translate(&client, &req, Some(&mut rec));
+    let mut s = Session::new();
+    if let Some(dir) = &a.record {
+        if let Err(e) = std::fs::create_dir_all(dir) {
+            errln!("error[E0901]: cannot create {}: {e}", display_path(dir));
+            return EXIT_BAD_INPUT;
+        }
+        let texts: Vec<(PathBuf, String)> = log
+            .iter()
+            .enumerate()
+            .flat_map(|(i, (q, r))| {
+                [
+                    (
+                        dir.join(format!("{:03}-request.json", i + 1)),
+                        format!("{}\n", serde_json::to_string_pretty(q).unwrap_or_default()),
+                    ),
+                    (
+                        dir.join(format!("{:03}-response.json", i + 1)),
+                        format!("{}\n", serde_json::to_string_pretty(r).unwrap_or_default()),
+                    ),
+                ]
+            })
+            .collect();
+        let files: Vec<(PathBuf, &str)> =
+            texts.iter().map(|(p, t)| (p.clone(), t.as_str())).collect();
+        if !super::write_files(&files, &mut s) {
+            s.print_diagnostics();
+            return EXIT_BAD_INPUT;
+        }
+    }
+    let t = match result {
+        Ok(t) => t,
+        Err(crate::llm::translate::TranslateError::Llm(e)) => {
+            errln!("error: {e}");
+            return EXIT_LLM;
+        }
+        Err(crate::llm::translate::TranslateError::Stage {
+            stage,
+            calls,
+            why,
+            raw,
+        }) => {
+            errln!(
+                "error: the model gave no checkable {stage} after {calls} call(s); castl's last complaint:\n{why}"
+            );
+            errln!(
+                "the model's last answer, as it came:\n{}",
+                raw.chars().take(2000).collect::<String>()
+            );
+            return super::EXIT_NEGATIVE;
+        }
+        Err(e) => {
+            errln!("error: {e}");
+            return EXIT_BAD_INPUT;
+        }
+    };
+    let mut files: Vec<(PathBuf, &str)> = Vec::new();
+    if let Some(o) = &a.output {
+        files.push((o.clone(), &t.spec));
+    }
+    if let Some(o) = &a.problem_out {
+        files.push((o.clone(), &t.problem));
+    }
+    if !files.is_empty() && !super::write_files(&files, &mut s) {
+        s.print_diagnostics();
+        return EXIT_BAD_INPUT;
+    }
+    match a.format {
+        Format::Json => {
+            let v = json!({
+                "resolved": t.resolved,
+                "classes": {"implication": t.implication, "global": t.global},
+                "goal": t.goal,
+                "spec": t.spec,
+                "stages": t.stages.iter().map(|s| json!({"stage": s.name, "calls": s.calls, "ok": s.ok})).collect::<Vec<_>>(),
+                "usage": {
+                    "prompt_tokens": t.usage.prompt_tokens,
+                    "completion_tokens": t.usage.completion_tokens,
+                    "http_attempts": t.usage.attempts,
+                    "llm_s": (t.usage.latency.as_secs_f64() * 1000.0).round() / 1000.0,
+                },
+            });
+            outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+        }
+        Format::Text => {
+            outln!("; resolved: {}", t.resolved.replace('\n', " "));
+            outln!("{}", t.goal);
+            if a.output.is_none() {
+                out!("{}", t.spec);
+            }
+            let calls: usize = t.stages.iter().map(|s| s.calls).sum();
+            errln!(
+                "translated in {calls} LLM calls ({} prompt + {} completion tokens, {:.2} s)",
+                t.usage.prompt_tokens,
+                t.usage.completion_tokens,
+                t.usage.latency.as_secs_f64()
+            );
+        }
+    }
+    EXIT_OK
+}
