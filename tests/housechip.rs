@@ -384,28 +384,3 @@ fn the_path_check_catches_planted_faults() {
     m[1].points[0][0] += 3.0;
     assert!(fails(&m).contains("the robot stands at"));
 }
-
-#[test]
-fn the_in_context_examples_check_against_their_map() {
-    let dir = repo().join(format!("{DIR}/examples"));
-    let mut n = 0;
-    for f in files_with_ext(&dir, "md")
-        .iter()
-        .filter(|f| !f.ends_with("README.md"))
-    {
-        let text = std::fs::read_to_string(f).expect("example");
-        for section in ["## Task", "## Resolved", "## Classes", "## Spec"] {
-            assert!(text.contains(section), "{}: no {section}", f.display());
-        }
-        let spec = text.split("## Spec").nth(1).expect("spec").trim();
-        let c = case(
-            &repo().join(D),
-            &repo().join(format!("{DIR}/house1.pddl")),
-            Some(spec),
-            Some(&repo().join(format!("{DIR}/house1.json"))),
-        );
-        assert!(!c.spec.constraints.is_empty(), "{}", f.display());
-        n += 1;
-    }
-    assert!(n >= 5, "{n} examples");
-}

@@ -335,3 +335,86 @@ fn fences_and_goals_are_parsed_strictly() {
         None
     );
 }
+
+/// The paper's Fig. 1 from natural language to checked motions: the recorded transcript in
+/// `tests/llm/fig1` replayed through `castl run`.
+#[test]
+fn castl_run_replays_fig1_from_words_to_motions() {
+    let task = "Move the red block to another table. Do not move the orange blocks.";
+    let o = castl(&[
+        "run",
+        "domains/blocksworld-tables/domain.pddl",
+        "domains/blocksworld-tables/fig1.pddl",
+        "--scene",
+        "domains/blocksworld-tables/fig1.json",
+        "--task",
+        task,
+        "--replay",
+        "tests/llm/fig1",
+    ]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    assert!(
+        out.contains("; goal: (:goal (and (on-table red table1)))"),
+        "{out}"
+    );
+    assert!(out.contains("; spec: keep-orange:"), "{out}");
+    let plan: Vec<&str> = out.lines().filter(|l| l.starts_with('(')).collect();
+    assert_eq!(plan.first(), Some(&"(pick-up green table0)"), "{out}");
+    assert_eq!(plan.last(), Some(&"(put-down red table1)"), "{out}");
+    assert!(!out.contains("(pick-up orange"), "{out}");
+    assert!(out.contains("passed the independent motion check"), "{out}");
+    assert!(
+        stderr(&o).contains("LLM: 4 calls, 2453 prompt + 80 completion tokens"),
+        "{}",
+        stderr(&o)
+    );
+    let o = castl(&[
+        "run",
+        "domains/blocksworld-tables/domain.pddl",
+        "domains/blocksworld-tables/fig1.pddl",
+        "--scene",
+        "domains/blocksworld-tables/fig1.json",
+        "--task",
+        task,
+        "--replay",
+        "tests/llm/fig1",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+    assert_eq!(v["verdict"], "solved");
+    assert_eq!(v["motion"], true);
+    assert_eq!(v["llm"]["calls"], 4);
+    assert_eq!(v["plan"].as_array().map(Vec::len), Some(4));
+}
+
+#[test]
+fn every_in_context_example_checks_against_its_task() {
+    let mut n = 0;
+    for (dir, problem, scene) in [
+        ("domains/housechip", "house1.pddl", "house1.json"),
+        ("domains/blocksworld-tables", "fig1.pddl", "fig1.json"),
+    ] {
+        for f in files_with_ext(&repo().join(dir).join("examples"), "md")
+            .iter()
+            .filter(|f| !f.ends_with("README.md"))
+        {
+            let text = std::fs::read_to_string(f).expect("example");
+            for section in ["## Task", "## Resolved", "## Classes", "## Spec"] {
+                assert!(text.contains(section), "{}: no {section}", f.display());
+            }
+            let spec = text.split("## Spec").nth(1).expect("spec").trim();
+            let d = repo().join(dir);
+            let c = case(
+                &d.join("domain.pddl"),
+                &d.join(problem),
+                Some(spec),
+                Some(&d.join(scene)),
+            );
+            assert!(!c.spec.constraints.is_empty(), "{}", f.display());
+            n += 1;
+        }
+    }
+    assert!(n >= 7, "{n} examples");
+}

@@ -26,6 +26,7 @@ mod compile;
 mod fmt;
 mod generate;
 mod plan;
+mod run;
 mod solve;
 mod tamp;
 mod translate;
@@ -599,6 +600,59 @@ Exit codes: 0 translated and checked, 1 the model gave nothing checkable within 
         #[arg(long, value_enum, default_value_t)]
         format: Format,
     },
+    /// Translate a task in natural language (as `translate` does), then solve it (with motion
+    /// where the domain has it: `tamp`), validate the plan, and report each part's cost.
+    #[command(
+        after_help = "Example:\n  castl run domains/blocksworld-tables/domain.pddl domains/blocksworld-tables/fig1.pddl \\\n      \
+--scene domains/blocksworld-tables/fig1.json --task \"Move the red block to another table. Do not move the orange blocks.\"\n\n\
+Exit codes: 0 a plan (validated; with motion, checked), 1 no plan or nothing checkable from the\n\
+model, 2 bad input, 3 an internal error, 4 the LLM server could not be used."
+    )]
+    Run {
+        /// The domain file.
+        domain: PathBuf,
+        /// The problem file (its objects and initial state; the goal is written anew).
+        problem: PathBuf,
+        /// The scene (attributes the task may refer to).
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// The task, in natural language.
+        #[arg(long)]
+        task: String,
+        /// In-context examples (a folder of .md files; default: examples/ beside the domain).
+        #[arg(long)]
+        examples: Option<PathBuf>,
+        /// Corrective rounds per stage.
+        #[arg(long, default_value_t = 3)]
+        attempts: usize,
+        /// The server (`.../v1`), instead of $CASTL_LLM_BASE_URL.
+        #[arg(long)]
+        base_url: Option<String>,
+        /// The model, instead of $CASTL_LLM_MODEL.
+        #[arg(long)]
+        model: Option<String>,
+        /// Save every request and response here (no key).
+        #[arg(long)]
+        record: Option<PathBuf>,
+        /// Answer from a recording instead of a server.
+        #[arg(long)]
+        replay: Option<PathBuf>,
+        /// Write the spec to this file.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Write the problem with its new goal to this file.
+        #[arg(long)]
+        problem_out: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t)]
+        format: Format,
+        /// The seed of motion planning.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Seconds for solving (and motion).
+        #[arg(long, value_parser = seconds, default_value_t = 60.0)]
+        timeout: f64,
+    },
     /// Explain a diagnostic code (`castl explain E0105`), or list them all.
     Explain {
         /// The code, such as E0105 or W0202; none lists every code.
@@ -746,6 +800,41 @@ pub fn run(cli: Cli) -> u8 {
             seed,
             output,
         }) => generate::housechip(rooms, obstacles, class, seed, &output),
+        Command::Run {
+            domain,
+            problem,
+            scene,
+            task,
+            examples,
+            attempts,
+            base_url,
+            model,
+            record,
+            replay,
+            output,
+            problem_out,
+            format,
+            seed,
+            timeout,
+        } => run::run(
+            &translate::TranslateArgs {
+                domain,
+                problem,
+                scene,
+                task,
+                examples,
+                attempts,
+                base_url,
+                model,
+                record,
+                replay,
+                output,
+                problem_out,
+                format,
+            },
+            seed,
+            timeout,
+        ),
         Command::Translate {
             domain,
             problem,

@@ -46,7 +46,8 @@ fn examples(dir: &Path) -> String {
         .join("\n---\n")
 }
 
-pub fn run(a: &TranslateArgs) -> u8 {
+/// Translates (recording or replaying as asked); on failure, the exit code, the message printed.
+pub(super) fn translated(a: &TranslateArgs) -> Result<crate::llm::translate::Translation, u8> {
     let mut config = Config::from_env();
     if let Some(u) = &a.base_url {
         config.base_url = u.clone();
@@ -70,7 +71,7 @@ pub fn run(a: &TranslateArgs) -> u8 {
                         "error[E0901]: {} is not a recorded response: {e}",
                         display_path(&f)
                     );
-                    return EXIT_BAD_INPUT;
+                    return Err(EXIT_BAD_INPUT);
                 }
             }
         }
@@ -79,11 +80,11 @@ pub fn run(a: &TranslateArgs) -> u8 {
                 "error[E0901]: {} holds no recorded responses (001-response.json, ...)",
                 display_path(dir)
             );
-            return EXIT_BAD_INPUT;
+            return Err(EXIT_BAD_INPUT);
         }
         let Ok(s) = Server::start(answers) else {
             errln!("error: cannot start the loopback replay server");
-            return EXIT_LLM;
+            return Err(EXIT_LLM);
         };
         config.base_url = s.url.clone();
         config.key = Some(ApiKey::new("replay"));
@@ -93,7 +94,7 @@ pub fn run(a: &TranslateArgs) -> u8 {
         Ok(c) => c,
         Err(e) => {
             errln!("error: {e}");
-            return EXIT_LLM;
+            return Err(EXIT_LLM);
         }
     };
     let ex_dir = a
@@ -118,7 +119,7 @@ pub fn run(a: &TranslateArgs) -> u8 {
     if let Some(dir) = &a.record {
         if let Err(e) = std::fs::create_dir_all(dir) {
             errln!("error[E0901]: cannot create {}: {e}", display_path(dir));
-            return EXIT_BAD_INPUT;
+            return Err(EXIT_BAD_INPUT);
         }
         let texts: Vec<(PathBuf, String)> = log
             .iter()
@@ -140,14 +141,14 @@ pub fn run(a: &TranslateArgs) -> u8 {
             texts.iter().map(|(p, t)| (p.clone(), t.as_str())).collect();
         if !super::write_files(&files, &mut s) {
             s.print_diagnostics();
-            return EXIT_BAD_INPUT;
+            return Err(EXIT_BAD_INPUT);
         }
     }
-    let t = match result {
-        Ok(t) => t,
+    match result {
+        Ok(t) => Ok(t),
         Err(crate::llm::translate::TranslateError::Llm(e)) => {
             errln!("error: {e}");
-            return EXIT_LLM;
+            Err(EXIT_LLM)
         }
         Err(crate::llm::translate::TranslateError::Stage {
             stage,
@@ -162,13 +163,21 @@ pub fn run(a: &TranslateArgs) -> u8 {
                 "the model's last answer, as it came:\n{}",
                 raw.chars().take(2000).collect::<String>()
             );
-            return super::EXIT_NEGATIVE;
+            Err(super::EXIT_NEGATIVE)
         }
         Err(e) => {
             errln!("error: {e}");
-            return EXIT_BAD_INPUT;
+            Err(EXIT_BAD_INPUT)
         }
+    }
+}
+
+pub fn run(a: &TranslateArgs) -> u8 {
+    let t = match translated(a) {
+        Ok(t) => t,
+        Err(code) => return code,
     };
+    let mut s = Session::new();
     let mut files: Vec<(PathBuf, &str)> = Vec::new();
     if let Some(o) = &a.output {
         files.push((o.clone(), &t.spec));
