@@ -42,20 +42,6 @@ fn index(plan: &[&str], step: &str) -> usize {
         .unwrap_or_else(|| panic!("{step} not in {plan:?}"))
 }
 
-/// A temporary directory, removed when dropped.
-struct TempDir(std::path::PathBuf);
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-fn tempdir(tag: &str) -> TempDir {
-    let d = std::env::temp_dir().join(format!("castl-house-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("temp dir");
-    TempDir(d)
-}
-
 #[test]
 fn every_constraint_class_on_the_bundled_map() {
     for class in ["no", "impl", "glob", "impl-glob", "impl-glob-attr"] {

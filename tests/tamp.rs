@@ -63,29 +63,6 @@ fn fig1_moves_the_green_neighbour_first_and_never_an_orange_block() {
     assert_eq!(v.status.code(), Some(0), "{}", stderr(&v));
 }
 
-/// A temporary directory, removed when dropped.
-struct TempDir(std::path::PathBuf);
-
-impl std::ops::Deref for TempDir {
-    type Target = std::path::Path;
-    fn deref(&self) -> &std::path::Path {
-        &self.0
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-fn tempdir(tag: &str) -> TempDir {
-    let d = std::env::temp_dir().join(format!("castl-tamp-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).expect("temp dir");
-    TempDir(d)
-}
-
 #[test]
 fn walled_is_motion_infeasible_under_the_constraint_and_says_why() {
     let o = tamp("walled.pddl", "walled.json", Some("walled.spec"), &[]);

@@ -562,43 +562,8 @@ Exit codes: 0 translated and checked, 1 the model gave nothing checkable within 
 2 bad input, 4 the LLM server could not be used."
     )]
     Translate {
-        /// The domain file.
-        domain: PathBuf,
-        /// The problem file (its objects and initial state; the goal is written anew).
-        problem: PathBuf,
-        /// The scene (attributes the task may refer to).
-        #[arg(long)]
-        scene: Option<PathBuf>,
-        /// The task, in natural language.
-        #[arg(long)]
-        task: String,
-        /// In-context examples (a folder of .md files; default: examples/ beside the domain).
-        #[arg(long)]
-        examples: Option<PathBuf>,
-        /// Corrective rounds per stage.
-        #[arg(long, default_value_t = 3)]
-        attempts: usize,
-        /// The server (`.../v1`), instead of $CASTL_LLM_BASE_URL.
-        #[arg(long)]
-        base_url: Option<String>,
-        /// The model, instead of $CASTL_LLM_MODEL.
-        #[arg(long)]
-        model: Option<String>,
-        /// Save every request and response here (no key).
-        #[arg(long)]
-        record: Option<PathBuf>,
-        /// Answer from a recording instead of a server.
-        #[arg(long)]
-        replay: Option<PathBuf>,
-        /// Write the spec to this file.
-        #[arg(short, long)]
-        output: Option<PathBuf>,
-        /// Write the problem with its new goal to this file.
-        #[arg(long)]
-        problem_out: Option<PathBuf>,
-        /// Output format.
-        #[arg(long, value_enum, default_value_t)]
-        format: Format,
+        #[command(flatten)]
+        args: translate::TranslateArgs,
     },
     /// Translate a task in natural language (as `translate` does), then solve it (with motion
     /// where the domain has it: `tamp`), validate the plan, and report each part's cost.
@@ -609,43 +574,8 @@ Exit codes: 0 a plan (validated; with motion, checked), 1 no plan or nothing che
 model, 2 bad input, 3 an internal error, 4 the LLM server could not be used."
     )]
     Run {
-        /// The domain file.
-        domain: PathBuf,
-        /// The problem file (its objects and initial state; the goal is written anew).
-        problem: PathBuf,
-        /// The scene (attributes the task may refer to).
-        #[arg(long)]
-        scene: Option<PathBuf>,
-        /// The task, in natural language.
-        #[arg(long)]
-        task: String,
-        /// In-context examples (a folder of .md files; default: examples/ beside the domain).
-        #[arg(long)]
-        examples: Option<PathBuf>,
-        /// Corrective rounds per stage.
-        #[arg(long, default_value_t = 3)]
-        attempts: usize,
-        /// The server (`.../v1`), instead of $CASTL_LLM_BASE_URL.
-        #[arg(long)]
-        base_url: Option<String>,
-        /// The model, instead of $CASTL_LLM_MODEL.
-        #[arg(long)]
-        model: Option<String>,
-        /// Save every request and response here (no key).
-        #[arg(long)]
-        record: Option<PathBuf>,
-        /// Answer from a recording instead of a server.
-        #[arg(long)]
-        replay: Option<PathBuf>,
-        /// Write the spec to this file.
-        #[arg(short, long)]
-        output: Option<PathBuf>,
-        /// Write the problem with its new goal to this file.
-        #[arg(long)]
-        problem_out: Option<PathBuf>,
-        /// Output format.
-        #[arg(long, value_enum, default_value_t)]
-        format: Format,
+        #[command(flatten)]
+        args: translate::TranslateArgs,
         /// The seed of motion planning.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -801,69 +731,11 @@ pub fn run(cli: Cli) -> u8 {
             output,
         }) => generate::housechip(rooms, obstacles, class, seed, &output),
         Command::Run {
-            domain,
-            problem,
-            scene,
-            task,
-            examples,
-            attempts,
-            base_url,
-            model,
-            record,
-            replay,
-            output,
-            problem_out,
-            format,
+            args,
             seed,
             timeout,
-        } => run::run(
-            &translate::TranslateArgs {
-                domain,
-                problem,
-                scene,
-                task,
-                examples,
-                attempts,
-                base_url,
-                model,
-                record,
-                replay,
-                output,
-                problem_out,
-                format,
-            },
-            seed,
-            timeout,
-        ),
-        Command::Translate {
-            domain,
-            problem,
-            scene,
-            task,
-            examples,
-            attempts,
-            base_url,
-            model,
-            record,
-            replay,
-            output,
-            problem_out,
-            format,
-        } => translate::run(&translate::TranslateArgs {
-            domain,
-            problem,
-            scene,
-            task,
-            examples,
-            attempts,
-            base_url,
-            model,
-            record,
-            replay,
-            output,
-            problem_out,
-            format,
-        }),
+        } => run::run(&args, seed, timeout),
+        Command::Translate { args } => translate::run(&args),
         Command::Tamp {
             task,
             seed,

@@ -16,15 +16,7 @@ pub fn run(a: &TranslateArgs, seed: u64, timeout: f64) -> u8 {
         Err(code) => return code,
     };
     let mut s = Session::new();
-    let mut files: Vec<(std::path::PathBuf, &str)> = Vec::new();
-    if let Some(o) = &a.output {
-        files.push((o.clone(), &t.spec));
-    }
-    if let Some(o) = &a.problem_out {
-        files.push((o.clone(), &t.problem));
-    }
-    if !files.is_empty() && !super::write_files(&files, &mut s) {
-        s.print_diagnostics();
+    if !super::translate::write_translation(a, &t, &mut s) {
         return EXIT_BAD_INPUT;
     }
     let inputs = TaskInputs {

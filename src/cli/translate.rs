@@ -9,20 +9,45 @@ use crate::pipeline::{Input, display_path};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
-#[derive(Debug, Clone)]
+/// The arguments of `translate` and `run`.
+#[derive(Debug, Clone, clap::Args)]
 pub struct TranslateArgs {
+    /// The domain file.
     pub domain: PathBuf,
+    /// The problem file (its objects and initial state; the goal is written anew).
     pub problem: PathBuf,
+    /// The scene (attributes the task may refer to).
+    #[arg(long)]
     pub scene: Option<PathBuf>,
+    /// The task, in natural language.
+    #[arg(long)]
     pub task: String,
+    /// In-context examples (a folder of .md files; default: examples/ beside the domain).
+    #[arg(long)]
     pub examples: Option<PathBuf>,
+    /// Corrective rounds per stage.
+    #[arg(long, default_value_t = 3)]
     pub attempts: usize,
+    /// The server (`.../v1`), instead of $CASTL_LLM_BASE_URL.
+    #[arg(long)]
     pub base_url: Option<String>,
+    /// The model, instead of $CASTL_LLM_MODEL.
+    #[arg(long)]
     pub model: Option<String>,
+    /// Save every request and response here (no key).
+    #[arg(long)]
     pub record: Option<PathBuf>,
+    /// Answer from a recording instead of a server.
+    #[arg(long)]
     pub replay: Option<PathBuf>,
+    /// Write the spec to this file.
+    #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// Write the problem with its new goal to this file.
+    #[arg(long)]
     pub problem_out: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t)]
     pub format: Format,
 }
 
@@ -178,15 +203,7 @@ pub fn run(a: &TranslateArgs) -> u8 {
         Err(code) => return code,
     };
     let mut s = Session::new();
-    let mut files: Vec<(PathBuf, &str)> = Vec::new();
-    if let Some(o) = &a.output {
-        files.push((o.clone(), &t.spec));
-    }
-    if let Some(o) = &a.problem_out {
-        files.push((o.clone(), &t.problem));
-    }
-    if !files.is_empty() && !super::write_files(&files, &mut s) {
-        s.print_diagnostics();
+    if !write_translation(a, &t, &mut s) {
         return EXIT_BAD_INPUT;
     }
     match a.format {
@@ -222,4 +239,25 @@ pub fn run(a: &TranslateArgs) -> u8 {
         }
     }
     EXIT_OK
+}
+
+/// Writes the spec (`-o`) and the problem with its new goal (`--problem-out`), both or
+/// neither; `false` (diagnostics printed) when that fails.
+pub(super) fn write_translation(
+    a: &TranslateArgs,
+    t: &crate::llm::translate::Translation,
+    s: &mut Session,
+) -> bool {
+    let mut files: Vec<(PathBuf, &str)> = Vec::new();
+    if let Some(o) = &a.output {
+        files.push((o.clone(), &t.spec));
+    }
+    if let Some(o) = &a.problem_out {
+        files.push((o.clone(), &t.problem));
+    }
+    if !files.is_empty() && !super::write_files(&files, s) {
+        s.print_diagnostics();
+        return false;
+    }
+    true
 }
