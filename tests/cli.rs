@@ -266,7 +266,7 @@ fn spec_json_prints_step_counts_as_whole_numbers() {
     );
 }
 
-/// The README's first command: a constrained task solved with the default backend, its plan
+/// The README's solve example: a constrained task solved with the default backend, its plan
 /// printed with the validator's verdict; and the same plan, written with `-o`, passes
 /// `castl validate` against the spec.
 #[test]

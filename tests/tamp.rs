@@ -479,3 +479,31 @@ fn bench_motion_runs_castl_and_the_peer_on_the_same_queries() {
     }
     assert!(out.contains("whole TAMP loop per case"), "{out}");
 }
+
+/// The README's first command, read from the README itself: the Fig. 1 `tamp` run.
+#[test]
+fn the_readme_first_command_is_the_fig1_tamp_run_and_works() {
+    let readme = std::fs::read_to_string(repo().join("README.md")).expect("README");
+    let block = readme.split("```sh\n").nth(1).expect("a sh block");
+    let first = block.lines().next().expect("a first command");
+    let args: Vec<&str> = first
+        .strip_prefix("cargo run -- ")
+        .unwrap_or_else(|| panic!("the first command runs castl through cargo: {first}"))
+        .split_whitespace()
+        .collect();
+    assert_eq!(args.first(), Some(&"tamp"), "{first}");
+    assert!(first.contains("fig1"), "{first}");
+    let o = castl(&args);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    assert_eq!(
+        steps(&out).first(),
+        Some(&"(pick-up green table0)"),
+        "{out}"
+    );
+    assert_eq!(
+        block.lines().nth(1),
+        Some("cargo test"),
+        "the second command runs the tests"
+    );
+}
