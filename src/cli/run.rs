@@ -48,7 +48,7 @@ pub fn run(a: &TranslateArgs, seed: u64, timeout: f64) -> u8 {
         };
         match tamp::tamp(&p, &opts) {
             Ok(r) => {
-                let sum = tamp::picture::summary(&p.task, &r);
+                let sum = tamp::picture::summary(&r);
                 match r.verdict {
                     Verdict::Solved { text, .. } => (EXIT_OK, text, sum),
                     _ => (EXIT_NEGATIVE, String::new(), sum),

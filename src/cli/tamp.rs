@@ -73,7 +73,7 @@ pub fn run(t: &TaskArgs, a: &TampArgs) -> u8 {
             let v = tamp::picture::json(&p.task, &report);
             outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         }
-        Format::Text => text(&p.task, &report, a, &mut s),
+        Format::Text => text(&report, a),
     }
     code
 }
@@ -83,9 +83,8 @@ fn internal(bug: &Bug) -> u8 {
     super::solve::EXIT_INTERNAL
 }
 
-fn text(task: &crate::ir::Task, r: &Report, a: &TampArgs, s: &mut Session) {
-    let _ = s;
-    let summary = tamp::picture::summary(task, r);
+fn text(r: &Report, a: &TampArgs) {
+    let summary = tamp::picture::summary(r);
     match &r.verdict {
         Verdict::Solved { text, .. } => {
             out!("{text}");

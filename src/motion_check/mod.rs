@@ -178,17 +178,16 @@ impl Block {
     }
 }
 
-struct Replay<'a> {
+struct Replay {
     base: Isometry3<f64>,
     bodies: BTreeMap<ObjId, Block>,
     held: Option<(ObjId, Isometry3<f64>)>,
-    scene: &'a Scene,
     /// Object names by id, for messages.
     names: Vec<String>,
     tested: u64,
 }
 
-impl Replay<'_> {
+impl Replay {
     fn name(&self, o: ObjId) -> String {
         match self.names.get(o.0 as usize) {
             Some(n) => format!("`{n}`"),
@@ -302,7 +301,7 @@ fn base_of(scene: &Scene) -> Isometry3<f64> {
     })
 }
 
-fn replay(scene: &Scene) -> Replay<'_> {
+fn replay(scene: &Scene) -> Replay {
     let bodies = scene
         .bodies
         .iter()
@@ -324,7 +323,6 @@ fn replay(scene: &Scene) -> Replay<'_> {
         base: base_of(scene),
         bodies,
         held: None,
-        scene,
         names: Vec::new(),
         tested: 0,
     }
@@ -351,7 +349,6 @@ pub fn check(
         .map_or(READY, |h| std::array::from_fn(|i| h[i]));
     let mut r = replay(scene);
     r.names = names.to_vec();
-    let _ = r.scene;
     let mut q = home;
     for m in motions {
         let err = |why: String| Rejected { step: m.step, why };

@@ -29,72 +29,30 @@ pub(super) const MOTION_ACTIONS: &[&str] = &["pick-up", "unstack", "put-down", "
 /// `:init`. Errors are located in the scene or the problem.
 pub fn check_blocks(task: &Task, scene: &Scene, scene_file: Span, diags: &mut Diagnostics) -> bool {
     let before = diags.error_count();
-    for (i, a) in task.domain.actions.iter().enumerate() {
-        if !MOTION_ACTIONS.contains(&a.name.as_str()) || a.params.len() != 2 {
-            let span = task
-                .domain
-                .spans
-                .actions
-                .get(i)
-                .copied()
-                .unwrap_or(scene_file);
-            diags.push(
-                Diagnostic::error(
-                    codes::UNSUPPORTED,
-                    span,
-                    format!("`{}` has no motion: castl tamp grounds pick-up, put-down, stack and unstack, each with two parameters", a.name),
-                )
-                .with_label("no motion for this action")
-                .with_help("use the blocksworld-tables domain (domains/blocksworld-tables/domain.pddl), or `castl solve` for the task alone"),
-            );
-        }
-    }
-    let block_t = task.domain.find_type("block");
-    let table_t = task.domain.find_type("table");
-    for (o, obj) in task.objects() {
-        let is = |t: Option<crate::ir::TypeId>| {
-            t.is_some_and(|t| obj.ty.0.iter().any(|&x| task.domain.is_subtype(x, t)))
-        };
-        let want = if is(block_t) {
-            BodyKind::Block
-        } else if is(table_t) {
-            BodyKind::Table
-        } else {
-            continue;
-        };
-        let span = task
-            .problem
-            .spans
-            .objects
-            .get(o.0 as usize)
-            .copied()
-            .unwrap_or(scene_file);
-        match scene.bodies.get(&o) {
-            None => diags.push(
-                Diagnostic::error(
-                    codes::GEOMETRY,
-                    span,
-                    format!("`{}` has no geometry in the scene", obj.name),
-                )
-                .with_label("declared here")
-                .with_secondary(scene_file, "the scene")
-                .with_help(format!(
-                    "give it a `\"geometry\": {{\"kind\": \"{}\", \"pose\": [x, y, z], \"size\": [dx, dy, dz]}}` entry (castl gen blocksworld writes whole scenes)",
-                    want.name()
-                )),
-            ),
-            Some(b) if b.kind != want => diags.push(
-                Diagnostic::error(
-                    codes::GEOMETRY,
-                    b.span,
-                    format!("`{}` is a {} in the problem but a {} in the scene", obj.name, want.name(), b.kind.name()),
-                )
-                .with_label("wrong kind")
-                .with_help(format!("write `\"kind\": \"{}\"`", want.name())),
-            ),
-            Some(_) => {}
-        }
-    }
+    super::actions_have_motion(
+        task,
+        scene_file,
+        &|name, arity| MOTION_ACTIONS.contains(&name) && arity == 2,
+        &|name| {
+            format!(
+                "`{name}` has no motion: castl tamp grounds pick-up, put-down, stack and unstack, each with two parameters"
+            )
+        },
+        "use the blocksworld-tables domain (domains/blocksworld-tables/domain.pddl), or `castl solve` for the task alone",
+        diags,
+    );
+    super::objects_have_geometry(
+        task,
+        scene_file,
+        &[("block", "block"), ("table", "table")],
+        &|o| scene.bodies.get(&o).map(|b| (b.kind.name(), b.span)),
+        &|kind| {
+            format!(
+                "give it a `\"geometry\": {{\"kind\": \"{kind}\", \"pose\": [x, y, z], \"size\": [dx, dy, dz]}}` entry (castl gen blocksworld writes whole scenes)"
+            )
+        },
+        diags,
+    );
     if diags.error_count() > before {
         return false;
     }

@@ -41,48 +41,23 @@ pub fn errand(task: &Task, g: &Grounded, action: usize) -> Option<Errand> {
     })
 }
 
-fn is_of(task: &Task, o: ObjId, ty: &str) -> bool {
-    let Some(t) = task.domain.find_type(ty) else {
-        return false;
-    };
-    task.object(o)
-        .ty
-        .0
-        .iter()
-        .any(|&x| task.domain.is_subtype(x, t))
-}
-
 /// The HouseChip checks: the four errand actions, a map, geometry for every room, door and key,
 /// and the map agreeing with `:init` (where the robot starts, which rooms each door joins,
 /// where each key lies, which doors are locked).
 pub fn check_house(task: &Task, scene: &Scene, scene_file: Span, diags: &mut Diagnostics) -> bool {
     let before = diags.error_count();
-    for (i, a) in task.domain.actions.iter().enumerate() {
-        if !ACTIONS
-            .iter()
-            .any(|(n, k)| *n == a.name && *k == a.params.len())
-        {
-            let span = task
-                .domain
-                .spans
-                .actions
-                .get(i)
-                .copied()
-                .unwrap_or(scene_file);
-            diags.push(
-                Diagnostic::error(
-                    codes::UNSUPPORTED,
-                    span,
-                    format!(
-                        "`{}` has no errand: castl tamp grounds HouseChip's move (3 parameters), pick-up (2), unlock (3) and visit (1)",
-                        a.name
-                    ),
-                )
-                .with_label("no motion for this action")
-                .with_help("use domains/housechip/domain.pddl, or `castl solve` for the task alone"),
-            );
-        }
-    }
+    super::actions_have_motion(
+        task,
+        scene_file,
+        &|name, arity| ACTIONS.iter().any(|(n, k)| *n == name && *k == arity),
+        &|name| {
+            format!(
+                "`{name}` has no errand: castl tamp grounds HouseChip's move (3 parameters), pick-up (2), unlock (3) and visit (1)"
+            )
+        },
+        "use domains/housechip/domain.pddl, or `castl solve` for the task alone",
+        diags,
+    );
     let Some(map) = &scene.map else {
         diags.push(
             Diagnostic::error(codes::GEOMETRY, scene_file, "a HouseChip scene needs a `map`")
@@ -91,49 +66,18 @@ pub fn check_house(task: &Task, scene: &Scene, scene_file: Span, diags: &mut Dia
         );
         return false;
     };
-    for (o, obj) in task.objects() {
-        let want = ["room", "door", "key"]
-            .into_iter()
-            .zip([RegionKind::Room, RegionKind::Door, RegionKind::Key])
-            .find(|(t, _)| is_of(task, o, t));
-        let Some((tname, want)) = want else { continue };
-        let span = task
-            .problem
-            .spans
-            .objects
-            .get(o.0 as usize)
-            .copied()
-            .unwrap_or(scene_file);
-        match scene.regions.get(&o) {
-            None => diags.push(
-                Diagnostic::error(
-                    codes::GEOMETRY,
-                    span,
-                    format!("the {tname} `{}` has no geometry in the scene", obj.name),
-                )
-                .with_label("declared here")
-                .with_secondary(scene_file, "the scene")
-                .with_help(format!(
-                    "give it a `\"geometry\": {{\"kind\": \"{}\", ...}}` entry (docs/housechip.md)",
-                    want.name()
-                )),
-            ),
-            Some(r) if r.kind != want => diags.push(
-                Diagnostic::error(
-                    codes::GEOMETRY,
-                    r.span,
-                    format!(
-                        "`{}` is a {tname} in the problem but a {} in the scene",
-                        obj.name,
-                        r.kind.name()
-                    ),
-                )
-                .with_label("wrong kind")
-                .with_help(format!("write `\"kind\": \"{}\"`", want.name())),
-            ),
-            Some(_) => {}
-        }
-    }
+    super::objects_have_geometry(
+        task,
+        scene_file,
+        &[("room", "room"), ("door", "door"), ("key", "key")],
+        &|o| scene.regions.get(&o).map(|r| (r.kind.name(), r.span)),
+        &|kind| {
+            format!(
+                "give it a `\"geometry\": {{\"kind\": \"{kind}\", ...}}` entry (docs/housechip.md)"
+            )
+        },
+        diags,
+    );
     if diags.error_count() > before {
         return false;
     }

@@ -25,7 +25,7 @@
 //! Nothing here weakens the constraints: they are in the encoding throughout, and each task
 //! plan is validated against them before it is grounded.
 
-use crate::diag::{Diagnostics, Span};
+use crate::diag::{Diagnostic, Diagnostics, Span, codes};
 use crate::encode::{Core, LemmaId};
 use crate::ground::{Fact, FluentId, Grounded, Index};
 use crate::ir::scene::Scene;
@@ -223,6 +223,90 @@ pub fn check_world(task: &Task, scene: &Scene, scene_file: Span, diags: &mut Dia
     match kind(task) {
         Some(Kind::Base) => house::check_house(task, scene, scene_file, diags),
         _ => blocks::check_blocks(task, scene, scene_file, diags),
+    }
+}
+
+/// Errors for the domain's actions that have no motion: `ok(name, arity)` says which have;
+/// `what` is the message for one that has not, `help` the way out.
+fn actions_have_motion(
+    task: &Task,
+    scene_file: Span,
+    ok: &dyn Fn(&str, usize) -> bool,
+    what: &dyn Fn(&str) -> String,
+    help: &str,
+    diags: &mut Diagnostics,
+) {
+    for (i, a) in task.domain.actions.iter().enumerate() {
+        if ok(&a.name, a.params.len()) {
+            continue;
+        }
+        let span = task
+            .domain
+            .spans
+            .actions
+            .get(i)
+            .copied()
+            .unwrap_or(scene_file);
+        diags.push(
+            Diagnostic::error(codes::UNSUPPORTED, span, what(&a.name))
+                .with_label("no motion for this action")
+                .with_help(help),
+        );
+    }
+}
+
+/// Errors for objects of the `kinds`' PDDL types (the first that matches) without geometry
+/// of the paired kind: `found(o)` gives the kind and span of an object's geometry entry,
+/// `help(kind)` says how to add one.
+fn objects_have_geometry(
+    task: &Task,
+    scene_file: Span,
+    kinds: &[(&str, &str)],
+    found: &dyn Fn(ObjId) -> Option<(&'static str, Span)>,
+    help: &dyn Fn(&str) -> String,
+    diags: &mut Diagnostics,
+) {
+    for (o, obj) in task.objects() {
+        let is = |t: &str| {
+            task.domain
+                .find_type(t)
+                .is_some_and(|t| obj.ty.0.iter().any(|&x| task.domain.is_subtype(x, t)))
+        };
+        let Some(&(ty, want)) = kinds.iter().find(|(t, _)| is(t)) else {
+            continue;
+        };
+        let span = task
+            .problem
+            .spans
+            .objects
+            .get(o.0 as usize)
+            .copied()
+            .unwrap_or(scene_file);
+        match found(o) {
+            None => diags.push(
+                Diagnostic::error(
+                    codes::GEOMETRY,
+                    span,
+                    format!("the {ty} `{}` has no geometry in the scene", obj.name),
+                )
+                .with_label("declared here")
+                .with_secondary(scene_file, "the scene")
+                .with_help(help(want)),
+            ),
+            Some((kind, at)) if kind != want => diags.push(
+                Diagnostic::error(
+                    codes::GEOMETRY,
+                    at,
+                    format!(
+                        "`{}` is a {ty} in the problem but a {kind} in the scene",
+                        obj.name
+                    ),
+                )
+                .with_label("wrong kind")
+                .with_help(format!("write `\"kind\": \"{want}\"`")),
+            ),
+            Some(_) => {}
+        }
     }
 }
 

@@ -26,7 +26,7 @@ pub fn times(r: &Report) -> String {
 
 /// The account after the plan (`;` lines when printed with it): the same bytes for the same
 /// input and seed.
-pub fn summary(_task: &Task, r: &Report) -> String {
+pub fn summary(r: &Report) -> String {
     let mut s = String::new();
     let head = match &r.verdict {
         Verdict::Solved { motions, .. } => format!(
