@@ -1,7 +1,7 @@
 //! HouseChip pictures: the map (rooms, walls, doors locked or open, keys, obstacles, the visit
 //! circles) with the robot's paths, one SVG per step and per lemma, and the paths as JSON.
 
-use super::picture::{esc, round};
+use super::picture::{colour_or, esc, round, svg_open};
 use super::{BaseState, Cause, Motions, Report, Scenery, Verdict};
 use crate::ir::scene::{AttrValue, RegionKind, Scene};
 use crate::ir::trajectory::{Errand, Route};
@@ -74,13 +74,6 @@ fn errand_name(e: &Errand, name: &dyn Fn(ObjId) -> String) -> String {
     }
 }
 
-fn fill(scene: &Scene, o: ObjId) -> String {
-    match scene.get(o, "color") {
-        Some(AttrValue::Str(c)) if c.chars().all(|ch| ch.is_ascii_alphanumeric()) => c.clone(),
-        _ => "#eee".into(),
-    }
-}
-
 fn draw(
     task: &Task,
     scene: &Scene,
@@ -114,17 +107,7 @@ fn draw(
     let k = ((w - 40.0) / (x1 - x0)).min((h - 90.0) / (y1 - y0));
     let px = |x: f64| 20.0 + (x - x0) * k;
     let py = |y: f64| h - 30.0 - (y - y0) * k;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"##
-    );
-    let _ = writeln!(s, r##"<rect width="{w}" height="{h}" fill="white"/>"##);
-    let _ = writeln!(
-        s,
-        r##"<text x="10" y="20" font-size="14">{}</text>"##,
-        esc(title)
-    );
+    let mut s = svg_open(w, h, title);
     for (o, r) in &rooms {
         let _ = writeln!(
             s,
@@ -133,7 +116,7 @@ fn draw(
             py(r.rect[3]),
             (r.rect[2] - r.rect[0]) * k,
             (r.rect[3] - r.rect[1]) * k,
-            fill(scene, *o)
+            colour_or(scene, *o, "#eee")
         );
         let label = match scene.get(*o, "kind") {
             Some(AttrValue::Str(kind)) => format!("{} ({kind})", task.object(*o).name),

@@ -307,13 +307,29 @@ fn arm_files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, String)> {
     out
 }
 
-fn colour(scene: &Scene, o: ObjId, kind: BodyKind) -> String {
+/// An object's `color` attribute when it is a plain colour name (never markup), else `default`.
+pub(super) fn colour_or(scene: &Scene, o: ObjId, default: &str) -> String {
     match scene.get(o, "color") {
         Some(AttrValue::Str(c)) if c.chars().all(|ch| ch.is_ascii_alphanumeric()) => c.clone(),
-        _ if kind == BodyKind::Table => "#c8b89a".into(),
-        _ if kind == BodyKind::Obstacle => "#777".into(),
-        _ => "#9ab".into(),
+        _ => default.into(),
     }
+}
+
+fn colour(scene: &Scene, o: ObjId, kind: BodyKind) -> String {
+    let default = match kind {
+        BodyKind::Table => "#c8b89a",
+        BodyKind::Obstacle => "#777",
+        BodyKind::Block => "#9ab",
+    };
+    colour_or(scene, o, default)
+}
+
+/// The opening of a picture: the canvas, a white ground and the title.
+pub(super) fn svg_open(w: f64, h: f64, title: &str) -> String {
+    format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n<text x=\"10\" y=\"20\" font-size=\"14\">{}</text>\n",
+        esc(title)
+    )
 }
 
 pub(super) fn esc(s: &str) -> String {
@@ -341,17 +357,7 @@ fn draw(
     // Side view: x → [520, 960], z in [0, 1.0] → [540, 140].
     let sx = |x: f64| 520.0 + (x + 0.1) * scale;
     let sz = |z: f64| 540.0 - z * scale;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="sans-serif" font-size="12">"##
-    );
-    let _ = writeln!(s, r##"<rect width="{w}" height="{h}" fill="white"/>"##);
-    let _ = writeln!(
-        s,
-        r##"<text x="10" y="20" font-size="14">{}</text>"##,
-        esc(title)
-    );
+    let mut s = svg_open(w, h, title);
     let _ = writeln!(
         s,
         r##"<text x="10" y="40" fill="#555">top view (x →, y ↑)</text><text x="510" y="40" fill="#555">side view (x →, z ↑)</text>"##
