@@ -58,16 +58,21 @@ pub fn housechip(
     }
 }
 
-/// Checks a generated task with castl's own front end and the TAMP checks, then writes it.
-fn write(g: &generate::Generated, out: &Path, what: &str) -> u8 {
-    // What castl writes, castl reads without a complaint.
-    let mut s = Session::new();
-    let inputs = TaskInputs {
+/// A generated task as the pipeline reads it: the three texts, named as `-o` writes them.
+pub(crate) fn inputs(g: &generate::Generated) -> TaskInputs {
+    TaskInputs {
         domain: Input::text("domain.pddl", g.domain),
         problem: Some(Input::text("problem.pddl", g.problem.clone())),
         spec: None,
         scene: Some(Input::text("scene.json", g.scene.clone())),
-    };
+    }
+}
+
+/// Checks a generated task with castl's own front end and the TAMP checks, then writes it.
+fn write(g: &generate::Generated, out: &Path, what: &str) -> u8 {
+    // What castl writes, castl reads without a complaint.
+    let mut s = Session::new();
+    let inputs = inputs(g);
     let checked = crate::pipeline::check(&mut s, &inputs);
     let task = checked.task();
     let ok = task.as_ref().is_some_and(|t| {

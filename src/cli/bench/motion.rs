@@ -17,7 +17,7 @@ use crate::ir::trajectory::Phase;
 use crate::motion::panda::Config;
 use crate::motion::rng::Rng;
 use crate::motion::{World, rrt};
-use crate::pipeline::{Input, Sources, TaskInputs};
+use crate::pipeline::Sources;
 use crate::tamp::{self, Verdict};
 use serde_json::{Value, json};
 use std::time::Instant;
@@ -52,12 +52,7 @@ pub fn run_motion(seeds: u64, runs: usize, timeout: f64, python: Option<&str>) -
                 continue;
             };
             let mut src = Sources::new();
-            let inputs = TaskInputs {
-                domain: Input::text("domain.pddl", g.domain),
-                problem: Some(Input::text("problem.pddl", g.problem.clone())),
-                spec: None,
-                scene: Some(Input::text("scene.json", g.scene.clone())),
-            };
+            let inputs = super::super::generate::inputs(&g);
             let Some(p) = crate::pipeline::prepare(&mut src, &inputs) else {
                 errln!("error: the generated class-{class} seed-{seed} task does not load");
                 return EXIT_BAD_INPUT;
@@ -290,12 +285,7 @@ fn house(seeds: u64) {
                 continue;
             };
             let mut src = Sources::new();
-            let inputs = TaskInputs {
-                domain: Input::text("domain.pddl", g.domain),
-                problem: Some(Input::text("problem.pddl", g.problem.clone())),
-                spec: None,
-                scene: Some(Input::text("scene.json", g.scene.clone())),
-            };
+            let inputs = super::super::generate::inputs(&g);
             let t0 = Instant::now();
             let Some(p) = crate::pipeline::prepare(&mut src, &inputs) else {
                 continue;
