@@ -11,10 +11,6 @@ use common::*;
 const D: &str = "domains/housechip/domain.pddl";
 const DIR: &str = "domains/housechip";
 
-fn stdout(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
 fn steps(out: &str) -> Vec<&str> {
     out.lines().filter(|l| l.starts_with('(')).collect()
 }

@@ -231,10 +231,6 @@ fn faults_are_retried_within_bounds() {
     ));
 }
 
-fn stdout(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
 #[test]
 fn record_then_replay_through_the_command_and_the_key_is_never_written() {
     let dir = std::env::temp_dir().join(format!("castl-llm-rec-{}", std::process::id()));
@@ -341,17 +337,22 @@ fn fences_and_goals_are_parsed_strictly() {
 #[test]
 fn castl_run_replays_fig1_from_words_to_motions() {
     let task = "Move the red block to another table. Do not move the orange blocks.";
-    let o = castl(&[
-        "run",
-        "domains/blocksworld-tables/domain.pddl",
-        "domains/blocksworld-tables/fig1.pddl",
-        "--scene",
-        "domains/blocksworld-tables/fig1.json",
-        "--task",
-        task,
-        "--replay",
-        "tests/llm/fig1",
-    ]);
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "run",
+            "domains/blocksworld-tables/domain.pddl",
+            "domains/blocksworld-tables/fig1.pddl",
+            "--scene",
+            "domains/blocksworld-tables/fig1.json",
+            "--task",
+            task,
+            "--replay",
+            "tests/llm/fig1",
+        ];
+        args.extend(extra);
+        castl(&args)
+    };
+    let o = run(&[]);
     let out = stdout(&o);
     assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
     assert!(
@@ -369,19 +370,7 @@ fn castl_run_replays_fig1_from_words_to_motions() {
         "{}",
         stderr(&o)
     );
-    let o = castl(&[
-        "run",
-        "domains/blocksworld-tables/domain.pddl",
-        "domains/blocksworld-tables/fig1.pddl",
-        "--scene",
-        "domains/blocksworld-tables/fig1.json",
-        "--task",
-        task,
-        "--replay",
-        "tests/llm/fig1",
-        "--format",
-        "json",
-    ]);
+    let o = run(&["--format", "json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
     assert_eq!(v["verdict"], "solved");
     assert_eq!(v["motion"], true);

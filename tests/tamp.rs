@@ -7,10 +7,6 @@ use std::path::Path;
 const D: &str = "domains/blocksworld-tables/domain.pddl";
 const DIR: &str = "domains/blocksworld-tables";
 
-fn stdout(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
 fn tamp(problem: &str, scene: &str, spec: Option<&str>, extra: &[&str]) -> std::process::Output {
     let p = format!("{DIR}/{problem}");
     let sc = format!("{DIR}/{scene}");
