@@ -9,6 +9,7 @@ pub mod check;
 pub mod cli;
 pub mod diag;
 pub mod encode;
+pub mod evaluate;
 pub mod external;
 pub mod front;
 pub mod generate;

@@ -6,7 +6,7 @@
 mod common;
 use castl::llm::client::{ApiKey, Client, Config, LlmError, Message};
 use castl::llm::server::{Scripted, Server, completion};
-use castl::llm::translate::{self, Request, TranslateError};
+use castl::llm::translate::{self, Form, Mode, Request, TranslateError};
 use castl::pipeline::Input;
 use common::*;
 use std::time::Duration;
@@ -33,6 +33,7 @@ const RESOLVED: &str = "```text\nThe robot must visit room1 and room3. The robot
 const CLASSES: &str = "Here you are:\n```json\n{\"implication\": true, \"global\": true}\n```";
 const GOAL: &str = "```pddl\n(:goal (and (visited room1) (visited room3)))\n```";
 const SPEC: &str = "```castl\nroom1-first: forbid visit(room3) until visited(room1)\nno-kitchen: never at(room2)\n```";
+const MATCH: &str = "```json\n{\"match\": true, \"part\": \"constraints\", \"why\": \"\"}\n```";
 
 fn request<'a>(d: &'a Input, p: &'a Input, s: &'a Input) -> Request<'a> {
     Request {
@@ -42,6 +43,10 @@ fn request<'a>(d: &'a Input, p: &'a Input, s: &'a Input) -> Request<'a> {
         task: "Visit the bedrooms, room1 first, and keep out of the kitchen.",
         examples: "EXAMPLE-MARKER",
         attempts: 2,
+        mode: Mode {
+            semantic: false,
+            ..Mode::default()
+        },
     }
 }
 
@@ -240,6 +245,7 @@ fn record_then_replay_through_the_command_and_the_key_is_never_written() {
         Scripted::chat(CLASSES),
         Scripted::chat(GOAL),
         Scripted::chat(SPEC),
+        Scripted::chat(MATCH),
     ])
     .expect("server");
     let task = "Visit the bedrooms, room1 first, and keep out of the kitchen.";
@@ -263,7 +269,7 @@ fn record_then_replay_through_the_command_and_the_key_is_never_written() {
             && out.contains("no-kitchen: never at(room2)"),
         "{out}"
     );
-    for i in 1..=4 {
+    for i in 1..=5 {
         for kind in ["request", "response"] {
             let f = dir.join(format!("{i:03}-{kind}.json"));
             let t = std::fs::read_to_string(&f).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
@@ -280,8 +286,10 @@ fn record_then_replay_through_the_command_and_the_key_is_never_written() {
     let c = run(&["--replay", &d, "--format", "json"]);
     let v: serde_json::Value = serde_json::from_str(&stdout(&c)).expect("json");
     assert_eq!(v["classes"]["global"], true);
-    assert_eq!(v["stages"].as_array().map(Vec::len), Some(4));
-    assert_eq!(v["usage"]["prompt_tokens"], 400);
+    assert_eq!(v["stages"].as_array().map(Vec::len), Some(5));
+    assert_eq!(v["stages"][4]["stage"], "semantic-check");
+    assert_eq!(v["semantic"]["matched"], true);
+    assert_eq!(v["usage"]["prompt_tokens"], 500);
     // An unreachable server: exit 4, a clear message, nothing written.
     let out_spec = dir.join("never.spec");
     let e = run(&[
@@ -366,7 +374,7 @@ fn castl_run_replays_fig1_from_words_to_motions() {
     assert!(!out.contains("(pick-up orange"), "{out}");
     assert!(out.contains("passed the independent motion check"), "{out}");
     assert!(
-        stderr(&o).contains("LLM: 4 calls, 2453 prompt + 80 completion tokens"),
+        stderr(&o).contains("LLM: 5 calls, 2667 prompt + 98 completion tokens"),
         "{}",
         stderr(&o)
     );
@@ -374,7 +382,7 @@ fn castl_run_replays_fig1_from_words_to_motions() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
     assert_eq!(v["verdict"], "solved");
     assert_eq!(v["motion"], true);
-    assert_eq!(v["llm"]["calls"], 4);
+    assert_eq!(v["llm"]["calls"], 5);
     assert_eq!(v["plan"].as_array().map(Vec::len), Some(4));
 }
 
@@ -406,4 +414,432 @@ fn every_in_context_example_checks_against_its_task() {
         }
     }
     assert!(n >= 7, "{n} examples");
+}
+
+#[test]
+fn the_semantic_check_reads_castls_words_back_and_a_mismatch_sends_the_translation_round_once()
+{
+    // The model swaps the order (room3 before room1): castl cannot know, the reader can.
+    let swapped = "```castl\nroom1-first: forbid visit(room1) until visited(room3)\nno-kitchen: never at(room2)\n```";
+    let differs = "```json\n{\"match\": false, \"part\": \"constraints\", \"why\": \"room1 must come first, but the constraint makes room3 come first\"}\n```";
+    let server = Server::start(vec![
+        Scripted::chat(RESOLVED),
+        Scripted::chat(CLASSES),
+        Scripted::chat(GOAL),
+        Scripted::chat(swapped),
+        Scripted::chat(differs),
+        Scripted::chat(SPEC),
+        Scripted::chat(MATCH),
+    ])
+    .expect("server");
+    let client = Client::new(config(&server.url)).expect("client");
+    let (d, p, s) = inputs();
+    let mut req = request(&d, &p, &s);
+    req.mode = Mode::default();
+    let t = translate::translate(&client, &req, None).expect("translates");
+    assert_eq!(
+        t.stages.iter().map(|s| s.name).collect::<Vec<_>>(),
+        [
+            "resolve",
+            "classify",
+            "goal",
+            "translate",
+            "semantic-check",
+            "translate",
+            "semantic-check"
+        ]
+    );
+    let sem = t.semantic.as_ref().expect("checked");
+    assert!(sem.matched && sem.retried, "{sem:?}");
+    assert!(sem.why.contains("room1 must come first"), "{sem:?}");
+    assert!(t.spec.contains("forbid visit(room3) until visited(room1)"));
+    let reqs = server.requests();
+    let body = |i: usize| -> String {
+        let v: serde_json::Value = serde_json::from_str(&reqs[i].body).expect("json");
+        v["messages"]
+            .as_array()
+            .and_then(|m| m.last())
+            .and_then(|m| m["content"].as_str())
+            .unwrap_or_default()
+            .to_string()
+    };
+    // The reader gets the request and castl's words for the compiled spec, not the DSL.
+    let check = body(4);
+    assert!(check.contains(req.task), "{check}");
+    assert!(
+        check.contains(
+            "[room1-first] The robot may not visit room1 until room3 is visited (once that has held, the action is allowed from then on)."
+        ),
+        "{check}"
+    );
+    assert!(check.contains("[no-kitchen] In no state of the plan, the robot is at room2."));
+    assert!(!check.contains("forbid visit"), "words, not DSL: {check}");
+    // The second translation is told what differs and how castl read the first.
+    let again = body(5);
+    assert!(
+        again.contains("room1 must come first") && again.contains("may not visit room1"),
+        "{again}"
+    );
+    assert_eq!(t.words.len(), 3, "{:?}", t.words);
+    assert!(t.words[0].starts_with("At the end, room1 is visited and room3 is visited"));
+}
+
+#[test]
+fn one_step_writes_the_goal_and_the_constraints_in_one_query() {
+    let answer = "Here is the task:\n```pddl\n(:goal (and (visited room1) (visited room3)))\n```\nand its constraints:\n```castl\nroom1-first: forbid visit(room3) until visited(room1)\n```";
+    let server = Server::start(vec![Scripted::chat(answer)]).expect("server");
+    let client = Client::new(config(&server.url)).expect("client");
+    let (d, p, s) = inputs();
+    let mut req = request(&d, &p, &s);
+    req.mode.one_step = true;
+    let t = translate::translate(&client, &req, None).expect("translates");
+    assert_eq!(t.stages.len(), 1);
+    assert_eq!(t.stages[0].name, "one-step");
+    assert_eq!(t.goal, "(:goal (and (visited room1) (visited room3)))");
+    assert_eq!(
+        t.spec,
+        "room1-first: forbid visit(room3) until visited(room1)\n"
+    );
+    assert!(t.implication && !t.global);
+    assert_eq!(server.requests().len(), 1);
+    let prompt: serde_json::Value =
+        serde_json::from_str(&server.requests()[0].body).expect("json");
+    let text = prompt["messages"][1]["content"].as_str().expect("prompt");
+    assert!(text.contains(req.task) && text.contains("```castl"), "{text}");
+    // An unknown object in the one answer is corrected like any stage's.
+    let wrong = answer.replace("visited(room1)", "visited(room7)");
+    let server =
+        Server::start(vec![Scripted::chat(&wrong), Scripted::chat(answer)]).expect("server");
+    let client = Client::new(config(&server.url)).expect("client");
+    let t = translate::translate(&client, &req, None).expect("corrected");
+    assert_eq!(t.stages[0].calls, 2);
+    let fix: serde_json::Value = serde_json::from_str(&server.requests()[1].body).expect("json");
+    let last = fix["messages"]
+        .as_array()
+        .and_then(|m| m.last())
+        .and_then(|m| m["content"].as_str())
+        .unwrap_or_default()
+        .to_string();
+    assert!(last.contains("E0103") && last.contains("room7"), "{last}");
+}
+
+#[test]
+fn the_json_form_asks_for_structured_output_with_the_task_schema_and_falls_back_when_refused() {
+    let json_spec = r#"{"constraints": [{"label": "room1-first", "forbid": {"action": ["visit", "room3"], "until": {"atom": ["visited", "room1"]}}}, {"never": {"atom": ["at", "room2"]}}]}"#;
+    let run = |refuse: bool| {
+        let mut script = vec![
+            Scripted::chat(RESOLVED),
+            Scripted::chat(CLASSES),
+            Scripted::chat(GOAL),
+        ];
+        if refuse {
+            script.push(Scripted::status(400, None));
+        }
+        // Structured output comes without a fence.
+        script.push(Scripted::chat(json_spec));
+        let server = Server::start(script).expect("server");
+        let client = Client::new(config(&server.url)).expect("client");
+        let (d, p, s) = inputs();
+        let mut req = request(&d, &p, &s);
+        req.mode.form = Form::Json;
+        req.mode.structured = true;
+        let t = translate::translate(&client, &req, None).expect("translates");
+        (t, server.requests())
+    };
+    let (t, reqs) = run(false);
+    assert!(t.structured);
+    assert_eq!(t.form, Form::Json);
+    assert!(t.spec.starts_with("{\"constraints\""), "{}", t.spec);
+    assert_eq!(t.words.len(), 3, "{:?}", t.words);
+    let body: serde_json::Value = serde_json::from_str(&reqs[3].body).expect("json");
+    let rf = &body["response_format"];
+    assert_eq!(rf["type"], "json_schema");
+    let schema = &rf["json_schema"]["schema"];
+    assert!(schema["$defs"]["formula"].is_object(), "{rf}");
+    // The schema knows the task: its rooms are the only objects of type room.
+    let rooms = schema["$defs"]["arg-room"]["anyOf"][1]["enum"].clone();
+    assert_eq!(
+        rooms,
+        serde_json::json!(["room0", "room1", "room2", "room3", "room4"])
+    );
+    // The earlier stages are free text.
+    let first: serde_json::Value = serde_json::from_str(&reqs[0].body).expect("json");
+    assert!(first.get("response_format").is_none());
+    // A server without structured output answers 400: castl asks again without it.
+    let (t, reqs) = run(true);
+    assert!(!t.structured);
+    assert_eq!(reqs.len(), 5);
+    let again: serde_json::Value = serde_json::from_str(&reqs[4].body).expect("json");
+    assert!(again.get("response_format").is_none());
+    assert!(t.spec.contains("room1-first"));
+}
+
+/// A replay folder in a temporary directory, with these answers in order.
+fn transcript(tag: &str, answers: &[&str]) -> TempDir {
+    let dir = tempdir(tag);
+    for (i, a) in answers.iter().enumerate() {
+        let body = completion(a, 100, 10);
+        std::fs::write(
+            dir.0.join(format!("{:03}-response.json", i + 1)),
+            serde_json::to_string_pretty(&body).expect("json"),
+        )
+        .expect("write");
+    }
+    dir
+}
+
+#[test]
+fn the_subtask_baseline_solves_its_sub_goals_in_turn_and_grounds_the_joined_plan() {
+    let dir = transcript(
+        "subtask",
+        &["```json\n[\"(:goal (and (visited room3)))\", \"(:goal (and (visited room1)))\"]\n```"],
+    );
+    let d = dir.0.to_string_lossy().into_owned();
+    let o = castl(&[
+        "run", D, P, "--scene", S, "--task", "Visit room3, then room1.", "--subtask", "--replay",
+        &d, "--format", "json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+    assert_eq!(v["method"], "subtask");
+    assert_eq!(v["verdict"], "solved");
+    assert_eq!(v["motion"], true, "HouseChip is grounded in base motion");
+    assert!(v["semantic"].is_null(), "the baseline has no semantic check");
+    let plan: Vec<String> = v["plan"]
+        .as_array()
+        .expect("plan")
+        .iter()
+        .filter_map(|s| s.as_str().map(str::to_string))
+        .collect();
+    let at = |x: &str| plan.iter().position(|s| s == x);
+    let (r3, r1) = (at("(visit room3)"), at("(visit room1)"));
+    assert!(
+        r3.is_some() && r1.is_some() && r3 < r1,
+        "room3's sub-goal is reached first: {plan:?}"
+    );
+    // Without constraints, a sub-goal already met costs nothing; an unreachable one is a
+    // clear failure naming which sub-goal.
+    let dir = transcript(
+        "subtask-bad",
+        &["```json\n[\"(:goal (and (visited room3)))\", \"(:goal (and (visited room3) (not (visited room3))))\"]\n```"],
+    );
+    let d = dir.0.to_string_lossy().into_owned();
+    let o = castl(&[
+        "run", D, P, "--scene", S, "--task", "t", "--subtask", "--replay", &d, "--timeout", "20",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("sub-goal 2 of 2"), "{}", stdout(&o));
+}
+
+#[test]
+fn examples_from_another_domain_reach_the_prompt_and_a_missing_folder_is_an_error() {
+    let dir = tempdir("examples-from");
+    let rec = dir.0.join("rec");
+    let answers = transcript("examples-from-ans", &[RESOLVED, CLASSES, GOAL, SPEC, MATCH]);
+    let (a, r) = (
+        answers.0.to_string_lossy().into_owned(),
+        rec.to_string_lossy().into_owned(),
+    );
+    let task = "Visit the bedrooms, room1 first, and keep out of the kitchen.";
+    let o = castl(&[
+        "translate",
+        D,
+        P,
+        "--scene",
+        S,
+        "--task",
+        task,
+        "--replay",
+        &a,
+        "--record",
+        &r,
+        "--examples-from",
+        "domains/blocksworld-tables/domain.pddl",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let first = std::fs::read_to_string(rec.join("001-request.json")).expect("recorded");
+    assert!(
+        first.contains("green-first: forbid pick-up(red, ?t)"),
+        "BlocksWorld's examples in a HouseChip prompt"
+    );
+    assert!(!first.contains("room1-first: forbid visit(room3)"));
+    let o = castl(&[
+        "translate",
+        D,
+        P,
+        "--task",
+        task,
+        "--replay",
+        &a,
+        "--examples-from",
+        "domains/nowhere/domain.pddl",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("no examples folder at domains/nowhere/examples"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn without_correction_the_first_mistake_is_final() {
+    let (d, p, s) = (
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+        "domains/blocksworld/scene-p04.json",
+    );
+    let task = "Build the tower a-e-b-d-c. The red block must never be put on b, and whenever you hold e, b has to be clear.";
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "run", d, p, "--scene", s, "--task", task, "--replay", "tests/llm/bw-glob",
+        ];
+        args.extend(extra);
+        castl(&args)
+    };
+    let o = run(&[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = run(&["--no-correction"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("no checkable translate after 1 call(s)") && err.contains("E0105"),
+        "{err}"
+    );
+    assert!(err.contains("on(a, b, c)"), "the raw answer is kept: {err}");
+}
+
+/// One authored transcript per bundled domain and constraint class, replayed through
+/// `castl run`, and the plan judged against the ground truth (the bundled spec), not against
+/// the spec the model wrote.
+#[test]
+fn every_domain_and_class_replays_end_to_end_and_meets_its_ground_truth() {
+    let root = repo().join("tests/llm");
+    let mut seen = std::collections::BTreeSet::new();
+    let mut dirs: Vec<_> = std::fs::read_dir(&root)
+        .expect("tests/llm")
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.join("case.json").is_file())
+        .collect();
+    dirs.sort();
+    let out = tempdir("llm-cases");
+    for dir in &dirs {
+        let name = dir.file_name().expect("name").to_string_lossy().into_owned();
+        let c: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("case.json")).expect("case"))
+                .expect("case json");
+        let f = |k: &str| c[k].as_str().expect(k).to_string();
+        let replay = dir.to_string_lossy().into_owned();
+        let o = castl(&[
+            "run",
+            &f("domain"),
+            &f("problem"),
+            "--scene",
+            &f("scene"),
+            "--task",
+            &f("task"),
+            "--replay",
+            &replay,
+            "--format",
+            "json",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+        assert_eq!(v["verdict"], "solved", "{name}");
+        assert_eq!(v["llm"]["calls"], c["calls"], "{name}: every answer used");
+        assert_eq!(v["semantic"]["matched"], true, "{name}");
+        let motion = !name.starts_with("bw-") && !name.starts_with("kt-");
+        assert_eq!(v["motion"], motion, "{name}");
+        // The judge: the plan against the original problem and the ground-truth spec.
+        let steps: Vec<&str> = v["plan"]
+            .as_array()
+            .expect("plan")
+            .iter()
+            .filter_map(|s| s.as_str())
+            .collect();
+        let plan = out.0.join(format!("{name}.plan"));
+        std::fs::write(&plan, steps.join("\n") + "\n").expect("plan");
+        let j = castl(&[
+            "validate",
+            &f("domain"),
+            &f("problem"),
+            plan.to_str().expect("path"),
+            "--spec",
+            &f("truth"),
+            "--scene",
+            &f("scene"),
+        ]);
+        assert_eq!(
+            j.status.code(),
+            Some(0),
+            "{name}: the plan breaks the ground truth\n{}{}",
+            stdout(&j),
+            stderr(&j)
+        );
+        let (dom, kind) = name.split_once('-').expect("domain-kind");
+        seen.insert((dom.to_string(), kind.to_string()));
+    }
+    for dom in ["bt", "bw", "hc", "kt"] {
+        for kind in ["no", "impl", "glob", "impl-glob", "impl-glob-attr"] {
+            assert!(
+                seen.contains(&(dom.to_string(), kind.to_string())),
+                "no transcript for {dom}-{kind}"
+            );
+        }
+    }
+}
+
+/// The paper judges success against the ground truth: a plan that satisfies the model's own
+/// (wrong) spec but breaks the request is a logic failure, which `validate` with the
+/// ground-truth spec reports.
+#[test]
+fn a_plan_for_a_wrong_spec_the_reader_missed_fails_the_ground_truth() {
+    let swapped = "```castl\nroom1-first: forbid visit(room1) until visited(room3)\n```";
+    let dir = transcript(
+        "wrong-spec",
+        &[
+            "```text\nThe robot must visit room1 and room3, room1 first.\n```",
+            "```json\n{\"implication\": true, \"global\": false}\n```",
+            GOAL,
+            swapped,
+            MATCH,
+        ],
+    );
+    let d = dir.0.to_string_lossy().into_owned();
+    let o = castl(&[
+        "run",
+        D,
+        P,
+        "--scene",
+        S,
+        "--task",
+        "Go to both bedrooms, room1 first.",
+        "--replay",
+        &d,
+        "--format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+    let steps: Vec<&str> = v["plan"]
+        .as_array()
+        .expect("plan")
+        .iter()
+        .filter_map(|s| s.as_str())
+        .collect();
+    let plan = dir.0.join("plan");
+    std::fs::write(&plan, steps.join("\n") + "\n").expect("plan");
+    let j = castl(&[
+        "validate",
+        D,
+        P,
+        plan.to_str().expect("path"),
+        "--spec",
+        "domains/housechip/specs/house1-impl.spec",
+        "--scene",
+        S,
+    ]);
+    assert_eq!(j.status.code(), Some(1), "{}", stdout(&j));
+    assert!(stdout(&j).contains("room1-first"), "{}", stdout(&j));
 }

@@ -8,6 +8,7 @@
 //! [`report`] counts the groundings each constraint expands to.
 
 mod eval;
+pub mod schema;
 mod resolve;
 
 pub use eval::{Binding, Tri, count_bindings, eval_init, eval_static, ground_actions};

@@ -390,6 +390,10 @@ Exit codes: 0 no errors (warnings allowed), 2 errors in the input."
         /// A scene: static attributes of the problem's objects (JSON).
         #[arg(long)]
         scene: Option<PathBuf>,
+        /// Also print the goal and each constraint in plain words (what the LLM front end's
+        /// semantic check reads back).
+        #[arg(long)]
+        words: bool,
         /// Output format.
         #[arg(long, value_enum, default_value_t)]
         format: Format,
@@ -583,6 +587,23 @@ model, 2 bad input, 3 an internal error, 4 the LLM server could not be used."
         #[arg(long, value_parser = seconds, default_value_t = 60.0)]
         timeout: f64,
     },
+    /// Print a JSON Schema of the constraint JSON for one task: its predicates and actions with
+    /// their arities, its objects per type, its scene's attributes (for structured LLM output).
+    #[command(
+        after_help = "Example:\n  castl schema domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl --scene domains/blocksworld/scene-p04.json"
+    )]
+    Schema {
+        /// The domain file.
+        domain: PathBuf,
+        /// The problem file.
+        problem: PathBuf,
+        /// The scene (attributes).
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Write the schema to this file.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
     /// Explain a diagnostic code (`castl explain E0105`), or list them all.
     Explain {
         /// The code, such as E0105 or W0202; none lists every code.
@@ -702,12 +723,14 @@ pub fn run(cli: Cli) -> u8 {
             problem,
             spec,
             scene,
+            words,
             format,
         } => check::run(
             &domain,
             problem.as_deref(),
             spec.as_deref(),
             scene.as_deref(),
+            words,
             format,
         ),
         Command::Validate {
@@ -881,6 +904,12 @@ pub fn run(cli: Cli) -> u8 {
             output,
         } => fmt::run(&file, to, domain.as_deref(), output.as_deref()),
         Command::Explain { code } => explain(code.as_deref()),
+        Command::Schema {
+            domain,
+            problem,
+            scene,
+            output,
+        } => check::schema(&domain, &problem, scene.as_deref(), output.as_deref()),
     }
 }
 

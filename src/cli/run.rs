@@ -1,14 +1,11 @@
 //! `castl run`: a task in natural language, translated by the LLM stages, then solved (with
 //! motion where the domain has it) and validated; the report says what each part took.
 
-use super::translate::{TranslateArgs, translated};
+use super::translate::{TranslateArgs, semantic_json, semantic_line, translated};
 use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, EXIT_OK, Format, Session};
-use crate::diag::Span;
+use crate::evaluate::{self, RunError};
 use crate::pipeline::{Input, TaskInputs, display_path};
-use crate::solve::{self, Outcome};
-use crate::tamp::{self, Verdict};
 use serde_json::json;
-use std::time::Instant;
 
 pub fn run(a: &TranslateArgs, seed: u64, timeout: f64) -> u8 {
     let t = match translated(a) {
@@ -19,115 +16,100 @@ pub fn run(a: &TranslateArgs, seed: u64, timeout: f64) -> u8 {
     if !super::translate::write_translation(a, &t, &mut s) {
         return EXIT_BAD_INPUT;
     }
-    let inputs = TaskInputs {
-        domain: Input::path(&a.domain),
-        problem: Some(Input::text(
-            format!("{} (translated goal)", display_path(&a.problem)),
-            t.problem.clone(),
-        )),
-        spec: Some(Input::text("translated.spec", t.spec.clone())),
-        scene: a.scene.as_ref().map(Input::path),
+    let domain = Input::path(&a.domain);
+    let scene = a.scene.as_ref().map(Input::path);
+    let result = if t.subproblems.is_empty() {
+        let inputs = TaskInputs {
+            domain: domain.clone(),
+            problem: Some(Input::text(
+                format!("{} (translated goal)", display_path(&a.problem)),
+                t.problem.clone(),
+            )),
+            spec: Some(Input::text("translated.spec", t.spec.clone())),
+            scene: scene.clone(),
+        };
+        let Some(p) = crate::pipeline::prepare(&mut s, &inputs) else {
+            s.print_diagnostics();
+            return EXIT_BAD_INPUT;
+        };
+        evaluate::execute(&p, seed, timeout, &mut s.diags)
+    } else {
+        evaluate::execute_subtasks(
+            &domain,
+            scene.as_ref(),
+            &t.subproblems,
+            &t.problem,
+            seed,
+            timeout,
+            &mut s.diags,
+        )
     };
-    let Some(p) = crate::pipeline::prepare(&mut s, &inputs) else {
-        s.print_diagnostics();
-        return EXIT_BAD_INPUT;
-    };
-    let t0 = Instant::now();
-    let motion =
-        tamp::kind(&p.task).is_some() && (!p.scene.bodies.is_empty() || p.scene.map.is_some());
-    let (code, plan, summary) = if motion {
-        let span = Span::new(crate::diag::FileId(0), 0, 0);
-        if !tamp::check_world(&p.task, &p.scene, span, &mut s.diags) {
+    let r = match result {
+        Ok(r) => r,
+        Err(RunError::World) => {
             s.print_diagnostics();
             return EXIT_BAD_INPUT;
         }
-        let opts = tamp::Options {
-            seed,
-            timeout: Some(timeout),
-            ..tamp::Options::default()
-        };
-        match tamp::tamp(&p, &opts) {
-            Ok(r) => {
-                let sum = tamp::picture::summary(&r);
-                match r.verdict {
-                    Verdict::Solved { text, .. } => (EXIT_OK, text, sum),
-                    _ => (EXIT_NEGATIVE, String::new(), sum),
-                }
-            }
-            Err(bug) => {
-                errln!("internal error: {bug}; this is a bug in castl, please report it");
-                return super::solve::EXIT_INTERNAL;
-            }
-        }
-    } else {
-        let opts = solve::Options {
-            deadline: solve::Options::deadline_in(Some(timeout)),
-            ..solve::Options::default()
-        };
-        let Ok(outlet) = solve::outlet(solve::Backend::Sat, opts.deadline) else {
-            return EXIT_BAD_INPUT;
-        };
-        match solve::solve(&p.grounded, outlet, &opts, &mut |_| {}) {
-            Outcome::Plan { actions, .. } => match crate::pipeline::verify(&p, &actions) {
-                Ok(v) => (EXIT_OK, v.text, "validated: Plan valid".to_string()),
-                Err(_) => {
-                    errln!(
-                        "internal error: castl found a plan that its own validator rejects; this is a bug in castl, please report it"
-                    );
-                    return super::solve::EXIT_INTERNAL;
-                }
-            },
-            Outcome::NoPlan { bound, .. } => (
-                EXIT_NEGATIVE,
-                String::new(),
-                format!("no plan of up to {bound} steps satisfies the translated task"),
-            ),
-            Outcome::Timeout { .. } => (
-                EXIT_NEGATIVE,
-                String::new(),
-                "no plan found: the time limit ran out".to_string(),
-            ),
+        Err(e @ RunError::Bug(_)) => {
+            errln!("{e}");
+            return super::solve::EXIT_INTERNAL;
         }
     };
-    let solve_s = t0.elapsed().as_secs_f64();
+    let code = if r.solved { EXIT_OK } else { EXIT_NEGATIVE };
     let calls: usize = t.stages.iter().map(|s| s.calls).sum();
+    let ms = |x: f64| (x * 1000.0).round() / 1000.0;
     match a.format {
         Format::Json => {
             let v = json!({
-                "verdict": if code == EXIT_OK { "solved" } else { "no-plan" },
+                "verdict": if r.solved { "solved" } else { "no-plan" },
+                "method": a.mode().method(),
                 "resolved": t.resolved,
                 "goal": t.goal,
                 "spec": t.spec,
-                "plan": plan.lines().filter(|l| !l.starts_with(';')).collect::<Vec<_>>(),
-                "motion": motion,
+                "words": t.words,
+                "semantic": semantic_json(&t),
+                "plan": r.plan,
+                "motion": r.motion,
+                "logic": r.logic,
+                "failure": r.failure,
                 "stages": t.stages.iter().map(|s| json!({"stage": s.name, "calls": s.calls, "ok": s.ok})).collect::<Vec<_>>(),
                 "llm": {
                     "calls": calls,
                     "prompt_tokens": t.usage.prompt_tokens,
                     "completion_tokens": t.usage.completion_tokens,
-                    "seconds": (t.usage.latency.as_secs_f64() * 1000.0).round() / 1000.0,
+                    "seconds": ms(t.usage.latency.as_secs_f64()),
                 },
-                "solver_seconds": (solve_s * 1000.0).round() / 1000.0,
+                "solver_seconds": ms(r.task_seconds),
+                "motion_seconds": ms(r.motion_seconds),
             });
             outln!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
         }
         Format::Text => {
             outln!("; task: {}", a.task.replace('\n', " "));
             outln!("; resolved: {}", t.resolved.replace('\n', " "));
-            outln!("; goal: {}", t.goal.replace('\n', " "));
+            if t.subproblems.is_empty() {
+                outln!("; goal: {}", t.goal.replace('\n', " "));
+            }
+            for w in &t.words {
+                outln!("; in words: {w}");
+            }
+            if let Some(sem) = &t.semantic {
+                outln!("; semantic check: {}", semantic_line(sem));
+            }
             for l in t.spec.lines() {
                 outln!("; spec: {l}");
             }
-            out!("{plan}");
-            for l in summary.lines() {
+            out!("{}", r.text);
+            for l in r.summary.lines() {
                 outln!("; {l}");
             }
             errln!(
-                "LLM: {calls} calls, {} prompt + {} completion tokens, {:.2} s; solving{}: {solve_s:.3} s",
+                "LLM: {calls} calls, {} prompt + {} completion tokens, {:.2} s; solving{}: {:.3} s",
                 t.usage.prompt_tokens,
                 t.usage.completion_tokens,
                 t.usage.latency.as_secs_f64(),
-                if motion { " with motion" } else { "" }
+                if r.motion { " with motion" } else { "" },
+                r.task_seconds + r.motion_seconds
             );
         }
     }

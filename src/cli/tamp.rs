@@ -92,7 +92,7 @@ fn text(r: &Report, a: &TampArgs) {
                 outln!("; {line}");
             }
         }
-        Verdict::NoPlan { .. } | Verdict::Timeout => {
+        Verdict::NoPlan { .. } | Verdict::Timeout | Verdict::MotionFailed { .. } => {
             errout!("{summary}");
         }
     }

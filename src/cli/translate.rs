@@ -4,7 +4,7 @@
 use super::{EXIT_BAD_INPUT, EXIT_OK, Format, Session};
 use crate::llm::client::{ApiKey, Client, Config};
 use crate::llm::server::{Scripted, Server};
-use crate::llm::translate::{Request, translate};
+use crate::llm::translate::{Form, Mode, Request, Translation, translate};
 use crate::pipeline::{Input, display_path};
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
@@ -25,9 +25,33 @@ pub struct TranslateArgs {
     /// In-context examples (a folder of .md files; default: examples/ beside the domain).
     #[arg(long)]
     pub examples: Option<PathBuf>,
+    /// In-context examples of another domain (the cross-domain study): its domain file or
+    /// folder, whose examples/ are used.
+    #[arg(long, conflicts_with = "examples")]
+    pub examples_from: Option<PathBuf>,
     /// Corrective rounds per stage.
     #[arg(long, default_value_t = 3)]
     pub attempts: usize,
+    /// No corrective rounds (the same as `--attempts 0`).
+    #[arg(long)]
+    pub no_correction: bool,
+    /// The constraint form the model writes: castl's DSL, or JSON (the paper's ablation).
+    #[arg(long, value_enum, default_value_t = FormArg::Dsl)]
+    pub form: FormArg,
+    /// With `--form json`, ask for structured output constrained by the task's JSON Schema
+    /// (`castl schema`); a server that refuses it is asked again without.
+    #[arg(long, requires = "form")]
+    pub structured: bool,
+    /// The paper's "one-step" ablation: goal and constraints in one query.
+    #[arg(long, conflicts_with = "subtask")]
+    pub one_step: bool,
+    /// The paper's Subtask baseline: the task split into sub-goals solved one after another,
+    /// with no constraints.
+    #[arg(long)]
+    pub subtask: bool,
+    /// Skip the semantic check (castl's words compared with the request by the model).
+    #[arg(long)]
+    pub no_semantic_check: bool,
     /// The server (`.../v1`), instead of $CASTL_LLM_BASE_URL.
     #[arg(long)]
     pub base_url: Option<String>,
@@ -51,6 +75,29 @@ pub struct TranslateArgs {
     pub format: Format,
 }
 
+/// The constraint form on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FormArg {
+    Dsl,
+    Json,
+}
+
+impl TranslateArgs {
+    /// The stages these flags ask for.
+    pub fn mode(&self) -> Mode {
+        Mode {
+            form: match self.form {
+                FormArg::Dsl => Form::Dsl,
+                FormArg::Json => Form::Json,
+            },
+            one_step: self.one_step,
+            subtask: self.subtask,
+            semantic: !self.no_semantic_check && !self.subtask,
+            structured: self.structured,
+        }
+    }
+}
+
 /// Exit code: the LLM server could not be used (unreachable, refused, no key).
 pub const EXIT_LLM: u8 = 4;
 
@@ -72,7 +119,7 @@ fn examples(dir: &Path) -> String {
 }
 
 /// Translates (recording or replaying as asked); on failure, the exit code, the message printed.
-pub(super) fn translated(a: &TranslateArgs) -> Result<crate::llm::translate::Translation, u8> {
+pub(super) fn translated(a: &TranslateArgs) -> Result<Translation, u8> {
     let mut config = Config::from_env();
     if let Some(u) = &a.base_url {
         config.base_url = u.clone();
@@ -122,10 +169,25 @@ pub(super) fn translated(a: &TranslateArgs) -> Result<crate::llm::translate::Tra
             return Err(EXIT_LLM);
         }
     };
-    let ex_dir = a
-        .examples
-        .clone()
-        .unwrap_or_else(|| a.domain.parent().unwrap_or(Path::new(".")).join("examples"));
+    let beside = |p: &Path| {
+        if p.is_dir() {
+            p.join("examples")
+        } else {
+            p.parent().unwrap_or(Path::new(".")).join("examples")
+        }
+    };
+    let ex_dir = match (&a.examples, &a.examples_from) {
+        (Some(e), _) => e.clone(),
+        (None, Some(d)) => beside(d),
+        (None, None) => beside(&a.domain),
+    };
+    if (a.examples.is_some() || a.examples_from.is_some()) && !ex_dir.is_dir() {
+        errln!(
+            "error[E0901]: no examples folder at {}\n  = help: give a folder of .md examples (--examples) or a domain beside an examples/ folder (--examples-from)",
+            display_path(&ex_dir)
+        );
+        return Err(EXIT_BAD_INPUT);
+    }
     let ex = examples(&ex_dir);
     let (d, p) = (Input::path(&a.domain), Input::path(&a.problem));
     let sc = a.scene.as_ref().map(Input::path);
@@ -135,7 +197,8 @@ pub(super) fn translated(a: &TranslateArgs) -> Result<crate::llm::translate::Tra
         scene: sc.as_ref(),
         task: &a.task,
         examples: &ex,
-        attempts: a.attempts,
+        attempts: if a.no_correction { 0 } else { a.attempts },
+        mode: a.mode(),
     };
     let mut log: Vec<(Value, Value)> = Vec::new();
     let mut rec = |q: &Value, r: &Value| log.push((q.clone(), r.clone()));
@@ -213,6 +276,11 @@ pub fn run(a: &TranslateArgs) -> u8 {
                 "classes": {"implication": t.implication, "global": t.global},
                 "goal": t.goal,
                 "spec": t.spec,
+                "form": t.form.name(),
+                "structured": t.structured,
+                "words": t.words,
+                "semantic": semantic_json(&t),
+                "subgoals": t.subproblems.len(),
                 "stages": t.stages.iter().map(|s| json!({"stage": s.name, "calls": s.calls, "ok": s.ok})).collect::<Vec<_>>(),
                 "usage": {
                     "prompt_tokens": t.usage.prompt_tokens,
@@ -225,6 +293,12 @@ pub fn run(a: &TranslateArgs) -> u8 {
         }
         Format::Text => {
             outln!("; resolved: {}", t.resolved.replace('\n', " "));
+            for w in &t.words {
+                outln!("; in words: {w}");
+            }
+            if let Some(sem) = &t.semantic {
+                outln!("; semantic check: {}", semantic_line(sem));
+            }
             outln!("{}", t.goal);
             if a.output.is_none() {
                 out!("{}", t.spec);
@@ -245,7 +319,7 @@ pub fn run(a: &TranslateArgs) -> u8 {
 /// neither; `false` (diagnostics printed) when that fails.
 pub(super) fn write_translation(
     a: &TranslateArgs,
-    t: &crate::llm::translate::Translation,
+    t: &Translation,
     s: &mut Session,
 ) -> bool {
     let mut files: Vec<(PathBuf, &str)> = Vec::new();
@@ -260,4 +334,20 @@ pub(super) fn write_translation(
         return false;
     }
     true
+}
+
+/// The semantic check in one line.
+pub(super) fn semantic_line(s: &crate::llm::translate::Semantic) -> String {
+    match (s.matched, s.retried) {
+        (true, false) => "the model found that castl's reading matches the request".into(),
+        (true, true) => format!("matched after one more round (it first said: {})", s.why),
+        (false, _) => format!("still differs after one more round: {}", s.why),
+    }
+}
+
+pub(super) fn semantic_json(t: &Translation) -> Value {
+    match &t.semantic {
+        None => Value::Null,
+        Some(s) => json!({"matched": s.matched, "retried": s.retried, "why": s.why}),
+    }
 }

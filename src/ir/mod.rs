@@ -13,6 +13,7 @@ pub mod plan;
 pub mod scene;
 pub mod spec;
 pub mod trajectory;
+pub mod words;
 
 pub use display::{FormulaDisplay, fmt_number};
 

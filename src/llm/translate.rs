@@ -7,7 +7,8 @@
 
 use super::client::{Client, LlmError, Message, Recorder, Usage};
 use crate::diag::{Diagnostics, codes, render_text};
-use crate::ir::Task;
+use crate::check::schema;
+use crate::ir::{Task, words};
 use crate::pipeline::{self, Input, Sources, TaskInputs};
 use serde_json::Value;
 
@@ -16,6 +17,11 @@ const CLASSIFY: &str = include_str!("../../prompts/classify.txt");
 const GOAL: &str = include_str!("../../prompts/goal.txt");
 const TRANSLATE: &str = include_str!("../../prompts/translate.txt");
 const CORRECT: &str = include_str!("../../prompts/correct.txt");
+const TRANSLATE_JSON: &str = include_str!("../../prompts/translate-json.txt");
+const ONE_STEP: &str = include_str!("../../prompts/one-step.txt");
+const SUBTASK: &str = include_str!("../../prompts/subtask.txt");
+const VERIFY: &str = include_str!("../../prompts/verify.txt");
+const AGAIN: &str = include_str!("../../prompts/again.txt");
 
 /// The longest stage answer castl reads.
 pub const MAX_ANSWER: usize = 64 * 1024;
@@ -31,6 +37,76 @@ pub struct Request<'a> {
     pub examples: &'a str,
     /// Corrective rounds per stage (0: no correction).
     pub attempts: usize,
+    pub mode: Mode,
+}
+
+/// The constraint form the model writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Form {
+    /// castl's DSL.
+    #[default]
+    Dsl,
+    /// The JSON form (the paper's JSON ablation); with `structured`, constrained by the
+    /// task's JSON Schema.
+    Json,
+}
+
+impl Form {
+    pub fn name(self) -> &'static str {
+        match self {
+            Form::Dsl => "dsl",
+            Form::Json => "json",
+        }
+    }
+}
+
+/// Which pipeline of stages runs (the paper's method and its ablations).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Mode {
+    pub form: Form,
+    /// The paper's "CaStL one-step": goal and constraints in one query, no resolve or classify.
+    pub one_step: bool,
+    /// The paper's Subtask baseline (DELTA-like): an ordered list of sub-goals, no constraints.
+    pub subtask: bool,
+    /// Read the result back in words and let the model compare it with the request.
+    pub semantic: bool,
+    /// With the JSON form, ask for structured output with the task's JSON Schema.
+    pub structured: bool,
+}
+
+impl Default for Mode {
+    fn default() -> Self {
+        Mode {
+            form: Form::Dsl,
+            one_step: false,
+            subtask: false,
+            semantic: true,
+            structured: false,
+        }
+    }
+}
+
+impl Mode {
+    /// The method's name in reports: `castl`, `one-step`, `subtask`, `json`.
+    pub fn method(&self) -> &'static str {
+        match (self.subtask, self.one_step, self.form) {
+            (true, _, _) => "subtask",
+            (_, true, _) => "one-step",
+            (_, _, Form::Json) => "json",
+            _ => "castl",
+        }
+    }
+}
+
+/// The outcome of the semantic check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Semantic {
+    /// The model's last verdict.
+    pub matched: bool,
+    /// What it said differs (empty when it matched at once).
+    pub why: String,
+    /// Whether a mismatch sent a stage round again.
+    pub retried: bool,
 }
 
 /// One stage's account.
@@ -51,6 +127,14 @@ pub struct Translation {
     /// The problem with the new goal in place of the old.
     pub problem: String,
     pub spec: String,
+    pub form: Form,
+    /// The goal and each constraint in castl's words (what the semantic check read).
+    pub words: Vec<String>,
+    pub semantic: Option<Semantic>,
+    /// The Subtask baseline: each sub-goal's problem, in order (empty otherwise).
+    pub subproblems: Vec<String>,
+    /// Whether the server took the structured-output schema (false when refused or unasked).
+    pub structured: bool,
     pub stages: Vec<Stage>,
     pub usage: Usage,
 }
@@ -196,27 +280,51 @@ struct Talk<'c, 'r> {
     usage: Usage,
     stages: Vec<Stage>,
     record: Option<Recorder<'r>>,
+    /// The server refused a `response_format`: ask without it from then on.
+    schema_refused: bool,
+    schema_used: bool,
 }
 
+/// The fence that means "the whole answer" to [`Talk::stage`] (a stage that reads several
+/// blocks).
+const WHOLE: &str = "*";
+
 impl Talk<'_, '_> {
-    fn ask(&mut self, msgs: &[Message]) -> Result<String, LlmError> {
-        let rec = self
-            .record
-            .as_mut()
-            .map(|r| &mut **r as &mut dyn FnMut(&Value, &Value));
-        let r = self.client.chat(msgs, None, rec)?;
-        self.usage += r.usage;
-        Ok(r.content)
+    fn ask(&mut self, msgs: &[Message], schema: Option<&Value>) -> Result<String, LlmError> {
+        let schema = schema.filter(|_| !self.schema_refused);
+        let r = {
+            let rec = self
+                .record
+                .as_mut()
+                .map(|r| &mut **r as &mut dyn FnMut(&Value, &Value));
+            self.client.chat(msgs, schema, rec)
+        };
+        match r {
+            Ok(r) => {
+                self.usage += r.usage;
+                self.schema_used |= schema.is_some();
+                Ok(r.content)
+            }
+            // A server without structured output says 400 (or 422): ask again without it.
+            Err(LlmError::Status { status, .. })
+                if schema.is_some() && (status == 400 || status == 422) =>
+            {
+                self.schema_refused = true;
+                self.ask(msgs, None)
+            }
+            Err(e) => Err(e),
+        }
     }
     /// Asks, parses with `parse`, and corrects with its diagnostics up to `attempts` times.
-    fn stage(
+    fn stage<T>(
         &mut self,
         name: &'static str,
         prompt: String,
         fence: &str,
         attempts: usize,
-        parse: &mut dyn FnMut(&str) -> Result<String, String>,
-    ) -> Result<String, TranslateError> {
+        schema: Option<&Value>,
+        parse: &mut dyn FnMut(&str) -> Result<T, String>,
+    ) -> Result<T, TranslateError> {
         let mut msgs = vec![
             Message::system(
                 "You write precise task specifications for a robot planner. Answer only in the format asked.",
@@ -226,8 +334,13 @@ impl Talk<'_, '_> {
         let mut calls = 0;
         loop {
             calls += 1;
-            let answer = self.ask(&msgs)?;
-            let (why, previous) = match fenced(&answer, fence) {
+            let answer = self.ask(&msgs, schema)?;
+            let block = if fence == WHOLE {
+                Some(answer.clone()).filter(|a| a.len() <= MAX_ANSWER)
+            } else {
+                fenced(&answer, fence)
+            };
+            let (why, previous) = match block {
                 Some(body) => match parse(&body) {
                     Ok(v) => {
                         self.stages.push(Stage {
@@ -266,50 +379,125 @@ impl Talk<'_, '_> {
                     ("what", name),
                     ("diagnostics", &why),
                     ("previous", &previous),
-                    ("fence", fence),
+                    ("fence", if fence == WHOLE { "pddl and castl" } else { fence }),
                 ],
             )));
         }
     }
 }
 
-/// Runs the stages.
+/// The task's texts, and the checks of what the model writes against them.
+struct Ctx {
+    domain: String,
+    problem: String,
+    scene: String,
+}
+
+impl Ctx {
+    fn inputs(&self, problem: &str, spec: Option<(&str, Form)>) -> TaskInputs {
+        TaskInputs {
+            domain: Input::text("domain.pddl", self.domain.clone()),
+            problem: Some(Input::text("problem.pddl", problem.to_string())),
+            spec: spec.map(|(s, f)| {
+                let name = match f {
+                    Form::Dsl => "spec.castl",
+                    Form::Json => "spec.json",
+                };
+                Input::text(name, s.to_string())
+            }),
+            scene: Some(Input::text("scene.json", self.scene.clone())),
+        }
+    }
+
+    /// The problem with `goal` in place of its own, when it loads.
+    fn goal(&self, goal: &str) -> Result<String, String> {
+        if !goal.trim_start().to_lowercase().starts_with("(:goal") {
+            return Err("the answer must be one `(:goal ...)` form".into());
+        }
+        let Some(p) = replace_goal(&self.problem, goal) else {
+            return Err("the problem has no `(:goal ...)` to replace".into());
+        };
+        let mut s = Sources::new();
+        let _ = pipeline::check(&mut s, &self.inputs(&p, None));
+        s.diags.coalesce();
+        if s.diags.has_errors() {
+            return Err(render_text(&s.map, &s.diags, false));
+        }
+        Ok(p)
+    }
+
+    /// The spec, checked against the problem; with the goal and the constraints in words.
+    fn spec(&self, problem: &str, spec: &str, form: Form) -> Result<Vec<String>, String> {
+        let mut s = Sources::new();
+        let inputs = self.inputs(problem, (!spec.trim().is_empty()).then_some((spec, form)));
+        let checked = pipeline::check(&mut s, &inputs);
+        s.diags.coalesce();
+        if worth(&s.diags) {
+            return Err(render_text(&s.map, &s.diags, false));
+        }
+        let Some(task) = checked.task() else {
+            return Err("the problem does not load with this spec".into());
+        };
+        let mut words = vec![words::goal_sentence(&task)];
+        if let Some(sp) = &checked.spec {
+            words.extend(words::spec_sentences(&task, sp));
+        }
+        Ok(words)
+    }
+}
+
+/// The semantic check's answer.
+fn verdict(b: &str) -> Result<(bool, String, String), String> {
+    let v: Value = serde_json::from_str(b).map_err(|e| format!("not JSON: {e}"))?;
+    let Some(m) = v["match"].as_bool() else {
+        return Err(
+            "expected {\"match\": true|false, \"part\": \"goal\"|\"constraints\", \"why\": \"...\"}"
+                .into(),
+        );
+    };
+    let part = v["part"].as_str().unwrap_or("constraints").to_string();
+    let why = v["why"].as_str().unwrap_or("").chars().take(2000).collect();
+    Ok((m, part, why))
+}
+
+/// Runs the stages of `req.mode`.
 pub fn translate(
     client: &Client,
     req: &Request,
     record: Option<Recorder>,
 ) -> Result<Translation, TranslateError> {
     let mut src = Sources::new();
-    let domain_text = text_of(&mut src, req.domain);
-    let problem_text = text_of(&mut src, req.problem);
-    let scene_text = req
-        .scene
-        .map(|s| text_of(&mut src, s))
-        .unwrap_or_else(|| "{}".into());
-    let base = TaskInputs {
-        domain: Input::text("domain.pddl", domain_text.clone()),
-        problem: Some(Input::text("problem.pddl", problem_text.clone())),
-        spec: None,
-        scene: Some(Input::text("scene.json", scene_text.clone())),
+    let ctx = Ctx {
+        domain: text_of(&mut src, req.domain),
+        problem: text_of(&mut src, req.problem),
+        scene: req
+            .scene
+            .map(|s| text_of(&mut src, s))
+            .unwrap_or_else(|| "{}".into()),
     };
-    let checked = pipeline::check(&mut src, &base);
+    let checked = pipeline::check(&mut src, &ctx.inputs(&ctx.problem, None));
     let Some(task) = checked.task().filter(|_| !src.diags.has_errors()) else {
         return Err(TranslateError::Task(render_text(
             &src.map, &src.diags, false,
         )));
     };
+    let mode = req.mode;
+    let schema = (mode.form == Form::Json && mode.structured)
+        .then(|| schema::spec_schema(&task, &checked.scene));
     let objs = objects(&task);
     let mut talk = Talk {
         client,
         usage: Usage::default(),
         stages: Vec::new(),
         record,
+        schema_refused: false,
+        schema_used: false,
     };
     let slots = |extra: &[(&str, &str)]| -> Vec<(String, String)> {
         let mut v: Vec<(String, String)> = vec![
-            ("domain".into(), domain_text.clone()),
+            ("domain".into(), ctx.domain.clone()),
             ("objects".into(), objs.clone()),
-            ("scene".into(), scene_text.clone()),
+            ("scene".into(), ctx.scene.clone()),
             ("examples".into(), req.examples.to_string()),
             ("task".into(), req.task.to_string()),
         ];
@@ -320,12 +508,124 @@ pub fn translate(
         let r: Vec<(&str, &str)> = s.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
         fill(t, &r)
     };
+    let spec_fence = match mode.form {
+        Form::Dsl => "castl",
+        Form::Json => "json",
+    };
+    let mut t = Translation {
+        resolved: req.task.to_string(),
+        implication: false,
+        global: false,
+        goal: String::new(),
+        problem: String::new(),
+        spec: String::new(),
+        form: mode.form,
+        words: Vec::new(),
+        semantic: None,
+        subproblems: Vec::new(),
+        structured: false,
+        stages: Vec::new(),
+        usage: Usage::default(),
+    };
+
+    if mode.subtask {
+        // The baseline: sub-goals in order, each checked as a goal of the problem.
+        let goals = talk.stage(
+            "subtask",
+            prompt(SUBTASK, &slots(&[])),
+            "json",
+            req.attempts,
+            None,
+            &mut |b| {
+                let v: Value = serde_json::from_str(b).map_err(|e| format!("not JSON: {e}"))?;
+                let Some(list) = v.as_array().filter(|l| !l.is_empty() && l.len() <= 32) else {
+                    return Err("expected a JSON list of 1 to 32 `(:goal ...)` strings".into());
+                };
+                let mut out = Vec::new();
+                for (i, g) in list.iter().enumerate() {
+                    let Some(g) = g.as_str() else {
+                        return Err(format!("item {} is not a string", i + 1));
+                    };
+                    let p = ctx
+                        .goal(g)
+                        .map_err(|e| format!("sub-goal {}: {e}", i + 1))?;
+                    out.push((g.trim().to_string(), p));
+                }
+                Ok(out)
+            },
+        )?;
+        t.goal = goals.last().map(|g| g.0.clone()).unwrap_or_default();
+        t.problem = goals.last().map(|g| g.1.clone()).unwrap_or_default();
+        t.words = goals
+            .iter()
+            .filter_map(|(_, p)| ctx.spec(p, "", Form::Dsl).ok())
+            .flatten()
+            .collect();
+        t.subproblems = goals.into_iter().map(|g| g.1).collect();
+        t.stages = talk.stages;
+        t.usage = talk.usage;
+        return Ok(t);
+    }
+
+    // The stage that writes the constraints, as a function of an added instruction (the
+    // semantic check's complaint, when it sends the stage round again).
+    if mode.one_step {
+        let one = |talk: &mut Talk, extra: &str| {
+            talk.stage(
+                "one-step",
+                format!("{}{extra}", prompt(ONE_STEP, &slots(&[]))),
+                WHOLE,
+                req.attempts,
+                None,
+                &mut |answer| {
+                    let Some(goal) = fenced_lang(answer, "pddl") else {
+                        return Err("the answer has no ```pddl block with the goal".into());
+                    };
+                    let spec = fenced_lang(answer, spec_fence).unwrap_or_default();
+                    let problem = ctx.goal(&goal)?;
+                    let words = ctx.spec(&problem, &spec, mode.form)?;
+                    Ok((goal, problem, spec, words))
+                },
+            )
+        };
+        let (g, p, sp, w) = one(&mut talk, "")?;
+        (t.goal, t.problem, t.spec, t.words) = (g, p, sp, w);
+        if mode.semantic {
+            let (m, _, why) = semantic(&mut talk, req, &t.words)?;
+            let mut sem = Semantic {
+                matched: m,
+                why: why.clone(),
+                retried: false,
+            };
+            if !m {
+                let extra = again(&why, &t.words, "goal and constraints", "pddl and castl");
+                let (g, p, sp, w) = one(&mut talk, &extra)?;
+                (t.goal, t.problem, t.spec, t.words) = (g, p, sp, w);
+                let (m, _, why2) = semantic(&mut talk, req, &t.words)?;
+                sem = Semantic {
+                    matched: m,
+                    why: if m { why } else { why2 },
+                    retried: true,
+                };
+            }
+            t.semantic = Some(sem);
+        }
+        t.spec = tidy(&t.spec);
+        t.implication = t.spec.contains("forbid");
+        t.global = t.spec.contains("never") || t.spec.contains("always");
+        t.structured = talk.schema_used;
+        t.stages = talk.stages;
+        t.usage = talk.usage;
+        return Ok(t);
+    }
+
     // 1. Resolve.
-    let resolved = talk.stage(
+    t.resolved = talk.stage(
         "resolve",
         prompt(RESOLVE, &slots(&[])),
         "text",
         req.attempts,
+        None,
         &mut |b| {
             if b.trim().is_empty() {
                 Err("the resolved task is empty".into())
@@ -334,96 +634,165 @@ pub fn translate(
             }
         },
     )?;
+    let resolved = t.resolved.clone();
     // 2. Classify.
-    let mut classes = (false, false);
-    talk.stage(
+    (t.implication, t.global) = talk.stage(
         "classify",
         prompt(CLASSIFY, &slots(&[("resolved", &resolved)])),
         "json",
         req.attempts,
+        None,
         &mut |b| {
             let v: Value = serde_json::from_str(b).map_err(|e| format!("not JSON: {e}"))?;
             match (v["implication"].as_bool(), v["global"].as_bool()) {
-                (Some(i), Some(g)) => {
-                    classes = (i, g);
-                    Ok(String::new())
-                }
+                (Some(i), Some(g)) => Ok((i, g)),
                 _ => Err("expected {\"implication\": true|false, \"global\": true|false}".into()),
             }
         },
     )?;
     // 3. The goal, checked by loading the problem with it.
-    let mut problem = String::new();
-    let goal = talk.stage(
-        "goal",
-        prompt(GOAL, &slots(&[("resolved", &resolved)])),
-        "pddl",
-        req.attempts,
-        &mut |b| {
-            if !b.trim_start().to_lowercase().starts_with("(:goal") {
-                return Err("the answer must be one `(:goal ...)` form".into());
-            }
-            let Some(p) = replace_goal(&problem_text, b) else {
-                return Err("the problem has no `(:goal ...)` to replace".into());
-            };
-            let mut s = Sources::new();
-            let inputs = TaskInputs {
-                domain: Input::text("domain.pddl", domain_text.clone()),
-                problem: Some(Input::text("problem.pddl", p.clone())),
-                spec: None,
-                scene: None,
-            };
-            let _ = pipeline::check(&mut s, &inputs);
-            s.diags.coalesce();
-            if s.diags.has_errors() {
-                return Err(render_text(&s.map, &s.diags, false));
-            }
-            problem = p;
-            Ok(b.trim().to_string())
-        },
-    )?;
+    let goal_stage = |talk: &mut Talk, extra: &str| {
+        talk.stage(
+            "goal",
+            format!(
+                "{}{extra}",
+                prompt(GOAL, &slots(&[("resolved", &resolved)]))
+            ),
+            "pddl",
+            req.attempts,
+            None,
+            &mut |b| Ok((b.trim().to_string(), ctx.goal(b)?)),
+        )
+    };
+    (t.goal, t.problem) = goal_stage(&mut talk, "")?;
     // 4. Orders and prohibitions, checked against the task with the new goal.
-    let spec = if classes.0 || classes.1 {
+    let translate_stage = |talk: &mut Talk, problem: &str, classes: (bool, bool), extra: &str| {
         let what = match classes {
             (true, true) => "implication and global constraints",
             (true, false) => "implication constraints",
             _ => "global constraints",
         };
+        let template = match mode.form {
+            Form::Dsl => TRANSLATE,
+            Form::Json => TRANSLATE_JSON,
+        };
         talk.stage(
             "translate",
-            prompt(
-                TRANSLATE,
-                &slots(&[("resolved", &resolved), ("classes", what)]),
+            format!(
+                "{}{extra}",
+                prompt(
+                    template,
+                    &slots(&[("resolved", &resolved), ("classes", what)])
+                )
             ),
-            "castl",
+            spec_fence,
             req.attempts,
-            &mut |b| {
-                let mut s = Sources::new();
-                let inputs = TaskInputs {
-                    domain: Input::text("domain.pddl", domain_text.clone()),
-                    problem: Some(Input::text("problem.pddl", problem.clone())),
-                    spec: Some(Input::text("spec.castl", b.to_string())),
-                    scene: Some(Input::text("scene.json", scene_text.clone())),
-                };
-                let _ = pipeline::check(&mut s, &inputs);
-                s.diags.coalesce();
-                if worth(&s.diags) {
-                    return Err(render_text(&s.map, &s.diags, false));
-                }
-                Ok(format!("{}\n", b.trim()))
-            },
-        )?
-    } else {
-        String::new()
+            schema.as_ref(),
+            &mut |b| Ok((tidy(b), ctx.spec(problem, b, mode.form)?)),
+        )
     };
-    Ok(Translation {
-        resolved,
-        implication: classes.0,
-        global: classes.1,
-        goal,
-        problem,
-        spec,
-        stages: talk.stages,
-        usage: talk.usage,
-    })
+    let classes = (t.implication, t.global);
+    if classes.0 || classes.1 {
+        (t.spec, t.words) = translate_stage(&mut talk, &t.problem, classes, "")?;
+    } else {
+        t.words = ctx
+            .spec(&t.problem, "", mode.form)
+            .map_err(TranslateError::Task)?;
+    }
+    // 5. The semantic check: the model compares castl's words with the request; a mismatch
+    // sends the goal or the translation round once more.
+    if mode.semantic {
+        let (m, part, why) = semantic(&mut talk, req, &t.words)?;
+        let mut sem = Semantic {
+            matched: m,
+            why: why.clone(),
+            retried: false,
+        };
+        if !m {
+            if part == "goal" {
+                let extra = again(&why, &t.words, "goal", "pddl");
+                (t.goal, t.problem) = goal_stage(&mut talk, &extra)?;
+                // The constraints are checked again against the new goal.
+                t.words = ctx
+                    .spec(&t.problem, &t.spec, mode.form)
+                    .map_err(TranslateError::Task)?;
+            } else {
+                let extra = again(&why, &t.words, "constraints", spec_fence);
+                let classes = if classes == (false, false) {
+                    (true, true)
+                } else {
+                    classes
+                };
+                (t.spec, t.words) = translate_stage(&mut talk, &t.problem, classes, &extra)?;
+            }
+            let (m, _, why2) = semantic(&mut talk, req, &t.words)?;
+            sem = Semantic {
+                matched: m,
+                // What sent it round, or what still differs.
+                why: if m { why } else { why2 },
+                retried: true,
+            };
+        }
+        t.semantic = Some(sem);
+    }
+    t.structured = talk.schema_used;
+    t.stages = talk.stages;
+    t.usage = talk.usage;
+    Ok(t)
+}
+
+/// The spec as castl keeps it: trimmed, one final newline (empty stays empty).
+fn tidy(spec: &str) -> String {
+    let s = spec.trim();
+    if s.is_empty() {
+        String::new()
+    } else {
+        format!("{s}\n")
+    }
+}
+
+fn again(why: &str, words: &[String], what: &str, fence: &str) -> String {
+    format!(
+        "\n\n{}",
+        fill(
+            AGAIN,
+            &[
+                ("why", why),
+                ("words", &words.join("\n")),
+                ("what", what),
+                ("fence", fence),
+            ],
+        )
+    )
+}
+
+fn semantic(
+    talk: &mut Talk,
+    req: &Request,
+    words: &[String],
+) -> Result<(bool, String, String), TranslateError> {
+    let text = words.join("\n");
+    talk.stage(
+        "semantic-check",
+        fill(VERIFY, &[("task", req.task), ("words", &text)]),
+        "json",
+        req.attempts,
+        None,
+        &mut verdict,
+    )
+}
+
+/// The body of the fenced block tagged `lang`, when there is one.
+fn fenced_lang(answer: &str, lang: &str) -> Option<String> {
+    let mut rest = answer;
+    while let Some(i) = rest.find("```") {
+        let after = &rest[i + 3..];
+        let (tag, body) = after.split_once('\n').unwrap_or((after, ""));
+        let end = body.find("```")?;
+        if tag.trim().eq_ignore_ascii_case(lang) {
+            return Some(body[..end].trim().to_string());
+        }
+        rest = &body[end + 3..];
+    }
+    None
 }

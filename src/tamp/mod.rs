@@ -57,6 +57,9 @@ pub struct Options {
     pub max_horizon: usize,
     pub backend: Backend,
     pub budget: Budget,
+    /// Ground this task plan (ground action indices) and nothing else: no search, no lemmas
+    /// (for plans made elsewhere, such as the Subtask baseline's joined sub-plans).
+    pub plan: Option<Vec<usize>>,
 }
 
 impl Default for Options {
@@ -68,6 +71,7 @@ impl Default for Options {
             max_horizon: 60,
             backend: Backend::Sat,
             budget: Budget::default(),
+            plan: None,
         }
     }
 }
@@ -187,6 +191,8 @@ pub enum Verdict {
         constraint_names: Vec<String>,
     },
     Timeout,
+    /// A given plan (`Options::plan`) whose step has no motion.
+    MotionFailed { step: usize, why: String },
 }
 
 /// The loop's account.
@@ -433,7 +439,13 @@ fn run(
     report.task_time += t0.elapsed();
     loop {
         let t0 = Instant::now();
-        let outcome = search.run(from, &mut |_| {});
+        let outcome = match &opts.plan {
+            Some(plan) => Outcome::Plan {
+                horizon: plan.len(),
+                actions: plan.clone(),
+            },
+            None => search.run(from, &mut |_| {}),
+        };
         report.task_time += t0.elapsed();
         let (horizon, actions) = match outcome {
             Outcome::Plan { horizon, actions } => (horizon, actions),
@@ -522,6 +534,14 @@ fn run(
             };
             return Ok(report);
         };
+        if opts.plan.is_some() {
+            report.stats = grounding.stats();
+            report.verdict = Verdict::MotionFailed {
+                step: i,
+                why: grounding.describe(&names, &cause),
+            };
+            return Ok(report);
+        }
         // Block the failed action in its situation.
         let st = states(g, &actions);
         let s = &st[i];

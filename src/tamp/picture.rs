@@ -67,6 +67,9 @@ pub fn summary(r: &Report) -> String {
             h
         }
         Verdict::Timeout => "no motion-feasible plan found: the time limit ran out".to_string(),
+        Verdict::MotionFailed { step, why } => {
+            format!("the given plan has no motion at step {}: {why}", step + 1)
+        }
     };
     let _ = writeln!(s, "{head}");
     let plans = format!(
@@ -130,6 +133,7 @@ pub fn json(task: &Task, r: &Report) -> Value {
         Verdict::Solved { .. } => "solved",
         Verdict::NoPlan { .. } => "no-plan",
         Verdict::Timeout => "timeout",
+        Verdict::MotionFailed { .. } => "motion-failed",
     };
     let plan: Vec<Value> = match &r.verdict {
         Verdict::Solved { text, motions, .. } => {

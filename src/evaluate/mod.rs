@@ -1,0 +1,330 @@
+//! Running a task end to end and judging the result: solve it (with motion where the domain
+//! has it), validate, and, for the evaluation, validate the plan against a ground truth that
+//! is not the one it was solved for. `castl run` and `castl bench table` both start here.
+
+use crate::back::pddl::print_problem;
+use crate::diag::{Diagnostics, FileId, Span};
+use crate::ir::GroundAtom;
+use crate::pipeline::{self, Input, Prepared, Sources, TaskInputs};
+use crate::solve::{self, Outcome};
+use crate::tamp::{self, Verdict};
+use std::collections::HashSet;
+use std::time::Instant;
+
+/// What a run gave.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    /// A plan was found (and, with motion, every step grounded and checked).
+    pub solved: bool,
+    /// A task plan was found, whatever became of its motions.
+    pub logic: bool,
+    /// Whether the domain was grounded in motion.
+    pub motion: bool,
+    /// The plan's steps, `(action args)`, in order (the last one tried when motion failed).
+    pub plan: Vec<String>,
+    /// The plan as IPC text with its cost line, when solved.
+    pub text: String,
+    /// One line per fact of the account (the tamp summary, or the validation line).
+    pub summary: String,
+    /// Why there is no plan, when there is none.
+    pub failure: Option<String>,
+    pub task_seconds: f64,
+    pub motion_seconds: f64,
+}
+
+/// A failure of castl itself (its plan fails its own check), or input it cannot run.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RunError {
+    #[error("internal error: {0}; this is a bug in castl, please report it")]
+    Bug(String),
+    #[error("the task's world cannot be grounded in motion (see the diagnostics)")]
+    World,
+}
+
+/// Whether `p` is grounded in motion: a domain castl has motion for, with geometry or a map.
+pub fn has_motion(p: &Prepared) -> bool {
+    tamp::kind(&p.task).is_some() && (!p.scene.bodies.is_empty() || p.scene.map.is_some())
+}
+
+/// Solves `p` (with the TAMP loop when it has motion) within `timeout` seconds.
+pub fn execute(
+    p: &Prepared,
+    seed: u64,
+    timeout: f64,
+    diags: &mut Diagnostics,
+) -> Result<Run, RunError> {
+    let t0 = Instant::now();
+    if has_motion(p) {
+        if !tamp::check_world(&p.task, &p.scene, Span::new(FileId(0), 0, 0), diags) {
+            return Err(RunError::World);
+        }
+        let opts = tamp::Options {
+            seed,
+            timeout: Some(timeout),
+            ..tamp::Options::default()
+        };
+        return tamp_run(p, &opts);
+    }
+    let opts = solve::Options {
+        deadline: solve::Options::deadline_in(Some(timeout)),
+        ..solve::Options::default()
+    };
+    let Ok(outlet) = solve::outlet(solve::Backend::Sat, opts.deadline) else {
+        return Err(RunError::Bug("the SAT back end is missing".into()));
+    };
+    let outcome = solve::solve(&p.grounded, outlet, &opts, &mut |_| {});
+    let task_seconds = t0.elapsed().as_secs_f64();
+    let none = |why: String| Run {
+        solved: false,
+        logic: false,
+        motion: false,
+        plan: Vec::new(),
+        text: String::new(),
+        summary: why.clone(),
+        failure: Some(why),
+        task_seconds,
+        motion_seconds: 0.0,
+    };
+    Ok(match outcome {
+        Outcome::Plan { actions, .. } => {
+            let v = pipeline::verify(p, &actions).map_err(|_| {
+                RunError::Bug("castl found a plan that its own validator rejects".into())
+            })?;
+            Run {
+                solved: true,
+                logic: true,
+                motion: false,
+                plan: steps(p, &actions),
+                text: v.text,
+                summary: "validated: Plan valid".into(),
+                failure: None,
+                task_seconds,
+                motion_seconds: 0.0,
+            }
+        }
+        Outcome::NoPlan { bound, .. } => none(format!(
+            "no plan of up to {bound} steps satisfies the task"
+        )),
+        Outcome::Timeout { .. } => none("no plan found: the time limit ran out".into()),
+    })
+}
+
+fn steps(p: &Prepared, actions: &[usize]) -> Vec<String> {
+    actions
+        .iter()
+        .map(|&a| p.grounded.actions[a].name.clone())
+        .collect()
+}
+
+fn tamp_run(p: &Prepared, opts: &tamp::Options) -> Result<Run, RunError> {
+    let r = tamp::tamp(p, opts).map_err(|b| RunError::Bug(b.to_string()))?;
+    let summary = tamp::picture::summary(&r);
+    let last: Vec<String> = r.steps.iter().map(|s| s.action.clone()).collect();
+    let (solved, logic, plan, text, failure) = match &r.verdict {
+        Verdict::Solved { actions, text, .. } => {
+            (true, true, steps(p, actions), text.clone(), None)
+        }
+        Verdict::MotionFailed { .. } => (
+            false,
+            true,
+            last,
+            String::new(),
+            summary.lines().next().map(str::to_string),
+        ),
+        // Every task plan the loop tried had a motion failure (it added lemmas), or there
+        // was no task plan at all.
+        Verdict::NoPlan { .. } | Verdict::Timeout => (
+            false,
+            !r.lemmas.is_empty(),
+            last,
+            String::new(),
+            summary.lines().next().map(str::to_string),
+        ),
+    };
+    Ok(Run {
+        solved,
+        logic,
+        motion: true,
+        plan,
+        text,
+        summary,
+        failure,
+        task_seconds: r.task_time.as_secs_f64(),
+        motion_seconds: (r.motion_time + r.check_time).as_secs_f64(),
+    })
+}
+
+/// The Subtask baseline: solves each sub-problem (the same objects, one sub-goal each) from
+/// the state the previous plan reached, joins the plans, and grounds the joined plan in
+/// motion where the domain has it (one pass: the baseline has no lemmas to learn from).
+/// `whole` is the task with the last sub-goal as its goal and the first initial state.
+pub fn execute_subtasks(
+    domain: &Input,
+    scene: Option<&Input>,
+    subproblems: &[String],
+    whole: &str,
+    seed: u64,
+    timeout: f64,
+    diags: &mut Diagnostics,
+) -> Result<Run, RunError> {
+    let start = Instant::now();
+    let left = |t: f64| (t - start.elapsed().as_secs_f64()).max(0.0);
+    let mut state: Option<Vec<GroundAtom>> = None;
+    let mut joined: Vec<String> = Vec::new();
+    let mut task_seconds = 0.0;
+    for (i, sub) in subproblems.iter().enumerate() {
+        // The sub-problem from the state reached so far.
+        let mut text = sub.clone();
+        if let Some(init) = state.take() {
+            let mut src = Sources::new();
+            let checked = pipeline::check(
+                &mut src,
+                &TaskInputs {
+                    domain: domain.clone(),
+                    problem: Some(Input::text("subproblem.pddl", sub.clone())),
+                    spec: None,
+                    scene: None,
+                },
+            );
+            let Some(mut task) = checked.task() else {
+                return Err(RunError::Bug(format!("sub-problem {} does not load", i + 1)));
+            };
+            task.problem.init = init;
+            text = print_problem(&task.domain, &task.problem);
+        }
+        let inputs = TaskInputs {
+            domain: domain.clone(),
+            problem: Some(Input::text(format!("subproblem-{}.pddl", i + 1), text)),
+            spec: None,
+            scene: None,
+        };
+        let mut src = Sources::new();
+        let Some(p) = pipeline::prepare(&mut src, &inputs) else {
+            return Err(RunError::Bug(format!(
+                "sub-problem {} does not prepare",
+                i + 1
+            )));
+        };
+        let r = execute(&p, seed, left(timeout), diags)?;
+        task_seconds += r.task_seconds;
+        if !r.solved {
+            let why = format!(
+                "sub-goal {} of {}: {}",
+                i + 1,
+                subproblems.len(),
+                r.failure.unwrap_or_default()
+            );
+            return Ok(Run {
+                summary: why.clone(),
+                failure: Some(why),
+                plan: joined,
+                task_seconds,
+                ..r
+            });
+        }
+        // The state after the sub-plan: the facts the grounding keeps as fluents, as the
+        // plan leaves them, and every other fact of the initial state.
+        let g = &p.grounded;
+        let index: std::collections::HashMap<&str, usize> = g
+            .actions
+            .iter()
+            .enumerate()
+            .map(|(k, a)| (a.name.as_str(), k))
+            .collect();
+        let mut s = g.init.clone();
+        for step in &r.plan {
+            if let Some(&k) = index.get(step.as_str()) {
+                g.actions[k].apply(&mut s);
+            }
+        }
+        let fluent: HashSet<&GroundAtom> = g.fluents.iter().collect();
+        let mut init: Vec<GroundAtom> = p
+            .task
+            .problem
+            .init
+            .iter()
+            .filter(|a| !fluent.contains(a))
+            .cloned()
+            .collect();
+        init.extend(
+            g.fluents
+                .iter()
+                .zip(&s)
+                .filter(|(_, on)| **on)
+                .map(|(a, _)| a.clone()),
+        );
+        state = Some(init);
+        joined.extend(r.plan);
+    }
+    // The joined plan on the whole task.
+    let inputs = TaskInputs {
+        domain: domain.clone(),
+        problem: Some(Input::text("whole.pddl", whole.to_string())),
+        spec: None,
+        scene: scene.cloned(),
+    };
+    let mut src = Sources::new();
+    let Some(p) = pipeline::prepare(&mut src, &inputs) else {
+        return Err(RunError::Bug("the whole task does not prepare".into()));
+    };
+    let index: std::collections::HashMap<&str, usize> = p
+        .grounded
+        .actions
+        .iter()
+        .enumerate()
+        .map(|(k, a)| (a.name.as_str(), k))
+        .collect();
+    let Some(actions) = joined
+        .iter()
+        .map(|n| index.get(n.as_str()).copied())
+        .collect::<Option<Vec<usize>>>()
+    else {
+        return Err(RunError::Bug(
+            "a sub-plan's step is not an action of the whole task".into(),
+        ));
+    };
+    let Ok(v) = pipeline::verify(&p, &actions) else {
+        return Ok(Run {
+            solved: false,
+            logic: false,
+            motion: false,
+            plan: joined,
+            text: String::new(),
+            summary: "the joined sub-plans do not reach the last sub-goal".into(),
+            failure: Some("the joined sub-plans do not reach the last sub-goal".into()),
+            task_seconds,
+            motion_seconds: 0.0,
+        });
+    };
+    if !has_motion(&p) {
+        return Ok(Run {
+            solved: true,
+            logic: true,
+            motion: false,
+            plan: joined,
+            text: v.text,
+            summary: format!(
+                "validated: Plan valid ({} sub-goals solved in turn)",
+                subproblems.len()
+            ),
+            failure: None,
+            task_seconds,
+            motion_seconds: 0.0,
+        });
+    }
+    if !tamp::check_world(&p.task, &p.scene, Span::new(FileId(0), 0, 0), diags) {
+        return Err(RunError::World);
+    }
+    let opts = tamp::Options {
+        seed,
+        timeout: Some(left(timeout)),
+        plan: Some(actions),
+        ..tamp::Options::default()
+    };
+    let r = tamp_run(&p, &opts)?;
+    Ok(Run {
+        task_seconds: task_seconds + r.task_seconds,
+        plan: joined,
+        ..r
+    })
+}
