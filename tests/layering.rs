@@ -41,12 +41,16 @@ const ALLOWED: &[(&str, &[&str])] = &[
         ],
     ),
     ("generate", &["motion"]),
-    ("llm", &["pipeline", "ir", "diag"]),
+    ("llm", &["pipeline", "check", "ir", "diag"]),
+    (
+        "evaluate",
+        &["pipeline", "solve", "tamp", "back", "ir", "diag"],
+    ),
     (
         "cli",
         &[
             "pipeline", "solve", "external", "front", "check", "ground", "encode", "back",
-            "validate", "ir", "diag", "names", "tamp", "motion", "generate", "llm",
+            "validate", "ir", "diag", "names", "tamp", "motion", "generate", "llm", "evaluate",
         ],
     ),
 ];

@@ -392,6 +392,8 @@ fn every_in_context_example_checks_against_its_task() {
     for (dir, problem, scene) in [
         ("domains/housechip", "house1.pddl", "house1.json"),
         ("domains/blocksworld-tables", "fig1.pddl", "fig1.json"),
+        ("domains/blocksworld", "p04.pddl", "scene-p04.json"),
+        ("domains/kitchen", "small.pddl", "scene-small.json"),
     ] {
         for f in files_with_ext(&repo().join(dir).join("examples"), "md")
             .iter()
@@ -413,12 +415,11 @@ fn every_in_context_example_checks_against_its_task() {
             n += 1;
         }
     }
-    assert!(n >= 7, "{n} examples");
+    assert!(n >= 13, "{n} examples");
 }
 
 #[test]
-fn the_semantic_check_reads_castls_words_back_and_a_mismatch_sends_the_translation_round_once()
-{
+fn the_semantic_check_reads_castls_words_back_and_a_mismatch_sends_the_translation_round_once() {
     // The model swaps the order (room3 before room1): castl cannot know, the reader can.
     let swapped = "```castl\nroom1-first: forbid visit(room1) until visited(room3)\nno-kitchen: never at(room2)\n```";
     let differs = "```json\n{\"match\": false, \"part\": \"constraints\", \"why\": \"room1 must come first, but the constraint makes room3 come first\"}\n```";
@@ -502,10 +503,12 @@ fn one_step_writes_the_goal_and_the_constraints_in_one_query() {
     );
     assert!(t.implication && !t.global);
     assert_eq!(server.requests().len(), 1);
-    let prompt: serde_json::Value =
-        serde_json::from_str(&server.requests()[0].body).expect("json");
+    let prompt: serde_json::Value = serde_json::from_str(&server.requests()[0].body).expect("json");
     let text = prompt["messages"][1]["content"].as_str().expect("prompt");
-    assert!(text.contains(req.task) && text.contains("```castl"), "{text}");
+    assert!(
+        text.contains(req.task) && text.contains("```castl"),
+        "{text}"
+    );
     // An unknown object in the one answer is corrected like any stage's.
     let wrong = answer.replace("visited(room1)", "visited(room7)");
     let server =
@@ -596,15 +599,28 @@ fn the_subtask_baseline_solves_its_sub_goals_in_turn_and_grounds_the_joined_plan
     );
     let d = dir.0.to_string_lossy().into_owned();
     let o = castl(&[
-        "run", D, P, "--scene", S, "--task", "Visit room3, then room1.", "--subtask", "--replay",
-        &d, "--format", "json",
+        "run",
+        D,
+        P,
+        "--scene",
+        S,
+        "--task",
+        "Visit room3, then room1.",
+        "--subtask",
+        "--replay",
+        &d,
+        "--format",
+        "json",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
     assert_eq!(v["method"], "subtask");
     assert_eq!(v["verdict"], "solved");
     assert_eq!(v["motion"], true, "HouseChip is grounded in base motion");
-    assert!(v["semantic"].is_null(), "the baseline has no semantic check");
+    assert!(
+        v["semantic"].is_null(),
+        "the baseline has no semantic check"
+    );
     let plan: Vec<String> = v["plan"]
         .as_array()
         .expect("plan")
@@ -621,11 +637,24 @@ fn the_subtask_baseline_solves_its_sub_goals_in_turn_and_grounds_the_joined_plan
     // clear failure naming which sub-goal.
     let dir = transcript(
         "subtask-bad",
-        &["```json\n[\"(:goal (and (visited room3)))\", \"(:goal (and (visited room3) (not (visited room3))))\"]\n```"],
+        &[
+            "```json\n[\"(:goal (and (visited room3)))\", \"(:goal (and (visited room3) (not (visited room3))))\"]\n```",
+        ],
     );
     let d = dir.0.to_string_lossy().into_owned();
     let o = castl(&[
-        "run", D, P, "--scene", S, "--task", "t", "--subtask", "--replay", &d, "--timeout", "20",
+        "run",
+        D,
+        P,
+        "--scene",
+        S,
+        "--task",
+        "t",
+        "--subtask",
+        "--replay",
+        &d,
+        "--timeout",
+        "20",
     ]);
     assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
     assert!(stdout(&o).contains("sub-goal 2 of 2"), "{}", stdout(&o));
@@ -692,7 +721,15 @@ fn without_correction_the_first_mistake_is_final() {
     let task = "Build the tower a-e-b-d-c. The red block must never be put on b, and whenever you hold e, b has to be clear.";
     let run = |extra: &[&str]| {
         let mut args = vec![
-            "run", d, p, "--scene", s, "--task", task, "--replay", "tests/llm/bw-glob",
+            "run",
+            d,
+            p,
+            "--scene",
+            s,
+            "--task",
+            task,
+            "--replay",
+            "tests/llm/bw-glob",
         ];
         args.extend(extra);
         castl(&args)
@@ -725,7 +762,11 @@ fn every_domain_and_class_replays_end_to_end_and_meets_its_ground_truth() {
     dirs.sort();
     let out = tempdir("llm-cases");
     for dir in &dirs {
-        let name = dir.file_name().expect("name").to_string_lossy().into_owned();
+        let name = dir
+            .file_name()
+            .expect("name")
+            .to_string_lossy()
+            .into_owned();
         let c: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(dir.join("case.json")).expect("case"))
                 .expect("case json");
@@ -842,4 +883,83 @@ fn a_plan_for_a_wrong_spec_the_reader_missed_fails_the_ground_truth() {
     ]);
     assert_eq!(j.status.code(), Some(1), "{}", stdout(&j));
     assert!(stdout(&j).contains("room1-first"), "{}", stdout(&j));
+}
+
+/// The semantic check's reading: `castl check --words`, one deterministic sentence per
+/// constraint, each operator in its fixed phrase.
+#[test]
+fn castls_words_give_one_plain_sentence_per_constraint() {
+    let o = castl(&[
+        "check",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+        "--spec",
+        "domains/blocksworld/specs/p04-impl-glob-attr.spec",
+        "--scene",
+        "domains/blocksworld/scene-p04.json",
+        "--words",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+    assert_eq!(
+        v["words"]["goal"],
+        "At the end, block a is on block e and block e is on block b and block b is on block d and block d is on block c."
+    );
+    let cs: Vec<&str> = v["words"]["constraints"]
+        .as_array()
+        .expect("constraints")
+        .iter()
+        .filter_map(|c| c.as_str())
+        .collect();
+    assert_eq!(
+        cs,
+        [
+            "[small-on-big] In no state of the plan, for some block ?x and some block ?y such that the size of ?x is greater than the size of ?y and ?x is not block c, ?x is on ?y.",
+            "For every block ?f such that ?f is fragile: in no state of the plan, ?f is ontable.",
+            "[blue-after-red] For every block ?b such that the color of ?b is blue, the robot may not pick up ?b until for some block ?r such that the color of ?r is red, the robot is holding ?r (once that has held, the action is allowed from then on).",
+            "\"the robot is holding block c\" becomes true at most once (once it stops holding, it never holds again).",
+        ]
+    );
+    // The other operators, from the kitchen and HouseChip specs.
+    let words = |d: &str, p: &str, spec: &str, s: &str| {
+        let o = castl(&["check", d, p, "--spec", spec, "--scene", s, "--words"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        stdout(&o)
+    };
+    let k = words(
+        "domains/kitchen/domain.pddl",
+        "domains/kitchen/p01.pddl",
+        "domains/kitchen/specs/p01-impl-glob.spec",
+        "domains/kitchen/scene-p01.json",
+    );
+    assert!(
+        k.contains("the robot may not move tray ?t place kitchen ?p unless, in that state, for some sandwich ?s, ?s is ontray ?t."),
+        "{k}"
+    );
+    assert!(
+        k.contains("Whenever child2 is served, it must be that earlier (in a strictly earlier state) child1 is served."),
+        "{k}"
+    );
+    let h = words(
+        "domains/housechip/domain.pddl",
+        "domains/housechip/house1.pddl",
+        "domains/housechip/specs/house1-impl-glob.spec",
+        "domains/housechip/house1.json",
+    );
+    assert!(
+        h.contains("[keep-k02] In no state of the plan, the robot is holding key k02."),
+        "{h}"
+    );
+    // Deterministic: the same bytes twice.
+    assert_eq!(
+        h,
+        words(
+            "domains/housechip/domain.pddl",
+            "domains/housechip/house1.pddl",
+            "domains/housechip/specs/house1-impl-glob.spec",
+            "domains/housechip/house1.json",
+        )
+    );
 }

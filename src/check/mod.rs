@@ -8,8 +8,8 @@
 //! [`report`] counts the groundings each constraint expands to.
 
 mod eval;
-pub mod schema;
 mod resolve;
+pub mod schema;
 
 pub use eval::{Binding, Tri, count_bindings, eval_init, eval_static, ground_actions};
 pub use resolve::check_spec;

@@ -70,7 +70,7 @@ pub fn spec_schema(task: &Task, scene: &Scene) -> Value {
             .attrs
             .values()
             .filter_map(|m| m.get(name))
-            .all(|v| f(v))
+            .all(f)
     };
     let any = json!({"$ref": "#/$defs/arg-object"});
     let _ = arg(&TypeSpec::object(), &mut defs);
@@ -144,10 +144,7 @@ pub fn spec_schema(task: &Task, scene: &Scene) -> Value {
     let steps = json!({"type": "integer", "minimum": 0});
     let mut formulas = vec![
         json!({"type": "boolean"}),
-        one(
-            "atom",
-            json!({"anyOf": atoms}),
-        ),
+        one("atom", json!({"anyOf": atoms})),
         one("not", f.clone()),
         one("and", fs.clone()),
         one("or", fs.clone()),
@@ -187,7 +184,10 @@ pub fn spec_schema(task: &Task, scene: &Scene) -> Value {
         ("at-end", f.clone()),
         ("within", pair(steps.clone(), f.clone())),
         ("always-within", triple(steps.clone(), f.clone(), f.clone())),
-        ("hold-during", triple(steps.clone(), steps.clone(), f.clone())),
+        (
+            "hold-during",
+            triple(steps.clone(), steps.clone(), f.clone()),
+        ),
         ("hold-after", pair(steps, f.clone())),
     ];
     let constraint: Vec<Value> = classes

@@ -1,8 +1,8 @@
 //! `castl check`: parse and check, then print what castl understood.
 
 use super::{EXIT_BAD_INPUT, EXIT_OK, Format, Session};
-use crate::pipeline::summary::{summary_json, summary_text, verdict_line};
 use crate::ir::words::{goal_sentence, spec_sentences};
+use crate::pipeline::summary::{summary_json, summary_text, verdict_line};
 use crate::pipeline::{self, TaskInputs};
 use serde_json::json;
 use std::path::Path;

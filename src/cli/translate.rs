@@ -317,11 +317,7 @@ pub fn run(a: &TranslateArgs) -> u8 {
 
 /// Writes the spec (`-o`) and the problem with its new goal (`--problem-out`), both or
 /// neither; `false` (diagnostics printed) when that fails.
-pub(super) fn write_translation(
-    a: &TranslateArgs,
-    t: &Translation,
-    s: &mut Session,
-) -> bool {
+pub(super) fn write_translation(a: &TranslateArgs, t: &Translation, s: &mut Session) -> bool {
     let mut files: Vec<(PathBuf, &str)> = Vec::new();
     if let Some(o) = &a.output {
         files.push((o.clone(), &t.spec));

@@ -102,9 +102,9 @@ pub fn execute(
                 motion_seconds: 0.0,
             }
         }
-        Outcome::NoPlan { bound, .. } => none(format!(
-            "no plan of up to {bound} steps satisfies the task"
-        )),
+        Outcome::NoPlan { bound, .. } => {
+            none(format!("no plan of up to {bound} steps satisfies the task"))
+        }
         Outcome::Timeout { .. } => none("no plan found: the time limit ran out".into()),
     })
 }
@@ -187,7 +187,10 @@ pub fn execute_subtasks(
                 },
             );
             let Some(mut task) = checked.task() else {
-                return Err(RunError::Bug(format!("sub-problem {} does not load", i + 1)));
+                return Err(RunError::Bug(format!(
+                    "sub-problem {} does not load",
+                    i + 1
+                )));
             };
             task.problem.init = init;
             text = print_problem(&task.domain, &task.problem);

@@ -275,11 +275,9 @@ impl Words<'_> {
                 f(a),
                 f(b)
             ),
-            Body::SometimeAfter(a, b) => format!(
-                "whenever {}, then or at some later point {}",
-                f(a),
-                f(b)
-            ),
+            Body::SometimeAfter(a, b) => {
+                format!("whenever {}, then or at some later point {}", f(a), f(b))
+            }
             Body::Within(n, x) => format!("within the first {n} steps, {}", f(x)),
             Body::AlwaysWithin(n, a, b) => {
                 format!("whenever {}, within {n} steps {}", f(a), f(b))

@@ -6,8 +6,8 @@
 //! text, parsed by castl's own front end and size-limited.
 
 use super::client::{Client, LlmError, Message, Recorder, Usage};
-use crate::diag::{Diagnostics, codes, render_text};
 use crate::check::schema;
+use crate::diag::{Diagnostics, codes, render_text};
 use crate::ir::{Task, words};
 use crate::pipeline::{self, Input, Sources, TaskInputs};
 use serde_json::Value;
@@ -379,7 +379,14 @@ impl Talk<'_, '_> {
                     ("what", name),
                     ("diagnostics", &why),
                     ("previous", &previous),
-                    ("fence", if fence == WHOLE { "pddl and castl" } else { fence }),
+                    (
+                        "fence",
+                        if fence == WHOLE {
+                            "pddl and castl"
+                        } else {
+                            fence
+                        },
+                    ),
                 ],
             )));
         }

@@ -192,7 +192,10 @@ pub enum Verdict {
     },
     Timeout,
     /// A given plan (`Options::plan`) whose step has no motion.
-    MotionFailed { step: usize, why: String },
+    MotionFailed {
+        step: usize,
+        why: String,
+    },
 }
 
 /// The loop's account.
