@@ -147,6 +147,35 @@ fn castl_diagnostics_correct_the_model() {
 }
 
 #[test]
+fn a_flipped_negation_that_forbids_nothing_is_sent_back_with_castls_warning() {
+    let flipped = "```castl\nroom1-first: forbid visit(room3) until not visited(room1)\nno-kitchen: never at(room2)\n```";
+    let server = Server::start(vec![
+        Scripted::chat(RESOLVED),
+        Scripted::chat(CLASSES),
+        Scripted::chat(GOAL),
+        Scripted::chat(flipped),
+        Scripted::chat(SPEC),
+    ])
+    .expect("server");
+    let client = Client::new(config(&server.url)).expect("client");
+    let (d, p, s) = inputs();
+    let t = translate::translate(&client, &request(&d, &p, &s), None).expect("corrected");
+    assert_eq!(t.stages[3].calls, 2);
+    assert!(t.spec.contains("until visited(room1)"));
+    let fix: serde_json::Value = serde_json::from_str(&server.requests()[4].body).expect("json");
+    let last = fix["messages"]
+        .as_array()
+        .and_then(|m| m.last())
+        .and_then(|m| m["content"].as_str())
+        .unwrap_or_default()
+        .to_string();
+    assert!(
+        last.contains("W0202") && last.contains("already holds in the initial state"),
+        "{last}"
+    );
+}
+
+#[test]
 fn prose_and_exhausted_attempts_are_a_stage_failure_with_the_raw_text() {
     let prose =
         "Sure! The robot should go to the bedrooms, but I'd avoid the kitchen, ```maybe``` ok?";
@@ -213,6 +242,37 @@ fn faults_are_retried_within_bounds() {
             attempts: 3,
             ..
         }) => {}
+        other => panic!("{other:?}"),
+    }
+    // A server slower than the client's timeout: the request times out and is retried.
+    let server =
+        Server::start(vec![Scripted::Stall(Duration::from_millis(1200)), ok()]).expect("server");
+    let mut c = config(&server.url);
+    // The retry is answered once the stall ends, well within its own second.
+    c.timeout = Duration::from_millis(1000);
+    c.retries = 1;
+    let client = Client::new(c).expect("client");
+    let r = client
+        .chat(&[Message::user("hi")], None, None)
+        .expect("after a timeout");
+    assert_eq!(r.usage.attempts, 2);
+    // Only stalls: a clear error, after the bounded retries.
+    let server = Server::start(vec![
+        Scripted::Stall(Duration::from_millis(600)),
+        Scripted::Stall(Duration::from_millis(600)),
+    ])
+    .expect("server");
+    let mut c = config(&server.url);
+    c.timeout = Duration::from_millis(200);
+    c.retries = 1;
+    let client = Client::new(c).expect("client");
+    match client.chat(&[Message::user("hi")], None, None) {
+        Err(LlmError::Unreachable { why, .. }) => {
+            assert!(
+                why.contains("timed out") || why.contains("timeout"),
+                "{why}"
+            )
+        }
         other => panic!("{other:?}"),
     }
     // A 401 is not retried.

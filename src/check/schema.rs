@@ -66,11 +66,7 @@ pub fn spec_schema(task: &Task, scene: &Scene) -> Value {
         }
     }
     let kind_of = |name: &str, f: fn(&AttrValue) -> bool| {
-        scene
-            .attrs
-            .values()
-            .filter_map(|m| m.get(name))
-            .all(f)
+        scene.attrs.values().filter_map(|m| m.get(name)).all(f)
     };
     let any = json!({"$ref": "#/$defs/arg-object"});
     let _ = arg(&TypeSpec::object(), &mut defs);

@@ -205,7 +205,7 @@ impl Client {
                 Err(e) => {
                     last = Some(LlmError::Unreachable {
                         url: url.clone(),
-                        why: short(&e.to_string()),
+                        why: why(&e, self.config.timeout),
                     });
                     continue;
                 }
@@ -223,7 +223,7 @@ impl Client {
                 Err(e) => {
                     last = Some(LlmError::Unreachable {
                         url: url.clone(),
-                        why: short(&e.to_string()),
+                        why: why(&e, self.config.timeout),
                     });
                     continue;
                 }
@@ -280,6 +280,25 @@ impl Client {
             why: "no attempt made".into(),
         }))
     }
+}
+
+/// What went wrong with a request, in one line: a timeout says so, other errors give their
+/// causes (reqwest's own text is only "error sending request").
+fn why(e: &reqwest::Error, timeout: Duration) -> String {
+    if e.is_timeout() {
+        return format!(
+            "no answer within {:.1} s (timed out)",
+            timeout.as_secs_f64()
+        );
+    }
+    let mut s = e.to_string();
+    let mut src = std::error::Error::source(e);
+    while let Some(c) = src {
+        s.push_str(": ");
+        s.push_str(&c.to_string());
+        src = c.source();
+    }
+    short(&s)
 }
 
 /// An error text cut to one readable line.

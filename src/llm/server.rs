@@ -1,6 +1,7 @@
 //! A loopback HTTP server that speaks the chat-completions API from a script: recorded
 //! responses (`castl translate --replay DIR`) or chosen faults (tests: 429 with `Retry-After`,
-//! 500, a dropped connection, a truncated body, prose). It binds 127.0.0.1 only.
+//! 500, a dropped connection, a truncated body, a stalled server, prose). It binds 127.0.0.1
+//! only.
 
 use serde_json::{Value, json};
 use std::io::{BufRead, BufReader, Read, Write};
@@ -21,6 +22,8 @@ pub enum Scripted {
     Drop,
     /// A 200 whose body is cut short.
     Truncated(String),
+    /// Say nothing for this long, then close (a server slower than the client's timeout).
+    Stall(std::time::Duration),
 }
 
 impl Scripted {
@@ -132,6 +135,10 @@ impl Server {
                 });
                 let (status, body, headers, cut) = match answer {
                     Scripted::Drop => continue,
+                    Scripted::Stall(d) => {
+                        std::thread::sleep(d);
+                        continue;
+                    }
                     Scripted::Reply {
                         status,
                         body,
