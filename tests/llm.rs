@@ -1023,3 +1023,35 @@ fn castls_words_give_one_plain_sentence_per_constraint() {
         )
     );
 }
+
+#[test]
+fn a_task_without_a_scene_translates_and_structured_output_needs_the_json_form() {
+    let task = "Build the tower a on e on b on d on c, and make sure nothing ends up on a.";
+    let (d, p) = (
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+    );
+    let o = castl(&[
+        "translate",
+        d,
+        p,
+        "--task",
+        task,
+        "--replay",
+        "tests/llm/bw-no",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("(clear a)"), "{}", stdout(&o));
+    let o = castl(&[
+        "translate",
+        d,
+        p,
+        "--task",
+        task,
+        "--replay",
+        "tests/llm/bw-no",
+        "--structured",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("add --form json"), "{}", stderr(&o));
+}

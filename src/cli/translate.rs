@@ -40,7 +40,7 @@ pub struct TranslateArgs {
     pub form: FormArg,
     /// With `--form json`, ask for structured output constrained by the task's JSON Schema
     /// (`castl schema`); a server that refuses it is asked again without.
-    #[arg(long, requires = "form")]
+    #[arg(long)]
     pub structured: bool,
     /// The paper's "one-step" ablation: goal and constraints in one query.
     #[arg(long, conflicts_with = "subtask")]
@@ -120,6 +120,12 @@ fn examples(dir: &Path) -> String {
 
 /// Translates (recording or replaying as asked); on failure, the exit code, the message printed.
 pub(super) fn translated(a: &TranslateArgs) -> Result<Translation, u8> {
+    if a.structured && a.form != FormArg::Json {
+        errln!(
+            "error: --structured constrains the JSON form\n  = help: add --form json (the DSL has no JSON Schema)"
+        );
+        return Err(EXIT_BAD_INPUT);
+    }
     let mut config = Config::from_env();
     if let Some(u) = &a.base_url {
         config.base_url = u.clone();

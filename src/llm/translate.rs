@@ -480,7 +480,7 @@ pub fn translate(
         scene: req
             .scene
             .map(|s| text_of(&mut src, s))
-            .unwrap_or_else(|| "{}".into()),
+            .unwrap_or_else(|| "{\"objects\": {}}".into()),
     };
     let checked = pipeline::check(&mut src, &ctx.inputs(&ctx.problem, None));
     let Some(task) = checked.task().filter(|_| !src.diags.has_errors()) else {
