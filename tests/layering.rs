@@ -44,7 +44,9 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("llm", &["pipeline", "check", "ir", "diag"]),
     (
         "evaluate",
-        &["pipeline", "solve", "tamp", "back", "ir", "diag"],
+        &[
+            "pipeline", "solve", "tamp", "back", "generate", "llm", "ir", "diag",
+        ],
     ),
     (
         "cli",

@@ -127,6 +127,19 @@ task can do without, so a shortest plan may fail in motion and a detour exists."
 }
 
 #[derive(Debug, Subcommand)]
+pub enum TableCommand {
+    /// Join the JSON Lines of several shards (`bench table --shard I/N --out DIR`) and print the table.
+    Merge {
+        /// The shards' result folders (each holding results.jsonl).
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Write the joined results.jsonl and table.md here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+#[derive(Debug, Subcommand)]
 pub enum BenchCommand {
     /// Ground growing blocksworld tasks; ground and solve IPC and ICAPS-2021 constraint tasks.
     #[command(
@@ -187,6 +200,19 @@ cargo run --release -- bench compile --python /tmp/up/bin/python"
         /// A Python interpreter with `pip install up-fast-downward`, to time FD's parser.
         #[arg(long)]
         python: Option<String>,
+    },
+    /// The paper's evaluation: task suites with ground truth (domains/*/tasks), solved per trial; Table I.
+    #[command(
+        after_help = "Examples:\n  cargo run --release -- bench table --mode oracle --out results/\n  \
+castl bench table --domains kt --classes 1 --trials 1\n  \
+castl bench table --shard 1/4 --out shard1/   (then: castl bench table merge shard1 shard2 shard3 shard4)"
+    )]
+    #[command(args_conflicts_with_subcommands = true)]
+    Table {
+        #[command(subcommand)]
+        merge: Option<TableCommand>,
+        #[command(flatten)]
+        args: bench::table::TableArgs,
     },
     /// Motion planning: castl's RRT-Connect and collision checks against OMPL's RRTConnect
     /// with pybullet's, on the same generated scenes and queries; castl's TAMP loop per case.
@@ -880,6 +906,11 @@ pub fn run(cli: Cli) -> u8 {
             runs,
             python,
         }) => bench::run_ground(&corpus_dir(corpus), runs, python.as_deref()),
+        Command::Bench(BenchCommand::Table { merge: None, args }) => bench::table::run(&args),
+        Command::Bench(BenchCommand::Table {
+            merge: Some(TableCommand::Merge { dirs, out }),
+            ..
+        }) => bench::table::merge(&dirs, out.as_deref()),
         Command::Bench(BenchCommand::Motion {
             seeds,
             runs,

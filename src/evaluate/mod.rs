@@ -2,11 +2,14 @@
 //! has it), validate, and, for the evaluation, validate the plan against a ground truth that
 //! is not the one it was solved for. `castl run` and `castl bench table` both start here.
 
+pub mod table;
+
 use crate::back::pddl::print_problem;
 use crate::diag::{Diagnostics, FileId, Span};
 use crate::ir::GroundAtom;
+use crate::ir::spec::Body;
 use crate::pipeline::{self, Input, Prepared, Sources, TaskInputs};
-use crate::solve::{self, Outcome};
+use crate::solve::{self, Outcome, Semantics};
 use crate::tamp::{self, Verdict};
 use std::collections::HashSet;
 use std::time::Instant;
@@ -65,14 +68,40 @@ pub fn execute(
         };
         return tamp_run(p, &opts);
     }
-    let opts = solve::Options {
-        deadline: solve::Options::deadline_in(Some(timeout)),
-        ..solve::Options::default()
+    // A portfolio: ∀-step parallel plans first (fast on long plans, not step-optimal), with
+    // half the time, then step-optimal sequential search with what is left. Constraints that
+    // count steps need sequential plans, so they go straight to the second.
+    let counts_steps = p.spec.constraints.iter().any(|c| {
+        matches!(
+            c.body,
+            Body::Within(..) | Body::AlwaysWithin(..) | Body::HoldDuring(..) | Body::HoldAfter(..)
+        )
+    });
+    let run = |semantics: Semantics, secs: f64| {
+        let opts = solve::Options {
+            semantics,
+            deadline: solve::Options::deadline_in(Some(secs)),
+            ..solve::Options::default()
+        };
+        let outlet = solve::outlet(solve::Backend::Sat, opts.deadline)
+            .map_err(|_| RunError::Bug("the SAT back end is missing".into()))?;
+        Ok::<_, RunError>(solve::solve(&p.grounded, outlet, &opts, &mut |_| {}))
     };
-    let Ok(outlet) = solve::outlet(solve::Backend::Sat, opts.deadline) else {
-        return Err(RunError::Bug("the SAT back end is missing".into()));
+    let mut outcome = None;
+    if !counts_steps {
+        let o = run(Semantics::ForallStep, timeout / 2.0)?;
+        // No parallel plan within the bound means no sequential one either.
+        if !matches!(o, Outcome::Timeout { .. }) {
+            outcome = Some(o);
+        }
+    }
+    let outcome = match outcome {
+        Some(o) => o,
+        None => run(
+            Semantics::Sequential,
+            (timeout - t0.elapsed().as_secs_f64()).max(0.0),
+        )?,
     };
-    let outcome = solve::solve(&p.grounded, outlet, &opts, &mut |_| {});
     let task_seconds = t0.elapsed().as_secs_f64();
     let none = |why: String| Run {
         solved: false,

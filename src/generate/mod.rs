@@ -70,6 +70,8 @@ struct Placed {
     yaw: f64,
     table: usize,
     on: Option<usize>,
+    /// The block it was placed close to (a neighbour that blocks some grasps).
+    near: Option<usize>,
 }
 
 /// A generated task: the domain, the problem and the scene, as text.
@@ -104,6 +106,17 @@ fn num(x: f64) -> String {
 }
 
 pub fn blocksworld(p: &Params) -> Result<Generated, GenError> {
+    generate_blocks(p, None)
+}
+
+/// Trial `trial` of an environment, as the CaStL paper varies BlocksWorld trials: the same
+/// problem (objects, colours, towers, which block stands close to which, the goal) with the
+/// blocks placed anew on their tables. Trial 0 is [`blocksworld`]'s layout.
+pub fn blocksworld_trial(p: &Params, trial: u64) -> Result<Generated, GenError> {
+    generate_blocks(p, (trial > 0).then_some(trial))
+}
+
+fn generate_blocks(p: &Params, trial: Option<u64>) -> Result<Generated, GenError> {
     if !(1..=4).contains(&p.tables) {
         return Err(GenError::Tables(p.tables));
     }
@@ -145,6 +158,7 @@ pub fn blocksworld(p: &Params) -> Result<Generated, GenError> {
             blocks.push(Placed {
                 z: b.z + BLOCK,
                 on: Some(j),
+                near: None,
                 ..b
             });
             continue;
@@ -155,7 +169,8 @@ pub fn blocksworld(p: &Params) -> Result<Generated, GenError> {
                 .filter(|&j| blocks[j].on.is_none())
                 .collect();
             let cand = if roll < 0.625 && !grounded.is_empty() && attempt < 200 {
-                let b = blocks[grounded[r.below(grounded.len())]];
+                let k = grounded[r.below(grounded.len())];
+                let b = blocks[k];
                 let side = r.below(4) as f64 * PI / 2.0 + b.yaw;
                 let d = BLOCK + r.range(0.004, 0.012);
                 Placed {
@@ -165,6 +180,7 @@ pub fn blocksworld(p: &Params) -> Result<Generated, GenError> {
                     yaw: b.yaw,
                     table: b.table,
                     on: None,
+                    near: Some(k),
                 }
             } else {
                 let t = r.below(p.tables);
@@ -178,6 +194,7 @@ pub fn blocksworld(p: &Params) -> Result<Generated, GenError> {
                     yaw: ta,
                     table: t,
                     on: None,
+                    near: None,
                 }
             };
             // On its table, well inside the edge, and apart from the others.
@@ -203,6 +220,9 @@ pub fn blocksworld(p: &Params) -> Result<Generated, GenError> {
             }
         }
         blocks.push(placed.ok_or(GenError::Crowded(i))?);
+    }
+    if let Some(t) = trial {
+        blocks = relayout(&blocks, &tables, Rng::derive(p.seed, &[0x1a7, t]))?;
     }
     // The goal: a block to another table, and sometimes one block on another.
     let mut goal = Vec::new();
@@ -281,6 +301,78 @@ pub fn blocksworld(p: &Params) -> Result<Generated, GenError> {
         problem: pr,
         scene: sc,
     })
+}
+
+/// New positions for the same arrangement: each tower over its new base, each close
+/// neighbour again close to its block (on a side and at a gap drawn anew), each free block at a
+/// new free spot of its own table.
+fn relayout(
+    old: &[Placed],
+    tables: &[(f64, f64, f64)],
+    mut r: Rng,
+) -> Result<Vec<Placed>, GenError> {
+    let top = TABLE[2];
+    let mut new: Vec<Placed> = Vec::with_capacity(old.len());
+    for (i, b) in old.iter().enumerate() {
+        if let Some(j) = b.on {
+            let base = new[j];
+            new.push(
+                Placed {
+                    z: base.z + BLOCK,
+                    ..*b
+                }
+                .at(base.x, base.y, base.yaw),
+            );
+            continue;
+        }
+        let (tx, ty, ta) = tables[b.table];
+        let mut placed = None;
+        for _ in 0..2000 {
+            let cand = match b.near {
+                Some(k) => {
+                    let n = new[k];
+                    let side = r.below(4) as f64 * PI / 2.0 + n.yaw;
+                    let d = BLOCK + r.range(0.004, 0.012);
+                    b.at(n.x + d * side.cos(), n.y + d * side.sin(), n.yaw)
+                }
+                None => {
+                    let m = TABLE[0] / 2.0 - BLOCK;
+                    let (u, v) = (r.range(-m, m), r.range(-m, m));
+                    b.at(
+                        tx + u * ta.cos() - v * ta.sin(),
+                        ty + u * ta.sin() + v * ta.cos(),
+                        ta,
+                    )
+                }
+            };
+            let (dx, dy) = (cand.x - tx, cand.y - ty);
+            let (u, v) = (
+                ta.cos() * dx + ta.sin() * dy,
+                -ta.sin() * dx + ta.cos() * dy,
+            );
+            let inside = u.abs() <= TABLE[0] / 2.0 - BLOCK && v.abs() <= TABLE[1] / 2.0 - BLOCK;
+            let min_gap = if b.near.is_some() { 0.003 } else { 0.03 };
+            let apart = new
+                .iter()
+                .filter(|c| c.on.is_none())
+                .all(|c| gap(&cand, c) >= min_gap);
+            if inside && apart {
+                placed = Some(Placed {
+                    z: top + BLOCK / 2.0,
+                    ..cand
+                });
+                break;
+            }
+        }
+        new.push(placed.ok_or(GenError::Crowded(i))?);
+    }
+    Ok(new)
+}
+
+impl Placed {
+    fn at(self, x: f64, y: f64, yaw: f64) -> Placed {
+        Placed { x, y, yaw, ..self }
+    }
 }
 
 /// A HouseChip environment's size.

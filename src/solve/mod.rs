@@ -11,7 +11,8 @@
 
 use crate::back;
 use crate::diag::{Diagnostic, codes};
-use crate::encode::{Answer, Core, Encoder, Outlet, Semantics, Size};
+pub use crate::encode::Semantics;
+use crate::encode::{Answer, Core, Encoder, Outlet, Size};
 use crate::ground::Grounded;
 use crate::ir::ObjId;
 use crate::ir::spec::Spec;

@@ -8,6 +8,7 @@ mod frontend;
 mod ground;
 mod motion;
 mod solve;
+pub mod table;
 mod validate;
 
 pub use compile::run_compile;

@@ -1,0 +1,295 @@
+//! `castl bench table`: the paper's Table I from the task suites, in oracle mode (the ground
+//! truth solved and validated, with motion where the domain has it), trials in parallel,
+//! resumable JSON Lines under `--out`, shards for a cluster and `merge` to join them.
+
+use crate::evaluate::table::{self, Case, Record};
+use crate::pipeline::display_path;
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct TableArgs {
+    /// Domains: bw (BlocksWorld with tables), hc (HouseChip), kt (Kitchen).
+    #[arg(long, value_delimiter = ',', default_values_t = ["hc".to_string(), "kt".to_string(), "bw".to_string()])]
+    pub domains: Vec<String>,
+    /// Classes: 1 (simple), 2 (complex), 3 (BW 2's environment with many more constraints).
+    #[arg(long, value_delimiter = ',', default_values_t = [1u8, 2, 3])]
+    pub classes: Vec<u8>,
+    /// Trials per case.
+    #[arg(long, default_value_t = 11)]
+    pub trials: u64,
+    /// Oracle: the ground truth's goal and spec, solved and validated (the pipeline's upper
+    /// bound; needs no LLM).
+    #[arg(long, value_enum, default_value_t = Mode::Oracle)]
+    pub mode: Mode,
+    /// Seconds per trial (the paper gives its solver 60).
+    #[arg(long, default_value_t = 60.0)]
+    pub timeout: f64,
+    /// Trials run at once (default: the machine's cores).
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Only every N-th case from the I-th (`--shard 2/4`), for a job array.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// The motion seed (each trial derives its own from it).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Write results.jsonl (one record per trial; finished trials are skipped when run
+    /// again) and table.md here.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// The suites' root (default: domains/ beside the current folder).
+    #[arg(long, default_value = "domains")]
+    pub root: PathBuf,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Mode {
+    Oracle,
+}
+
+const FOLDERS: &[(&str, &str)] = &[
+    ("hc", "housechip"),
+    ("kt", "kitchen"),
+    ("bw", "blocksworld-tables"),
+];
+
+fn shard(s: &str) -> Option<(usize, usize)> {
+    let (i, n) = s.split_once('/')?;
+    let (i, n) = (i.trim().parse().ok()?, n.trim().parse().ok()?);
+    (n >= 1 && (1..=n).contains(&i)).then_some((i, n))
+}
+
+pub fn run(a: &TableArgs) -> u8 {
+    for d in &a.domains {
+        if !FOLDERS.iter().any(|(k, _)| k == d) {
+            errln!("error: unknown domain `{d}`\n  = help: the domains are hc, kt and bw");
+            return super::super::EXIT_BAD_INPUT;
+        }
+    }
+    let part = match a.shard.as_deref().map(shard) {
+        None => None,
+        Some(Some(p)) => Some(p),
+        Some(None) => {
+            errln!(
+                "error: `--shard {}` is not I/N with 1 <= I <= N",
+                a.shard.as_deref().unwrap_or("")
+            );
+            return super::super::EXIT_BAD_INPUT;
+        }
+    };
+    // The suites, in Table I's row order.
+    let mut suites = Vec::new();
+    for (key, folder) in FOLDERS
+        .iter()
+        .filter(|(k, _)| a.domains.iter().any(|d| d == k))
+    {
+        for class in &a.classes {
+            let f = a
+                .root
+                .join(folder)
+                .join("tasks")
+                .join(format!("class{class}.json"));
+            if !f.exists() {
+                continue;
+            }
+            match table::load_suite(&f) {
+                Ok(s) if &s.domain == key => suites.push(s),
+                Ok(s) => {
+                    errln!(
+                        "error: {} says domain `{}`, but it lies under {folder}",
+                        display_path(&f),
+                        s.domain
+                    );
+                    return super::super::EXIT_BAD_INPUT;
+                }
+                Err(e) => {
+                    errln!("error: {e}");
+                    return super::super::EXIT_BAD_INPUT;
+                }
+            }
+        }
+    }
+    if suites.is_empty() {
+        errln!(
+            "error: no task suites for these domains and classes under {}\n  = help: run from the repository root, or give --root",
+            display_path(&a.root)
+        );
+        return super::super::EXIT_BAD_INPUT;
+    }
+    let mut cases: Vec<Case> = Vec::new();
+    for s in &suites {
+        match table::cases(s, a.trials) {
+            Ok(c) => cases.extend(c),
+            Err(e) => {
+                errln!("error: {e}");
+                return super::super::EXIT_BAD_INPUT;
+            }
+        }
+    }
+    if let Some((i, n)) = part {
+        cases = cases
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| k % n == i - 1)
+            .map(|(_, c)| c)
+            .collect();
+    }
+    // Resume: the records already written.
+    let mut done: Vec<Record> = Vec::new();
+    let results = a.out.as_ref().map(|d| d.join("results.jsonl"));
+    if let Some(f) = &results {
+        if let Some(d) = f.parent() {
+            if let Err(e) = std::fs::create_dir_all(d) {
+                errln!("error[E0901]: cannot create {}: {e}", display_path(d));
+                return super::super::EXIT_BAD_INPUT;
+            }
+        }
+        if let Ok(t) = std::fs::read_to_string(f) {
+            match table::read_records(&t, &display_path(f)) {
+                Ok(r) => done = r,
+                Err(e) => {
+                    errln!("error: {e}\n  = help: remove the line, or the file to start again");
+                    return super::super::EXIT_BAD_INPUT;
+                }
+            }
+        }
+    }
+    let finished: BTreeSet<String> = done.iter().map(|r| r.case.clone()).collect();
+    let todo: Vec<&Case> = cases.iter().filter(|c| !finished.contains(&c.id)).collect();
+    if !finished.is_empty() {
+        errln!(
+            "{} trials already in {}; running the other {}",
+            cases.len() - todo.len(),
+            results
+                .as_ref()
+                .map(|f| display_path(f))
+                .unwrap_or_default(),
+            todo.len()
+        );
+    }
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let next = Mutex::new(0usize);
+    let out = Mutex::new(Vec::<Record>::new());
+    let file = Mutex::new(results.as_ref().and_then(|f| {
+        std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(f)
+            .ok()
+    }));
+    let total = todo.len();
+    std::thread::scope(|sc| {
+        for _ in 0..jobs.min(total.max(1)) {
+            sc.spawn(|| {
+                loop {
+                    let k = {
+                        let Ok(mut n) = next.lock() else { return };
+                        let k = *n;
+                        *n += 1;
+                        k
+                    };
+                    let Some(c) = todo.get(k) else { return };
+                    let r = match a.mode {
+                        Mode::Oracle => table::oracle(c, a.seed, a.timeout),
+                    };
+                    if let Ok(mut f) = file.lock() {
+                        if let Some(f) = f.as_mut() {
+                            use std::io::Write;
+                            let _ = writeln!(f, "{}", table::record_line(&r));
+                        }
+                    }
+                    if let Ok(mut o) = out.lock() {
+                        o.push(r);
+                        errln!("[{}/{}] {}", o.len(), total, todo[k].id);
+                    }
+                }
+            });
+        }
+    });
+    let mut records = done;
+    records.extend(out.into_inner().unwrap_or_default());
+    records.retain(|r| cases.iter().any(|c| c.id == r.case));
+    let order: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
+    records.sort_by_key(|r| order.iter().position(|c| *c == r.case));
+    let names: Vec<String> = suites.iter().map(|s| s.suite.clone()).collect();
+    print(&records, &names, a.out.as_deref())
+}
+
+fn print(records: &[Record], suites: &[String], out: Option<&Path>) -> u8 {
+    let mut text = format!(
+        "## Table I (oracle: the ground truth solved{})\n\n",
+        ", with motion where the domain has it"
+    );
+    text.push_str(&table::table_i(records, suites));
+    let f = table::failures(records);
+    if !f.is_empty() {
+        text.push_str("\nFailures:\n");
+        for l in &f {
+            text.push_str(&format!("- {l}\n"));
+        }
+    }
+    out!("{text}");
+    if let Some(d) = out {
+        let mut s = super::super::Session::new();
+        if !super::super::write_files(&[(d.join("table.md"), text.as_str())], &mut s) {
+            s.print_diagnostics();
+            return super::super::EXIT_BAD_INPUT;
+        }
+    }
+    if records.iter().all(|r| r.logic == Some(true)) {
+        super::super::EXIT_OK
+    } else {
+        super::super::EXIT_NEGATIVE
+    }
+}
+
+/// `castl bench table merge`: the shards' records joined (a trial in two shards counts once).
+pub fn merge(dirs: &[PathBuf], out: Option<&Path>) -> u8 {
+    let mut records: Vec<Record> = Vec::new();
+    let mut seen = BTreeSet::new();
+    for d in dirs {
+        let f = d.join("results.jsonl");
+        let t = match std::fs::read_to_string(&f) {
+            Ok(t) => t,
+            Err(e) => {
+                errln!("error[E0901]: {}: {e}", display_path(&f));
+                return super::super::EXIT_BAD_INPUT;
+            }
+        };
+        match table::read_records(&t, &display_path(&f)) {
+            Ok(rs) => records.extend(rs.into_iter().filter(|r| seen.insert(r.case.clone()))),
+            Err(e) => {
+                errln!("error: {e}");
+                return super::super::EXIT_BAD_INPUT;
+            }
+        }
+    }
+    let mut suites: Vec<String> = Vec::new();
+    for r in &records {
+        if !suites.contains(&r.suite) {
+            suites.push(r.suite.clone());
+        }
+    }
+    records.sort_by(|a, b| (a.suite.as_str(), &a.case).cmp(&(b.suite.as_str(), &b.case)));
+    if let Some(d) = out {
+        if let Err(e) = std::fs::create_dir_all(d) {
+            errln!("error[E0901]: cannot create {}: {e}", display_path(d));
+            return super::super::EXIT_BAD_INPUT;
+        }
+        let body: String = records
+            .iter()
+            .map(|r| table::record_line(r) + "\n")
+            .collect();
+        let mut s = super::super::Session::new();
+        if !super::super::write_files(&[(d.join("results.jsonl"), body.as_str())], &mut s) {
+            s.print_diagnostics();
+            return super::super::EXIT_BAD_INPUT;
+        }
+    }
+    print(&records, &suites, out)
+}

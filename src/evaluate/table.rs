@@ -1,0 +1,362 @@
+//! The paper's evaluation: task suites with ground truth (`domains/<d>/tasks/*.json`), their
+//! cases (suite × kind × trial), one record per trial, and Table I printed from the records.
+//!
+//! A suite names its environment (a bundled problem and scene, or a generator with a fixed
+//! seed) and one task per constraint kind: the request in words and its ground truth, a PDDL
+//! goal and a spec. BlocksWorld trials place the blocks anew (the same problem, new
+//! positions), as the paper varies them; the other domains' trials repeat the environment
+//! with a new motion seed.
+
+use super::{Run, execute};
+use crate::diag::Diagnostics;
+use crate::generate::{self, Class, HouseParams, Params};
+use crate::pipeline::{self, Input, Sources, TaskInputs};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// The constraint kinds of Table I, in its column order.
+pub const KINDS: &[(&str, &str)] = &[
+    ("no", "No"),
+    ("impl", "Impl"),
+    ("glob", "Glob"),
+    ("impl-glob", "Impl Glob"),
+    ("impl-glob-attr", "Impl Glob Attr"),
+];
+
+/// A suite file.
+#[derive(Debug, Clone, Deserialize)]
+pub struct Suite {
+    /// `BW 1`, `HC 2`, `KT 1`, ...
+    pub suite: String,
+    /// `bw`, `hc` or `kt`.
+    pub domain: String,
+    pub class: u8,
+    pub env: Env,
+    /// Place the blocks anew in each trial.
+    #[serde(default)]
+    pub vary_layout: bool,
+    pub tasks: Vec<SuiteTask>,
+    #[serde(skip)]
+    pub dir: PathBuf,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub enum Env {
+    Generated {
+        generate: String,
+        class: u8,
+        seed: u64,
+    },
+    Files {
+        problem: PathBuf,
+        scene: PathBuf,
+    },
+}
+
+#[derive(Debug, Clone, Deserialize)]
+pub struct SuiteTask {
+    pub kind: String,
+    /// The request, as a person would say it.
+    pub task: String,
+    /// The ground truth: the goal (a `(:goal ...)` form) and the spec (DSL, maybe empty).
+    pub goal: String,
+    pub spec: String,
+}
+
+/// Reads a suite file; the message says what is wrong and where.
+pub fn load_suite(path: &Path) -> Result<Suite, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut s: Suite = serde_json::from_str(&text).map_err(|e| {
+        format!(
+            "{}:{}:{}: not a task suite: {e}",
+            path.display(),
+            e.line(),
+            e.column()
+        )
+    })?;
+    for t in &s.tasks {
+        if !KINDS.iter().any(|(k, _)| *k == t.kind) {
+            return Err(format!(
+                "{}: unknown kind `{}` (the kinds are {})",
+                path.display(),
+                t.kind,
+                KINDS.iter().map(|k| k.0).collect::<Vec<_>>().join(", ")
+            ));
+        }
+    }
+    s.dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    Ok(s)
+}
+
+/// One trial of one task, with its inputs as text.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// `BW 1/impl/3`.
+    pub id: String,
+    pub suite: String,
+    pub kind: String,
+    pub trial: u64,
+    pub task: String,
+    pub domain: String,
+    /// The problem with the ground-truth goal.
+    pub problem: String,
+    pub scene: String,
+    pub spec: String,
+}
+
+/// The environment of trial `trial`: domain, problem and scene texts.
+fn environment(s: &Suite, trial: u64) -> Result<(String, String, String), String> {
+    match &s.env {
+        Env::Files { problem, scene } => {
+            let read = |p: &Path| {
+                std::fs::read_to_string(s.dir.join(p))
+                    .map_err(|e| format!("{}: {e}", s.dir.join(p).display()))
+            };
+            Ok((
+                read(Path::new("../domain.pddl"))?,
+                read(problem)?,
+                read(scene)?,
+            ))
+        }
+        Env::Generated {
+            generate: g,
+            class,
+            seed,
+        } => {
+            let out = match g.as_str() {
+                "blocksworld" => {
+                    let p = Params::of_class(Class(*class), *seed);
+                    let t = if s.vary_layout { trial } else { 0 };
+                    generate::blocksworld_trial(&p, t)
+                }
+                "housechip" => generate::housechip(&HouseParams::of_class(Class(*class), *seed)),
+                other => {
+                    return Err(format!(
+                        "unknown generator `{other}` (blocksworld or housechip)"
+                    ));
+                }
+            }
+            .map_err(|e| e.to_string())?;
+            Ok((out.domain.to_string(), out.problem, out.scene))
+        }
+    }
+}
+
+/// The suite's cases for trials `0..trials`, kinds in Table I's order.
+pub fn cases(s: &Suite, trials: u64) -> Result<Vec<Case>, String> {
+    let mut out = Vec::new();
+    for (kind, _) in KINDS {
+        for t in s.tasks.iter().filter(|t| t.kind == *kind) {
+            for trial in 0..trials {
+                let (domain, problem, scene) = environment(s, trial)?;
+                let Some(problem) = crate::llm::translate::replace_goal(&problem, &t.goal) else {
+                    return Err(format!("{}: the problem has no goal to replace", s.suite));
+                };
+                out.push(Case {
+                    id: format!("{}/{}/{}", s.suite, t.kind, trial),
+                    suite: s.suite.clone(),
+                    kind: t.kind.clone(),
+                    trial,
+                    task: t.task.clone(),
+                    domain,
+                    problem,
+                    scene,
+                    spec: t.spec.clone(),
+                });
+            }
+        }
+    }
+    Ok(out)
+}
+
+impl Case {
+    pub fn inputs(&self) -> TaskInputs {
+        TaskInputs {
+            domain: Input::text("domain.pddl", self.domain.clone()),
+            problem: Some(Input::text(
+                format!("{} (trial {})", self.suite, self.trial),
+                self.problem.clone(),
+            )),
+            spec: (!self.spec.trim().is_empty()).then(|| {
+                Input::text(
+                    format!("{} {}.spec", self.suite, self.kind),
+                    self.spec.clone(),
+                )
+            }),
+            scene: Some(Input::text("scene.json", self.scene.clone())),
+        }
+    }
+}
+
+/// One trial's result: a JSON Lines record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Record {
+    pub case: String,
+    pub suite: String,
+    pub kind: String,
+    pub trial: u64,
+    pub method: String,
+    /// A task plan that meets the ground truth was found.
+    pub logic: Option<bool>,
+    /// It was grounded in checked motions (null where the domain has no motion).
+    pub motion: Option<bool>,
+    /// Where it failed (`check`, `solve`, `motion`) and why.
+    pub stage: Option<String>,
+    pub reason: Option<String>,
+    pub prompt_tokens: u64,
+    pub completion_tokens: u64,
+    pub llm_seconds: f64,
+    pub solver_seconds: f64,
+    pub motion_seconds: f64,
+    pub attempts: usize,
+}
+
+fn ms(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
+}
+
+/// Oracle mode: the ground truth itself solved (with motion where the domain has it) and
+/// validated: the pipeline's upper bound.
+pub fn oracle(case: &Case, seed: u64, timeout: f64) -> Record {
+    let mut rec = Record {
+        case: case.id.clone(),
+        suite: case.suite.clone(),
+        kind: case.kind.clone(),
+        trial: case.trial,
+        method: "oracle".into(),
+        logic: Some(false),
+        motion: None,
+        stage: None,
+        reason: None,
+        prompt_tokens: 0,
+        completion_tokens: 0,
+        llm_seconds: 0.0,
+        solver_seconds: 0.0,
+        motion_seconds: 0.0,
+        attempts: 0,
+    };
+    let mut src = Sources::new();
+    let Some(p) = pipeline::prepare(&mut src, &case.inputs()) else {
+        rec.stage = Some("check".into());
+        rec.reason = Some(first_error(&src));
+        return rec;
+    };
+    let mut diags = Diagnostics::default();
+    let seed = seed ^ case.trial.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    match execute(&p, seed, timeout, &mut diags) {
+        Ok(r) => fill(&mut rec, &r),
+        Err(e) => {
+            rec.stage = Some("check".into());
+            rec.reason = Some(e.to_string());
+        }
+    }
+    rec
+}
+
+fn first_error(src: &Sources) -> String {
+    src.diags
+        .iter()
+        .find(|d| d.is_error())
+        .map(|d| format!("{}: {}", d.code, d.message))
+        .unwrap_or_else(|| "the inputs do not load".into())
+}
+
+fn fill(rec: &mut Record, r: &Run) {
+    rec.logic = Some(r.logic);
+    rec.motion = r.motion.then_some(r.solved);
+    rec.solver_seconds = ms(r.task_seconds);
+    rec.motion_seconds = ms(r.motion_seconds);
+    if !r.solved {
+        rec.stage = Some(if r.logic { "motion" } else { "solve" }.into());
+        rec.reason = r.failure.clone();
+    }
+}
+
+/// Table I from the records: per suite and kind, the share of trials with a task plan
+/// (Logic) and with checked motions (Motion), and the median solver time.
+pub fn table_i(records: &[Record], suites: &[String]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| case | {} |",
+        KINDS
+            .iter()
+            .map(|(_, k)| format!("{k} Logic | {k} Motion"))
+            .collect::<Vec<_>>()
+            .join(" | ")
+    );
+    let _ = writeln!(s, "|---|{}", "---|".repeat(KINDS.len() * 2));
+    for suite in suites {
+        let mut row = format!("| {suite} |");
+        for (kind, _) in KINDS {
+            let rs: Vec<&Record> = records
+                .iter()
+                .filter(|r| &r.suite == suite && r.kind == *kind)
+                .collect();
+            let pct = |f: &dyn Fn(&Record) -> Option<bool>| -> String {
+                let vals: Vec<bool> = rs.iter().filter_map(|r| f(r)).collect();
+                if vals.is_empty() {
+                    "–".into()
+                } else {
+                    format!(
+                        "{:.0}%",
+                        100.0 * vals.iter().filter(|v| **v).count() as f64 / vals.len() as f64
+                    )
+                }
+            };
+            let _ = write!(row, " {} | {} |", pct(&|r| r.logic), pct(&|r| r.motion));
+        }
+        let _ = writeln!(s, "{row}");
+    }
+    let n = records.len();
+    let mut times: Vec<f64> = records
+        .iter()
+        .map(|r| r.solver_seconds + r.motion_seconds)
+        .collect();
+    times.sort_by(f64::total_cmp);
+    let med = times.get(n / 2).copied().unwrap_or(0.0);
+    let max = times.last().copied().unwrap_or(0.0);
+    let _ = writeln!(
+        s,
+        "\n{n} trials; solver and motion time per trial: median {med:.3} s, longest {max:.3} s. \
+         Logic: a task plan meeting the ground truth; Motion: every step grounded and checked \
+         (– where the domain has no motion)."
+    );
+    s
+}
+
+/// The failures, one line each, for the table's notes.
+pub fn failures(records: &[Record]) -> Vec<String> {
+    records
+        .iter()
+        .filter(|r| r.logic != Some(true) || r.motion == Some(false))
+        .map(|r| {
+            format!(
+                "{}: {} failed: {}",
+                r.case,
+                r.stage.as_deref().unwrap_or("?"),
+                r.reason.as_deref().unwrap_or("")
+            )
+        })
+        .collect()
+}
+
+/// Reads JSON Lines records (skipping blank lines); a broken line is an error naming it.
+pub fn read_records(text: &str, name: &str) -> Result<Vec<Record>, String> {
+    text.lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(i, l)| {
+            serde_json::from_str::<Record>(l)
+                .map_err(|e| format!("{name}:{}: not a result record: {e}", i + 1))
+        })
+        .collect()
+}
+
+/// A record as one JSON line.
+pub fn record_line(r: &Record) -> String {
+    serde_json::to_string(r).unwrap_or_else(|_| Value::Null.to_string())
+}

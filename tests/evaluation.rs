@@ -1,0 +1,199 @@
+//! The evaluation: every task suite's ground truth checks, BlocksWorld trials move the blocks
+//! and nothing else, and `castl bench table` in oracle mode writes resumable JSON Lines,
+//! shards and merges, and prints Table I.
+
+mod common;
+use castl::evaluate::table::{self, KINDS};
+use castl::pipeline::{self, Sources};
+use common::*;
+
+fn suites() -> Vec<table::Suite> {
+    let mut out = Vec::new();
+    for d in ["housechip", "kitchen", "blocksworld-tables"] {
+        for f in files_with_ext(&repo().join("domains").join(d).join("tasks"), "json") {
+            out.push(table::load_suite(&f).unwrap_or_else(|e| panic!("{e}")));
+        }
+    }
+    out
+}
+
+#[test]
+fn every_suite_has_every_kind_and_its_ground_truth_checks_clean_in_every_trial() {
+    let suites = suites();
+    let names: Vec<&str> = suites.iter().map(|s| s.suite.as_str()).collect();
+    for want in ["HC 1", "HC 2", "KT 1", "KT 2", "BW 1", "BW 2", "BW 3"] {
+        assert!(names.contains(&want), "no suite {want}: {names:?}");
+    }
+    for s in &suites {
+        for (k, _) in KINDS {
+            assert!(
+                s.tasks.iter().any(|t| t.kind == *k),
+                "{} has no {k} task",
+                s.suite
+            );
+        }
+        for c in table::cases(s, 3).expect("cases") {
+            let mut src = Sources::new();
+            let checked = pipeline::check(&mut src, &c.inputs());
+            src.diags.coalesce();
+            assert!(
+                !src.diags.has_errors() && src.diags.warning_count() == 0,
+                "{}:\n{}",
+                c.id,
+                render(&src.map, &src.diags)
+            );
+            let n = checked.spec.as_ref().map_or(0, |sp| sp.constraints.len());
+            assert_eq!(n > 0, c.kind != "no", "{}: {n} constraints", c.id);
+            assert!(!c.task.trim().is_empty());
+        }
+    }
+}
+
+#[test]
+fn blocksworld_trials_place_the_blocks_anew_and_keep_the_problem() {
+    use castl::generate::{Class, Params, blocksworld, blocksworld_trial};
+    let p = Params::of_class(Class(2), 1);
+    let base = blocksworld(&p).expect("base");
+    assert_eq!(blocksworld_trial(&p, 0).expect("trial 0"), base);
+    let mut scenes = std::collections::BTreeSet::new();
+    for t in 1..=10 {
+        let g = blocksworld_trial(&p, t).expect("trial");
+        assert_eq!(g.problem, base.problem, "trial {t} keeps the problem");
+        assert_ne!(g.scene, base.scene, "trial {t} moves the blocks");
+        // The colours stay.
+        let colours = |s: &str| -> Vec<String> {
+            s.match_indices("\"color\": \"")
+                .map(|(i, _)| s[i + 10..].split('"').next().unwrap_or("").to_string())
+                .collect()
+        };
+        assert_eq!(colours(&g.scene), colours(&base.scene));
+        scenes.insert(g.scene.clone());
+        // And castl accepts the geometry (no overlaps, nothing floating, arm free).
+        let mut src = Sources::new();
+        let inputs = pipeline::TaskInputs {
+            domain: pipeline::Input::text("domain.pddl", g.domain),
+            problem: Some(pipeline::Input::text("p.pddl", g.problem.clone())),
+            spec: None,
+            scene: Some(pipeline::Input::text("scene.json", g.scene.clone())),
+        };
+        let prepared = pipeline::prepare(&mut src, &inputs).expect("prepares");
+        let span = castl::diag::Span::new(castl::diag::FileId(0), 0, 0);
+        assert!(
+            castl::tamp::check_world(&prepared.task, &prepared.scene, span, &mut src.diags),
+            "trial {t}:\n{}",
+            render(&src.map, &src.diags)
+        );
+    }
+    assert_eq!(scenes.len(), 10, "ten different layouts");
+}
+
+#[test]
+fn bench_table_in_oracle_mode_resumes_shards_and_merges() {
+    let dir = tempdir("bench-table");
+    let out = dir.0.join("all");
+    let o_ = out.to_string_lossy().into_owned();
+    let args = |extra: &[&str]| {
+        let mut a = vec![
+            "bench",
+            "table",
+            "--domains",
+            "kt,hc",
+            "--classes",
+            "1",
+            "--trials",
+            "2",
+            "--jobs",
+            "2",
+            "--timeout",
+            "60",
+        ];
+        a.extend(extra);
+        a.iter().map(|s| s.to_string()).collect::<Vec<_>>()
+    };
+    let run = |a: Vec<String>| {
+        let r: Vec<&str> = a.iter().map(String::as_str).collect();
+        castl(&r)
+    };
+    let o = run(args(&["--out", &o_]));
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("| KT 1 | 100% | – |"), "{text}");
+    assert!(text.contains("| HC 1 | 100% | 100% |"), "{text}");
+    let lines = std::fs::read_to_string(out.join("results.jsonl")).expect("results");
+    let recs = table::read_records(&lines, "results.jsonl").expect("records");
+    assert_eq!(recs.len(), 2 * 5 * 2);
+    assert!(
+        recs.iter()
+            .all(|r| r.method == "oracle" && r.logic == Some(true))
+    );
+    assert!(
+        recs.iter()
+            .filter(|r| r.suite == "KT 1")
+            .all(|r| r.motion.is_none())
+    );
+    assert!(
+        recs.iter()
+            .filter(|r| r.suite == "HC 1")
+            .all(|r| r.motion == Some(true) && r.motion_seconds > 0.0)
+    );
+    assert_eq!(
+        std::fs::read_to_string(out.join("table.md")).expect("table.md"),
+        text
+    );
+    // Run again: every trial is already there, nothing runs, the same table.
+    let o = run(args(&["--out", &o_]));
+    assert!(
+        stderr(&o).contains("20 trials already in"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("[1/"), "{}", stderr(&o));
+    assert_eq!(stdout(&o), text);
+    // Two shards, merged: the same records.
+    let (s1, s2) = (dir.0.join("s1"), dir.0.join("s2"));
+    for (i, s) in [("1/2", &s1), ("2/2", &s2)] {
+        let o = run(args(&["--shard", i, "--out", &s.to_string_lossy()]));
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    }
+    let n1 = std::fs::read_to_string(s1.join("results.jsonl"))
+        .expect("s1")
+        .lines()
+        .count();
+    assert_eq!(n1, 10);
+    let merged = dir.0.join("merged");
+    let o = castl(&[
+        "bench",
+        "table",
+        "merge",
+        &s1.to_string_lossy(),
+        &s2.to_string_lossy(),
+        "--out",
+        &merged.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let m = table::read_records(
+        &std::fs::read_to_string(merged.join("results.jsonl")).expect("merged"),
+        "merged",
+    )
+    .expect("records");
+    assert_eq!(m.len(), 20);
+    let mut a: Vec<String> = recs.iter().map(|r| r.case.clone()).collect();
+    let mut b: Vec<String> = m.iter().map(|r| r.case.clone()).collect();
+    a.sort();
+    b.sort();
+    assert_eq!(a, b);
+    // Bad arguments and a broken results file are clear errors.
+    let o = run(args(&["--shard", "3/2"]));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("not I/N"), "{}", stderr(&o));
+    std::fs::write(out.join("results.jsonl"), "{\"case\": 1}\n").expect("write");
+    let o = run(args(&["--out", &o_]));
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("results.jsonl:1: not a result record"),
+        "{}",
+        stderr(&o)
+    );
+    let o = castl(&["bench", "table", "--domains", "xx"]);
+    assert_eq!(o.status.code(), Some(2));
+}
