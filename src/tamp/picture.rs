@@ -39,11 +39,21 @@ pub fn summary(r: &Report) -> String {
             ..
         } => {
             let mut h = format!("no motion-feasible plan of up to {bound} steps");
-            let lemmas: Vec<String> = r
-                .lemmas
-                .iter()
-                .map(|l| format!("lemma {}", l.id.0 + 1))
-                .collect();
+            // Many lemmas read as a range (a long loop learns hundreds).
+            let lemmas: Vec<String> = if r.lemmas.len() > 3 {
+                let ids: Vec<usize> = r.lemmas.iter().map(|l| l.id.0 + 1).collect();
+                vec![format!(
+                    "lemmas {} to {} ({} in all)",
+                    ids.iter().min().unwrap_or(&1),
+                    ids.iter().max().unwrap_or(&1),
+                    ids.len()
+                )]
+            } else {
+                r.lemmas
+                    .iter()
+                    .map(|l| format!("lemma {}", l.id.0 + 1))
+                    .collect()
+            };
             let mut why: Vec<String> = lemmas;
             why.extend(
                 constraint_names
