@@ -197,3 +197,78 @@ fn bench_table_in_oracle_mode_resumes_shards_and_merges() {
     let o = castl(&["bench", "table", "--domains", "xx"]);
     assert_eq!(o.status.code(), Some(2));
 }
+
+/// Robustness without an LLM: the ground truth corrupted in the paper's failure ways. The
+/// corruptions that break a name or an arity never reach a solver; a half translation is
+/// well-formed, so only the solver or the ground truth can tell.
+#[test]
+fn corrupted_ground_truth_is_stopped_where_the_paper_says_llms_fail() {
+    let dir = tempdir("robust");
+    let o = castl(&[
+        "bench",
+        "table",
+        "--mode",
+        "robustness",
+        "--domains",
+        "kt,hc",
+        "--classes",
+        "1",
+        "--timeout",
+        "60",
+        "--out",
+        &dir.0.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("| corruption | rejected | warned |"),
+        "{text}"
+    );
+    let lines = std::fs::read_to_string(dir.0.join("robustness.jsonl")).expect("jsonl");
+    let recs: Vec<serde_json::Value> = lines
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("json line"))
+        .collect();
+    let of = |how: &str| -> Vec<&serde_json::Value> {
+        recs.iter().filter(|r| r["corruption"] == how).collect()
+    };
+    for how in [
+        "missing parameter",
+        "extra parameter",
+        "non-existent object",
+        "wrong action name",
+    ] {
+        let rs = of(how);
+        assert!(!rs.is_empty(), "no {how} mutants");
+        for r in rs {
+            assert_eq!(r["caught"], "rejected", "{r}");
+            // Located: a code and file:line:col in the corrupted spec.
+            let d = r["detail"].as_str().unwrap_or_default();
+            assert!(d.starts_with('E') && d.contains(" at mutant.spec:"), "{r}");
+        }
+    }
+    assert!(
+        of("non-existent object")
+            .iter()
+            .all(|r| r["detail"].as_str().unwrap_or("").starts_with("E0103")),
+        "an unknown object is E0103"
+    );
+    let half = of("half-translated");
+    assert!(!half.is_empty());
+    assert!(
+        half.iter()
+            .all(|r| r["caught"] == "validation" || r["caught"] == "harmless"),
+        "a half translation is well-formed: {half:?}"
+    );
+    assert!(
+        of("flipped negation")
+            .iter()
+            .any(|r| r["caught"] == "warned"),
+        "a flipped `until` forbids nothing and says so"
+    );
+    // The corrupted spec is kept, so each verdict can be read again.
+    assert!(
+        recs.iter()
+            .all(|r| r["spec"].as_str().is_some_and(|s| !s.is_empty()))
+    );
+}

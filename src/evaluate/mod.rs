@@ -2,6 +2,7 @@
 //! has it), validate, and, for the evaluation, validate the plan against a ground truth that
 //! is not the one it was solved for. `castl run` and `castl bench table` both start here.
 
+pub mod robust;
 pub mod table;
 
 use crate::back::pddl::print_problem;
@@ -49,6 +50,27 @@ pub fn has_motion(p: &Prepared) -> bool {
     tamp::kind(&p.task).is_some() && (!p.scene.bodies.is_empty() || p.scene.map.is_some())
 }
 
+/// Whether `plan` (steps as `(action args)`) is a valid plan of `truth`: its goal, its
+/// constraints, checked by the independent validator. A step `truth` has no action for is
+/// not valid.
+pub fn meets(truth: &Prepared, plan: &[String]) -> bool {
+    let index: std::collections::HashMap<&str, usize> = truth
+        .grounded
+        .actions
+        .iter()
+        .enumerate()
+        .map(|(k, a)| (a.name.as_str(), k))
+        .collect();
+    let Some(actions) = plan
+        .iter()
+        .map(|n| index.get(n.as_str()).copied())
+        .collect::<Option<Vec<usize>>>()
+    else {
+        return false;
+    };
+    pipeline::verify(truth, &actions).is_ok()
+}
+
 /// Solves `p` (with the TAMP loop when it has motion) within `timeout` seconds.
 pub fn execute(
     p: &Prepared,
@@ -56,7 +78,6 @@ pub fn execute(
     timeout: f64,
     diags: &mut Diagnostics,
 ) -> Result<Run, RunError> {
-    let t0 = Instant::now();
     if has_motion(p) {
         if !tamp::check_world(&p.task, &p.scene, Span::new(FileId(0), 0, 0), diags) {
             return Err(RunError::World);
@@ -68,6 +89,12 @@ pub fn execute(
         };
         return tamp_run(p, &opts);
     }
+    solve_task(p, timeout)
+}
+
+/// The task alone (no motion, whatever the domain), within `timeout` seconds.
+pub fn solve_task(p: &Prepared, timeout: f64) -> Result<Run, RunError> {
+    let t0 = Instant::now();
     // A portfolio: ∀-step parallel plans first (fast on long plans, not step-optimal), with
     // half the time, then step-optimal sequential search with what is left. Constraints that
     // count steps need sequential plans, so they go straight to the second.

@@ -46,7 +46,128 @@ pub struct TableArgs {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Mode {
+    /// The ground truth solved and validated.
     Oracle,
+    /// The ground truth corrupted in the paper's failure ways: where castl stops each.
+    Robustness,
+}
+
+/// Runs `f` on every item with `jobs` threads; the results in the items' order.
+fn parallel<T: Sync, R: Send>(items: &[T], jobs: usize, f: &(dyn Fn(&T) -> R + Sync)) -> Vec<R> {
+    let next = Mutex::new(0usize);
+    let out: Mutex<Vec<(usize, R)>> = Mutex::new(Vec::new());
+    std::thread::scope(|sc| {
+        for _ in 0..jobs.clamp(1, items.len().max(1)) {
+            sc.spawn(|| {
+                loop {
+                    let k = {
+                        let Ok(mut n) = next.lock() else { return };
+                        let k = *n;
+                        *n += 1;
+                        k
+                    };
+                    let Some(it) = items.get(k) else { return };
+                    let r = f(it);
+                    if let Ok(mut o) = out.lock() {
+                        o.push((k, r));
+                    }
+                }
+            });
+        }
+    });
+    let mut v = out.into_inner().unwrap_or_default();
+    v.sort_by_key(|(k, _)| *k);
+    v.into_iter().map(|(_, r)| r).collect()
+}
+
+/// `--mode robustness`: every ground-truth spec's mutants, judged; the counts by corruption.
+fn robustness(cases: &[Case], jobs: usize, timeout: f64, out: Option<&Path>) -> u8 {
+    use crate::evaluate::robust::{self, HOW};
+    let mut work: Vec<(&Case, robust::Mutant)> = Vec::new();
+    for c in cases
+        .iter()
+        .filter(|c| c.trial == 0 && !c.spec.trim().is_empty())
+    {
+        let mut src = crate::pipeline::Sources::new();
+        let mut inputs = c.inputs();
+        inputs.spec = None;
+        let Some(task) = crate::pipeline::check(&mut src, &inputs).task() else {
+            continue;
+        };
+        for m in robust::mutants(&c.spec, &task) {
+            work.push((c, m));
+        }
+    }
+    let caught = parallel(&work, jobs, &|(c, m)| robust::judge(c, m, timeout));
+    let cols = ["rejected", "warned", "no plan", "validation", "harmless"];
+    let mut text = String::from(
+        "## Robustness (the ground truth corrupted as LLMs do; where castl stops each)\n\n",
+    );
+    text.push_str(&format!(
+        "| corruption | {} | all |\n|---|{}---|\n",
+        cols.join(" | "),
+        "---|".repeat(cols.len())
+    ));
+    for how in HOW.iter().copied() {
+        let row: Vec<&robust::Caught> = work
+            .iter()
+            .zip(&caught)
+            .filter(|((_, m), _)| m.how == how)
+            .map(|(_, c)| c)
+            .collect();
+        let counts: Vec<String> = cols
+            .iter()
+            .map(|col| {
+                row.iter()
+                    .filter(|c| c.column() == *col)
+                    .count()
+                    .to_string()
+            })
+            .collect();
+        text.push_str(&format!(
+            "| {how} | {} | {} |\n",
+            counts.join(" | "),
+            row.len()
+        ));
+    }
+    text.push_str(
+        "\nrejected: an error with its place in the spec, before any solver runs; warned: a \
+         warning that the constraint does not say what it seems to; no plan: the solver finds \
+         none; validation: a plan was found and only validating it against the ground truth \
+         shows it wrong; harmless: the plan meets the ground truth anyway.\n",
+    );
+    let mut lines = String::new();
+    for ((c, m), k) in work.iter().zip(&caught) {
+        let detail = match k {
+            robust::Caught::Rejected { code, at } => format!("{code} at {at}"),
+            robust::Caught::Warned { code } => code.clone(),
+            _ => String::new(),
+        };
+        lines.push_str(
+            &serde_json::json!({"case": c.id, "corruption": m.how, "caught": k.column(), "detail": detail, "spec": m.spec})
+                .to_string(),
+        );
+        lines.push('\n');
+    }
+    out!("{text}");
+    if let Some(d) = out {
+        let mut s = super::super::Session::new();
+        if let Err(e) = std::fs::create_dir_all(d) {
+            errln!("error[E0901]: cannot create {}: {e}", display_path(d));
+            return super::super::EXIT_BAD_INPUT;
+        }
+        if !super::super::write_files(
+            &[
+                (d.join("robustness.jsonl"), lines.as_str()),
+                (d.join("robustness.md"), text.as_str()),
+            ],
+            &mut s,
+        ) {
+            s.print_diagnostics();
+            return super::super::EXIT_BAD_INPUT;
+        }
+    }
+    super::super::EXIT_OK
 }
 
 const FOLDERS: &[(&str, &str)] = &[
@@ -136,6 +257,13 @@ pub fn run(a: &TableArgs) -> u8 {
             .map(|(_, c)| c)
             .collect();
     }
+    let jobs = a
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    if a.mode == Mode::Robustness {
+        return robustness(&cases, jobs, a.timeout, a.out.as_deref());
+    }
     // Resume: the records already written.
     let mut done: Vec<Record> = Vec::new();
     let results = a.out.as_ref().map(|d| d.join("results.jsonl"));
@@ -169,10 +297,6 @@ pub fn run(a: &TableArgs) -> u8 {
             todo.len()
         );
     }
-    let jobs = a
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
     let next = Mutex::new(0usize);
     let out = Mutex::new(Vec::<Record>::new());
     let file = Mutex::new(results.as_ref().and_then(|f| {
@@ -194,9 +318,7 @@ pub fn run(a: &TableArgs) -> u8 {
                         k
                     };
                     let Some(c) = todo.get(k) else { return };
-                    let r = match a.mode {
-                        Mode::Oracle => table::oracle(c, a.seed, a.timeout),
-                    };
+                    let r = table::oracle(c, a.seed, a.timeout);
                     if let Ok(mut f) = file.lock() {
                         if let Some(f) = f.as_mut() {
                             use std::io::Write;
