@@ -272,3 +272,163 @@ fn corrupted_ground_truth_is_stopped_where_the_paper_says_llms_fail() {
             .all(|r| r["spec"].as_str().is_some_and(|s| !s.is_empty()))
     );
 }
+
+/// Live mode against a scripted loopback "model", recorded, then replayed: the request is
+/// translated, solved, and judged against the ground truth. A model whose spec the reader
+/// misses (it forbids the wrong thing) gets a plan that breaks the ground truth: a logic
+/// failure at the judge, as the paper counts it.
+#[test]
+fn live_and_replay_modes_judge_the_models_plan_against_the_ground_truth() {
+    use castl::llm::server::{Scripted, Server};
+    let goal = "```pddl\n(:goal (and (served child1) (served child2) (served child3)))\n```";
+    let answers = |spec: &str| {
+        vec![
+            Scripted::chat(
+                "```text\nServe child1, child2 and child3. Trays leave the kitchen only with a sandwich.\n```",
+            ),
+            Scripted::chat("```json\n{\"implication\": true, \"global\": false}\n```"),
+            Scripted::chat(goal),
+            Scripted::chat(spec),
+            Scripted::chat(
+                "```json\n{\"match\": true, \"part\": \"constraints\", \"why\": \"\"}\n```",
+            ),
+        ]
+    };
+    let dir = tempdir("live");
+    let run = |url: &str, extra: &[&str]| {
+        let mut a = vec![
+            "bench",
+            "table",
+            "--mode",
+            "live",
+            "--domains",
+            "kt",
+            "--classes",
+            "1",
+            "--kinds",
+            "impl",
+            "--trials",
+            "1",
+            "--jobs",
+            "1",
+            "--base-url",
+            url,
+        ];
+        a.extend(extra);
+        castl(&a)
+    };
+    let good = Server::start(answers(
+        "```castl\nloaded-trays: forbid move_tray(?t, kitchen, ?p) unless exists ?s: sandwich . ontray(?s, ?t)\n```",
+    ))
+    .expect("server");
+    let rec = dir.0.join("rec");
+    let out = dir.0.join("out");
+    let o = run(
+        &good.url,
+        &[
+            "--record",
+            &rec.to_string_lossy(),
+            "--out",
+            &out.to_string_lossy(),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    assert!(stdout(&o).contains("method castl"), "{}", stdout(&o));
+    let recs = castl::evaluate::table::read_records(
+        &std::fs::read_to_string(out.join("results.jsonl")).expect("results"),
+        "results",
+    )
+    .expect("records");
+    assert_eq!(recs.len(), 1);
+    assert_eq!(recs[0].method, "castl");
+    assert_eq!(recs[0].logic, Some(true), "{:?}", recs[0]);
+    assert_eq!(recs[0].attempts, 5);
+    assert!(recs[0].prompt_tokens > 0);
+    assert!(rec.join("KT-1-impl-0-castl/005-response.json").is_file());
+    drop(good);
+    // Replay the recording: no server of ours, the same verdict.
+    let o = castl(&[
+        "bench",
+        "table",
+        "--mode",
+        "replay",
+        "--replay",
+        &rec.to_string_lossy(),
+        "--domains",
+        "kt",
+        "--classes",
+        "1",
+        "--kinds",
+        "impl",
+        "--trials",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    assert!(
+        stdout(&o).contains("| KT 1 | – | – | 100% | – |"),
+        "{}",
+        stdout(&o)
+    );
+    // A goal that forgets half the request (the trays go back to the kitchen): it checks,
+    // it solves, the reader misses it, and the plan breaks the ground truth.
+    let bad = Server::start(vec![
+        Scripted::chat("```text\nServe child1, child2 and child3.\n```"),
+        Scripted::chat("```json\n{\"implication\": false, \"global\": false}\n```"),
+        Scripted::chat(goal),
+        Scripted::chat("```json\n{\"match\": true, \"part\": \"goal\", \"why\": \"\"}\n```"),
+    ])
+    .expect("server");
+    let out2 = dir.0.join("out2");
+    let o = castl(&[
+        "bench",
+        "table",
+        "--mode",
+        "live",
+        "--domains",
+        "kt",
+        "--classes",
+        "1",
+        "--kinds",
+        "no",
+        "--trials",
+        "1",
+        "--jobs",
+        "1",
+        "--base-url",
+        &bad.url,
+        "--out",
+        &out2.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    let recs = castl::evaluate::table::read_records(
+        &std::fs::read_to_string(out2.join("results.jsonl")).expect("results"),
+        "results",
+    )
+    .expect("records");
+    assert_eq!(recs[0].logic, Some(false), "{:?}", recs[0]);
+    assert_eq!(recs[0].stage.as_deref(), Some("judge"), "{:?}", recs[0]);
+    assert!(
+        stdout(&o).contains("the plan breaks the ground truth"),
+        "{}",
+        stdout(&o)
+    );
+    // Replay without transcripts is a clear failure of the trial, not a crash.
+    let o = castl(&[
+        "bench",
+        "table",
+        "--mode",
+        "replay",
+        "--replay",
+        "/nonexistent",
+        "--domains",
+        "kt",
+        "--classes",
+        "1",
+        "--kinds",
+        "impl",
+        "--trials",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stdout(&o).contains("no transcript at"), "{}", stdout(&o));
+}

@@ -212,7 +212,7 @@ castl bench table --shard 1/4 --out shard1/   (then: castl bench table merge sha
         #[command(subcommand)]
         merge: Option<TableCommand>,
         #[command(flatten)]
-        args: bench::table::TableArgs,
+        args: Box<bench::table::TableArgs>,
     },
     /// Motion planning: castl's RRT-Connect and collision checks against OMPL's RRTConnect
     /// with pybullet's, on the same generated scenes and queries; castl's TAMP loop per case.

@@ -101,7 +101,7 @@ impl TranslateArgs {
 /// Exit code: the LLM server could not be used (unreachable, refused, no key).
 pub const EXIT_LLM: u8 = 4;
 
-fn examples(dir: &Path) -> String {
+pub(super) fn examples(dir: &Path) -> String {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .map(|rd| {
             rd.flatten()

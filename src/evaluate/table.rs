@@ -103,6 +103,8 @@ pub struct Case {
     pub domain: String,
     /// The problem with the ground-truth goal.
     pub problem: String,
+    /// The environment's problem as generated (what the LLM front end is given).
+    pub base_problem: String,
     pub scene: String,
     pub spec: String,
 }
@@ -151,8 +153,9 @@ pub fn cases(s: &Suite, trials: u64) -> Result<Vec<Case>, String> {
     for (kind, _) in KINDS {
         for t in s.tasks.iter().filter(|t| t.kind == *kind) {
             for trial in 0..trials {
-                let (domain, problem, scene) = environment(s, trial)?;
-                let Some(problem) = crate::llm::translate::replace_goal(&problem, &t.goal) else {
+                let (domain, base_problem, scene) = environment(s, trial)?;
+                let Some(problem) = crate::llm::translate::replace_goal(&base_problem, &t.goal)
+                else {
                     return Err(format!("{}: the problem has no goal to replace", s.suite));
                 };
                 out.push(Case {
@@ -163,6 +166,7 @@ pub fn cases(s: &Suite, trials: u64) -> Result<Vec<Case>, String> {
                     task: t.task.clone(),
                     domain,
                     problem,
+                    base_problem,
                     scene,
                     spec: t.spec.clone(),
                 });
@@ -359,4 +363,127 @@ pub fn read_records(text: &str, name: &str) -> Result<Vec<Record>, String> {
 /// A record as one JSON line.
 pub fn record_line(r: &Record) -> String {
     serde_json::to_string(r).unwrap_or_else(|_| Value::Null.to_string())
+}
+
+/// Live (or replayed) mode: the request translated by the LLM front end with `mode` (the
+/// method), solved, and the plan judged against the ground truth, not against the spec the
+/// model wrote: a plan that meets the model's spec but breaks the request is a logic failure.
+/// How live trials run: the model, the method, the examples and the limits.
+#[derive(Debug)]
+pub struct Live<'a> {
+    pub client: &'a crate::llm::client::Client,
+    pub mode: crate::llm::translate::Mode,
+    pub examples: &'a str,
+    pub attempts: usize,
+    pub seed: u64,
+    pub timeout: f64,
+}
+
+pub fn live(case: &Case, how: &Live, record: Option<crate::llm::client::Recorder>) -> Record {
+    let Live {
+        client,
+        mode,
+        examples,
+        attempts,
+        seed,
+        timeout,
+    } = *how;
+    use crate::llm::translate::{Request, TranslateError, translate};
+    let mut rec = Record {
+        case: case.id.clone(),
+        suite: case.suite.clone(),
+        kind: case.kind.clone(),
+        trial: case.trial,
+        method: mode.method().into(),
+        logic: Some(false),
+        motion: None,
+        stage: None,
+        reason: None,
+        prompt_tokens: 0,
+        completion_tokens: 0,
+        llm_seconds: 0.0,
+        solver_seconds: 0.0,
+        motion_seconds: 0.0,
+        attempts: 0,
+    };
+    let domain = Input::text("domain.pddl", case.domain.clone());
+    let problem = Input::text("problem.pddl", case.base_problem.clone());
+    let scene = Input::text("scene.json", case.scene.clone());
+    let req = Request {
+        domain: &domain,
+        problem: &problem,
+        scene: Some(&scene),
+        task: &case.task,
+        examples,
+        attempts,
+        mode,
+    };
+    let t = match translate(client, &req, record) {
+        Ok(t) => t,
+        Err(e) => {
+            rec.stage = Some("translate".into());
+            rec.reason = Some(match &e {
+                TranslateError::Stage { stage, why, .. } => {
+                    format!("{stage}: {}", why.lines().next().unwrap_or(""))
+                }
+                other => other.to_string(),
+            });
+            return rec;
+        }
+    };
+    rec.prompt_tokens = t.usage.prompt_tokens;
+    rec.completion_tokens = t.usage.completion_tokens;
+    rec.llm_seconds = ms(t.usage.latency.as_secs_f64());
+    rec.attempts = t.stages.iter().map(|s| s.calls).sum();
+    let mut diags = Diagnostics::default();
+    let seed = seed ^ case.trial.wrapping_mul(0x9e37_79b9_7f4a_7c15);
+    let run = if t.subproblems.is_empty() {
+        let inputs = TaskInputs {
+            domain: domain.clone(),
+            problem: Some(Input::text("translated.pddl", t.problem.clone())),
+            spec: (!t.spec.trim().is_empty())
+                .then(|| Input::text("translated.spec", t.spec.clone())),
+            scene: Some(scene.clone()),
+        };
+        let mut src = Sources::new();
+        match pipeline::prepare(&mut src, &inputs) {
+            Some(p) => execute(&p, seed, timeout, &mut diags),
+            None => {
+                rec.stage = Some("translate".into());
+                rec.reason = Some(first_error(&src));
+                return rec;
+            }
+        }
+    } else {
+        super::execute_subtasks(
+            &domain,
+            Some(&scene),
+            &t.subproblems,
+            &t.problem,
+            seed,
+            timeout,
+            &mut diags,
+        )
+    };
+    let r = match run {
+        Ok(r) => r,
+        Err(e) => {
+            rec.stage = Some("solve".into());
+            rec.reason = Some(e.to_string());
+            return rec;
+        }
+    };
+    fill(&mut rec, &r);
+    // The judge: the plan against the ground truth.
+    if r.logic {
+        let mut src = Sources::new();
+        let truth = pipeline::prepare(&mut src, &case.inputs());
+        if !truth.is_some_and(|g| super::meets(&g, &r.plan)) {
+            rec.logic = Some(false);
+            rec.motion = rec.motion.map(|_| false);
+            rec.stage = Some("judge".into());
+            rec.reason = Some("the plan breaks the ground truth (goal or constraints)".into());
+        }
+    }
+    rec
 }

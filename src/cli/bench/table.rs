@@ -39,6 +39,32 @@ pub struct TableArgs {
     /// again) and table.md here.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Only these kinds (no, impl, glob, impl-glob, impl-glob-attr).
+    #[arg(long, value_delimiter = ',')]
+    pub kinds: Vec<String>,
+    /// Live and replay modes: the methods (castl, one-step, subtask, json).
+    #[arg(long, value_delimiter = ',', default_values_t = ["castl".to_string()])]
+    pub methods: Vec<String>,
+    /// Live mode: the server (`.../v1`), instead of $CASTL_LLM_BASE_URL.
+    #[arg(long)]
+    pub base_url: Option<String>,
+    /// Live mode: the model, instead of $CASTL_LLM_MODEL.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Replay mode: the transcripts, one folder per trial and method
+    /// (`KT-1-impl-0-castl/001-response.json`, ...), as `--record` writes them.
+    #[arg(long)]
+    pub replay: Option<PathBuf>,
+    /// Live mode: save every trial's requests and responses here (no key).
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Live and replay: the in-context examples of another domain (hc, kt, bw) for every
+    /// case, the paper's Table III (methods are reported as `castl@bw`).
+    #[arg(long)]
+    pub examples_from: Option<String>,
+    /// Corrective rounds per stage (live and replay).
+    #[arg(long, default_value_t = 3)]
+    pub attempts: usize,
     /// The suites' root (default: domains/ beside the current folder).
     #[arg(long, default_value = "domains")]
     pub root: PathBuf,
@@ -50,6 +76,38 @@ pub enum Mode {
     Oracle,
     /// The ground truth corrupted in the paper's failure ways: where castl stops each.
     Robustness,
+    /// The request translated by an OpenAI-compatible LLM, solved, judged against the ground
+    /// truth.
+    Live,
+    /// As live, with the answers served from `--replay DIR` on loopback.
+    Replay,
+}
+
+/// A trial's folder name under `--record`/`--replay`.
+pub fn slug(case: &str, method: &str) -> String {
+    format!("{}-{method}", case.replace([' ', '/'], "-"))
+}
+
+fn method_mode(m: &str) -> Option<crate::llm::translate::Mode> {
+    use crate::llm::translate::{Form, Mode as M};
+    let base = M::default();
+    Some(match m {
+        "castl" => base,
+        "one-step" => M {
+            one_step: true,
+            ..base
+        },
+        "subtask" => M {
+            subtask: true,
+            semantic: false,
+            ..base
+        },
+        "json" => M {
+            form: Form::Json,
+            ..base
+        },
+        _ => return None,
+    })
 }
 
 /// Runs `f` on every item with `jobs` threads; the results in the items' order.
@@ -249,6 +307,9 @@ pub fn run(a: &TableArgs) -> u8 {
             }
         }
     }
+    if !a.kinds.is_empty() {
+        cases.retain(|c| a.kinds.contains(&c.kind));
+    }
     if let Some((i, n)) = part {
         cases = cases
             .into_iter()
@@ -284,12 +345,53 @@ pub fn run(a: &TableArgs) -> u8 {
             }
         }
     }
-    let finished: BTreeSet<String> = done.iter().map(|r| r.case.clone()).collect();
-    let todo: Vec<&Case> = cases.iter().filter(|c| !finished.contains(&c.id)).collect();
+    // The trials to run: a case per method (oracle: one method).
+    if let Some(e) = &a.examples_from {
+        if !FOLDERS.iter().any(|(k, _)| k == e) {
+            errln!(
+                "error: unknown domain `{e}` for --examples-from\n  = help: the domains are hc, kt and bw"
+            );
+            return super::super::EXIT_BAD_INPUT;
+        }
+    }
+    let methods: Vec<String> = match a.mode {
+        Mode::Live | Mode::Replay => a
+            .methods
+            .iter()
+            .map(|m| match &a.examples_from {
+                Some(e) => format!("{m}@{e}"),
+                None => m.clone(),
+            })
+            .collect(),
+        _ => vec!["oracle".to_string()],
+    };
+    for m in &methods {
+        if m != "oracle" && method_mode(m.split('@').next().unwrap_or(m)).is_none() {
+            errln!(
+                "error: unknown method `{m}`\n  = help: the methods are castl, one-step, subtask and json"
+            );
+            return super::super::EXIT_BAD_INPUT;
+        }
+    }
+    if a.mode == Mode::Replay && a.replay.is_none() {
+        errln!(
+            "error: --mode replay needs --replay DIR (the transcripts, as --record writes them)"
+        );
+        return super::super::EXIT_BAD_INPUT;
+    }
+    let finished: BTreeSet<(String, String)> = done
+        .iter()
+        .map(|r| (r.case.clone(), r.method.clone()))
+        .collect();
+    let todo: Vec<(&Case, &str)> = cases
+        .iter()
+        .flat_map(|c| methods.iter().map(move |m| (c, m.as_str())))
+        .filter(|(c, m)| !finished.contains(&(c.id.clone(), m.to_string())))
+        .collect();
     if !finished.is_empty() {
         errln!(
             "{} trials already in {}; running the other {}",
-            cases.len() - todo.len(),
+            cases.len() * methods.len() - todo.len(),
             results
                 .as_ref()
                 .map(|f| display_path(f))
@@ -317,8 +419,11 @@ pub fn run(a: &TableArgs) -> u8 {
                         *n += 1;
                         k
                     };
-                    let Some(c) = todo.get(k) else { return };
-                    let r = table::oracle(c, a.seed, a.timeout);
+                    let Some(&(c, m)) = todo.get(k) else { return };
+                    let r = match a.mode {
+                        Mode::Live | Mode::Replay => trial_live(a, c, m),
+                        _ => table::oracle(c, a.seed, a.timeout),
+                    };
                     if let Ok(mut f) = file.lock() {
                         if let Some(f) = f.as_mut() {
                             use std::io::Write;
@@ -327,7 +432,7 @@ pub fn run(a: &TableArgs) -> u8 {
                     }
                     if let Ok(mut o) = out.lock() {
                         o.push(r);
-                        errln!("[{}/{}] {}", o.len(), total, todo[k].id);
+                        errln!("[{}/{}] {} ({m})", o.len(), total, c.id);
                     }
                 }
             });
@@ -335,19 +440,148 @@ pub fn run(a: &TableArgs) -> u8 {
     });
     let mut records = done;
     records.extend(out.into_inner().unwrap_or_default());
-    records.retain(|r| cases.iter().any(|c| c.id == r.case));
+    records.retain(|r| cases.iter().any(|c| c.id == r.case) && methods.contains(&r.method));
     let order: Vec<&str> = cases.iter().map(|c| c.id.as_str()).collect();
-    records.sort_by_key(|r| order.iter().position(|c| *c == r.case));
+    records.sort_by_key(|r| {
+        (
+            methods.iter().position(|m| *m == r.method),
+            order.iter().position(|c| *c == r.case),
+        )
+    });
     let names: Vec<String> = suites.iter().map(|s| s.suite.clone()).collect();
     print(&records, &names, a.out.as_deref())
 }
 
-fn print(records: &[Record], suites: &[String], out: Option<&Path>) -> u8 {
-    let mut text = format!(
-        "## Table I (oracle: the ground truth solved{})\n\n",
-        ", with motion where the domain has it"
+/// One live or replayed trial: the client (a loopback server for a replay), the examples of
+/// the case's domain, the record.
+fn trial_live(a: &TableArgs, c: &Case, method: &str) -> Record {
+    use crate::llm::client::{ApiKey, Client, Config};
+    use crate::llm::server::{Scripted, Server};
+    let failed = |why: String| Record {
+        case: c.id.clone(),
+        suite: c.suite.clone(),
+        kind: c.kind.clone(),
+        trial: c.trial,
+        method: method.to_string(),
+        logic: Some(false),
+        motion: None,
+        stage: Some("translate".into()),
+        reason: Some(why),
+        prompt_tokens: 0,
+        completion_tokens: 0,
+        llm_seconds: 0.0,
+        solver_seconds: 0.0,
+        motion_seconds: 0.0,
+        attempts: 0,
+    };
+    let base = method.split('@').next().unwrap_or(method);
+    let Some(mode) = method_mode(base) else {
+        return failed(format!("unknown method {method}"));
+    };
+    let mut config = Config::from_env();
+    if let Some(u) = &a.base_url {
+        config.base_url = u.clone();
+    }
+    if let Some(m) = &a.model {
+        config.model = m.clone();
+    }
+    let _server;
+    if let (Mode::Replay, Some(dir)) = (a.mode, &a.replay) {
+        let d = dir.join(slug(&c.id, method));
+        let mut answers = Vec::new();
+        for i in 1.. {
+            let Ok(t) = std::fs::read_to_string(d.join(format!("{i:03}-response.json"))) else {
+                break;
+            };
+            match serde_json::from_str(&t) {
+                Ok(v) => answers.push(Scripted::ok(v)),
+                Err(e) => {
+                    return failed(format!(
+                        "{}: not a recorded response: {e}",
+                        display_path(&d)
+                    ));
+                }
+            }
+        }
+        if answers.is_empty() {
+            return failed(format!("no transcript at {}", display_path(&d)));
+        }
+        let Ok(s) = Server::start(answers) else {
+            return failed("cannot start the loopback replay server".into());
+        };
+        config.base_url = s.url.clone();
+        config.key = Some(ApiKey::new("replay"));
+        _server = s;
+    }
+    let client = match Client::new(config) {
+        Ok(c) => c,
+        Err(e) => return failed(e.to_string()),
+    };
+    let key = a
+        .examples_from
+        .clone()
+        .unwrap_or_else(|| c.suite.to_lowercase().chars().take(2).collect());
+    let folder = FOLDERS
+        .iter()
+        .find(|(k, _)| *k == key)
+        .map_or("", |(_, f)| f);
+    let examples = super::super::translate::examples(&a.root.join(folder).join("examples"));
+    let mut log: Vec<(serde_json::Value, serde_json::Value)> = Vec::new();
+    let mut keep = |q: &serde_json::Value, r: &serde_json::Value| log.push((q.clone(), r.clone()));
+    let how = table::Live {
+        client: &client,
+        mode,
+        examples: &examples,
+        attempts: a.attempts,
+        seed: a.seed,
+        timeout: a.timeout,
+    };
+    let mut rec = table::live(
+        c,
+        &how,
+        a.record
+            .is_some()
+            .then_some(&mut keep as &mut dyn FnMut(&serde_json::Value, &serde_json::Value)),
     );
-    text.push_str(&table::table_i(records, suites));
+    rec.method = method.to_string();
+    if let Some(dir) = &a.record {
+        let d = dir.join(slug(&c.id, method));
+        if std::fs::create_dir_all(&d).is_ok() {
+            for (i, (q, r)) in log.iter().enumerate() {
+                let pretty = |v: &serde_json::Value| {
+                    format!("{}\n", serde_json::to_string_pretty(v).unwrap_or_default())
+                };
+                let _ = std::fs::write(d.join(format!("{:03}-request.json", i + 1)), pretty(q));
+                let _ = std::fs::write(d.join(format!("{:03}-response.json", i + 1)), pretty(r));
+            }
+        }
+    }
+    rec
+}
+
+fn print(records: &[Record], suites: &[String], out: Option<&Path>) -> u8 {
+    let mut methods: Vec<&str> = Vec::new();
+    for r in records {
+        if !methods.contains(&r.method.as_str()) {
+            methods.push(&r.method);
+        }
+    }
+    let mut text = String::new();
+    for m in &methods {
+        let rs: Vec<Record> = records.iter().filter(|r| r.method == *m).cloned().collect();
+        if *m == "oracle" {
+            text.push_str("## Table I (oracle: the ground truth solved, with motion where the domain has it)\n\n");
+        } else {
+            let tokens: Vec<u64> = rs.iter().map(|r| r.prompt_tokens).collect();
+            let llm: f64 = rs.iter().map(|r| r.llm_seconds).sum::<f64>() / rs.len().max(1) as f64;
+            text.push_str(&format!(
+                "## Table I, method {m} (judged against the ground truth; {:.0} input tokens and {llm:.2} s in the LLM per trial on average)\n\n",
+                tokens.iter().sum::<u64>() as f64 / tokens.len().max(1) as f64
+            ));
+        }
+        text.push_str(&table::table_i(&rs, suites));
+        text.push('\n');
+    }
     let f = table::failures(records);
     if !f.is_empty() {
         text.push_str("\nFailures:\n");
@@ -384,7 +618,10 @@ pub fn merge(dirs: &[PathBuf], out: Option<&Path>) -> u8 {
             }
         };
         match table::read_records(&t, &display_path(&f)) {
-            Ok(rs) => records.extend(rs.into_iter().filter(|r| seen.insert(r.case.clone()))),
+            Ok(rs) => records.extend(
+                rs.into_iter()
+                    .filter(|r| seen.insert((r.case.clone(), r.method.clone()))),
+            ),
             Err(e) => {
                 errln!("error: {e}");
                 return super::super::EXIT_BAD_INPUT;
