@@ -140,6 +140,11 @@ fn bench_table_in_oracle_mode_resumes_shards_and_merges() {
         std::fs::read_to_string(out.join("table.md")).expect("table.md"),
         text
     );
+    let svg = std::fs::read_to_string(out.join("success.svg")).expect("success.svg");
+    assert!(
+        svg.starts_with("<svg") && svg.contains("Impl Glob Attr") && svg.contains("oracle"),
+        "{svg}"
+    );
     // Run again: every trial is already there, nothing runs, the same table.
     let o = run(args(&["--out", &o_]));
     assert!(
@@ -369,6 +374,72 @@ fn live_and_replay_modes_judge_the_models_plan_against_the_ground_truth() {
         "{}",
         stdout(&o)
     );
+    // Two methods in one run (Table II's comparison of the forms): each gets its Table I,
+    // and the methods table puts them side by side.
+    let both = dir.0.join("both");
+    for m in ["castl", "json"] {
+        let to = both.join(format!("KT-1-impl-0-{m}"));
+        std::fs::create_dir_all(&to).expect("dir");
+        for i in 1..=5 {
+            let f = format!("{i:03}-response.json");
+            std::fs::copy(rec.join("KT-1-impl-0-castl").join(&f), to.join(&f)).expect("copy");
+        }
+    }
+    let json_spec = r#"{"constraints": [{"label": "loaded-trays", "forbid": {"action": ["move_tray", "?t", "kitchen", "?p"], "unless": {"exists": {"vars": [{"var": "?s", "type": "sandwich"}], "body": {"atom": ["ontray", "?s", "?t"]}}}}}]}"#;
+    std::fs::write(
+        both.join("KT-1-impl-0-json/004-response.json"),
+        castl::llm::server::completion(&format!("```json\n{json_spec}\n```"), 100, 10).to_string(),
+    )
+    .expect("write");
+    let o = castl(&[
+        "bench",
+        "table",
+        "--mode",
+        "replay",
+        "--replay",
+        &both.to_string_lossy(),
+        "--domains",
+        "kt",
+        "--classes",
+        "1",
+        "--kinds",
+        "impl",
+        "--trials",
+        "1",
+        "--methods",
+        "castl,json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let text = stdout(&o);
+    assert!(
+        text.contains("method castl") && text.contains("method json"),
+        "{text}"
+    );
+    assert!(text.contains("The methods side by side"), "{text}");
+    assert!(
+        text.contains("| KT 1 | 100% | – | 500 | 100% | – | 500 |"),
+        "{text}"
+    );
+    // Another domain's examples are a method of their own (Table III).
+    let o = castl(&[
+        "bench",
+        "table",
+        "--mode",
+        "replay",
+        "--replay",
+        "/nonexistent",
+        "--domains",
+        "kt",
+        "--classes",
+        "1",
+        "--kinds",
+        "impl",
+        "--trials",
+        "1",
+        "--examples-from",
+        "bw",
+    ]);
+    assert!(stdout(&o).contains("method castl@bw"), "{}", stdout(&o));
     // A goal that forgets half the request (the trays go back to the kitchen): it checks,
     // it solves, the reader misses it, and the plan breaks the ground truth.
     let bad = Server::start(vec![

@@ -487,3 +487,152 @@ pub fn live(case: &Case, how: &Live, record: Option<crate::llm::client::Recorder
     }
     rec
 }
+
+/// An SVG bar chart of success by constraint kind and method: for each kind, one bar per
+/// method for Logic (solid) and one for Motion (light), averaged over the records' trials.
+pub fn plot(records: &[Record]) -> String {
+    let mut methods: Vec<&str> = Vec::new();
+    for r in records {
+        if !methods.contains(&r.method.as_str()) {
+            methods.push(&r.method);
+        }
+    }
+    const COLOURS: &[&str] = &[
+        "#3465a4", "#cc0000", "#4e9a06", "#c4a000", "#75507b", "#ce5c00",
+    ];
+    let (w, h, left, top, bottom) = (760.0, 320.0, 50.0, 30.0, 60.0);
+    let group = (w - left - 20.0) / KINDS.len() as f64;
+    let bars = (methods.len() * 2).max(1) as f64;
+    let bw = (group - 16.0) / bars;
+    let ph = h - top - bottom;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"11\">"
+    );
+    let _ = writeln!(s, "<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>");
+    let _ = writeln!(
+        s,
+        "<text x=\"{left}\" y=\"18\" font-size=\"13\">Success by constraint kind and method (solid: Logic, light: Motion)</text>"
+    );
+    for pct in [0, 25, 50, 75, 100] {
+        let y = top + ph * (1.0 - pct as f64 / 100.0);
+        let _ = writeln!(
+            s,
+            "<line x1=\"{left}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#ddd\"/><text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\">{pct}%</text>",
+            w - 20.0,
+            left - 4.0,
+            y + 4.0
+        );
+    }
+    for (g, (kind, label)) in KINDS.iter().enumerate() {
+        let x0 = left + g as f64 * group + 8.0;
+        for (mi, m) in methods.iter().enumerate() {
+            let rs: Vec<&Record> = records
+                .iter()
+                .filter(|r| r.kind == *kind && r.method == *m)
+                .collect();
+            for (j, f) in [
+                (&|r: &Record| r.logic) as &dyn Fn(&Record) -> Option<bool>,
+                &|r: &Record| r.motion,
+            ]
+            .iter()
+            .enumerate()
+            {
+                let vals: Vec<bool> = rs.iter().filter_map(|r| f(r)).collect();
+                if vals.is_empty() {
+                    continue;
+                }
+                let share = vals.iter().filter(|v| **v).count() as f64 / vals.len() as f64;
+                let x = x0 + (mi * 2 + j) as f64 * bw;
+                let bh = ph * share;
+                let _ = writeln!(
+                    s,
+                    "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{bh:.1}\" fill=\"{}\" fill-opacity=\"{}\"><title>{m} {label} {}: {:.0}%</title></rect>",
+                    top + ph - bh,
+                    (bw - 2.0).max(1.0),
+                    COLOURS[mi % COLOURS.len()],
+                    if j == 0 { "1" } else { "0.45" },
+                    if j == 0 { "Logic" } else { "Motion" },
+                    share * 100.0
+                );
+            }
+        }
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{label}</text>",
+            x0 + (group - 16.0) / 2.0,
+            top + ph + 16.0
+        );
+    }
+    for (mi, m) in methods.iter().enumerate() {
+        let x = left + mi as f64 * 150.0;
+        let y = h - 18.0;
+        let _ = writeln!(
+            s,
+            "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"12\" height=\"12\" fill=\"{}\"/><text x=\"{:.1}\" y=\"{y:.1}\">{m}</text>",
+            y - 10.0,
+            COLOURS[mi % COLOURS.len()],
+            x + 16.0
+        );
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The methods side by side (the paper's Tables II and III): per suite, each method's share
+/// of trials with Logic and Motion success over every kind, and its average input tokens.
+pub fn methods_table(records: &[Record], suites: &[String]) -> String {
+    let mut methods: Vec<&str> = Vec::new();
+    for r in records {
+        if !methods.contains(&r.method.as_str()) {
+            methods.push(&r.method);
+        }
+    }
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| case | {} |",
+        methods
+            .iter()
+            .map(|m| format!("{m} Logic | {m} Motion | {m} tokens"))
+            .collect::<Vec<_>>()
+            .join(" | ")
+    );
+    let _ = writeln!(s, "|---|{}", "---|".repeat(methods.len() * 3));
+    for suite in suites {
+        let mut row = format!("| {suite} |");
+        for m in &methods {
+            let rs: Vec<&Record> = records
+                .iter()
+                .filter(|r| &r.suite == suite && r.method == *m)
+                .collect();
+            let pct = |vals: Vec<bool>| {
+                if vals.is_empty() {
+                    "–".to_string()
+                } else {
+                    format!(
+                        "{:.0}%",
+                        100.0 * vals.iter().filter(|v| **v).count() as f64 / vals.len() as f64
+                    )
+                }
+            };
+            let tokens = if rs.is_empty() {
+                "–".to_string()
+            } else {
+                format!(
+                    "{:.0}",
+                    rs.iter().map(|r| r.prompt_tokens).sum::<u64>() as f64 / rs.len() as f64
+                )
+            };
+            let _ = write!(
+                row,
+                " {} | {} | {tokens} |",
+                pct(rs.iter().filter_map(|r| r.logic).collect()),
+                pct(rs.iter().filter_map(|r| r.motion).collect())
+            );
+        }
+        let _ = writeln!(s, "{row}");
+    }
+    s
+}

@@ -432,7 +432,7 @@ pub fn run(a: &TableArgs) -> u8 {
                     }
                     if let Ok(mut o) = out.lock() {
                         o.push(r);
-                        errln!("[{}/{}] {} ({m})", o.len(), total, c.id);
+                        progress(o.len(), total, &c.id, m);
                     }
                 }
             });
@@ -450,6 +450,25 @@ pub fn run(a: &TableArgs) -> u8 {
     });
     let names: Vec<String> = suites.iter().map(|s| s.suite.clone()).collect();
     print(&records, &names, a.out.as_deref())
+}
+
+/// A progress bar on a terminal (redrawn in place); one line per trial otherwise (logs).
+fn progress(done: usize, total: usize, case: &str, method: &str) {
+    use std::io::IsTerminal;
+    if std::io::stderr().is_terminal() {
+        let width = 30;
+        let fill = done * width / total.max(1);
+        errout!(
+            "\r[{}{}] {done}/{total} {case} ({method})\x1b[K",
+            "#".repeat(fill),
+            ".".repeat(width - fill)
+        );
+        if done == total {
+            errln!("");
+        }
+    } else {
+        errln!("[{done}/{total}] {case} ({method})");
+    }
 }
 
 /// One live or replayed trial: the client (a loopback server for a replay), the examples of
@@ -582,6 +601,13 @@ fn print(records: &[Record], suites: &[String], out: Option<&Path>) -> u8 {
         text.push_str(&table::table_i(&rs, suites));
         text.push('\n');
     }
+    if methods.len() > 1 {
+        text.push_str(
+            "## The methods side by side (Table II: `castl` against `json`; Table III: `castl` against `castl@bw`)\n\n",
+        );
+        text.push_str(&table::methods_table(records, suites));
+        text.push('\n');
+    }
     let f = table::failures(records);
     if !f.is_empty() {
         text.push_str("\nFailures:\n");
@@ -592,7 +618,14 @@ fn print(records: &[Record], suites: &[String], out: Option<&Path>) -> u8 {
     out!("{text}");
     if let Some(d) = out {
         let mut s = super::super::Session::new();
-        if !super::super::write_files(&[(d.join("table.md"), text.as_str())], &mut s) {
+        let svg = table::plot(records);
+        if !super::super::write_files(
+            &[
+                (d.join("table.md"), text.as_str()),
+                (d.join("success.svg"), svg.as_str()),
+            ],
+            &mut s,
+        ) {
             s.print_diagnostics();
             return super::super::EXIT_BAD_INPUT;
         }
