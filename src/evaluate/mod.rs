@@ -54,21 +54,24 @@ pub fn has_motion(p: &Prepared) -> bool {
 /// constraints, checked by the independent validator. A step `truth` has no action for is
 /// not valid.
 pub fn meets(truth: &Prepared, plan: &[String]) -> bool {
-    let index: std::collections::HashMap<&str, usize> = truth
+    let Some(actions) = action_ids(truth, plan) else {
+        return false;
+    };
+    pipeline::verify(truth, &actions).is_ok()
+}
+
+/// The ground actions of `p` that a plan's steps name, in order (`None`: a step names none).
+fn action_ids(p: &Prepared, plan: &[String]) -> Option<Vec<usize>> {
+    let index: std::collections::HashMap<&str, usize> = p
         .grounded
         .actions
         .iter()
         .enumerate()
         .map(|(k, a)| (a.name.as_str(), k))
         .collect();
-    let Some(actions) = plan
-        .iter()
+    plan.iter()
         .map(|n| index.get(n.as_str()).copied())
-        .collect::<Option<Vec<usize>>>()
-    else {
-        return false;
-    };
-    pipeline::verify(truth, &actions).is_ok()
+        .collect()
 }
 
 /// Solves `p` (with the TAMP loop when it has motion) within `timeout` seconds.
@@ -79,15 +82,7 @@ pub fn execute(
     diags: &mut Diagnostics,
 ) -> Result<Run, RunError> {
     if has_motion(p) {
-        if !tamp::check_world(&p.task, &p.scene, Span::new(FileId(0), 0, 0), diags) {
-            return Err(RunError::World);
-        }
-        let opts = tamp::Options {
-            seed,
-            timeout: Some(timeout),
-            ..tamp::Options::default()
-        };
-        return tamp_run(p, &opts);
+        return ground(p, seed, timeout, None, diags);
     }
     solve_task(p, timeout)
 }
@@ -170,6 +165,26 @@ fn steps(p: &Prepared, actions: &[usize]) -> Vec<String> {
         .iter()
         .map(|&a| p.grounded.actions[a].name.clone())
         .collect()
+}
+
+/// The TAMP loop on `p` (or, with `plan`, that plan's motions only), after checking its world.
+fn ground(
+    p: &Prepared,
+    seed: u64,
+    timeout: f64,
+    plan: Option<Vec<usize>>,
+    diags: &mut Diagnostics,
+) -> Result<Run, RunError> {
+    if !tamp::check_world(&p.task, &p.scene, Span::new(FileId(0), 0, 0), diags) {
+        return Err(RunError::World);
+    }
+    let opts = tamp::Options {
+        seed,
+        timeout: Some(timeout),
+        plan,
+        ..tamp::Options::default()
+    };
+    tamp_run(p, &opts)
 }
 
 fn tamp_run(p: &Prepared, opts: &tamp::Options) -> Result<Run, RunError> {
@@ -284,17 +299,9 @@ pub fn execute_subtasks(
         // The state after the sub-plan: the facts the grounding keeps as fluents, as the
         // plan leaves them, and every other fact of the initial state.
         let g = &p.grounded;
-        let index: std::collections::HashMap<&str, usize> = g
-            .actions
-            .iter()
-            .enumerate()
-            .map(|(k, a)| (a.name.as_str(), k))
-            .collect();
         let mut s = g.init.clone();
-        for step in &r.plan {
-            if let Some(&k) = index.get(step.as_str()) {
-                g.actions[k].apply(&mut s);
-            }
+        for k in action_ids(&p, &r.plan).unwrap_or_default() {
+            g.actions[k].apply(&mut s);
         }
         let fluent: HashSet<&GroundAtom> = g.fluents.iter().collect();
         let mut init: Vec<GroundAtom> = p
@@ -326,18 +333,7 @@ pub fn execute_subtasks(
     let Some(p) = pipeline::prepare(&mut src, &inputs) else {
         return Err(RunError::Bug("the whole task does not prepare".into()));
     };
-    let index: std::collections::HashMap<&str, usize> = p
-        .grounded
-        .actions
-        .iter()
-        .enumerate()
-        .map(|(k, a)| (a.name.as_str(), k))
-        .collect();
-    let Some(actions) = joined
-        .iter()
-        .map(|n| index.get(n.as_str()).copied())
-        .collect::<Option<Vec<usize>>>()
-    else {
+    let Some(actions) = action_ids(&p, &joined) else {
         return Err(RunError::Bug(
             "a sub-plan's step is not an action of the whole task".into(),
         ));
@@ -371,16 +367,7 @@ pub fn execute_subtasks(
             motion_seconds: 0.0,
         });
     }
-    if !tamp::check_world(&p.task, &p.scene, Span::new(FileId(0), 0, 0), diags) {
-        return Err(RunError::World);
-    }
-    let opts = tamp::Options {
-        seed,
-        timeout: Some(left(timeout)),
-        plan: Some(actions),
-        ..tamp::Options::default()
-    };
-    let r = tamp_run(&p, &opts)?;
+    let r = ground(&p, seed, left(timeout), Some(actions), diags)?;
     Ok(Run {
         task_seconds: task_seconds + r.task_seconds,
         plan: joined,

@@ -218,6 +218,29 @@ pub struct Record {
     pub attempts: usize,
 }
 
+impl Record {
+    /// A trial of `case` by `method` that has not succeeded (yet).
+    pub fn new(case: &Case, method: &str) -> Record {
+        Record {
+            case: case.id.clone(),
+            suite: case.suite.clone(),
+            kind: case.kind.clone(),
+            trial: case.trial,
+            method: method.to_string(),
+            logic: Some(false),
+            motion: None,
+            stage: None,
+            reason: None,
+            prompt_tokens: 0,
+            completion_tokens: 0,
+            llm_seconds: 0.0,
+            solver_seconds: 0.0,
+            motion_seconds: 0.0,
+            attempts: 0,
+        }
+    }
+}
+
 fn ms(x: f64) -> f64 {
     (x * 1000.0).round() / 1000.0
 }
@@ -225,23 +248,7 @@ fn ms(x: f64) -> f64 {
 /// Oracle mode: the ground truth itself solved (with motion where the domain has it) and
 /// validated: the pipeline's upper bound.
 pub fn oracle(case: &Case, seed: u64, timeout: f64) -> Record {
-    let mut rec = Record {
-        case: case.id.clone(),
-        suite: case.suite.clone(),
-        kind: case.kind.clone(),
-        trial: case.trial,
-        method: "oracle".into(),
-        logic: Some(false),
-        motion: None,
-        stage: None,
-        reason: None,
-        prompt_tokens: 0,
-        completion_tokens: 0,
-        llm_seconds: 0.0,
-        solver_seconds: 0.0,
-        motion_seconds: 0.0,
-        attempts: 0,
-    };
+    let mut rec = Record::new(case, "oracle");
     let mut src = Sources::new();
     let Some(p) = pipeline::prepare(&mut src, &case.inputs()) else {
         rec.stage = Some("check".into());
@@ -389,23 +396,7 @@ pub fn live(case: &Case, how: &Live, record: Option<crate::llm::client::Recorder
         timeout,
     } = *how;
     use crate::llm::translate::{Request, TranslateError, translate};
-    let mut rec = Record {
-        case: case.id.clone(),
-        suite: case.suite.clone(),
-        kind: case.kind.clone(),
-        trial: case.trial,
-        method: mode.method().into(),
-        logic: Some(false),
-        motion: None,
-        stage: None,
-        reason: None,
-        prompt_tokens: 0,
-        completion_tokens: 0,
-        llm_seconds: 0.0,
-        solver_seconds: 0.0,
-        motion_seconds: 0.0,
-        attempts: 0,
-    };
+    let mut rec = Record::new(case, mode.method());
     let domain = Input::text("domain.pddl", case.domain.clone());
     let problem = Input::text("problem.pddl", case.base_problem.clone());
     let scene = Input::text("scene.json", case.scene.clone());

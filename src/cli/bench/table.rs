@@ -477,21 +477,9 @@ fn trial_live(a: &TableArgs, c: &Case, method: &str) -> Record {
     use crate::llm::client::{ApiKey, Client, Config};
     use crate::llm::server::{Scripted, Server};
     let failed = |why: String| Record {
-        case: c.id.clone(),
-        suite: c.suite.clone(),
-        kind: c.kind.clone(),
-        trial: c.trial,
-        method: method.to_string(),
-        logic: Some(false),
-        motion: None,
         stage: Some("translate".into()),
         reason: Some(why),
-        prompt_tokens: 0,
-        completion_tokens: 0,
-        llm_seconds: 0.0,
-        solver_seconds: 0.0,
-        motion_seconds: 0.0,
-        attempts: 0,
+        ..Record::new(c, method)
     };
     let base = method.split('@').next().unwrap_or(method);
     let Some(mode) = method_mode(base) else {
