@@ -598,24 +598,13 @@ pub fn translate(
         let (g, p, sp, w) = one(&mut talk, "")?;
         (t.goal, t.problem, t.spec, t.words) = (g, p, sp, w);
         if mode.semantic {
-            let (m, _, why) = semantic(&mut talk, req, &t.words)?;
-            let mut sem = Semantic {
-                matched: m,
-                why: why.clone(),
-                retried: false,
-            };
-            if !m {
-                let extra = again(&why, &t.words, "goal and constraints", "pddl and castl");
-                let (g, p, sp, w) = one(&mut talk, &extra)?;
+            let words = t.words.clone();
+            t.semantic = Some(meaning(&mut talk, req, &words, &mut |talk, _, why| {
+                let extra = again(why, &t.words, "goal and constraints", "pddl and castl");
+                let (g, p, sp, w) = one(talk, &extra)?;
                 (t.goal, t.problem, t.spec, t.words) = (g, p, sp, w);
-                let (m, _, why2) = semantic(&mut talk, req, &t.words)?;
-                sem = Semantic {
-                    matched: m,
-                    why: if m { why } else { why2 },
-                    retried: true,
-                };
-            }
-            t.semantic = Some(sem);
+                Ok(t.words.clone())
+            })?);
         }
         t.spec = tidy(&t.spec);
         t.implication = t.spec.contains("forbid");
@@ -709,38 +698,26 @@ pub fn translate(
     // 5. The semantic check: the model compares castl's words with the request; a mismatch
     // sends the goal or the translation round once more.
     if mode.semantic {
-        let (m, part, why) = semantic(&mut talk, req, &t.words)?;
-        let mut sem = Semantic {
-            matched: m,
-            why: why.clone(),
-            retried: false,
-        };
-        if !m {
+        let words = t.words.clone();
+        t.semantic = Some(meaning(&mut talk, req, &words, &mut |talk, part, why| {
             if part == "goal" {
-                let extra = again(&why, &t.words, "goal", "pddl");
-                (t.goal, t.problem) = goal_stage(&mut talk, &extra)?;
+                let extra = again(why, &t.words, "goal", "pddl");
+                (t.goal, t.problem) = goal_stage(talk, &extra)?;
                 // The constraints are checked again against the new goal.
                 t.words = ctx
                     .spec(&t.problem, &t.spec, mode.form)
                     .map_err(TranslateError::Task)?;
             } else {
-                let extra = again(&why, &t.words, "constraints", spec_fence);
+                let extra = again(why, &t.words, "constraints", spec_fence);
                 let classes = if classes == (false, false) {
                     (true, true)
                 } else {
                     classes
                 };
-                (t.spec, t.words) = translate_stage(&mut talk, &t.problem, classes, &extra)?;
+                (t.spec, t.words) = translate_stage(talk, &t.problem, classes, &extra)?;
             }
-            let (m, _, why2) = semantic(&mut talk, req, &t.words)?;
-            sem = Semantic {
-                matched: m,
-                // What sent it round, or what still differs.
-                why: if m { why } else { why2 },
-                retried: true,
-            };
-        }
-        t.semantic = Some(sem);
+            Ok(t.words.clone())
+        })?);
     }
     t.structured = talk.schema_used;
     t.stages = talk.stages;
@@ -771,6 +748,36 @@ fn again(why: &str, words: &[String], what: &str, fence: &str) -> String {
             ],
         )
     )
+}
+
+/// Writes a part (`goal` or `constraints`) again after a complaint; gives its new words.
+type Redo<'t, 'c, 'r> =
+    dyn FnMut(&mut Talk<'c, 'r>, &str, &str) -> Result<Vec<String>, TranslateError> + 't;
+
+/// The semantic check; on a mismatch, `redo` (given the part and the complaint) writes that
+/// part again and gives its new words, which are checked once more and reported as they are.
+fn meaning<'c, 'r>(
+    talk: &mut Talk<'c, 'r>,
+    req: &Request,
+    words: &[String],
+    redo: &mut Redo<'_, 'c, 'r>,
+) -> Result<Semantic, TranslateError> {
+    let (m, part, why) = semantic(talk, req, words)?;
+    if m {
+        return Ok(Semantic {
+            matched: true,
+            why,
+            retried: false,
+        });
+    }
+    let again = redo(talk, &part, &why)?;
+    let (m, _, still) = semantic(talk, req, &again)?;
+    Ok(Semantic {
+        matched: m,
+        // What sent it round, or what still differs.
+        why: if m { why } else { still },
+        retried: true,
+    })
 }
 
 fn semantic(
