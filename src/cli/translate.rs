@@ -3,7 +3,7 @@
 
 use super::{EXIT_BAD_INPUT, EXIT_OK, Format, Session};
 use crate::llm::client::{ApiKey, Client, Config};
-use crate::llm::server::{Scripted, Server};
+use crate::llm::server::{ReplayError, Server, recording};
 use crate::llm::translate::{Form, Mode, Request, Translation, translate};
 use crate::pipeline::{Input, display_path};
 use serde_json::{Value, json};
@@ -52,12 +52,8 @@ pub struct TranslateArgs {
     /// Skip the semantic check (castl's words compared with the request by the model).
     #[arg(long)]
     pub no_semantic_check: bool,
-    /// The server (`.../v1`), instead of $CASTL_LLM_BASE_URL.
-    #[arg(long)]
-    pub base_url: Option<String>,
-    /// The model, instead of $CASTL_LLM_MODEL.
-    #[arg(long)]
-    pub model: Option<String>,
+    #[command(flatten)]
+    pub llm: LlmArgs,
     /// Save every request and response here (no key).
     #[arg(long)]
     pub record: Option<PathBuf>,
@@ -73,6 +69,49 @@ pub struct TranslateArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t)]
     pub format: Format,
+}
+
+/// Which LLM server and model (`translate`, `run`, `bench table --mode live`).
+#[derive(Debug, Clone, clap::Args)]
+pub struct LlmArgs {
+    /// The server (`.../v1`), instead of $CASTL_LLM_BASE_URL.
+    #[arg(long)]
+    pub base_url: Option<String>,
+    /// The model, instead of $CASTL_LLM_MODEL.
+    #[arg(long)]
+    pub model: Option<String>,
+}
+
+/// Why there is no client.
+#[derive(Debug)]
+pub enum Connect {
+    Replay(ReplayError),
+    Client(crate::llm::client::LlmError),
+}
+
+impl LlmArgs {
+    /// A client for the configured server, or, with `replay`, for a loopback server that
+    /// answers with that recording (kept alive by the returned handle).
+    pub fn connect(&self, replay: Option<&Path>) -> Result<(Client, Option<Server>), Connect> {
+        let mut config = Config::from_env();
+        if let Some(u) = &self.base_url {
+            config.base_url = u.clone();
+        }
+        if let Some(m) = &self.model {
+            config.model = m.clone();
+        }
+        let server = match replay {
+            Some(dir) => {
+                let s = Server::replay(dir).map_err(Connect::Replay)?;
+                config.base_url = s.url.clone();
+                config.key = Some(ApiKey::new("replay"));
+                Some(s)
+            }
+            None => None,
+        };
+        let client = Client::new(config).map_err(Connect::Client)?;
+        Ok((client, server))
+    }
 }
 
 /// The constraint form on the command line.
@@ -126,51 +165,17 @@ pub(super) fn translated(a: &TranslateArgs) -> Result<Translation, u8> {
         );
         return Err(EXIT_BAD_INPUT);
     }
-    let mut config = Config::from_env();
-    if let Some(u) = &a.base_url {
-        config.base_url = u.clone();
-    }
-    if let Some(m) = &a.model {
-        config.model = m.clone();
-    }
-    // Replay: a loopback server answers with the recorded responses, in order.
-    let _server;
-    if let Some(dir) = &a.replay {
-        let mut answers = Vec::new();
-        for i in 1.. {
-            let f = dir.join(format!("{i:03}-response.json"));
-            let Ok(t) = std::fs::read_to_string(&f) else {
-                break;
-            };
-            match serde_json::from_str::<Value>(&t) {
-                Ok(v) => answers.push(Scripted::ok(v)),
-                Err(e) => {
-                    errln!(
-                        "error[E0901]: {} is not a recorded response: {e}",
-                        display_path(&f)
-                    );
-                    return Err(EXIT_BAD_INPUT);
-                }
-            }
-        }
-        if answers.is_empty() {
-            errln!(
-                "error[E0901]: {} holds no recorded responses (001-response.json, ...)",
-                display_path(dir)
-            );
-            return Err(EXIT_BAD_INPUT);
-        }
-        let Ok(s) = Server::start(answers) else {
-            errln!("error: cannot start the loopback replay server");
-            return Err(EXIT_LLM);
-        };
-        config.base_url = s.url.clone();
-        config.key = Some(ApiKey::new("replay"));
-        _server = s;
-    }
-    let client = match Client::new(config) {
+    let (client, _server) = match a.llm.connect(a.replay.as_deref()) {
         Ok(c) => c,
-        Err(e) => {
+        Err(Connect::Replay(e)) => {
+            errln!("error[E0901]: {e}");
+            return Err(if matches!(e, ReplayError::Start(_)) {
+                EXIT_LLM
+            } else {
+                EXIT_BAD_INPUT
+            });
+        }
+        Err(Connect::Client(e)) => {
             errln!("error: {e}");
             return Err(EXIT_LLM);
         }
@@ -215,21 +220,9 @@ pub(super) fn translated(a: &TranslateArgs) -> Result<Translation, u8> {
             errln!("error[E0901]: cannot create {}: {e}", display_path(dir));
             return Err(EXIT_BAD_INPUT);
         }
-        let texts: Vec<(PathBuf, String)> = log
-            .iter()
-            .enumerate()
-            .flat_map(|(i, (q, r))| {
-                [
-                    (
-                        dir.join(format!("{:03}-request.json", i + 1)),
-                        format!("{}\n", serde_json::to_string_pretty(q).unwrap_or_default()),
-                    ),
-                    (
-                        dir.join(format!("{:03}-response.json", i + 1)),
-                        format!("{}\n", serde_json::to_string_pretty(r).unwrap_or_default()),
-                    ),
-                ]
-            })
+        let texts: Vec<(PathBuf, String)> = recording(&log)
+            .into_iter()
+            .map(|(name, text)| (dir.join(name), text))
             .collect();
         let files: Vec<(PathBuf, &str)> =
             texts.iter().map(|(p, t)| (p.clone(), t.as_str())).collect();

@@ -286,6 +286,31 @@ fn fill(rec: &mut Record, r: &Run) {
     }
 }
 
+/// The records' methods, in the order they first appear.
+pub fn methods_of(records: &[Record]) -> Vec<&str> {
+    let mut methods: Vec<&str> = Vec::new();
+    for r in records {
+        if !methods.contains(&r.method.as_str()) {
+            methods.push(&r.method);
+        }
+    }
+    methods
+}
+
+/// The share of successes as a percentage cell (`–` when nothing was measured).
+fn share(vals: impl Iterator<Item = bool>) -> String {
+    let (mut yes, mut n) = (0usize, 0usize);
+    for v in vals {
+        n += 1;
+        yes += usize::from(v);
+    }
+    if n == 0 {
+        "–".into()
+    } else {
+        format!("{:.0}%", 100.0 * yes as f64 / n as f64)
+    }
+}
+
 /// Table I from the records: per suite and kind, the share of trials with a task plan
 /// (Logic) and with checked motions (Motion), and the median solver time.
 pub fn table_i(records: &[Record], suites: &[String]) -> String {
@@ -307,18 +332,12 @@ pub fn table_i(records: &[Record], suites: &[String]) -> String {
                 .iter()
                 .filter(|r| &r.suite == suite && r.kind == *kind)
                 .collect();
-            let pct = |f: &dyn Fn(&Record) -> Option<bool>| -> String {
-                let vals: Vec<bool> = rs.iter().filter_map(|r| f(r)).collect();
-                if vals.is_empty() {
-                    "–".into()
-                } else {
-                    format!(
-                        "{:.0}%",
-                        100.0 * vals.iter().filter(|v| **v).count() as f64 / vals.len() as f64
-                    )
-                }
-            };
-            let _ = write!(row, " {} | {} |", pct(&|r| r.logic), pct(&|r| r.motion));
+            let _ = write!(
+                row,
+                " {} | {} |",
+                share(rs.iter().filter_map(|r| r.logic)),
+                share(rs.iter().filter_map(|r| r.motion))
+            );
         }
         let _ = writeln!(s, "{row}");
     }
@@ -482,12 +501,7 @@ pub fn live(case: &Case, how: &Live, record: Option<crate::llm::client::Recorder
 /// An SVG bar chart of success by constraint kind and method: for each kind, one bar per
 /// method for Logic (solid) and one for Motion (light), averaged over the records' trials.
 pub fn plot(records: &[Record]) -> String {
-    let mut methods: Vec<&str> = Vec::new();
-    for r in records {
-        if !methods.contains(&r.method.as_str()) {
-            methods.push(&r.method);
-        }
-    }
+    let methods = methods_of(records);
     const COLOURS: &[&str] = &[
         "#3465a4", "#cc0000", "#4e9a06", "#c4a000", "#75507b", "#ce5c00",
     ];
@@ -534,9 +548,9 @@ pub fn plot(records: &[Record]) -> String {
                 if vals.is_empty() {
                     continue;
                 }
-                let share = vals.iter().filter(|v| **v).count() as f64 / vals.len() as f64;
+                let frac = vals.iter().filter(|v| **v).count() as f64 / vals.len() as f64;
                 let x = x0 + (mi * 2 + j) as f64 * bw;
-                let bh = ph * share;
+                let bh = ph * frac;
                 let _ = writeln!(
                     s,
                     "<rect x=\"{x:.1}\" y=\"{:.1}\" width=\"{:.1}\" height=\"{bh:.1}\" fill=\"{}\" fill-opacity=\"{}\"><title>{m} {label} {}: {:.0}%</title></rect>",
@@ -545,7 +559,7 @@ pub fn plot(records: &[Record]) -> String {
                     COLOURS[mi % COLOURS.len()],
                     if j == 0 { "1" } else { "0.45" },
                     if j == 0 { "Logic" } else { "Motion" },
-                    share * 100.0
+                    frac * 100.0
                 );
             }
         }
@@ -574,12 +588,7 @@ pub fn plot(records: &[Record]) -> String {
 /// The methods side by side (the paper's Tables II and III): per suite, each method's share
 /// of trials with Logic and Motion success over every kind, and its average input tokens.
 pub fn methods_table(records: &[Record], suites: &[String]) -> String {
-    let mut methods: Vec<&str> = Vec::new();
-    for r in records {
-        if !methods.contains(&r.method.as_str()) {
-            methods.push(&r.method);
-        }
-    }
+    let methods = methods_of(records);
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -598,16 +607,6 @@ pub fn methods_table(records: &[Record], suites: &[String]) -> String {
                 .iter()
                 .filter(|r| &r.suite == suite && r.method == *m)
                 .collect();
-            let pct = |vals: Vec<bool>| {
-                if vals.is_empty() {
-                    "–".to_string()
-                } else {
-                    format!(
-                        "{:.0}%",
-                        100.0 * vals.iter().filter(|v| **v).count() as f64 / vals.len() as f64
-                    )
-                }
-            };
             let tokens = if rs.is_empty() {
                 "–".to_string()
             } else {
@@ -619,8 +618,8 @@ pub fn methods_table(records: &[Record], suites: &[String]) -> String {
             let _ = write!(
                 row,
                 " {} | {} | {tokens} |",
-                pct(rs.iter().filter_map(|r| r.logic).collect()),
-                pct(rs.iter().filter_map(|r| r.motion).collect())
+                share(rs.iter().filter_map(|r| r.logic)),
+                share(rs.iter().filter_map(|r| r.motion))
             );
         }
         let _ = writeln!(s, "{row}");

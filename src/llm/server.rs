@@ -3,6 +3,7 @@
 //! 500, a dropped connection, a truncated body, a stalled server, prose). It binds 127.0.0.1
 //! only.
 
+use crate::pipeline::display_path;
 use serde_json::{Value, json};
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::{TcpListener, TcpStream};
@@ -66,6 +67,33 @@ pub struct Received {
     pub path: String,
     pub headers: Vec<(String, String)>,
     pub body: String,
+}
+
+/// Why a recording cannot be replayed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReplayError {
+    #[error("{0} is not a recorded response: {1}")]
+    NotResponse(String, String),
+    #[error("no transcript at {0}: it holds no recorded responses (001-response.json, ...)")]
+    Empty(String),
+    #[error("cannot start the loopback replay server: {0}")]
+    Start(String),
+}
+
+/// The files `--record` writes for a conversation, in order: `NNN-request.json` and
+/// `NNN-response.json` for each call, pretty-printed (the key is never in them: it travels in
+/// a header the recorder does not see).
+pub fn recording(log: &[(Value, Value)]) -> Vec<(String, String)> {
+    let pretty = |v: &Value| format!("{}\n", serde_json::to_string_pretty(v).unwrap_or_default());
+    log.iter()
+        .enumerate()
+        .flat_map(|(i, (q, r))| {
+            [
+                (format!("{:03}-request.json", i + 1), pretty(q)),
+                (format!("{:03}-response.json", i + 1), pretty(r)),
+            ]
+        })
+        .collect()
 }
 
 /// The running server; it stops when dropped.
@@ -170,6 +198,26 @@ impl Server {
             addr,
             thread: Some(thread),
         })
+    }
+
+    /// A server answering with the responses recorded in `dir` (`001-response.json`, ...),
+    /// in order.
+    pub fn replay(dir: &std::path::Path) -> Result<Server, ReplayError> {
+        let mut answers = Vec::new();
+        for i in 1.. {
+            let f = dir.join(format!("{i:03}-response.json"));
+            let Ok(t) = std::fs::read_to_string(&f) else {
+                break;
+            };
+            match serde_json::from_str::<Value>(&t) {
+                Ok(v) => answers.push(Scripted::ok(v)),
+                Err(e) => return Err(ReplayError::NotResponse(display_path(&f), e.to_string())),
+            }
+        }
+        if answers.is_empty() {
+            return Err(ReplayError::Empty(display_path(dir)));
+        }
+        Server::start(answers).map_err(|e| ReplayError::Start(e.to_string()))
     }
 
     /// The requests so far.

@@ -170,15 +170,7 @@ pub fn fenced(answer: &str, lang: &str) -> Option<String> {
     if answer.len() > MAX_ANSWER {
         return None;
     }
-    let mut blocks: Vec<(String, String)> = Vec::new();
-    let mut rest = answer;
-    while let Some(i) = rest.find("```") {
-        let after = &rest[i + 3..];
-        let (tag, body) = after.split_once('\n').unwrap_or((after, ""));
-        let Some(end) = body.find("```") else { break };
-        blocks.push((tag.trim().to_lowercase(), body[..end].to_string()));
-        rest = &body[end + 3..];
-    }
+    let blocks = blocks(answer);
     if let Some((_, b)) = blocks.iter().find(|(t, _)| t == lang) {
         return Some(b.trim().to_string());
     }
@@ -187,6 +179,20 @@ pub fn fenced(answer: &str, lang: &str) -> Option<String> {
         0 if !answer.contains("```") => Some(answer.trim().to_string()),
         _ => None,
     }
+}
+
+/// The closed fenced blocks of an answer, in order: the tag (lower case) and the body.
+fn blocks(answer: &str) -> Vec<(String, &str)> {
+    let mut out = Vec::new();
+    let mut rest = answer;
+    while let Some(i) = rest.find("```") {
+        let after = &rest[i + 3..];
+        let (tag, body) = after.split_once('\n').unwrap_or((after, ""));
+        let Some(end) = body.find("```") else { break };
+        out.push((tag.trim().to_lowercase(), &body[..end]));
+        rest = &body[end + 3..];
+    }
+    out
 }
 
 /// `(:goal ...)` of a problem text replaced by `goal` (the span found by balancing
@@ -798,15 +804,8 @@ fn semantic(
 
 /// The body of the fenced block tagged `lang`, when there is one.
 fn fenced_lang(answer: &str, lang: &str) -> Option<String> {
-    let mut rest = answer;
-    while let Some(i) = rest.find("```") {
-        let after = &rest[i + 3..];
-        let (tag, body) = after.split_once('\n').unwrap_or((after, ""));
-        let end = body.find("```")?;
-        if tag.trim().eq_ignore_ascii_case(lang) {
-            return Some(body[..end].trim().to_string());
-        }
-        rest = &body[end + 3..];
-    }
-    None
+    blocks(answer)
+        .into_iter()
+        .find(|(t, _)| t == lang)
+        .map(|(_, b)| b.trim().to_string())
 }

@@ -45,12 +45,9 @@ pub struct TableArgs {
     /// Live and replay modes: the methods (castl, one-step, subtask, json).
     #[arg(long, value_delimiter = ',', default_values_t = ["castl".to_string()])]
     pub methods: Vec<String>,
-    /// Live mode: the server (`.../v1`), instead of $CASTL_LLM_BASE_URL.
-    #[arg(long)]
-    pub base_url: Option<String>,
-    /// Live mode: the model, instead of $CASTL_LLM_MODEL.
-    #[arg(long)]
-    pub model: Option<String>,
+    /// Live mode: the server and the model.
+    #[command(flatten)]
+    pub llm: super::super::translate::LlmArgs,
     /// Replay mode: the transcripts, one folder per trial and method
     /// (`KT-1-impl-0-castl/001-response.json`, ...), as `--record` writes them.
     #[arg(long)]
@@ -474,8 +471,7 @@ fn progress(done: usize, total: usize, case: &str, method: &str) {
 /// One live or replayed trial: the client (a loopback server for a replay), the examples of
 /// the case's domain, the record.
 fn trial_live(a: &TableArgs, c: &Case, method: &str) -> Record {
-    use crate::llm::client::{ApiKey, Client, Config};
-    use crate::llm::server::{Scripted, Server};
+    use super::super::translate::Connect;
     let failed = |why: String| Record {
         stage: Some("translate".into()),
         reason: Some(why),
@@ -485,44 +481,14 @@ fn trial_live(a: &TableArgs, c: &Case, method: &str) -> Record {
     let Some(mode) = method_mode(base) else {
         return failed(format!("unknown method {method}"));
     };
-    let mut config = Config::from_env();
-    if let Some(u) = &a.base_url {
-        config.base_url = u.clone();
-    }
-    if let Some(m) = &a.model {
-        config.model = m.clone();
-    }
-    let _server;
-    if let (Mode::Replay, Some(dir)) = (a.mode, &a.replay) {
-        let d = dir.join(slug(&c.id, method));
-        let mut answers = Vec::new();
-        for i in 1.. {
-            let Ok(t) = std::fs::read_to_string(d.join(format!("{i:03}-response.json"))) else {
-                break;
-            };
-            match serde_json::from_str(&t) {
-                Ok(v) => answers.push(Scripted::ok(v)),
-                Err(e) => {
-                    return failed(format!(
-                        "{}: not a recorded response: {e}",
-                        display_path(&d)
-                    ));
-                }
-            }
-        }
-        if answers.is_empty() {
-            return failed(format!("no transcript at {}", display_path(&d)));
-        }
-        let Ok(s) = Server::start(answers) else {
-            return failed("cannot start the loopback replay server".into());
-        };
-        config.base_url = s.url.clone();
-        config.key = Some(ApiKey::new("replay"));
-        _server = s;
-    }
-    let client = match Client::new(config) {
+    let replay = match (a.mode, &a.replay) {
+        (Mode::Replay, Some(dir)) => Some(dir.join(slug(&c.id, method))),
+        _ => None,
+    };
+    let (client, _server) = match a.llm.connect(replay.as_deref()) {
         Ok(c) => c,
-        Err(e) => return failed(e.to_string()),
+        Err(Connect::Replay(e)) => return failed(e.to_string()),
+        Err(Connect::Client(e)) => return failed(e.to_string()),
     };
     let key = a
         .examples_from
@@ -554,12 +520,8 @@ fn trial_live(a: &TableArgs, c: &Case, method: &str) -> Record {
     if let Some(dir) = &a.record {
         let d = dir.join(slug(&c.id, method));
         if std::fs::create_dir_all(&d).is_ok() {
-            for (i, (q, r)) in log.iter().enumerate() {
-                let pretty = |v: &serde_json::Value| {
-                    format!("{}\n", serde_json::to_string_pretty(v).unwrap_or_default())
-                };
-                let _ = std::fs::write(d.join(format!("{:03}-request.json", i + 1)), pretty(q));
-                let _ = std::fs::write(d.join(format!("{:03}-response.json", i + 1)), pretty(r));
+            for (name, text) in crate::llm::server::recording(&log) {
+                let _ = std::fs::write(d.join(name), text);
             }
         }
     }
@@ -567,12 +529,7 @@ fn trial_live(a: &TableArgs, c: &Case, method: &str) -> Record {
 }
 
 fn print(records: &[Record], suites: &[String], out: Option<&Path>) -> u8 {
-    let mut methods: Vec<&str> = Vec::new();
-    for r in records {
-        if !methods.contains(&r.method.as_str()) {
-            methods.push(&r.method);
-        }
-    }
+    let methods = table::methods_of(records);
     let mut text = String::new();
     for m in &methods {
         let rs: Vec<Record> = records.iter().filter(|r| r.method == *m).cloned().collect();
