@@ -91,6 +91,30 @@ pub struct Region {
     pub span: Span,
 }
 
+/// The box around the rooms among `regions`, `[x0, y0, x1, y1]` (the unit box when there are
+/// none): the extent of a HouseChip map.
+pub fn room_bounds(regions: &BTreeMap<ObjId, Region>) -> [f64; 4] {
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for r in regions.values().filter(|r| r.kind == RegionKind::Room) {
+        b = [
+            b[0].min(r.rect[0]),
+            b[1].min(r.rect[1]),
+            b[2].max(r.rect[2]),
+            b[3].max(r.rect[3]),
+        ];
+    }
+    if b[0].is_finite() {
+        b
+    } else {
+        [0.0, 0.0, 1.0, 1.0]
+    }
+}
+
 impl Region {
     pub fn centre(&self) -> (f64, f64) {
         (

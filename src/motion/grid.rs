@@ -118,21 +118,7 @@ impl Grid {
             of(RegionKind::Door),
             of(RegionKind::Key),
         );
-        let (mut x0, mut y0, mut x1, mut y1) = (
-            f64::INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for r in rooms.values() {
-            x0 = x0.min(r.rect[0]);
-            y0 = y0.min(r.rect[1]);
-            x1 = x1.max(r.rect[2]);
-            y1 = y1.max(r.rect[3]);
-        }
-        if !x0.is_finite() {
-            (x0, y0, x1, y1) = (0.0, 0.0, 1.0, 1.0);
-        }
+        let [x0, y0, x1, y1] = crate::ir::scene::room_bounds(regions);
         let res = map.resolution;
         let w = (((x1 - x0) / res).ceil() as i32).clamp(1, 4000);
         let h = (((y1 - y0) / res).ceil() as i32).clamp(1, 4000);

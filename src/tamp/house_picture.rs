@@ -88,21 +88,7 @@ fn draw(
         .filter(|(_, r)| r.kind == RegionKind::Room)
         .map(|(o, r)| (*o, r))
         .collect();
-    let (mut x0, mut y0, mut x1, mut y1) = (
-        f64::INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for (_, r) in &rooms {
-        x0 = x0.min(r.rect[0]);
-        y0 = y0.min(r.rect[1]);
-        x1 = x1.max(r.rect[2]);
-        y1 = y1.max(r.rect[3]);
-    }
-    if !x0.is_finite() {
-        (x0, y0, x1, y1) = (0.0, 0.0, 1.0, 1.0);
-    }
+    let [x0, y0, x1, y1] = crate::ir::scene::room_bounds(&scene.regions);
     let (w, h) = (900.0, 640.0);
     let k = ((w - 40.0) / (x1 - x0)).min((h - 90.0) / (y1 - y0));
     let px = |x: f64| 20.0 + (x - x0) * k;
