@@ -7,14 +7,12 @@ use castl::ir::plan::Plan;
 use castl::pipeline::{Input, Sources, TaskInputs};
 use castl::validate::{Options, validate};
 use common::*;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
-/// A scratch directory of this test process.
-fn scratch(tag: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("castl-hostile-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&d).expect("dir");
-    d
+/// A scratch directory of this test process, removed when the test ends.
+fn scratch(tag: &str) -> TempDir {
+    tempdir(&format!("hostile-{tag}"))
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
@@ -72,7 +70,8 @@ fn goal_preferences_under_forall_count_one_violation_per_binding() {
     );
     assert_eq!(v.preferences[0].violations, 1, "{:?}", v.preferences);
     for cmd in ["validate", "solve"] {
-        let plan = write(&scratch("pref"), "empty.plan", "");
+        let d = scratch("pref");
+        let plan = write(&d, "empty.plan", "");
         let mut args = vec![cmd, BW, "tests/hostile/pref-forall.pddl"];
         if cmd == "validate" {
             args.push(&plan);
@@ -685,7 +684,7 @@ fn no_output_overwrites_an_input_and_outputs_are_all_or_none() {
         std::fs::read_to_string(out.join("domain.pddl")).expect("r"),
         "old"
     );
-    let leftovers = std::fs::read_dir(&out).expect("ls").count();
+    let leftovers = std::fs::read_dir(&*out).expect("ls").count();
     assert_eq!(leftovers, 2, "a temporary file was left behind");
 }
 
