@@ -20,6 +20,7 @@ pub mod motion;
 pub mod motion_check;
 pub mod names;
 pub mod pipeline;
+pub mod search;
 pub mod solve;
 pub mod tamp;
 pub mod validate;

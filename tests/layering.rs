@@ -23,7 +23,11 @@ const ALLOWED: &[(&str, &[&str])] = &[
         "pipeline",
         &["front", "check", "ground", "validate", "ir", "diag"],
     ),
-    ("solve", &["encode", "ground", "back", "ir", "diag"]),
+    ("search", &["back", "ground"]),
+    (
+        "solve",
+        &["encode", "ground", "back", "search", "ir", "diag"],
+    ),
     ("external", &["back", "ir", "diag"]),
     ("motion", &["ir"]),
     ("motion_check", &["ir"]),
@@ -53,6 +57,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         &[
             "pipeline", "solve", "external", "front", "check", "ground", "encode", "back",
             "validate", "ir", "diag", "names", "tamp", "motion", "generate", "llm", "evaluate",
+            "search",
         ],
     ),
 ];

@@ -316,21 +316,24 @@ fn castl_solve_matches_the_optimal_plans_of_other_domains() {
     for i in 1..=2 {
         cases.push(("ipc2006-trucks-propositional", format!("p0{i}")));
     }
-    for (d, p) in cases {
-        let optimal = plan_length(&dir.join(d).join(format!("{p}.plan"))).expect("plan");
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_castl"))
-            .arg("solve")
-            .arg(dir.join(d).join("domain.pddl"))
-            .arg(dir.join(d).join(format!("{p}.pddl")))
-            .args(["--max-horizon", "40"])
-            .output()
-            .expect("castl runs");
-        let text = String::from_utf8_lossy(&out.stdout);
-        assert_eq!(out.status.code(), Some(0), "{d} {p}: {text}");
-        let want = format!("; castl: horizon {optimal} (step-optimal)");
-        assert!(
-            text.contains(&want),
-            "{d} {p}: want {optimal} steps, got {text}"
-        );
+    // Each side of the portfolio on its own: the SAT horizon search and A* with LM-cut.
+    for backend in ["sat", "search"] {
+        for (d, p) in &cases {
+            let optimal = plan_length(&dir.join(d).join(format!("{p}.plan"))).expect("plan");
+            let out = std::process::Command::new(env!("CARGO_BIN_EXE_castl"))
+                .arg("solve")
+                .arg(dir.join(d).join("domain.pddl"))
+                .arg(dir.join(d).join(format!("{p}.pddl")))
+                .args(["--max-horizon", "40", "--backend", backend])
+                .output()
+                .expect("castl runs");
+            let text = String::from_utf8_lossy(&out.stdout);
+            assert_eq!(out.status.code(), Some(0), "{backend} {d} {p}: {text}");
+            let want = format!("; castl: {backend}, horizon {optimal} (step-optimal)");
+            assert!(
+                text.contains(&want),
+                "{backend} {d} {p}: want {optimal} steps, got {text}"
+            );
+        }
     }
 }

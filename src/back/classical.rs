@@ -62,18 +62,46 @@ pub struct Stats {
 }
 
 /// One effect of a compiled action, over fluents and monitors (ids above the fluents).
-#[derive(Debug, Clone)]
-struct Eff {
-    cond: Prop,
-    fluent: FluentId,
-    add: bool,
+#[derive(Debug, Clone, PartialEq)]
+pub struct Eff {
+    pub cond: Prop,
+    pub fluent: FluentId,
+    pub add: bool,
 }
 
+/// An action under construction: its precondition's conjuncts.
 #[derive(Debug, Clone)]
 struct Act {
     ground: usize,
     pre: Vec<Prop>,
     effects: Vec<Eff>,
+}
+
+/// A compiled action: the ground action it stands for, its whole precondition (the
+/// original one and what the constraints add) and its effects (monitor updates included).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Action {
+    pub ground: usize,
+    pub pre: Prop,
+    pub effects: Vec<Eff>,
+}
+
+/// The ground task with its constraints compiled away, as data: what `--target pddl`
+/// prints, and what castl's own heuristic search (`crate::search`) plans on. Fluents are the
+/// ground task's, then the monitors (`fluents..names.len()`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Compiled {
+    /// Every fluent's name, the monitors' last.
+    pub names: Vec<String>,
+    /// How many of them are the ground task's fluents.
+    pub fluents: usize,
+    pub init: Vec<bool>,
+    /// The actions that can ever run, in ground order.
+    pub actions: Vec<Action>,
+    /// The goal and what the constraints require at the end; `Prop::False` when a
+    /// constraint is violated in the initial state.
+    pub goal: Prop,
+    pub stats: Stats,
 }
 
 fn fluents_of(g: &Prop, out: &mut Vec<FluentId>) {
@@ -137,13 +165,34 @@ fn touches(effects: &[Eff], fl: &[FluentId]) -> bool {
     effects.iter().any(|e| fl.contains(&e.fluent))
 }
 
-/// Compiles the constraints of a ground task away.
+/// Compiles the constraints of a ground task away and prints the result as PDDL.
 pub fn compile(
     g: &Grounded,
     domain_name: &str,
     problem_name: &str,
     opts: Options,
 ) -> Result<Classical, Vec<Unsupported>> {
+    let c = lower(g)?;
+    let kept = if opts.no_conditional_effects {
+        split_conditional(c.actions)
+    } else {
+        c.actions
+    };
+    Ok(print(
+        g,
+        &c.names,
+        c.fluents,
+        &c.init,
+        &kept,
+        &c.goal,
+        domain_name,
+        problem_name,
+        c.stats,
+    ))
+}
+
+/// Compiles the constraints of a ground task away, into a classical task held as data.
+pub fn lower(g: &Grounded) -> Result<Compiled, Vec<Unsupported>> {
     let nf = g.fluents.len();
     let mut names: Vec<String> = g.fluent_names.clone();
     let mut init: Vec<bool> = g.init.clone();
@@ -395,9 +444,9 @@ pub fn compile(
         }
     }
     // Drop what can never run; simplify the rest.
-    let mut kept: Vec<Act> = Vec::new();
+    let mut kept: Vec<Action> = Vec::new();
     for a in acts.into_iter().flatten() {
-        let pre = Prop::and(a.pre.clone());
+        let pre = Prop::and(a.pre);
         if pre == Prop::False {
             stats.dropped += 1;
             continue;
@@ -407,33 +456,27 @@ pub fn compile(
             .into_iter()
             .filter(|e| e.cond != Prop::False)
             .collect();
-        kept.push(Act {
+        kept.push(Action {
             ground: a.ground,
-            pre: vec![pre],
+            pre,
             effects,
         });
     }
-    if opts.no_conditional_effects {
-        kept = split_conditional(kept);
-    }
     let goal = Prop::and(goal);
     let goal = if impossible { Prop::False } else { goal };
-    Ok(print(
-        g,
-        &names,
-        nf,
-        &init,
-        &kept,
-        &goal,
-        domain_name,
-        problem_name,
+    Ok(Compiled {
+        names,
+        fluents: nf,
+        init,
+        actions: kept,
+        goal,
         stats,
-    ))
+    })
 }
 
 /// Conditional effects compiled out: one action per combination of its distinct effect
 /// conditions, each with the combination in its precondition (2^k actions for k conditions).
-fn split_conditional(acts: Vec<Act>) -> Vec<Act> {
+fn split_conditional(acts: Vec<Action>) -> Vec<Action> {
     let mut out = Vec::new();
     for a in acts {
         let mut conds: Vec<Prop> = Vec::new();
@@ -443,7 +486,7 @@ fn split_conditional(acts: Vec<Act>) -> Vec<Act> {
             }
         }
         for bits in 0..(1u64 << conds.len().min(20)) {
-            let mut pre = a.pre.clone();
+            let mut pre = vec![a.pre.clone()];
             for (j, c) in conds.iter().enumerate() {
                 pre.push(if bits >> j & 1 == 1 {
                     c.clone()
@@ -467,9 +510,9 @@ fn split_conditional(acts: Vec<Act>) -> Vec<Act> {
                     ..e.clone()
                 })
                 .collect();
-            out.push(Act {
+            out.push(Action {
                 ground: a.ground,
-                pre: vec![pre],
+                pre,
                 effects,
             });
         }
@@ -518,7 +561,7 @@ fn print(
     fluent_names: &[String],
     nf: usize,
     init: &[bool],
-    acts: &[Act],
+    acts: &[Action],
     goal: &Prop,
     domain_name: &str,
     problem_name: &str,
@@ -546,7 +589,7 @@ fn print(
     for (a, name) in acts.iter().zip(&act_names) {
         let _ = writeln!(body, "  (:action {name}");
         body.push_str("    :parameters ()\n");
-        let pre = &a.pre[0];
+        let pre = &a.pre;
         if *pre != Prop::True {
             let mut lits = Vec::new();
             fluents_of(pre, &mut lits);

@@ -9,15 +9,19 @@
 //! encoder, so every outlet gets the same clauses.
 
 use crate::encode::{Answer, Expr, Outlet, Var};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-/// Stops CaDiCaL at a deadline.
-#[derive(Debug, Clone, Copy, Default)]
-struct Deadline(Option<Instant>);
+/// Stops CaDiCaL at a deadline, or when someone else (the portfolio's other side) sets the
+/// flag.
+#[derive(Debug, Clone, Default)]
+struct Deadline(Option<Instant>, Option<Arc<AtomicBool>>);
 
 impl cadical::Callbacks for Deadline {
     fn terminate(&mut self) -> bool {
         self.0.is_some_and(|d| Instant::now() >= d)
+            || self.1.as_ref().is_some_and(|s| s.load(Ordering::Relaxed))
     }
 }
 
@@ -84,8 +88,13 @@ impl Default for SatOutlet {
 impl SatOutlet {
     /// A session; every check stops at `deadline` (and answers `Unknown`).
     pub fn new(deadline: Option<Instant>) -> Self {
+        Self::with_stop(deadline, None)
+    }
+
+    /// A session whose checks also stop (answering `Unknown`) once `stop` is set.
+    pub fn with_stop(deadline: Option<Instant>, stop: Option<Arc<AtomicBool>>) -> Self {
         let mut solver = cadical::Solver::new();
-        solver.set_callbacks(Some(Deadline(deadline)));
+        solver.set_callbacks(Some(Deadline(deadline, stop)));
         SatOutlet {
             solver,
             map: Vec::new(),

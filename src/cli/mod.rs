@@ -383,9 +383,14 @@ pub enum Target {
 /// The solver behind `castl solve`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Backend {
-    /// The embedded SAT solver (CaDiCaL), incremental under assumptions.
+    /// The SAT horizon search and castl's heuristic search (A* with LM-cut; with
+    /// --satisficing, greedy search with h_FF) in two threads; the first answer wins.
+    Portfolio,
+    /// The horizon search on the embedded SAT solver (CaDiCaL), incremental under assumptions.
     Sat,
-    /// Z3, in-process and incremental (cargo feature `z3`).
+    /// The heuristic search alone, on the task with its constraints compiled to monitors.
+    Search,
+    /// The horizon search on Z3, in-process and incremental (cargo feature `z3`).
     Z3,
 }
 
@@ -452,14 +457,22 @@ castl solve domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl \\\n   
 castl solve domains/blocksworld/domain.pddl domains/blocksworld/p10.pddl --parallel\n\n\
 Prints the plan in IPC format with `; cost = N`, after validating it. With no plan up to the\n\
 bound it says whether the goal alone is reachable and which constraints rule every plan out.\n\
+By default two searches run side by side (--backend portfolio): SAT over growing horizons and\n\
+A* with LM-cut on the task with its constraints compiled to monitors; the trailer says which\n\
+answered. --satisficing takes any plan first (greedy search with h_FF, parallel SAT), then,\n\
+with --timeout, shorter ones until time runs out, each announced on stderr as it comes.\n\
 Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
     )]
     Solve {
         #[command(flatten)]
         task: TaskArgs,
-        /// The solver: the embedded SAT solver (CaDiCaL), or Z3 (cargo feature `z3`).
-        #[arg(long, value_enum, default_value_t = Backend::Sat)]
+        /// Who searches: SAT and heuristic search side by side, or one of them.
+        #[arg(long, value_enum, default_value_t = Backend::Portfolio)]
         backend: Backend,
+        /// Any plan, not the shortest: the first one found, then (with --timeout) shorter
+        /// ones while time remains.
+        #[arg(long, conflicts_with = "parallel")]
+        satisficing: bool,
         /// Parallel (∀-step) plans: several non-interfering actions per step, fewer
         /// horizons on long plans; printed as a sequential plan (not step-optimal).
         #[arg(long)]
@@ -468,9 +481,10 @@ Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
         /// no horizon's answer, only how fast a horizon without a plan is refuted).
         #[arg(long)]
         no_symmetry: bool,
-        /// The longest plan to look for, in steps.
-        #[arg(long, default_value_t = 40)]
-        max_horizon: usize,
+        /// The longest plan to look for, in steps (default: 40 without --timeout or
+        /// --satisficing; with either, no bound but the time).
+        #[arg(long)]
+        max_horizon: Option<usize>,
         /// Give up after this many seconds.
         #[arg(long, value_parser = seconds)]
         timeout: Option<f64>,
@@ -807,6 +821,7 @@ pub fn run(cli: Cli) -> u8 {
         Command::Solve {
             task,
             backend,
+            satisficing,
             parallel,
             no_symmetry,
             max_horizon,
@@ -815,10 +830,13 @@ pub fn run(cli: Cli) -> u8 {
         } => solve::run(
             &task,
             solve::SolveOptions {
-                backend: match backend {
-                    Backend::Sat => crate::solve::Backend::Sat,
-                    Backend::Z3 => crate::solve::Backend::Z3,
+                engine: match backend {
+                    Backend::Portfolio => crate::solve::Engine::Portfolio,
+                    Backend::Sat => crate::solve::Engine::Bounded(crate::solve::Backend::Sat),
+                    Backend::Search => crate::solve::Engine::Heuristic,
+                    Backend::Z3 => crate::solve::Engine::Bounded(crate::solve::Backend::Z3),
                 },
+                satisficing,
                 parallel,
                 symmetry: !no_symmetry,
                 max_horizon,

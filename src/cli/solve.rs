@@ -1,4 +1,5 @@
-//! `castl solve`: the shortest plan, by bounded planning with growing horizons, validated
+//! `castl solve`: the shortest plan (or with `--satisficing` any plan, then shorter ones), by
+//! the portfolio of `solve::run` (SAT over growing horizons, heuristic search), validated
 //! before it is printed; or, when there is none within the bound, why.
 
 use super::{EXIT_BAD_INPUT, EXIT_NEGATIVE, Session, TaskArgs};
@@ -6,7 +7,7 @@ use crate::diag::{Diagnostic, codes};
 use crate::encode::Semantics;
 use crate::front::spec::print::{statement_dsl, unlower_one};
 use crate::pipeline::Prepared;
-use crate::solve::{self, Event, Outcome};
+use crate::solve::{self, Event, Outcome, Progress, Side};
 use std::io::IsTerminal;
 use std::path::Path;
 
@@ -15,13 +16,19 @@ pub const EXIT_INTERNAL: u8 = 3;
 
 #[derive(Debug, Clone)]
 pub struct SolveOptions {
-    pub backend: solve::Backend,
+    pub engine: solve::Engine,
+    pub satisficing: bool,
     pub parallel: bool,
     /// Break the symmetry of interchangeable objects (`Encoder::set_symmetry`).
     pub symmetry: bool,
-    pub max_horizon: usize,
+    /// `None`: 40 without a timeout, unbounded with one (the time is the bound) or when
+    /// any plan will do.
+    pub max_horizon: Option<usize>,
     pub timeout: Option<f64>,
 }
+
+/// The horizon bound without `--max-horizon` and without `--timeout`.
+pub const DEFAULT_MAX_HORIZON: usize = 40;
 
 pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
     let mut s = Session::new();
@@ -37,10 +44,27 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
             Semantics::Sequential
         },
         symmetry: opts.symmetry,
-        max_horizon: opts.max_horizon,
+        max_horizon: match (opts.max_horizon, deadline) {
+            (Some(m), _) => m,
+            (None, Some(_)) => solve::UNBOUNDED,
+            (None, None) if opts.satisficing => solve::UNBOUNDED,
+            (None, None) => DEFAULT_MAX_HORIZON,
+        },
         deadline,
     };
-    let bad = solve::unsupported(&p.spec, &p.grounded, &search);
+    let mut bad = solve::unsupported(&p.spec, &p.grounded, &search);
+    if opts.engine == solve::Engine::Heuristic {
+        if opts.parallel {
+            bad.push(
+                Diagnostic::error_nowhere(
+                    codes::UNSUPPORTED,
+                    "--backend search finds sequential plans: the fewest parallel steps are the SAT search's",
+                )
+                .with_help("drop --parallel, or use --backend sat"),
+            );
+        }
+        bad.extend(solve::unsupported_by_search(&p.spec, &p.grounded));
+    }
     if !bad.is_empty() {
         for d in bad {
             s.diags.push(d);
@@ -48,19 +72,9 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
         s.print_diagnostics();
         return EXIT_BAD_INPUT;
     }
-    let outlet = match solve::outlet(opts.backend, search.deadline) {
-        Ok(o) => o,
-        Err(e) => {
-            s.diags.push(Diagnostic::error_nowhere(codes::NO_BACKEND, e.to_string()).with_help(
-                "rebuild with `cargo build --features z3` (needs the system libz3: `apt-get install libz3-dev`)",
-            ));
-            s.print_diagnostics();
-            return EXIT_BAD_INPUT;
-        }
-    };
     let tty = std::io::stderr().is_terminal();
     let fd = crate::ir::FormulaDisplay::for_task(&p.task);
-    let mut on = |ev: Event| {
+    let on = |ev: Event| {
         if !tty {
             return;
         }
@@ -99,15 +113,47 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
             ),
         }
     };
-    let mut engine = solve::Search::new(&p.grounded, outlet, &search, &mut on);
-    let from = engine.first_horizon();
-    let outcome = engine.run(from, &mut on);
-    // The encoder's solver holds millions of clauses on a large task: the process frees them
-    // at exit far faster than their destructors would (a second at 500 blocks, which
-    // `--timeout` would otherwise overrun), so neither it nor the ground task is dropped.
-    std::mem::forget(engine);
+    let progress = |pr: Progress| match pr {
+        Progress::Plan { steps, by, elapsed } if opts.satisficing => errln!(
+            "plan: {steps} steps ({}, {:.2}s)",
+            by.name(),
+            elapsed.as_secs_f64()
+        ),
+        Progress::Plan { .. } => {}
+        Progress::HeuristicUnavailable if tty => {
+            errln!("heuristic search: not for constraints that count steps; SAT alone searches")
+        }
+        Progress::HeuristicUnavailable => {}
+    };
+    let answered = match solve::run(
+        &p.grounded,
+        opts.engine,
+        &search,
+        opts.satisficing,
+        &on,
+        &progress,
+    ) {
+        Ok(a) => a,
+        Err(e) => {
+            s.diags.push(Diagnostic::error_nowhere(codes::NO_BACKEND, e.to_string()).with_help(
+                "rebuild with `cargo build --features z3` (needs the system libz3: `apt-get install libz3-dev`)",
+            ));
+            s.print_diagnostics();
+            return EXIT_BAD_INPUT;
+        }
+    };
+    if let (true, Some(st)) = (tty, answered.search) {
+        errln!(
+            "heuristic search: {} expanded, {} evaluated, {} generated",
+            st.expanded,
+            st.evaluated,
+            st.generated
+        );
+    }
+    let outcome = answered.outcome;
+    let by = answered.by;
     s.print_diagnostics();
-    let code = report(&mut s, &p, &opts, outcome, output);
+    let code = report(&mut s, &p, &opts, outcome, by, output);
     std::mem::forget(p);
     code
 }
@@ -118,16 +164,20 @@ fn report(
     p: &Prepared,
     opts: &SolveOptions,
     outcome: Outcome,
+    by: Option<Side>,
     output: Option<&Path>,
 ) -> u8 {
     match outcome {
         Outcome::Plan { horizon, actions } => {
-            let how = if opts.parallel {
+            let who = by.map_or("castl", Side::name);
+            let how = if opts.satisficing {
+                format!("{who}, {} steps (satisficing)", actions.len())
+            } else if opts.parallel {
                 format!(
-                    "{horizon} parallel steps (shortest in parallel steps, not necessarily in actions)"
+                    "{who}, {horizon} parallel steps (shortest in parallel steps, not necessarily in actions)"
                 )
             } else {
-                format!("horizon {horizon} (step-optimal)")
+                format!("{who}, horizon {horizon} (step-optimal)")
             };
             let trailer = format!(
                 "; castl: {how}, {} fluents, {} ground actions, validated: Plan valid\n",
@@ -135,6 +185,16 @@ fn report(
                 p.grounded.actions.len()
             );
             super::print_verified(s, p, &actions, &trailer, output, super::PlanFrom::Castl)
+        }
+        Outcome::Unsolvable => {
+            errln!(
+                "no plan of any length satisfies the goal and the constraints: the heuristic search saw every reachable state"
+            );
+            EXIT_NEGATIVE
+        }
+        Outcome::Timeout { reached: 0 } if opts.satisficing => {
+            errln!("no plan found: the time limit ran out");
+            EXIT_NEGATIVE
         }
         Outcome::Timeout { reached } => {
             errln!(
@@ -164,6 +224,9 @@ fn report(
                     );
                     print_core(s, p, &core.constraints);
                 }
+                None if by == Some(Side::Heuristic) => errln!(
+                    "  (the heuristic search pruned every longer plan; --backend sat also says which constraints rule plans out)"
+                ),
                 None => {
                     errln!("  (whether the goal alone is reachable is unknown: the solver gave up)")
                 }

@@ -156,6 +156,7 @@ pub fn solve_task(p: &Prepared, timeout: f64) -> Result<Run, RunError> {
         Outcome::NoPlan { bound, .. } => {
             none(format!("no plan of up to {bound} steps satisfies the task"))
         }
+        Outcome::Unsolvable => none("no plan of any length satisfies the task".into()),
         Outcome::Timeout { .. } => none("no plan found: the time limit ran out".into()),
     })
 }

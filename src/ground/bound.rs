@@ -36,72 +36,91 @@ pub fn lower_bound_until(g: &Grounded, deadline: Option<std::time::Instant>) -> 
     if g.actions.len() > MAX_ACTIONS {
         return Some(0);
     }
-    Relaxed::new(g).lmcut(deadline)
+    let nf = g.fluents.len();
+    let ops = g
+        .actions
+        .iter()
+        .map(|a| {
+            let pre = a.pre.required().into_iter().map(|f| f as usize).collect();
+            let add = a.adds().into_iter().map(|f| f as usize).collect();
+            (pre, add)
+        })
+        .collect();
+    let goal = g.goal.required().into_iter().map(|f| f as usize).collect();
+    let init: Vec<usize> = (0..nf).filter(|&f| g.init[f]).collect();
+    Relaxed::new(nf, ops, goal).lmcut(&init, deadline)
 }
 
-/// The delete relaxation: facts are the fluents, then the goal fact, then an always-true
-/// fact that stands as the precondition of actions without one. The last operator reaches
-/// the goal fact from the goal's fluents at no cost.
-struct Relaxed {
+/// A delete-relaxed task with unit-cost operators over facts `0..n`, on which LM-cut is
+/// computed from any set of true facts (castl's A* evaluates it state by state). Inside,
+/// two facts are added: the goal fact, reached at no cost from the goal's facts, and an
+/// always-true fact that stands as the precondition of operators without one.
+#[derive(Debug, Clone)]
+pub struct Relaxed {
     n_facts: usize,
     goal: usize,
-    init: Vec<usize>,
+    always: usize,
     pre: Vec<Vec<usize>>,
     add: Vec<Vec<usize>>,
     cost: Vec<u32>,
     /// The operators with each fact as a precondition.
     pre_of: Vec<Vec<usize>>,
+    achievers: Vec<Vec<usize>>,
 }
 
 impl Relaxed {
-    fn new(g: &Grounded) -> Relaxed {
-        let nf = g.fluents.len();
-        let (goal, always) = (nf, nf + 1);
-        let mut pre = Vec::with_capacity(g.actions.len() + 1);
-        let mut add = Vec::with_capacity(g.actions.len() + 1);
-        let mut cost = Vec::with_capacity(g.actions.len() + 1);
-        let facts = |g: &Prop| {
-            let v: Vec<usize> = g.required().into_iter().map(|f| f as usize).collect();
-            if v.is_empty() { vec![always] } else { v }
-        };
-        for a in &g.actions {
-            pre.push(facts(&a.pre));
-            add.push(a.adds().into_iter().map(|f| f as usize).collect());
+    /// Operators as (precondition facts, added facts), each of cost 1, and the goal's facts.
+    pub fn new(n: usize, ops: Vec<(Vec<usize>, Vec<usize>)>, goal_facts: Vec<usize>) -> Relaxed {
+        let (goal, always) = (n, n + 1);
+        let mut pre = Vec::with_capacity(ops.len() + 1);
+        let mut add = Vec::with_capacity(ops.len() + 1);
+        let mut cost = Vec::with_capacity(ops.len() + 1);
+        let nonempty = |v: Vec<usize>| if v.is_empty() { vec![always] } else { v };
+        for (p, a) in ops {
+            pre.push(nonempty(p));
+            add.push(a);
             cost.push(1);
         }
-        pre.push(facts(&g.goal));
+        pre.push(nonempty(goal_facts));
         add.push(vec![goal]);
         cost.push(0);
-        let n_facts = nf + 2;
+        let n_facts = n + 2;
         let mut pre_of = vec![Vec::new(); n_facts];
         for (a, ps) in pre.iter().enumerate() {
             for &p in ps {
                 pre_of[p].push(a);
             }
         }
-        let mut init: Vec<usize> = (0..nf).filter(|&f| g.init[f]).collect();
-        init.push(always);
+        let mut achievers: Vec<Vec<usize>> = vec![Vec::new(); n_facts];
+        for (a, qs) in add.iter().enumerate() {
+            for &q in qs {
+                achievers[q].push(a);
+            }
+        }
         Relaxed {
             n_facts,
             goal,
-            init,
+            always,
             pre,
             add,
             cost,
             pre_of,
+            achievers,
         }
     }
 
-    /// h^max of every fact under the current costs, and each reached operator's
-    /// precondition choice (a precondition of maximal h^max).
-    fn hmax(&self, h: &mut [u32], pcf: &mut [usize]) {
+    /// h^max of every fact under `cost`, and each reached operator's precondition choice
+    /// (a precondition of maximal h^max).
+    fn hmax(&self, init: &[usize], cost: &[u32], h: &mut [u32], pcf: &mut [usize]) {
         h.fill(INF);
         pcf.fill(usize::MAX);
         let mut unsat: Vec<usize> = self.pre.iter().map(Vec::len).collect();
         let mut heap = BinaryHeap::new();
-        for &f in &self.init {
-            h[f] = 0;
-            heap.push(Reverse((0u32, f)));
+        for &f in init.iter().chain([&self.always]) {
+            if h[f] != 0 {
+                h[f] = 0;
+                heap.push(Reverse((0u32, f)));
+            }
         }
         while let Some(Reverse((d, f))) = heap.pop() {
             if d > h[f] {
@@ -115,7 +134,7 @@ impl Relaxed {
                 // Facts leave the heap in order of h^max: the last precondition is a
                 // maximal one.
                 pcf[a] = f;
-                let nd = d + self.cost[a];
+                let nd = d + cost[a];
                 for &q in &self.add[a] {
                     if nd < h[q] {
                         h[q] = nd;
@@ -126,22 +145,25 @@ impl Relaxed {
         }
     }
 
-    fn lmcut(mut self, deadline: Option<std::time::Instant>) -> Option<usize> {
+    /// LM-cut from the facts `init` (true), stopping at the deadline with what the rounds
+    /// so far found: `None` when the goal is unreachable even ignoring deletes.
+    pub fn lmcut(&self, init: &[usize], deadline: Option<std::time::Instant>) -> Option<usize> {
         let n_ops = self.pre.len();
+        let mut cost = self.cost.clone();
         let mut h = vec![INF; self.n_facts];
         let mut pcf = vec![usize::MAX; n_ops];
-        let mut achievers: Vec<Vec<usize>> = vec![Vec::new(); self.n_facts];
-        for (a, qs) in self.add.iter().enumerate() {
-            for &q in qs {
-                achievers[q].push(a);
-            }
-        }
+        let mut init: Vec<usize> = init.to_vec();
+        init.push(self.always);
         let mut total = 0usize;
+        let mut zone = vec![false; self.n_facts];
+        let mut reached = vec![false; self.n_facts];
+        let mut in_cut = vec![false; n_ops];
+        let mut by_pcf: Vec<Vec<usize>> = vec![Vec::new(); self.n_facts];
         loop {
             if total > 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
                 return Some(total);
             }
-            self.hmax(&mut h, &mut pcf);
+            self.hmax(&init, &cost, &mut h, &mut pcf);
             match h[self.goal] {
                 INF => return None,
                 0 => return Some(total),
@@ -149,13 +171,13 @@ impl Relaxed {
             }
             // The goal zone: facts from which the goal is reached by zero-cost operators
             // in the justification graph.
-            let mut zone = vec![false; self.n_facts];
+            zone.fill(false);
             zone[self.goal] = true;
             let mut stack = vec![self.goal];
             while let Some(q) = stack.pop() {
-                for &a in &achievers[q] {
+                for &a in &self.achievers[q] {
                     let p = pcf[a];
-                    if p != usize::MAX && self.cost[a] == 0 && !zone[p] {
+                    if p != usize::MAX && cost[a] == 0 && !zone[p] {
                         zone[p] = true;
                         stack.push(p);
                     }
@@ -163,19 +185,21 @@ impl Relaxed {
             }
             // From the initial facts, without entering the zone: the operators that step
             // into it are the cut.
-            let mut by_pcf: Vec<Vec<usize>> = vec![Vec::new(); self.n_facts];
+            for v in &mut by_pcf {
+                v.clear();
+            }
             for (a, &p) in pcf.iter().enumerate() {
                 if p != usize::MAX {
                     by_pcf[p].push(a);
                 }
             }
-            let mut reached = vec![false; self.n_facts];
-            let mut stack: Vec<usize> = self.init.clone();
-            for &f in &self.init {
+            reached.fill(false);
+            in_cut.fill(false);
+            let mut stack: Vec<usize> = init.clone();
+            for &f in &init {
                 reached[f] = true;
             }
             let mut cut = Vec::new();
-            let mut in_cut = vec![false; n_ops];
             while let Some(p) = stack.pop() {
                 for &a in &by_pcf[p] {
                     for &q in &self.add[a] {
@@ -191,7 +215,7 @@ impl Relaxed {
                     }
                 }
             }
-            let m = cut.iter().map(|&a| self.cost[a]).min().unwrap_or(0);
+            let m = cut.iter().map(|&a| cost[a]).min().unwrap_or(0);
             if m == 0 {
                 // Cannot happen (a zero-cost operator into the zone would have put its
                 // precondition in the zone); stop rather than loop.
@@ -199,7 +223,7 @@ impl Relaxed {
             }
             total += m as usize;
             for a in cut {
-                self.cost[a] -= m;
+                cost[a] -= m;
             }
         }
     }

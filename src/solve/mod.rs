@@ -16,6 +16,8 @@ use crate::encode::{Answer, Core, Encoder, Outlet, Size};
 use crate::ground::Grounded;
 use crate::ir::ObjId;
 use crate::ir::spec::Spec;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 /// The solver behind the encoder.
@@ -122,6 +124,9 @@ pub enum Outcome {
     },
     /// Time ran out: no plan of `reached` steps or fewer exists.
     Timeout { reached: usize },
+    /// No plan of any length: the heuristic search saw every reachable state (pruning
+    /// only states from which even the delete relaxation cannot reach the goal).
+    Unsolvable,
 }
 
 /// The constraints that `opts` cannot handle, as diagnostics: with parallel steps, the ones
@@ -146,6 +151,28 @@ pub fn unsupported(spec: &Spec, g: &Grounded, opts: &Options) -> Vec<Diagnostic>
         .collect()
 }
 
+/// The constraints the heuristic search cannot read (it plans on the task with the
+/// constraints compiled to monitors, and a monitor cannot count steps), as diagnostics for
+/// `--backend search`.
+pub fn unsupported_by_search(spec: &Spec, g: &Grounded) -> Vec<Diagnostic> {
+    let Err(bad) = back::classical::lower(g) else {
+        return Vec::new();
+    };
+    let msg = "unsupported with --backend search: a constraint that counts steps (`within`, `always-within`, `hold-during`, `hold-after`)";
+    bad.iter()
+        .filter_map(|u| g.constraints.get(u.constraint))
+        .map(|c| {
+            let sc = &spec.constraints[c.index];
+            let d = match sc.loc.0 {
+                Some(sp) => Diagnostic::error(codes::UNSUPPORTED, sp, msg)
+                    .with_label("counts steps, which the compiled task has no counter for"),
+                None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
+            };
+            d.with_help("use --backend sat (or the default portfolio, whose SAT side reads it)")
+        })
+        .collect()
+}
+
 /// A search that keeps its encoder: lemmas added between runs hold in every later one.
 pub struct Search<'g, O: Outlet> {
     pub encoder: Encoder<'g, O>,
@@ -155,6 +182,8 @@ pub struct Search<'g, O: Outlet> {
     pub lower_bound: Option<usize>,
     opts: Options,
     start: Instant,
+    /// Set by the portfolio's other side: stop between horizons.
+    stop: Option<Arc<AtomicBool>>,
 }
 
 impl<O: Outlet> std::fmt::Debug for Search<'_, O> {
@@ -194,7 +223,14 @@ impl<'g, O: Outlet> Search<'g, O> {
             lower_bound,
             opts: opts.clone(),
             start,
+            stop: None,
         }
+    }
+
+    /// Stops the search (between steps and horizons) once `stop` is set; the outlet should
+    /// watch the same flag (`SatOutlet::with_stop`) to stop inside a check.
+    pub fn set_stop(&mut self, stop: Arc<AtomicBool>) {
+        self.stop = Some(stop);
     }
 
     /// The first horizon worth checking: the lower bound (past the maximum when there is
@@ -207,6 +243,10 @@ impl<'g, O: Outlet> Search<'g, O> {
 
     fn expired(&self) -> bool {
         self.opts.deadline.is_some_and(|d| Instant::now() >= d)
+            || self
+                .stop
+                .as_ref()
+                .is_some_and(|s| s.load(Ordering::Relaxed))
     }
 
     /// Grows the horizon from `from` (a lower bound on every plan's length under the
@@ -296,4 +336,246 @@ pub fn solve<O: Outlet>(
     let mut s = Search::new(g, outlet, opts, on);
     let from = s.first_horizon();
     s.run(from, on)
+}
+
+/// A `max_horizon` that bounds nothing: the deadline (or a plan) ends the search.
+pub const UNBOUNDED: usize = usize::MAX / 2;
+
+/// Who answers `castl solve`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Engine {
+    /// The SAT horizon search and the heuristic search side by side, in two threads: the
+    /// first answer of the kind asked for wins.
+    #[default]
+    Portfolio,
+    /// The horizon search alone, over this backend.
+    Bounded(Backend),
+    /// The heuristic search alone (`crate::search`).
+    Heuristic,
+}
+
+/// Which side answered.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// The horizon search (SAT or Z3).
+    Bounded,
+    /// A* with LM-cut, or the greedy search and its improvements.
+    Heuristic,
+}
+
+impl Side {
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Bounded => "sat",
+            Side::Heuristic => "search",
+        }
+    }
+}
+
+/// What one portfolio run says as it goes, besides the horizon search's [`Event`]s.
+#[derive(Debug, Clone, Copy)]
+pub enum Progress {
+    /// A plan of `steps` actions (satisficing runs: each one shorter than the last).
+    Plan {
+        steps: usize,
+        by: Side,
+        elapsed: Duration,
+    },
+    /// The heuristic search cannot read these constraints (they count steps), so only the
+    /// horizon search runs.
+    HeuristicUnavailable,
+}
+
+/// The answer of [`run`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Answered {
+    pub outcome: Outcome,
+    /// Who found the plan or the proof (`None`: nobody, time ran out).
+    pub by: Option<Side>,
+    /// The heuristic search's counts, when it ran.
+    pub search: Option<crate::search::Stats>,
+}
+
+/// A plan for `g`, by `engine`: step-optimal (the fewest actions, or with
+/// `Semantics::ForallStep` the fewest parallel steps) unless `satisficing`, where any plan
+/// comes first and shorter ones follow while the deadline allows (without a deadline the
+/// first plan is the answer). Parallel step-optimal plans are the horizon search's alone.
+pub fn run(
+    g: &Grounded,
+    engine: Engine,
+    opts: &Options,
+    satisficing: bool,
+    on: &(dyn Fn(Event) + Sync),
+    progress: &(dyn Fn(Progress) + Sync),
+) -> Result<Answered, NoBackend> {
+    let start = Instant::now();
+    let optimal_parallel = opts.semantics == Semantics::ForallStep && !satisficing;
+    let compiled = match engine {
+        Engine::Bounded(_) => None,
+        _ if optimal_parallel => None,
+        _ => match back::classical::lower(g) {
+            Ok(c) => Some(c),
+            Err(_) => {
+                progress(Progress::HeuristicUnavailable);
+                None
+            }
+        },
+    };
+    let backend = match engine {
+        Engine::Bounded(b) => Some(b),
+        Engine::Portfolio => Some(Backend::Sat),
+        Engine::Heuristic if compiled.is_none() => Some(Backend::Sat),
+        Engine::Heuristic => None,
+    };
+    // The bounded side of a satisficing run looks for parallel plans (the fewest steps
+    // with several actions each: long plans in few horizons).
+    let bounded_opts = Options {
+        semantics: if satisficing {
+            Semantics::ForallStep
+        } else {
+            opts.semantics
+        },
+        ..opts.clone()
+    };
+    let stop = Arc::new(AtomicBool::new(false));
+    let best_len = Arc::new(AtomicUsize::new(usize::MAX));
+    let ctl = crate::search::Control {
+        deadline: opts.deadline,
+        stop: Some(stop.clone()),
+        max_len: (opts.max_horizon < UNBOUNDED).then_some(opts.max_horizon),
+        best: Some(best_len.clone()),
+    };
+    let keep_improving = satisficing && opts.deadline.is_some();
+    let outlet = match backend {
+        Some(Backend::Sat) => Some(Box::new(back::sat::SatOutlet::with_stop(
+            opts.deadline,
+            Some(stop.clone()),
+        )) as Box<dyn Outlet>),
+        Some(b) => Some(outlet(b, opts.deadline)?),
+        None => None,
+    };
+    let has_bounded = outlet.is_some();
+    let bounded_horizon = opts.max_horizon < UNBOUNDED;
+    let best = std::sync::Mutex::new(usize::MAX);
+    let announce = |steps: usize, by: Side| {
+        let mut b = best.lock().unwrap_or_else(|e| e.into_inner());
+        if steps < *b {
+            *b = steps;
+            best_len.store(steps, Ordering::Relaxed);
+            progress(Progress::Plan {
+                steps,
+                by,
+                elapsed: start.elapsed(),
+            });
+        }
+    };
+    let (bounded, heuristic) = std::thread::scope(|sc| {
+        let heuristic = compiled.as_ref().map(|c| {
+            let ctl = &ctl;
+            let stop = &stop;
+            let announce = &announce;
+            sc.spawn(move || {
+                let r = if satisficing {
+                    crate::search::satisficing(c, ctl, &mut |plan, _| {
+                        announce(plan.len(), Side::Heuristic);
+                        if !keep_improving {
+                            stop.store(true, Ordering::Relaxed);
+                        }
+                    })
+                } else {
+                    crate::search::optimal(c, ctl)
+                };
+                // A plan ends the run. A proof that there is none (within the bound, or
+                // at all) leaves a bounded SAT side to finish: it says why (whether the
+                // goal alone is reachable, and a minimal core of constraints).
+                let decisive = match r.0 {
+                    crate::search::Found::Plan(_) => true,
+                    crate::search::Found::Unsolvable => !has_bounded || !bounded_horizon,
+                    crate::search::Found::NoneWithin => !has_bounded,
+                    crate::search::Found::Stopped => false,
+                };
+                if decisive {
+                    stop.store(true, Ordering::Relaxed);
+                }
+                r
+            })
+        });
+        let bounded = outlet.map(|o| {
+            let mut on = |e: Event| on(e);
+            let mut s = Search::new(g, o, &bounded_opts, &mut on);
+            s.set_stop(stop.clone());
+            let from = s.first_horizon();
+            let out = s.run(from, &mut on);
+            if let Outcome::Plan { ref actions, .. } = out {
+                announce(actions.len(), Side::Bounded);
+            }
+            // A plan ends an optimal run; a satisficing one goes on improving while time
+            // allows. A proof of no plan ends both.
+            if matches!(out, Outcome::NoPlan { .. })
+                || (matches!(out, Outcome::Plan { .. }) && !keep_improving)
+            {
+                stop.store(true, Ordering::Relaxed);
+            }
+            // Freed at exit (see `castl solve`): the solver's clauses are many.
+            std::mem::forget(s);
+            out
+        });
+        let heuristic = heuristic.map(|h| match h.join() {
+            Ok(r) => r,
+            Err(e) => std::panic::resume_unwind(e),
+        });
+        (bounded, heuristic)
+    });
+    let stats = heuristic.as_ref().map(|h| h.1);
+    let from_search = heuristic.map(|h| match h.0 {
+        crate::search::Found::Plan(actions) => Outcome::Plan {
+            horizon: actions.len(),
+            actions,
+        },
+        crate::search::Found::Unsolvable => Outcome::Unsolvable,
+        crate::search::Found::NoneWithin => Outcome::NoPlan {
+            bound: opts.max_horizon,
+            goal_reachable: None,
+            core: Core::default(),
+            lower_bound: None,
+        },
+        crate::search::Found::Stopped => Outcome::Timeout {
+            reached: h.1.proved.saturating_sub(1),
+        },
+    });
+    let steps = |o: &Outcome| match o {
+        Outcome::Plan { actions, .. } => Some(actions.len()),
+        _ => None,
+    };
+    let answered = |outcome, by| Answered {
+        outcome,
+        by,
+        search: stats,
+    };
+    Ok(match (bounded, from_search) {
+        (Some(b), None) => {
+            let by = (!matches!(b, Outcome::Timeout { .. })).then_some(Side::Bounded);
+            answered(b, by)
+        }
+        (None, Some(h)) => {
+            let by = (!matches!(h, Outcome::Timeout { .. })).then_some(Side::Heuristic);
+            answered(h, by)
+        }
+        (Some(b), Some(h)) => match (steps(&b), steps(&h)) {
+            // Both have plans: the shorter (a satisficing run), the bounded one on a tie.
+            (Some(x), Some(y)) if y < x => answered(h, Some(Side::Heuristic)),
+            (Some(_), _) => answered(b, Some(Side::Bounded)),
+            (None, Some(_)) => answered(h, Some(Side::Heuristic)),
+            (None, None) => match (b, h) {
+                (b @ Outcome::NoPlan { .. }, _) => answered(b, Some(Side::Bounded)),
+                (_, Outcome::Unsolvable) => answered(Outcome::Unsolvable, Some(Side::Heuristic)),
+                (Outcome::Timeout { reached: x }, Outcome::Timeout { reached: y }) => {
+                    answered(Outcome::Timeout { reached: x.max(y) }, None)
+                }
+                (b, _) => answered(b, None),
+            },
+        },
+        // Not reached: a run has at least one side.
+        (None, None) => answered(Outcome::Timeout { reached: 0 }, None),
+    })
 }

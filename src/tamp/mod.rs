@@ -466,7 +466,8 @@ fn run(
                 report.stats = grounding.stats();
                 return Ok(report);
             }
-            Outcome::Timeout { .. } => {
+            // (`Unsolvable` comes from the heuristic search, which the loop does not run.)
+            Outcome::Timeout { .. } | Outcome::Unsolvable => {
                 report.stats = grounding.stats();
                 return Ok(report);
             }

@@ -54,7 +54,7 @@ fn castl_run<O: crate::encode::Outlet>(
             steps: horizon,
         },
         Outcome::Timeout { reached } => Run::Failed(format!(">{timeout}s (h{reached})")),
-        Outcome::NoPlan { .. } => Run::Failed("no plan".into()),
+        Outcome::NoPlan { .. } | Outcome::Unsolvable => Run::Failed("no plan".into()),
     }
 }
 

@@ -1,0 +1,332 @@
+//! Heuristic search on the ground task with its constraints compiled to monitors (the task
+//! `--target pddl` prints, held as data: `back::classical::lower`).
+//!
+//! - [`optimal`]: A* with LM-cut, unit costs: a plan with the fewest actions, the same
+//!   answer as the step-optimal SAT search, found without refuting every shorter horizon.
+//! - [`satisficing`]: LAMA's first iteration without landmarks (lazy greedy best-first
+//!   search with h_FF, preferred operators in a second queue, boosted on progress), then
+//!   lazy weighted A* with weights 5, 3, 2, 1, each run only looking for plans shorter than
+//!   the best so far; every better plan goes to a callback as it comes.
+//!
+//! Both honour a deadline and a stop flag (the portfolio's other thread found an answer),
+//! and both prune a state only when the delete relaxation says the goal is unreachable from
+//! it, so an exhausted search proves that no plan exists. Plans are ground action indices;
+//! the caller validates them like any other.
+
+pub mod relaxed;
+pub mod space;
+
+use crate::back::classical::Compiled;
+use crate::ground::Prop;
+use relaxed::Relaxation;
+use space::{NONE, Space, Successors};
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// When to stop.
+#[derive(Debug, Clone, Default)]
+pub struct Control {
+    pub deadline: Option<Instant>,
+    /// Set by someone else: stop now.
+    pub stop: Option<Arc<AtomicBool>>,
+    /// Only plans of at most this many actions (`None`: any length).
+    pub max_len: Option<usize>,
+    /// The shortest plan found so far by anyone (the portfolio's other side too): the
+    /// satisficing search only looks for shorter ones.
+    pub best: Option<Arc<AtomicUsize>>,
+}
+
+impl Control {
+    /// Plans must be shorter than this (the best one so far).
+    fn shorter_than(&self) -> u32 {
+        self.best.as_ref().map_or(u32::MAX, |b| {
+            u32::try_from(b.load(Ordering::Relaxed)).unwrap_or(u32::MAX)
+        })
+    }
+
+    fn halted(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
+            || self
+                .stop
+                .as_ref()
+                .is_some_and(|s| s.load(Ordering::Relaxed))
+    }
+}
+
+/// What a search found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Found {
+    /// A plan: ground action indices in order.
+    Plan(Vec<usize>),
+    /// Every reachable state was seen (or pruned as a dead end): no plan exists.
+    Unsolvable,
+    /// No plan of at most `Control::max_len` actions exists (states beyond it were pruned).
+    NoneWithin,
+    /// The deadline passed or the stop flag was set.
+    Stopped,
+}
+
+/// Counts, for the bench and the progress lines.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Stats {
+    pub expanded: usize,
+    pub evaluated: usize,
+    pub generated: usize,
+    /// Bytes of states and nodes held at the end.
+    pub bytes: usize,
+    /// A* only: every plan has at least this many actions (the largest f taken from the
+    /// open list; each was the least f there, a bound, when it was taken).
+    pub proved: usize,
+}
+
+/// What both searches share: the task, its successor index and its relaxation.
+struct Problem<'c> {
+    c: &'c Compiled,
+    succ: Successors,
+    relax: Relaxation,
+}
+
+impl<'c> Problem<'c> {
+    fn new(c: &'c Compiled) -> Self {
+        Problem {
+            c,
+            succ: Successors::new(c),
+            relax: Relaxation::new(c),
+        }
+    }
+
+    fn ground_plan(&self, space: &Space, id: u32) -> Vec<usize> {
+        space
+            .path(id)
+            .into_iter()
+            .map(|a| self.c.actions[a as usize].ground)
+            .collect()
+    }
+
+    fn is_goal(&self, s: &[u64]) -> bool {
+        space::holds(&self.c.goal, s)
+    }
+}
+
+/// A* with LM-cut: a plan with the fewest actions.
+pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
+    let mut stats = Stats::default();
+    if c.goal == Prop::False {
+        return (Found::Unsolvable, stats);
+    }
+    let p = Problem::new(c);
+    let mut space = Space::new(c.names.len());
+    let root = space::initial(c, space.words);
+    let Some(h0) = p.relax.lmcut(&root) else {
+        return (Found::Unsolvable, stats);
+    };
+    stats.evaluated += 1;
+    let id = space.insert(&root, NONE, NONE, 0);
+    let mut h_of: Vec<u32> = vec![h0];
+    // (f, h, g, node): lowest f first, then lowest h (deepest), then first in.
+    let mut open: BinaryHeap<Reverse<(u32, u32, u32, u32)>> = BinaryHeap::new();
+    open.push(Reverse((h0, h0, 0, id)));
+    let max = ctl
+        .max_len
+        .map_or(u32::MAX, |m| u32::try_from(m).unwrap_or(u32::MAX));
+    let mut pruned = h0 > max;
+    if pruned {
+        return (Found::NoneWithin, stats);
+    }
+    let mut apps = Vec::new();
+    let mut child = Vec::new();
+    while let Some(Reverse((f, _, g, id))) = open.pop() {
+        if space.nodes[id as usize].g < g {
+            continue; // reached more cheaply since
+        }
+        stats.proved = stats.proved.max(f as usize);
+        if stats.expanded.is_multiple_of(64) && ctl.halted() {
+            stats.bytes = space.bytes();
+            return (Found::Stopped, stats);
+        }
+        let s = space.state(id).to_vec();
+        if p.is_goal(&s) {
+            stats.bytes = space.bytes();
+            return (Found::Plan(p.ground_plan(&space, id)), stats);
+        }
+        stats.expanded += 1;
+        p.succ.applicable(c, &s, &mut apps);
+        for &a in &apps {
+            space::apply(&c.actions[a as usize], &s, &mut child);
+            stats.generated += 1;
+            let g2 = g + 1;
+            match space.find(&child) {
+                Some(cid) => {
+                    let n = &mut space.nodes[cid as usize];
+                    let hc = h_of[cid as usize];
+                    if g2 < n.g && hc != relaxed::INF {
+                        n.g = g2;
+                        n.parent = id;
+                        n.action = a;
+                        if g2 + hc > max {
+                            pruned = true;
+                        } else {
+                            open.push(Reverse((g2 + hc, hc, g2, cid)));
+                        }
+                    }
+                }
+                None => {
+                    let hc = p.relax.lmcut(&child);
+                    stats.evaluated += 1;
+                    let cid = space.insert(&child, id, a, g2);
+                    h_of.push(hc.unwrap_or(relaxed::INF));
+                    match hc {
+                        Some(hc) if g2.saturating_add(hc) > max => pruned = true,
+                        Some(hc) => open.push(Reverse((g2 + hc, hc, g2, cid))),
+                        None => {}
+                    }
+                }
+            }
+        }
+    }
+    stats.bytes = space.bytes();
+    if pruned {
+        (Found::NoneWithin, stats)
+    } else {
+        (Found::Unsolvable, stats)
+    }
+}
+
+/// One lazy best-first search: GBFS (`weight` `None`) or weighted A*, only for plans of fewer
+/// than `bound` actions.
+fn lazy(
+    p: &mut Problem,
+    weight: Option<u32>,
+    bound: u32,
+    ctl: &Control,
+    stats: &mut Stats,
+) -> Found {
+    let c = p.c;
+    let mut space = Space::new(c.names.len());
+    let root = space::initial(c, space.words);
+    // Entries: (key, sequence number) → (parent node, action); the root is evaluated first.
+    let mut entries: Vec<(u32, u32)> = vec![(NONE, NONE)];
+    let mut queues: [BinaryHeap<Reverse<(u32, u32)>>; 2] = [BinaryHeap::new(), BinaryHeap::new()];
+    queues[0].push(Reverse((0, 0)));
+    // Preferred successors' queue first; each pick lowers the picked queue's priority, and
+    // progress (a new best h) raises the preferred one by 1000, as in LAMA.
+    let mut priority = [0i64, 0i64];
+    let mut best_h = u32::MAX;
+    let mut apps = Vec::new();
+    let mut state = Vec::new();
+    let mut tick = 0u32;
+    let mut pruned = false;
+    loop {
+        let q = match (queues[0].is_empty(), queues[1].is_empty()) {
+            (true, true) if pruned => return Found::NoneWithin,
+            (true, true) => return Found::Unsolvable,
+            (false, true) => 0,
+            (true, false) => 1,
+            (false, false) => {
+                if priority[1] >= priority[0] {
+                    1
+                } else {
+                    0
+                }
+            }
+        };
+        priority[q] -= 1;
+        let Some(Reverse((_, e))) = queues[q].pop() else {
+            continue;
+        };
+        tick = tick.wrapping_add(1);
+        if tick.is_multiple_of(64) && ctl.halted() {
+            stats.bytes = stats.bytes.max(space.bytes());
+            return Found::Stopped;
+        }
+        let (parent, action) = entries[e as usize];
+        let g = if parent == NONE {
+            state.clear();
+            state.extend_from_slice(&root);
+            0
+        } else {
+            let ps = space.state(parent).to_vec();
+            space::apply(&c.actions[action as usize], &ps, &mut state);
+            space.nodes[parent as usize].g + 1
+        };
+        if g >= bound.min(ctl.shorter_than()) {
+            pruned = true;
+            continue;
+        }
+        if space.find(&state).is_some() {
+            continue;
+        }
+        let id = space.insert(&state, parent, action, g);
+        if p.is_goal(&state) {
+            stats.bytes = stats.bytes.max(space.bytes());
+            return Found::Plan(p.ground_plan(&space, id));
+        }
+        let est = p.relax.ff(&state);
+        stats.evaluated += 1;
+        let Some(h) = est.h else {
+            continue; // a dead end
+        };
+        if h < best_h {
+            best_h = h;
+            priority[1] += 1000;
+        }
+        stats.expanded += 1;
+        p.succ.applicable(c, &state, &mut apps);
+        let key = match weight {
+            None => h,
+            Some(w) => (g + 1).saturating_add(w.saturating_mul(h)),
+        };
+        for &a in &apps {
+            let seq = entries.len() as u32;
+            entries.push((id, a));
+            stats.generated += 1;
+            queues[0].push(Reverse((key, seq)));
+            if est.preferred.contains(&a) {
+                queues[1].push(Reverse((key, seq)));
+            }
+        }
+    }
+}
+
+/// A plan quickly, then shorter ones while time remains: `on_plan` hears each better plan
+/// (ground action indices). Returns the best plan (or why there is none).
+pub fn satisficing(
+    c: &Compiled,
+    ctl: &Control,
+    on_plan: &mut dyn FnMut(&[usize], &Stats),
+) -> (Found, Stats) {
+    let mut stats = Stats::default();
+    if c.goal == Prop::False {
+        return (Found::Unsolvable, stats);
+    }
+    let mut p = Problem::new(c);
+    let mut best: Option<Vec<usize>> = None;
+    // Plans shorter than `bound`.
+    let limit = ctl.max_len.map_or(u32::MAX, |m| {
+        u32::try_from(m.saturating_add(1)).unwrap_or(u32::MAX)
+    });
+    for weight in [None, Some(5), Some(3), Some(2), Some(1)] {
+        let bound = best.as_ref().map_or(limit, |b| b.len() as u32);
+        match lazy(&mut p, weight, bound, ctl, &mut stats) {
+            Found::Plan(plan) => {
+                on_plan(&plan, &stats);
+                best = Some(plan);
+            }
+            found @ (Found::Unsolvable | Found::NoneWithin) if best.is_none() => {
+                return (found, stats);
+            }
+            Found::Unsolvable | Found::NoneWithin => {}
+            Found::Stopped => break,
+        }
+        if best.as_ref().is_some_and(|b| b.is_empty()) {
+            break;
+        }
+    }
+    match best {
+        Some(plan) => (Found::Plan(plan), stats),
+        None => (Found::Stopped, stats),
+    }
+}

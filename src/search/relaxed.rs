@@ -1,0 +1,415 @@
+//! The delete relaxation of a compiled task, for the heuristics: h_FF with preferred
+//! operators (Hoffmann and Nebel 2001; Richter and Helmert 2009) for the satisficing search,
+//! and LM-cut (`ground::bound`) for the optimal one.
+//!
+//! Facts are the fluents, then one fact "f is false" for each fluent some precondition,
+//! effect condition or goal reads negatively: an action that deletes f adds it. A
+//! precondition becomes its clauses in disjunctive normal form, one relaxed operator each;
+//! past [`MAX_CLAUSES`] clauses only its top-level literals are kept (a weaker condition,
+//! still a relaxation). For h_FF an action has one operator per distinct effect condition
+//! (the condition joins the precondition); for LM-cut, one per precondition clause with every
+//! add, conditional or not, so that one application is one operator and the bound stays
+//! admissible.
+
+use crate::back::classical::Compiled;
+use crate::ground::Prop;
+use crate::ground::bound;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// Above this many clauses a condition is approximated by its top-level literals.
+pub const MAX_CLAUSES: usize = 16;
+
+pub(super) const INF: u32 = u32::MAX;
+
+type Clause = Vec<(u32, bool)>;
+
+/// The clauses of `p` in disjunctive normal form, contradictory ones dropped; `None` past
+/// the cap.
+fn dnf(p: &Prop, cap: usize) -> Option<Vec<Clause>> {
+    match p {
+        Prop::True => Some(vec![Vec::new()]),
+        Prop::False => Some(Vec::new()),
+        Prop::Lit(f, v) => Some(vec![vec![(*f, *v)]]),
+        Prop::Or(xs) => {
+            let mut out = Vec::new();
+            for x in xs {
+                out.extend(dnf(x, cap)?);
+                if out.len() > cap {
+                    return None;
+                }
+            }
+            Some(out)
+        }
+        Prop::And(xs) => {
+            let mut out: Vec<Clause> = vec![Vec::new()];
+            for x in xs {
+                let d = dnf(x, cap)?;
+                let mut next = Vec::with_capacity(out.len() * d.len());
+                for a in &out {
+                    for b in &d {
+                        let mut c = a.clone();
+                        let mut ok = true;
+                        for &(f, v) in b {
+                            if c.contains(&(f, !v)) {
+                                ok = false;
+                                break;
+                            }
+                            if !c.contains(&(f, v)) {
+                                c.push((f, v));
+                            }
+                        }
+                        if ok {
+                            next.push(c);
+                        }
+                    }
+                }
+                if next.len() > cap {
+                    return None;
+                }
+                out = next;
+            }
+            Some(out)
+        }
+    }
+}
+
+/// The literals of a conjunction's top level.
+fn top_literals(p: &Prop) -> Clause {
+    match p {
+        Prop::Lit(f, v) => vec![(*f, *v)],
+        Prop::And(xs) => xs
+            .iter()
+            .filter_map(|x| match x {
+                Prop::Lit(f, v) => Some((*f, *v)),
+                _ => None,
+            })
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+fn clauses(p: &Prop) -> Vec<Clause> {
+    dnf(p, MAX_CLAUSES).unwrap_or_else(|| vec![top_literals(p)])
+}
+
+/// The relaxed task, with scratch space for one evaluation at a time.
+#[derive(Debug, Clone)]
+pub struct Relaxation {
+    n: usize,
+    /// The fact "fluent f is false", when some condition reads it.
+    neg: Vec<Option<u32>>,
+    n_facts: usize,
+    goal_fact: usize,
+    /// Operators: precondition facts, added facts, the compiled action (`u32::MAX`: a goal
+    /// operator, of cost 0).
+    pre: Vec<Vec<u32>>,
+    add: Vec<Vec<u32>>,
+    action: Vec<u32>,
+    /// Operators with no precondition.
+    free: Vec<u32>,
+    pre_of: Vec<Vec<u32>>,
+    lmcut: bound::Relaxed,
+    // Scratch.
+    h: Vec<u32>,
+    unsat: Vec<u32>,
+    sum: Vec<u32>,
+    supporter: Vec<u32>,
+    marked: Vec<bool>,
+    in_plan: Vec<bool>,
+}
+
+/// What h_FF says of a state.
+#[derive(Debug, Clone, Default)]
+pub struct Estimate {
+    /// The relaxed plan's length in actions; `None`: a dead end (the goal is unreachable
+    /// even ignoring deletes).
+    pub h: Option<u32>,
+    /// The relaxed plan's actions whose operator is applicable now (compiled indices).
+    pub preferred: Vec<u32>,
+}
+
+impl Relaxation {
+    pub fn new(c: &Compiled) -> Relaxation {
+        let n = c.names.len();
+        let mut neg: Vec<Option<u32>> = vec![None; n];
+        let mut n_facts = n;
+        {
+            let mut mark = |p: &Prop| {
+                let mut lits = Vec::new();
+                p.literals(&mut lits);
+                for (f, v) in lits {
+                    if !v && neg[f as usize].is_none() {
+                        neg[f as usize] = Some(n_facts as u32);
+                        n_facts += 1;
+                    }
+                }
+            };
+            mark(&c.goal);
+            for a in &c.actions {
+                mark(&a.pre);
+                for e in &a.effects {
+                    mark(&e.cond);
+                }
+            }
+        }
+        let goal_fact = n_facts;
+        n_facts += 1;
+        let fact = |(f, v): (u32, bool)| -> u32 {
+            if v {
+                f
+            } else {
+                neg[f as usize].unwrap_or(u32::MAX)
+            }
+        };
+        let facts = |c: &Clause| -> Vec<u32> { c.iter().map(|&l| fact(l)).collect() };
+        let mut pre = Vec::new();
+        let mut add = Vec::new();
+        let mut action = Vec::new();
+        let mut lm_ops = Vec::new();
+        for (ai, a) in c.actions.iter().enumerate() {
+            let effect_facts = |e: &crate::back::classical::Eff| -> Option<u32> {
+                if e.add {
+                    Some(e.fluent)
+                } else {
+                    neg[e.fluent as usize]
+                }
+            };
+            let pre_clauses = clauses(&a.pre);
+            // LM-cut: one operator per precondition clause, every add.
+            let mut all: Vec<u32> = a.effects.iter().filter_map(effect_facts).collect();
+            all.sort_unstable();
+            all.dedup();
+            for cl in &pre_clauses {
+                lm_ops.push((
+                    facts(cl).into_iter().map(|f| f as usize).collect(),
+                    all.iter().map(|&f| f as usize).collect(),
+                ));
+            }
+            // h_FF: one operator per clause of the precondition and each effect condition.
+            let mut conds: Vec<&Prop> = Vec::new();
+            for e in &a.effects {
+                if !conds.contains(&&e.cond) {
+                    conds.push(&e.cond);
+                }
+            }
+            for cond in conds {
+                let mut adds: Vec<u32> = a
+                    .effects
+                    .iter()
+                    .filter(|e| &e.cond == cond)
+                    .filter_map(effect_facts)
+                    .collect();
+                adds.sort_unstable();
+                adds.dedup();
+                let cls = if *cond == Prop::True {
+                    pre_clauses.clone()
+                } else {
+                    clauses(&Prop::and(vec![a.pre.clone(), cond.clone()]))
+                };
+                for cl in cls {
+                    pre.push(facts(&cl));
+                    add.push(adds.clone());
+                    action.push(ai as u32);
+                }
+            }
+        }
+        let goal_clauses = clauses(&c.goal);
+        for cl in &goal_clauses {
+            pre.push(facts(cl));
+            add.push(vec![goal_fact as u32]);
+            action.push(u32::MAX);
+        }
+        let lm_goal: Vec<usize> = facts(&top_literals(&c.goal))
+            .into_iter()
+            .map(|f| f as usize)
+            .collect();
+        let lmcut = bound::Relaxed::new(goal_fact, lm_ops, lm_goal);
+        let mut pre_of = vec![Vec::new(); n_facts];
+        let mut free = Vec::new();
+        for (o, ps) in pre.iter().enumerate() {
+            if ps.is_empty() {
+                free.push(o as u32);
+            }
+            for &p in ps {
+                pre_of[p as usize].push(o as u32);
+            }
+        }
+        let n_ops = pre.len();
+        Relaxation {
+            n,
+            neg,
+            n_facts,
+            goal_fact,
+            pre,
+            add,
+            action,
+            free,
+            pre_of,
+            lmcut,
+            h: vec![INF; n_facts],
+            unsat: vec![0; n_ops],
+            sum: vec![0; n_ops],
+            supporter: vec![u32::MAX; n_facts],
+            marked: vec![false; n_facts],
+            in_plan: vec![false; c.actions.len()],
+        }
+    }
+
+    /// The facts true in a state (bits over the compiled fluents).
+    fn true_facts(&self, state: &[u64], out: &mut Vec<u32>) {
+        out.clear();
+        for f in 0..self.n {
+            let on = state[f / 64] >> (f % 64) & 1 == 1;
+            if on {
+                out.push(f as u32);
+            } else if let Some(nf) = self.neg[f] {
+                out.push(nf);
+            }
+        }
+    }
+
+    /// h_FF of a state, with its preferred operators.
+    pub fn ff(&mut self, state: &[u64]) -> Estimate {
+        let mut init = Vec::new();
+        self.true_facts(state, &mut init);
+        self.h.fill(INF);
+        self.supporter.fill(u32::MAX);
+        for (o, p) in self.pre.iter().enumerate() {
+            self.unsat[o] = p.len() as u32;
+            self.sum[o] = 0;
+        }
+        let mut heap: BinaryHeap<Reverse<(u32, u32)>> = BinaryHeap::new();
+        for &f in &init {
+            self.h[f as usize] = 0;
+            heap.push(Reverse((0, f)));
+        }
+        let fire = |o: usize,
+                    d: u32,
+                    h: &mut [u32],
+                    supporter: &mut [u32],
+                    heap: &mut BinaryHeap<Reverse<(u32, u32)>>,
+                    add: &[Vec<u32>],
+                    action: &[u32]| {
+            let c = d.saturating_add(u32::from(action[o] != u32::MAX));
+            for &q in &add[o] {
+                if c < h[q as usize] {
+                    h[q as usize] = c;
+                    supporter[q as usize] = o as u32;
+                    heap.push(Reverse((c, q)));
+                }
+            }
+        };
+        for &o in &self.free {
+            fire(
+                o as usize,
+                0,
+                &mut self.h,
+                &mut self.supporter,
+                &mut heap,
+                &self.add,
+                &self.action,
+            );
+        }
+        while let Some(Reverse((d, f))) = heap.pop() {
+            if d > self.h[f as usize] {
+                continue;
+            }
+            if f as usize == self.goal_fact {
+                break;
+            }
+            for &o in &self.pre_of[f as usize] {
+                let o = o as usize;
+                self.sum[o] = self.sum[o].saturating_add(d);
+                self.unsat[o] -= 1;
+                if self.unsat[o] == 0 {
+                    let s = self.sum[o];
+                    fire(
+                        o,
+                        s,
+                        &mut self.h,
+                        &mut self.supporter,
+                        &mut heap,
+                        &self.add,
+                        &self.action,
+                    );
+                }
+            }
+        }
+        if self.h[self.goal_fact] == INF {
+            return Estimate::default();
+        }
+        // The relaxed plan: best supporters back from the goal.
+        self.marked.fill(false);
+        self.in_plan.fill(false);
+        let mut stack = vec![self.goal_fact as u32];
+        self.marked[self.goal_fact] = true;
+        let mut count = 0u32;
+        let mut preferred = Vec::new();
+        while let Some(q) = stack.pop() {
+            if self.h[q as usize] == 0 && q as usize != self.goal_fact {
+                continue;
+            }
+            let o = self.supporter[q as usize];
+            if o == u32::MAX {
+                continue;
+            }
+            let o = o as usize;
+            let a = self.action[o];
+            if a != u32::MAX && !self.in_plan[a as usize] {
+                self.in_plan[a as usize] = true;
+                count += 1;
+                if self.pre[o].iter().all(|&p| self.h[p as usize] == 0) {
+                    preferred.push(a);
+                }
+            }
+            for &p in &self.pre[o] {
+                if !self.marked[p as usize] {
+                    self.marked[p as usize] = true;
+                    stack.push(p);
+                }
+            }
+        }
+        Estimate {
+            h: Some(count),
+            preferred,
+        }
+    }
+
+    /// LM-cut of a state: an admissible estimate of the actions still needed (`None`: a
+    /// dead end).
+    pub fn lmcut(&self, state: &[u64]) -> Option<u32> {
+        let mut init = Vec::new();
+        self.true_facts(state, &mut init);
+        let init: Vec<usize> = init.into_iter().map(|f| f as usize).collect();
+        self.lmcut
+            .lmcut(&init, None)
+            .map(|h| u32::try_from(h).unwrap_or(INF - 1))
+    }
+
+    /// How many facts and operators the relaxation has (for the bench).
+    pub fn size(&self) -> (usize, usize) {
+        (self.n_facts, self.pre.len())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dnf_distributes_and_drops_contradictions() {
+        let p = Prop::And(vec![
+            Prop::Or(vec![Prop::Lit(0, true), Prop::Lit(1, true)]),
+            Prop::Or(vec![Prop::Lit(0, false), Prop::Lit(2, true)]),
+        ]);
+        let d = dnf(&p, 16).expect("small");
+        // (0 ∨ 1) ∧ (¬0 ∨ 2) = 0∧2 ∨ 1∧¬0 ∨ 1∧2 (0∧¬0 dropped).
+        assert_eq!(d.len(), 3);
+        assert!(d.contains(&vec![(0, true), (2, true)]));
+        assert!(d.contains(&vec![(1, true), (0, false)]));
+        assert!(d.contains(&vec![(1, true), (2, true)]));
+        assert_eq!(dnf(&p, 2), None);
+        assert_eq!(top_literals(&p), Vec::new());
+    }
+}

@@ -1,0 +1,300 @@
+//! castl's heuristic search and the portfolio of `castl solve`: A* with LM-cut finds plans as
+//! short as the step-optimal SAT search, greedy search finds valid plans, an exhausted search
+//! proves that no plan exists, and the horizon bound is no trap when there is a time limit.
+//! Every plan is judged by the independent validator against the original constraints.
+
+mod common;
+use castl::back::classical::lower;
+use castl::search::{Control, Found, optimal, satisficing};
+use castl::validate::{Options, validate};
+use common::*;
+
+/// The bundled tasks with specs the compiled task can hold (no step counting).
+fn bundled_cases() -> Vec<(String, Case)> {
+    let mut out = Vec::new();
+    for spec in BW_P04_SPECS {
+        out.push((
+            format!("blocksworld {spec}"),
+            bundled(
+                "blocksworld",
+                "p04.pddl",
+                Some(spec),
+                Some("scene-p04.json"),
+            ),
+        ));
+    }
+    for spec in ["no", "impl", "glob", "impl-glob", "impl-glob-attr"] {
+        out.push((
+            format!("kitchen small-{spec}"),
+            bundled(
+                "kitchen",
+                "small.pddl",
+                Some(&format!("small-{spec}")),
+                Some("scene-small.json"),
+            ),
+        ));
+    }
+    out.push((
+        "kitchen p03".into(),
+        bundled("kitchen", "p03.pddl", None, None),
+    ));
+    out
+}
+
+fn check_plan(name: &str, c: &Case, g: &castl::ground::Grounded, actions: &[usize]) {
+    let plan = plan_of(c, g, actions);
+    let v = validate(&c.task, Some(&c.spec), &c.scene, &plan, Options::default());
+    assert!(v.valid, "{name}: invalid plan: {:?}", v.failures);
+}
+
+#[test]
+fn a_star_is_as_short_as_the_step_optimal_sat_search_and_greedy_plans_are_valid() {
+    let mut compared = 0;
+    for (name, c) in bundled_cases() {
+        let g = grounded(&c);
+        let Ok(compiled) = lower(&g) else {
+            continue; // a constraint that counts steps: SAT only
+        };
+        let sat = shortest(&g, 30).unwrap_or_else(|| panic!("{name}: SAT finds a plan"));
+        let (found, stats) = optimal(&compiled, &Control::default());
+        let Found::Plan(a) = found else {
+            panic!("{name}: A* found {found:?}")
+        };
+        assert_eq!(
+            a.len(),
+            sat.len(),
+            "{name}: A* and SAT disagree on the optimum"
+        );
+        assert!(stats.expanded > 0 || a.is_empty(), "{name}");
+        check_plan(&name, &c, &g, &a);
+        let mut heard = Vec::new();
+        let (found, _) = satisficing(&compiled, &Control::default(), &mut |p, _| {
+            heard.push(p.len())
+        });
+        let Found::Plan(s) = found else {
+            panic!("{name}: greedy search found {found:?}")
+        };
+        check_plan(&name, &c, &g, &s);
+        assert!(s.len() >= a.len(), "{name}: shorter than optimal?");
+        // Each plan announced is shorter than the one before, the last is the answer.
+        assert!(heard.windows(2).all(|w| w[1] < w[0]), "{name}: {heard:?}");
+        assert_eq!(heard.last(), Some(&s.len()), "{name}");
+        compared += 1;
+    }
+    assert!(compared >= 8, "only {compared} tasks compared");
+}
+
+#[test]
+fn a_star_plans_satisfy_the_icaps_2021_hard_constraints() {
+    let Some(root) = corpus() else { return };
+    let dir = root.join("03-ipc2006-pddl3/icaps2021-hard-constraints-classical");
+    for d in ["openstacks", "rovers", "storage", "tpp", "trucks"] {
+        let own = dir.join(d).join("domain-p01.pddl");
+        let domain = if own.exists() {
+            own
+        } else {
+            dir.join(d).join("domain.pddl")
+        };
+        let c = case(&domain, &dir.join(d).join("p01.pddl"), None, None);
+        let g = grounded(&c);
+        let compiled = lower(&g).unwrap_or_else(|_| panic!("{d}: compiles"));
+        let (found, _) = optimal(&compiled, &Control::default());
+        let Found::Plan(a) = found else {
+            panic!("{d}: A* found {found:?}")
+        };
+        check_plan(d, &c, &g, &a);
+    }
+}
+
+#[test]
+fn an_exhausted_search_proves_there_is_no_plan() {
+    let Some(root) = corpus() else { return };
+    let mut seen = 0;
+    for m in files_with_ext(&root, "unsolvable") {
+        let dir = m.parent().expect("dir");
+        let c = case(
+            &dir.join("domain.pddl"),
+            &m.with_extension("pddl"),
+            None,
+            None,
+        );
+        let g = grounded(&c);
+        let Ok(compiled) = lower(&g) else { continue };
+        let (a, _) = optimal(&compiled, &Control::default());
+        assert_eq!(a, Found::Unsolvable, "{}", m.display());
+        let (s, _) = satisficing(&compiled, &Control::default(), &mut |_, _| {});
+        assert_eq!(s, Found::Unsolvable, "{}", m.display());
+        // Bounded: no plan within the bound, not "none at all".
+        let ctl = Control {
+            max_len: Some(3),
+            ..Control::default()
+        };
+        let (b, _) = optimal(&compiled, &ctl);
+        assert!(
+            matches!(b, Found::NoneWithin | Found::Unsolvable),
+            "{}: {b:?}",
+            m.display()
+        );
+        seen += 1;
+        // The CLI says the same, with the time as the only bound.
+        let o = castl(&[
+            "solve",
+            &dir.join("domain.pddl").to_string_lossy(),
+            &m.with_extension("pddl").to_string_lossy(),
+            "--backend",
+            "search",
+            "--timeout",
+            "600",
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        assert!(
+            stderr(&o).contains("no plan of any length"),
+            "{}",
+            stderr(&o)
+        );
+    }
+    assert!(seen > 0, "no unsolvable case in the corpus");
+}
+
+/// A corridor of `n` cells: the only plan walks it, `n - 1` steps.
+fn corridor(dir: &std::path::Path, n: usize) -> (String, String) {
+    let cells: Vec<String> = (0..n).map(|i| format!("c{i}")).collect();
+    let links: Vec<String> = (1..n).map(|i| format!("(next c{} c{i})", i - 1)).collect();
+    let d = "(define (domain corridor) (:requirements :strips)
+  (:predicates (at ?c) (next ?a ?b))
+  (:action go :parameters (?a ?b) :precondition (and (at ?a) (next ?a ?b))
+    :effect (and (at ?b) (not (at ?a)))))\n";
+    let p = format!(
+        "(define (problem walk) (:domain corridor) (:objects {})\n  (:init (at c0) {})\n  (:goal (at c{})))\n",
+        cells.join(" "),
+        links.join(" "),
+        n - 1
+    );
+    std::fs::write(dir.join("domain.pddl"), d).expect("write");
+    std::fs::write(dir.join("problem.pddl"), p).expect("write");
+    (
+        dir.join("domain.pddl").to_string_lossy().into_owned(),
+        dir.join("problem.pddl").to_string_lossy().into_owned(),
+    )
+}
+
+#[test]
+fn with_a_time_limit_the_horizon_has_no_default_bound() {
+    let dir = tempdir("corridor");
+    let (d, p) = corridor(&dir, 51);
+    // 50 steps: past the default bound of 40, which holds only without a time limit.
+    let o = castl(&["solve", &d, &p, "--timeout", "600"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("; cost = 50 (unit cost)"),
+        "{}",
+        stdout(&o)
+    );
+    assert!(
+        stdout(&o).contains("horizon 50 (step-optimal)"),
+        "{}",
+        stdout(&o)
+    );
+    let o = castl(&["solve", &d, &p]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(
+        stderr(&o).contains("no plan of at most 40 steps"),
+        "{}",
+        stderr(&o)
+    );
+    // Any plan will do: no bound either.
+    let o = castl(&["solve", &d, &p, "--satisficing"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("50 steps (satisficing)"),
+        "{}",
+        stdout(&o)
+    );
+    assert!(stderr(&o).contains("plan: 50 steps"), "{}", stderr(&o));
+    // A bound the user gives holds for both sides.
+    for backend in ["portfolio", "search", "sat"] {
+        let o = castl(&["solve", &d, &p, "--max-horizon", "45", "--backend", backend]);
+        assert_eq!(o.status.code(), Some(1), "{backend}: {}", stdout(&o));
+        assert!(
+            stderr(&o).contains("no plan of at most 45 steps"),
+            "{backend}: {}",
+            stderr(&o)
+        );
+    }
+}
+
+#[test]
+fn the_search_backend_refuses_what_it_cannot_read() {
+    let dir = tempdir("search-within");
+    let spec = dir.join("w.spec");
+    std::fs::write(&spec, "within 8 holding(a)\n").expect("write");
+    let o = castl(&[
+        "solve",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+        "--spec",
+        &spec.to_string_lossy(),
+        "--backend",
+        "search",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(
+        err.contains("w.spec:1:1") && err.contains("--backend sat"),
+        "{err}"
+    );
+    // The portfolio reads it with its SAT side.
+    let o = castl(&[
+        "solve",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+        "--spec",
+        &spec.to_string_lossy(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("; castl: sat,"), "{}", stdout(&o));
+    let o = castl(&[
+        "solve",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+        "--backend",
+        "search",
+        "--parallel",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("sequential plans"), "{}", stderr(&o));
+}
+
+#[test]
+fn the_portfolio_answers_where_the_sat_search_alone_runs_out_of_time() {
+    // Openstacks p01 (30 steps): refuting horizons 18 to 29 takes SAT minutes, A* a second.
+    let Some(root) = corpus() else { return };
+    let dir = root.join("03-ipc2006-pddl3/icaps2021-hard-constraints-classical/openstacks");
+    let o = castl(&[
+        "solve",
+        &dir.join("domain-p01.pddl").to_string_lossy(),
+        &dir.join("p01.pddl").to_string_lossy(),
+        "--timeout",
+        "600",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("; castl: search, horizon 30 (step-optimal)"),
+        "{out}"
+    );
+    // Childsnack's first IPC-2014 instance, any plan: found and validated.
+    let cs = root.join("02-childsnack/ipc2014-optimal");
+    let o = castl(&[
+        "solve",
+        &cs.join("domain.pddl").to_string_lossy(),
+        &cs.join("instances/instance-1.pddl").to_string_lossy(),
+        "--satisficing",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("(satisficing)") && stdout(&o).contains("validated: Plan valid"),
+        "{}",
+        stdout(&o)
+    );
+}
