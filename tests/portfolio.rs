@@ -253,6 +253,22 @@ fn the_search_backend_refuses_what_it_cannot_read() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stdout(&o).contains("; castl: sat,"), "{}", stdout(&o));
+    // Any plan will do: the SAT side stays sequential (a parallel step would hold several
+    // actions of the eight).
+    let o = castl(&[
+        "solve",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+        "--spec",
+        &spec.to_string_lossy(),
+        "--satisficing",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("; castl: sat,") && stdout(&o).contains("validated: Plan valid"),
+        "{}",
+        stdout(&o)
+    );
     let o = castl(&[
         "solve",
         "domains/blocksworld/domain.pddl",
@@ -297,4 +313,35 @@ fn the_portfolio_answers_where_the_sat_search_alone_runs_out_of_time() {
         "{}",
         stdout(&o)
     );
+}
+
+#[test]
+fn successors_are_exactly_the_applicable_actions_along_random_walks() {
+    use castl::search::space::{Successors, apply, holds, initial};
+    for (name, c) in bundled_cases() {
+        let g = grounded(&c);
+        let Ok(compiled) = lower(&g) else { continue };
+        let succ = Successors::new(&compiled);
+        let words = compiled.names.len().div_ceil(64).max(1);
+        let mut state = initial(&compiled, words);
+        let mut next = Vec::new();
+        let mut apps = Vec::new();
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        for _ in 0..200 {
+            succ.applicable(&compiled, &state, &mut apps);
+            let brute: Vec<u32> = (0..compiled.actions.len() as u32)
+                .filter(|&a| holds(&compiled.actions[a as usize].pre, &state))
+                .collect();
+            assert_eq!(apps, brute, "{name}");
+            if apps.is_empty() {
+                break;
+            }
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let a = apps[(seed % apps.len() as u64) as usize];
+            apply(&compiled.actions[a as usize], &state, &mut next);
+            std::mem::swap(&mut state, &mut next);
+        }
+    }
 }

@@ -129,7 +129,11 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
         &p.grounded,
         opts.engine,
         &search,
-        opts.satisficing,
+        match (opts.satisficing, deadline) {
+            (false, _) => solve::Want::Optimal,
+            (true, None) => solve::Want::AnyPlan,
+            (true, Some(_)) => solve::Want::Improving,
+        },
         &on,
         &progress,
     ) {

@@ -8,9 +8,8 @@ pub mod table;
 use crate::back::pddl::print_problem;
 use crate::diag::{Diagnostics, FileId, Span};
 use crate::ir::GroundAtom;
-use crate::ir::spec::Body;
 use crate::pipeline::{self, Input, Prepared, Sources, TaskInputs};
-use crate::solve::{self, Outcome, Semantics};
+use crate::solve::{self, Outcome};
 use crate::tamp::{self, Verdict};
 use std::collections::HashSet;
 use std::time::Instant;
@@ -90,40 +89,24 @@ pub fn execute(
 /// The task alone (no motion, whatever the domain), within `timeout` seconds.
 pub fn solve_task(p: &Prepared, timeout: f64) -> Result<Run, RunError> {
     let t0 = Instant::now();
-    // A portfolio: ∀-step parallel plans first (fast on long plans, not step-optimal), with
-    // half the time, then step-optimal sequential search with what is left. Constraints that
-    // count steps need sequential plans, so they go straight to the second.
-    let counts_steps = p.spec.constraints.iter().any(|c| {
-        matches!(
-            c.body,
-            Body::Within(..) | Body::AlwaysWithin(..) | Body::HoldDuring(..) | Body::HoldAfter(..)
-        )
-    });
-    let run = |semantics: Semantics, secs: f64| {
-        let opts = solve::Options {
-            semantics,
-            deadline: solve::Options::deadline_in(Some(secs)),
-            ..solve::Options::default()
-        };
-        let outlet = solve::outlet(solve::Backend::Sat, opts.deadline)
-            .map_err(|_| RunError::Bug("the SAT back end is missing".into()))?;
-        Ok::<_, RunError>(solve::solve(&p.grounded, outlet, &opts, &mut |_| {}))
+    // `castl solve --satisficing`'s portfolio, first plan only: greedy search with h_FF on
+    // the compiled task beside ∀-step parallel SAT (sequential SAT alone when a constraint
+    // counts steps). The time is the only bound.
+    let opts = solve::Options {
+        deadline: solve::Options::deadline_in(Some(timeout)),
+        max_horizon: solve::UNBOUNDED,
+        ..solve::Options::default()
     };
-    let mut outcome = None;
-    if !counts_steps {
-        let o = run(Semantics::ForallStep, timeout / 2.0)?;
-        // No parallel plan within the bound means no sequential one either.
-        if !matches!(o, Outcome::Timeout { .. }) {
-            outcome = Some(o);
-        }
-    }
-    let outcome = match outcome {
-        Some(o) => o,
-        None => run(
-            Semantics::Sequential,
-            (timeout - t0.elapsed().as_secs_f64()).max(0.0),
-        )?,
-    };
+    let outcome = solve::run(
+        &p.grounded,
+        solve::Engine::Portfolio,
+        &opts,
+        solve::Want::AnyPlan,
+        &|_| {},
+        &|_| {},
+    )
+    .map_err(|_| RunError::Bug("the SAT back end is missing".into()))?
+    .outcome;
     let task_seconds = t0.elapsed().as_secs_f64();
     let none = |why: String| Run {
         solved: false,

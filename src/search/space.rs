@@ -190,3 +190,50 @@ pub fn initial(c: &Compiled, words: usize) -> Vec<u64> {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::back::classical::Eff;
+
+    #[test]
+    fn an_add_wins_over_a_delete_and_conditions_read_the_state_before() {
+        // Deletes and adds fluent 0; adds 1 when 0 held before; deletes 2 when 1 held before.
+        let a = Action {
+            ground: 0,
+            pre: Prop::True,
+            effects: vec![
+                Eff {
+                    cond: Prop::True,
+                    fluent: 0,
+                    add: false,
+                },
+                Eff {
+                    cond: Prop::True,
+                    fluent: 0,
+                    add: true,
+                },
+                Eff {
+                    cond: Prop::Lit(0, true),
+                    fluent: 1,
+                    add: true,
+                },
+                Eff {
+                    cond: Prop::Lit(1, true),
+                    fluent: 2,
+                    add: false,
+                },
+            ],
+        };
+        let mut out = Vec::new();
+        apply(&a, &[0b101], &mut out);
+        // f0 stays (the add wins), f1 appears (f0 held before), f2 stays (f1 did not hold).
+        assert_eq!(out, vec![0b111]);
+        let mut space = Space::new(3);
+        let id = space.insert(&out, NONE, NONE, 0);
+        assert_eq!(space.find(&[0b111]), Some(id));
+        assert_eq!(space.find(&[0b001]), None);
+        let b = space.insert(&[0b001], id, 7, 1);
+        assert_eq!(space.path(b), vec![7]);
+    }
+}

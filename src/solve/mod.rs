@@ -386,6 +386,19 @@ pub enum Progress {
     HeuristicUnavailable,
 }
 
+/// What kind of plan [`run`] looks for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Want {
+    /// The fewest actions (or, with `Semantics::ForallStep`, the fewest parallel steps).
+    #[default]
+    Optimal,
+    /// Any plan: the first one found ends the run.
+    AnyPlan,
+    /// Any plan first, then shorter ones until the deadline (or until the greedy search's
+    /// schedule of weights ends).
+    Improving,
+}
+
 /// The answer of [`run`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Answered {
@@ -396,19 +409,18 @@ pub struct Answered {
     pub search: Option<crate::search::Stats>,
 }
 
-/// A plan for `g`, by `engine`: step-optimal (the fewest actions, or with
-/// `Semantics::ForallStep` the fewest parallel steps) unless `satisficing`, where any plan
-/// comes first and shorter ones follow while the deadline allows (without a deadline the
-/// first plan is the answer). Parallel step-optimal plans are the horizon search's alone.
+/// A plan for `g`, by `engine`, of the kind `want` asks for. Parallel step-optimal plans
+/// are the horizon search's alone.
 pub fn run(
     g: &Grounded,
     engine: Engine,
     opts: &Options,
-    satisficing: bool,
+    want: Want,
     on: &(dyn Fn(Event) + Sync),
     progress: &(dyn Fn(Progress) + Sync),
 ) -> Result<Answered, NoBackend> {
     let start = Instant::now();
+    let satisficing = want != Want::Optimal;
     let optimal_parallel = opts.semantics == Semantics::ForallStep && !satisficing;
     let compiled = match engine {
         Engine::Bounded(_) => None,
@@ -428,9 +440,14 @@ pub fn run(
         Engine::Heuristic => None,
     };
     // The bounded side of a satisficing run looks for parallel plans (the fewest steps
-    // with several actions each: long plans in few horizons).
+    // with several actions each: long plans in few horizons), unless a constraint counts
+    // steps (a parallel step holds several actions).
+    let counts_steps = g
+        .constraints
+        .iter()
+        .any(|c| !c.soft && c.parts.iter().any(|k| k.counts_steps()));
     let bounded_opts = Options {
-        semantics: if satisficing {
+        semantics: if satisficing && !counts_steps {
             Semantics::ForallStep
         } else {
             opts.semantics
@@ -445,7 +462,7 @@ pub fn run(
         max_len: (opts.max_horizon < UNBOUNDED).then_some(opts.max_horizon),
         best: Some(best_len.clone()),
     };
-    let keep_improving = satisficing && opts.deadline.is_some();
+    let keep_improving = want == Want::Improving;
     let outlet = match backend {
         Some(Backend::Sat) => Some(Box::new(back::sat::SatOutlet::with_stop(
             opts.deadline,

@@ -4,7 +4,6 @@ use super::super::{EXIT_OK, Session};
 use super::ground::ground_table;
 use super::*;
 use crate::ir::Task;
-use crate::ir::scene::Scene;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -13,7 +12,7 @@ use std::time::Instant;
 /// A solver's result on one task: seconds and plan length (or why there is none).
 #[derive(Debug, Clone)]
 enum Run {
-    Plan { secs: f64, len: usize, steps: usize },
+    Plan { secs: f64, len: usize },
     Failed(String),
 }
 
@@ -29,32 +28,6 @@ impl Run {
             Run::Plan { secs, .. } => Some(*secs),
             Run::Failed(_) => None,
         }
-    }
-}
-
-/// castl on a ground task with one outlet and semantics, as `castl solve` runs it.
-fn castl_run<O: crate::encode::Outlet>(
-    g: &crate::ground::Grounded,
-    outlet: O,
-    sem: crate::encode::Semantics,
-    timeout: f64,
-    t0: Instant,
-) -> Run {
-    use crate::solve::{Options, Outcome, solve};
-    let opts = Options {
-        semantics: sem,
-        symmetry: true,
-        max_horizon: 200,
-        deadline: Some(t0 + std::time::Duration::from_secs_f64(timeout)),
-    };
-    match solve(g, outlet, &opts, &mut |_| {}) {
-        Outcome::Plan { horizon, actions } => Run::Plan {
-            secs: t0.elapsed().as_secs_f64(),
-            len: actions.len(),
-            steps: horizon,
-        },
-        Outcome::Timeout { reached } => Run::Failed(format!(">{timeout}s (h{reached})")),
-        Outcome::NoPlan { .. } | Outcome::Unsolvable => Run::Failed("no plan".into()),
     }
 }
 
@@ -80,20 +53,142 @@ fn fd_run(fd: &Path, python: &str, alias: &str, d: &Path, p: &Path, timeout: f64
                 .lines()
                 .filter(|l| l.trim_start().starts_with('('))
                 .count();
-            Run::Plan {
-                secs,
-                len,
-                steps: len,
-            }
+            Run::Plan { secs, len }
         }
         (Some(st), None) => Run::Failed(format!("exit {}", st.code().unwrap_or(-1))),
     }
 }
 
+/// castl's `solve::run` on a ground task, as `castl solve` runs it (grounding counted from
+/// `t0`): the run and who answered.
+fn engine_run(
+    g: &crate::ground::Grounded,
+    engine: crate::solve::Engine,
+    want: crate::solve::Want,
+    timeout: f64,
+    t0: Instant,
+) -> (Run, Option<crate::solve::Side>) {
+    use crate::solve::{Options, Outcome, Semantics, UNBOUNDED, run};
+    let opts = Options {
+        semantics: Semantics::Sequential,
+        symmetry: true,
+        max_horizon: UNBOUNDED,
+        deadline: Some(t0 + std::time::Duration::from_secs_f64(timeout)),
+    };
+    let Ok(a) = run(g, engine, &opts, want, &|_| {}, &|_| {}) else {
+        return (Run::Failed("(no z3 build)".into()), None);
+    };
+    let r = match a.outcome {
+        Outcome::Plan { actions, .. } => Run::Plan {
+            secs: t0.elapsed().as_secs_f64(),
+            len: actions.len(),
+        },
+        Outcome::Timeout { reached } => Run::Failed(format!(">{timeout}s (h{reached})")),
+        Outcome::NoPlan { .. } | Outcome::Unsolvable => Run::Failed("no plan".into()),
+    };
+    (r, a.by)
+}
+
+/// A task of the bench: its name, files, whether FD needs castl's compilation (PDDL3
+/// constraints), and which tables it belongs to.
+struct BenchTask {
+    name: String,
+    domain: PathBuf,
+    problem: PathBuf,
+    scene: Option<PathBuf>,
+    spec: Option<PathBuf>,
+    constrained: bool,
+    optimal: bool,
+    satisficing: bool,
+}
+
+fn bench_tasks(corpus: &Path, repo: &Path) -> Vec<BenchTask> {
+    let mut tasks = Vec::new();
+    let mut push = |name: String, d: PathBuf, p: PathBuf, constrained, optimal, satisficing| {
+        tasks.push(BenchTask {
+            name,
+            domain: d,
+            problem: p,
+            scene: None,
+            spec: None,
+            constrained,
+            optimal,
+            satisficing,
+        })
+    };
+    let typed = corpus.join("01-blocksworld/ipc2000-4ops-typed");
+    for i in [10, 20, 30, 35, 40, 45, 50, 60, 70, 80] {
+        push(
+            format!("blocksworld instance-{i}"),
+            typed.join("domain.pddl"),
+            typed.join(format!("instances/instance-{i}.pddl")),
+            false,
+            i <= 45,
+            true,
+        );
+    }
+    let l23 = corpus.join("01-blocksworld/ipc2023-learning");
+    for i in 1..=5 {
+        push(
+            format!("bw ipc2023 medium p0{i}"),
+            l23.join("domain.pddl"),
+            l23.join(format!("testing/medium/p0{i}.pddl")),
+            false,
+            false,
+            true,
+        );
+    }
+    let cs = corpus.join("02-childsnack/ipc2014-optimal");
+    for i in 1..=5 {
+        push(
+            format!("childsnack instance-{i}"),
+            cs.join("domain.pddl"),
+            cs.join(format!("instances/instance-{i}.pddl")),
+            false,
+            true,
+            true,
+        );
+    }
+    let icaps = corpus.join("03-ipc2006-pddl3/icaps2021-hard-constraints-classical");
+    for d in ["openstacks", "rovers", "storage", "tpp", "trucks"] {
+        let dir = icaps.join(d);
+        for p in ["p01", "p02", "p03"] {
+            let own = dir.join(format!("domain-{p}.pddl"));
+            let dom = if own.is_file() {
+                own
+            } else {
+                dir.join("domain.pddl")
+            };
+            push(
+                format!("icaps2021 {d} {p}"),
+                dom,
+                dir.join(format!("{p}.pddl")),
+                true,
+                true,
+                true,
+            );
+        }
+    }
+    let k = repo.join("domains/kitchen");
+    // The spec and the scene name p01's objects, which p02 has too.
+    for p in ["p01", "p02"] {
+        tasks.push(BenchTask {
+            name: format!("kitchen {p} impl-glob"),
+            domain: k.join("domain.pddl"),
+            problem: k.join(format!("{p}.pddl")),
+            scene: Some(k.join("scene-p01.json")),
+            spec: Some(k.join("specs/p01-impl-glob.spec")),
+            constrained: true,
+            optimal: true,
+            satisficing: true,
+        });
+    }
+    tasks
+}
+
 pub fn run_solve(corpus: &Path, timeout: f64, python: Option<&str>) -> u8 {
-    use crate::back::sat::SatOutlet;
-    use crate::encode::Semantics;
     use crate::ground::ground;
+    use crate::solve::{Backend, Engine, Want};
     outln!(
         "castl bench solve: corpus {}, {timeout} s per task and solver",
         corpus.display()
@@ -103,113 +198,153 @@ pub fn run_solve(corpus: &Path, timeout: f64, python: Option<&str>) -> u8 {
     if python.is_some() && fd.is_none() {
         outln!("\n(the interpreter has no up_fast_downward: pip install up-fast-downward)");
     }
-    let mut tasks: Vec<(String, PathBuf, PathBuf, bool)> = Vec::new();
-    let typed = corpus.join("01-blocksworld/ipc2000-4ops-typed");
-    for i in [4, 8, 10, 15, 20, 25, 30, 35] {
-        tasks.push((
-            format!("blocksworld instance-{i}"),
-            typed.join("domain.pddl"),
-            typed.join(format!("instances/instance-{i}.pddl")),
-            false,
-        ));
-    }
-    let icaps = corpus.join("03-ipc2006-pddl3/icaps2021-hard-constraints-classical");
-    for d in ["openstacks", "rovers", "storage", "tpp", "trucks"] {
-        let dir = icaps.join(d);
-        let dom = if dir.join("domain-p01.pddl").is_file() {
-            dir.join("domain-p01.pddl")
-        } else {
-            dir.join("domain.pddl")
-        };
-        tasks.push((
-            format!("icaps2021 {d} p01"),
-            dom,
-            dir.join("p01.pddl"),
-            true,
-        ));
-    }
-    outln!(
-        "\nsolving: time (s) and plan length. castl sat and z3: sequential, step-optimal; sat par: \
-∀-step parallel (steps in brackets); FD opt: seq-opt-lmcut (optimal); FD lama: lama-first \
-(satisficing). FD's time is the whole planner run (translate, preprocess, search, Python start)."
-    );
-    outln!(
-        "{:<26} {:>6} {:>7} {:>14} {:>19} {:>14} {:>14} {:>14} {:>9}",
-        "task",
-        "fluent",
-        "action",
-        "castl sat",
-        "castl sat par",
-        "castl z3",
-        "FD opt",
-        "FD lama",
-        "FDopt/sat"
-    );
-    for (name, d, p, constrained) in tasks {
+    let repo = std::env::current_dir().unwrap_or_default();
+    let tasks = bench_tasks(corpus, &repo);
+    let mut rows: Vec<(String, Vec<String>)> = Vec::new();
+    let mut sat_rows: Vec<(String, Vec<String>)> = Vec::new();
+    let (mut wins, mut losses) = ([0usize; 2], [0usize; 2]);
+    for t in tasks {
         let mut s = Session::new();
         let checked = crate::pipeline::check(
             &mut s,
-            &crate::pipeline::TaskInputs::files(&d, Some(&p), None, None),
+            &crate::pipeline::TaskInputs::files(
+                &t.domain,
+                Some(&t.problem),
+                t.spec.as_deref(),
+                t.scene.as_deref(),
+            ),
         );
+        let scene = checked.scene.clone();
         let (Some(task), Some(spec)) = (checked.parsed.into_task(), checked.spec) else {
             outln!(
-                "{name:<26} (not readable: {} errors)",
+                "{:<28} (not readable: {} errors)",
+                t.name,
                 s.diags.error_count()
             );
             continue;
         };
-        let t0 = Instant::now();
-        let Some(g) = ground(&task, Some(&spec), &Scene::default(), &mut s.diags) else {
-            outln!("{name:<26} (not groundable)");
+        let ground_now = |s: &mut Session| ground(&task, Some(&spec), &scene, &mut s.diags);
+        let Some(g) = ground_now(&mut s) else {
+            outln!("{:<28} (not groundable)", t.name);
             continue;
         };
-        let sat = castl_run(&g, SatOutlet::new(None), Semantics::Sequential, timeout, t0);
-        let t1 = Instant::now();
-        let g1 = ground(&task, Some(&spec), &Scene::default(), &mut s.diags);
-        let par = match &g1 {
-            Some(g1) => castl_run(g1, SatOutlet::new(None), Semantics::ForallStep, timeout, t1),
-            None => Run::Failed("-".into()),
-        };
-        let par_cell = match &par {
-            Run::Plan { steps, .. } => format!("{} [{steps:>3}]", par.cell()),
-            r => format!("{:>19}", r.cell()),
-        };
-        let z3 = z3_run(&task, &spec, timeout);
-        // FD reads no PDDL3 constraints: constrained tasks go through castl's compile-away
-        // (its time, about a millisecond, is not counted).
-        let compiled = if constrained {
+        // FD reads no PDDL3 constraints or specs: constrained tasks go through castl's
+        // compile-away (its time, about a millisecond, is not counted).
+        let compiled = if t.constrained {
             compiled_files(&g, &task)
         } else {
-            Some((d.clone(), p.clone()))
+            Some((t.domain.clone(), t.problem.clone()))
         };
-        let (opt, lama) = match (&fd, &compiled) {
-            (None, _) => (Run::Failed("-".into()), Run::Failed("-".into())),
-            (Some(_), None) => (Run::Failed("no compile".into()), Run::Failed("-".into())),
-            (Some((py, fd)), Some((cd, cp))) => (
-                fd_run(fd, py, "seq-opt-lmcut", cd, cp, timeout),
-                fd_run(fd, py, "lama-first", cd, cp, timeout),
-            ),
+        let fd_with = |alias: &str| match (&fd, &compiled) {
+            (None, _) => Run::Failed("-".into()),
+            (Some(_), None) => Run::Failed("no compile".into()),
+            (Some((py, fd)), Some((cd, cp))) => fd_run(fd, py, alias, cd, cp, timeout),
         };
-        let ratio = match (opt.secs(), sat.secs()) {
-            (Some(a), Some(b)) if b > 0.0 => format!("{:>8.1}x", a / b),
-            _ => format!("{:>9}", "-"),
-        };
-        outln!(
-            "{name:<26} {:>6} {:>7} {} {par_cell} {} {} {} {ratio}",
-            g.fluents.len(),
-            g.actions.len(),
-            sat.cell(),
-            z3.cell(),
-            opt.cell(),
-            lama.cell()
-        );
+        let who = |side: Option<crate::solve::Side>| side.map_or("-", |s| s.name());
+        if t.optimal {
+            let mut cells = Vec::new();
+            let t0 = Instant::now();
+            let (port, by) = engine_run(&g, Engine::Portfolio, Want::Optimal, timeout, t0);
+            let mut runs = Vec::new();
+            for engine in [Engine::Bounded(Backend::Sat), Engine::Heuristic] {
+                let Some(g1) = ground_now(&mut s) else {
+                    continue;
+                };
+                let t1 = Instant::now();
+                runs.push(engine_run(&g1, engine, Want::Optimal, timeout, t1).0);
+            }
+            let opt = fd_with("seq-opt-lmcut");
+            cells.push(format!("{} {:<6}", port.cell(), who(by)));
+            cells.extend(runs.iter().map(Run::cell));
+            cells.push(opt.cell());
+            cells.push(ratio(&opt, &port, &mut wins[0], &mut losses[0]));
+            rows.push((t.name.clone(), cells));
+        }
+        if t.satisficing {
+            let Some(g1) = ground_now(&mut s) else {
+                continue;
+            };
+            let t1 = Instant::now();
+            let (port, by) = engine_run(&g1, Engine::Portfolio, Want::AnyPlan, timeout, t1);
+            let lama = fd_with("lama-first");
+            sat_rows.push((
+                t.name.clone(),
+                vec![
+                    format!("{} {:<6}", port.cell(), who(by)),
+                    lama.cell(),
+                    ratio(&lama, &port, &mut wins[1], &mut losses[1]),
+                ],
+            ));
+        }
     }
+    outln!(
+        "\noptimal plans (fewest actions): time (s) and plan length. castl portfolio: SAT and A* \
+with LM-cut in two threads (who answered); castl sat, castl search: each side alone; FD opt: \
+seq-opt-lmcut. castl's time includes grounding; FD's is the whole planner run (translate, \
+preprocess, search, Python start, about 0.15 s)."
+    );
+    outln!(
+        "{:<28} {:>21} {:>14} {:>14} {:>14} {:>9}",
+        "task",
+        "castl portfolio",
+        "castl sat",
+        "castl search",
+        "FD opt",
+        "FD/castl"
+    );
+    for (name, cells) in &rows {
+        outln!("{name:<28} {}", cells.join(" "));
+    }
+    outln!(
+        "\nany plan (the first one): castl portfolio --satisficing (greedy search with h_FF and \
+parallel SAT), FD lama-first."
+    );
+    outln!(
+        "{:<28} {:>21} {:>14} {:>9}",
+        "task",
+        "castl portfolio",
+        "FD lama",
+        "FD/castl"
+    );
+    for (name, cells) in &sat_rows {
+        outln!("{name:<28} {}", cells.join(" "));
+    }
+    outln!(
+        "\ncastl faster than the peer: {} of {} optimal rows, {} of {} satisficing rows (rows where either answered)",
+        wins[0],
+        wins[0] + losses[0],
+        wins[1],
+        wins[1] + losses[1]
+    );
     if fd.is_none() {
         outln!(
             "\n(no Fast Downward: pass --python PY for an interpreter with `pip install up-fast-downward`)"
         );
     }
     EXIT_OK
+}
+
+/// The peer's time over castl's, counting who was faster.
+fn ratio(peer: &Run, castl: &Run, wins: &mut usize, losses: &mut usize) -> String {
+    match (peer.secs(), castl.secs()) {
+        (Some(a), Some(b)) => {
+            if b <= a {
+                *wins += 1;
+            } else {
+                *losses += 1;
+            }
+            format!("{:>8.1}x", a / b.max(1e-3))
+        }
+        (None, Some(_)) => {
+            *wins += 1;
+            format!("{:>9}", "peer -")
+        }
+        (Some(_), None) => {
+            *losses += 1;
+            format!("{:>9}", "castl -")
+        }
+        (None, None) => format!("{:>9}", "-"),
+    }
 }
 
 /// The task compiled to classical PDDL, in a temporary directory.
@@ -224,30 +359,4 @@ pub(super) fn compiled_files(
     std::fs::write(dir.join("domain.pddl"), &c.domain).ok()?;
     std::fs::write(dir.join("problem.pddl"), &c.problem).ok()?;
     Some((dir.join("domain.pddl"), dir.join("problem.pddl")))
-}
-
-#[cfg(feature = "z3")]
-fn z3_run(task: &Task, spec: &crate::ir::spec::Spec, timeout: f64) -> Run {
-    let t0 = Instant::now();
-    let ms = (timeout * 1000.0) as u32;
-    let Some(g) = crate::ground::ground(
-        task,
-        Some(spec),
-        &Scene::default(),
-        &mut crate::diag::Diagnostics::new(),
-    ) else {
-        return Run::Failed("-".into());
-    };
-    castl_run(
-        &g,
-        crate::back::z3::Z3Outlet::new(Some(ms)),
-        crate::encode::Semantics::Sequential,
-        timeout,
-        t0,
-    )
-}
-
-#[cfg(not(feature = "z3"))]
-fn z3_run(_: &Task, _: &crate::ir::spec::Spec, _: f64) -> Run {
-    Run::Failed("(no z3 build)".into())
 }
