@@ -111,7 +111,7 @@ fn symmetry_breaking_keeps_every_shortest_horizon() {
 }
 
 #[test]
-fn the_lmcut_bound_never_exceeds_the_optimum() {
+fn the_lower_bound_never_exceeds_the_optimum() {
     let bw = repo().join("domains/blocksworld");
     let mut cases: Vec<(String, Case, usize)> = [("p01", 6), ("p04", 12), ("p10", 20)]
         .into_iter()
@@ -153,6 +153,12 @@ fn the_lmcut_bound_never_exceeds_the_optimum() {
         );
         // Every task here needs some action, and LM-cut sees at least one landmark.
         assert!(lb > 0, "{name}: no bound");
+        // Childsnack: the state equation counts three actions per child (make, put on a
+        // tray, serve), where LM-cut alone saw 11 or 12 of 20 to 27; only the tray moves
+        // are left out.
+        if name.starts_with("childsnack") || name == "kitchen p01" {
+            assert!(lb + 3 >= *optimal, "{name}: bound {lb}, optimum {optimal}");
+        }
         exact += usize::from(lb == *optimal);
     }
     // Not a formality: the bound is often the optimum itself (p01: 6 of 6).

@@ -48,7 +48,111 @@ pub fn lower_bound_until(g: &Grounded, deadline: Option<std::time::Instant>) -> 
         .collect();
     let goal = g.goal.required().into_iter().map(|f| f as usize).collect();
     let init: Vec<usize> = (0..nf).filter(|&f| g.init[f]).collect();
-    Relaxed::new(nf, ops, goal).lmcut(&init, deadline)
+    let lm = Relaxed::new(nf, ops, goal).lmcut(&init, deadline)?;
+    match state_equation(g, deadline) {
+        Counted::Bound(n) => Some(lm.max(n)),
+        Counted::Infeasible => None,
+        Counted::Unknown => Some(lm),
+    }
+}
+
+/// Above this many actions the state equation is not solved (its LP grows with them).
+pub const MAX_LP_ACTIONS: usize = 20_000;
+
+/// What the state equation says.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Counted {
+    /// Every plan has at least this many actions.
+    Bound(usize),
+    /// No count of actions reaches the goal: no plan exists.
+    Infeasible,
+    /// Not solved (too large, out of time, or the solver gave up).
+    Unknown,
+}
+
+/// The state-equation bound (Bonet 2013; the operator-counting view of Pommerening et al.
+/// 2014): an LP over how often each action runs, minimising their number, where each fluent
+/// the goal needs or some action certainly consumes must end at least where the goal wants
+/// it. An action *may produce* f when it adds f (conditionally or not) without requiring it;
+/// it *certainly consumes* f when it requires f and deletes it unconditionally with no add
+/// of f. A real plan changes f by at most +1 per producer and exactly −1 per certain consumer,
+/// so `init(f) + Σ producers − Σ certain consumers ≥ goal(f)` holds for every plan, and the
+/// LP optimum is a bound. It counts what LM-cut cannot: childsnack's sandwiches, one per child
+/// (LM-cut 11 against an optimum of 21).
+pub fn state_equation(g: &Grounded, deadline: Option<std::time::Instant>) -> Counted {
+    use microlp::{ComparisonOp, OptimizationDirection, Problem};
+    if g.goal == Prop::False {
+        return Counted::Infeasible;
+    }
+    if g.actions.len() > MAX_LP_ACTIONS || g.actions.is_empty() {
+        return Counted::Unknown;
+    }
+    let nf = g.fluents.len();
+    let mut lp = Problem::new(OptimizationDirection::Minimize);
+    let vars: Vec<_> = g
+        .actions
+        .iter()
+        .map(|_| lp.add_var(1.0, (0.0, f64::INFINITY)))
+        .collect();
+    // Per fluent: the coefficient of each action (+1 producer, −1 certain consumer).
+    let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nf];
+    let mut consumed = vec![false; nf];
+    for (i, a) in g.actions.iter().enumerate() {
+        let pre = a.pre.required();
+        let mut touched: Vec<(u32, f64)> = Vec::new();
+        for e in &a.effects {
+            let f = e.fluent;
+            if e.add {
+                if !pre.contains(&f) && !touched.iter().any(|&(x, _)| x == f) {
+                    touched.push((f, 1.0));
+                }
+            } else if e.cond == Prop::True
+                && pre.contains(&f)
+                && !a.effects.iter().any(|x| x.add && x.fluent == f)
+                && !touched.iter().any(|&(x, _)| x == f)
+            {
+                touched.push((f, -1.0));
+                consumed[f as usize] = true;
+            }
+        }
+        for (f, c) in touched {
+            rows[f as usize].push((i, c));
+        }
+    }
+    let goal = g.goal.required();
+    let mut wanted = vec![false; nf];
+    for &f in &goal {
+        wanted[f as usize] = true;
+    }
+    for f in 0..nf {
+        if !wanted[f] && !consumed[f] {
+            continue;
+        }
+        let need = f64::from(u8::from(wanted[f])) - f64::from(u8::from(g.init[f]));
+        let terms: Vec<_> = rows[f].iter().map(|&(i, c)| (vars[i], c)).collect();
+        if terms.is_empty() {
+            if need > 0.0 {
+                return Counted::Infeasible;
+            }
+            continue;
+        }
+        lp.add_constraint(&terms, ComparisonOp::Ge, need);
+    }
+    let left = match deadline {
+        Some(d) => d.saturating_duration_since(std::time::Instant::now()),
+        None => std::time::Duration::from_secs(5),
+    };
+    lp.set_time_limit(left.min(std::time::Duration::from_secs(5)));
+    match lp.solve() {
+        Ok(out) if out.is_optimal() => match out.solution() {
+            // An optimum within the solver's tolerance: round up what is clearly above an
+            // integer, never what is only noise above one.
+            Some(s) => Counted::Bound((s.objective() - 1e-3).ceil().max(0.0) as usize),
+            None => Counted::Unknown,
+        },
+        Err(microlp::Error::Infeasible) => Counted::Infeasible,
+        _ => Counted::Unknown,
+    }
 }
 
 /// A delete-relaxed task with unit-cost operators over facts `0..n`, on which LM-cut is
@@ -301,6 +405,15 @@ mod tests {
         // One round past the deadline: a bound, not the whole sum.
         let lb = lower_bound_until(&chains(3, 5), Some(std::time::Instant::now()));
         assert_eq!(lb, Some(1));
+    }
+
+    #[test]
+    fn the_state_equation_counts_each_chain_step() {
+        // Each step consumes the fluent before it: 3 + 5 actions, as LM-cut says.
+        assert_eq!(state_equation(&chains(3, 5), None), Counted::Bound(8));
+        let mut g = chains(2, 2);
+        g.actions.truncate(1);
+        assert_eq!(state_equation(&g, None), Counted::Infeasible);
     }
 
     #[test]
