@@ -223,20 +223,24 @@ fn with_a_time_limit_the_horizon_has_no_default_bound() {
     }
 }
 
+/// `castl solve` on the bundled blocksworld p04, with more arguments.
+fn solve_p04(extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "solve",
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p04.pddl",
+    ];
+    args.extend_from_slice(extra);
+    castl(&args)
+}
+
 #[test]
 fn the_search_backend_refuses_what_it_cannot_read() {
     let dir = tempdir("search-within");
     let spec = dir.join("w.spec");
     std::fs::write(&spec, "within 8 holding(a)\n").expect("write");
-    let o = castl(&[
-        "solve",
-        "domains/blocksworld/domain.pddl",
-        "domains/blocksworld/p04.pddl",
-        "--spec",
-        &spec.to_string_lossy(),
-        "--backend",
-        "search",
-    ]);
+    let spec = spec.to_string_lossy().into_owned();
+    let o = solve_p04(&["--spec", &spec, "--backend", "search"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let err = stderr(&o);
     assert!(
@@ -244,39 +248,19 @@ fn the_search_backend_refuses_what_it_cannot_read() {
         "{err}"
     );
     // The portfolio reads it with its SAT side.
-    let o = castl(&[
-        "solve",
-        "domains/blocksworld/domain.pddl",
-        "domains/blocksworld/p04.pddl",
-        "--spec",
-        &spec.to_string_lossy(),
-    ]);
+    let o = solve_p04(&["--spec", &spec]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(stdout(&o).contains("; castl: sat,"), "{}", stdout(&o));
     // Any plan will do: the SAT side stays sequential (a parallel step would hold several
     // actions of the eight).
-    let o = castl(&[
-        "solve",
-        "domains/blocksworld/domain.pddl",
-        "domains/blocksworld/p04.pddl",
-        "--spec",
-        &spec.to_string_lossy(),
-        "--satisficing",
-    ]);
+    let o = solve_p04(&["--spec", &spec, "--satisficing"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(
         stdout(&o).contains("; castl: sat,") && stdout(&o).contains("validated: Plan valid"),
         "{}",
         stdout(&o)
     );
-    let o = castl(&[
-        "solve",
-        "domains/blocksworld/domain.pddl",
-        "domains/blocksworld/p04.pddl",
-        "--backend",
-        "search",
-        "--parallel",
-    ]);
+    let o = solve_p04(&["--backend", "search", "--parallel"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("sequential plans"), "{}", stderr(&o));
 }

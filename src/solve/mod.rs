@@ -140,15 +140,30 @@ pub fn unsupported(spec: &Spec, g: &Grounded, opts: &Options) -> Vec<Diagnostic>
         .iter()
         .filter(|c| !c.soft && c.parts.iter().any(|k| k.counts_steps()))
         .map(|c| {
-            let sc = &spec.constraints[c.index];
-            let d = match sc.loc.0 {
-                Some(sp) => Diagnostic::error(codes::UNSUPPORTED, sp, msg)
-                    .with_label("counts steps, and a parallel step holds several actions"),
-                None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
-            };
-            d.with_help("solve without --parallel for step-counting constraints")
+            step_counting(
+                spec,
+                c,
+                msg,
+                "counts steps, and a parallel step holds several actions",
+                "solve without --parallel for step-counting constraints",
+            )
         })
         .collect()
+}
+
+/// The diagnostic for a step-counting constraint that a way of searching cannot read.
+fn step_counting(
+    spec: &Spec,
+    c: &crate::ground::GroundConstraint,
+    msg: &str,
+    label: &str,
+    help: &str,
+) -> Diagnostic {
+    let d = match spec.constraints[c.index].loc.0 {
+        Some(sp) => Diagnostic::error(codes::UNSUPPORTED, sp, msg).with_label(label),
+        None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
+    };
+    d.with_help(help)
 }
 
 /// The constraints the heuristic search cannot read (it plans on the task with the
@@ -162,13 +177,13 @@ pub fn unsupported_by_search(spec: &Spec, g: &Grounded) -> Vec<Diagnostic> {
     bad.iter()
         .filter_map(|u| g.constraints.get(u.constraint))
         .map(|c| {
-            let sc = &spec.constraints[c.index];
-            let d = match sc.loc.0 {
-                Some(sp) => Diagnostic::error(codes::UNSUPPORTED, sp, msg)
-                    .with_label("counts steps, which the compiled task has no counter for"),
-                None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
-            };
-            d.with_help("use --backend sat (or the default portfolio, whose SAT side reads it)")
+            step_counting(
+                spec,
+                c,
+                msg,
+                "counts steps, which the compiled task has no counter for",
+                "use --backend sat (or the default portfolio, whose SAT side reads it)",
+            )
         })
         .collect()
 }
