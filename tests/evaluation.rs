@@ -282,6 +282,26 @@ fn corrupted_ground_truth_is_stopped_where_the_paper_says_llms_fail() {
 /// translated, solved, and judged against the ground truth. A model whose spec the reader
 /// misses (it forbids the wrong thing) gets a plan that breaks the ground truth: a logic
 /// failure at the judge, as the paper counts it.
+/// `castl bench table` on one kitchen trial (KT 1, one kind) in a mode, with more arguments.
+fn kt1(mode: &str, kind: &str, extra: &[&str]) -> std::process::Output {
+    let mut a = vec![
+        "bench",
+        "table",
+        "--mode",
+        mode,
+        "--domains",
+        "kt",
+        "--classes",
+        "1",
+        "--kinds",
+        kind,
+        "--trials",
+        "1",
+    ];
+    a.extend_from_slice(extra);
+    castl(&a)
+}
+
 #[test]
 fn live_and_replay_modes_judge_the_models_plan_against_the_ground_truth() {
     use castl::llm::server::{Scripted, Server};
@@ -301,26 +321,9 @@ fn live_and_replay_modes_judge_the_models_plan_against_the_ground_truth() {
     };
     let dir = tempdir("live");
     let run = |url: &str, extra: &[&str]| {
-        let mut a = vec![
-            "bench",
-            "table",
-            "--mode",
-            "live",
-            "--domains",
-            "kt",
-            "--classes",
-            "1",
-            "--kinds",
-            "impl",
-            "--trials",
-            "1",
-            "--jobs",
-            "1",
-            "--base-url",
-            url,
-        ];
+        let mut a = vec!["--jobs", "1", "--base-url", url];
         a.extend(extra);
-        castl(&a)
+        kt1("live", "impl", &a)
     };
     let good = Server::start(answers(
         "```castl\nloaded-trays: forbid move_tray(?t, kitchen, ?p) unless exists ?s: sandwich . ontray(?s, ?t)\n```",
@@ -352,22 +355,7 @@ fn live_and_replay_modes_judge_the_models_plan_against_the_ground_truth() {
     assert!(rec.join("KT-1-impl-0-castl/005-response.json").is_file());
     drop(good);
     // Replay the recording: no server of ours, the same verdict.
-    let o = castl(&[
-        "bench",
-        "table",
-        "--mode",
-        "replay",
-        "--replay",
-        &rec.to_string_lossy(),
-        "--domains",
-        "kt",
-        "--classes",
-        "1",
-        "--kinds",
-        "impl",
-        "--trials",
-        "1",
-    ]);
+    let o = kt1("replay", "impl", &["--replay", &rec.to_string_lossy()]);
     assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
     assert!(
         stdout(&o).contains("| KT 1 | – | – | 100% | – |"),
@@ -391,24 +379,16 @@ fn live_and_replay_modes_judge_the_models_plan_against_the_ground_truth() {
         castl::llm::server::completion(&format!("```json\n{json_spec}\n```"), 100, 10).to_string(),
     )
     .expect("write");
-    let o = castl(&[
-        "bench",
-        "table",
-        "--mode",
+    let o = kt1(
         "replay",
-        "--replay",
-        &both.to_string_lossy(),
-        "--domains",
-        "kt",
-        "--classes",
-        "1",
-        "--kinds",
         "impl",
-        "--trials",
-        "1",
-        "--methods",
-        "castl,json",
-    ]);
+        &[
+            "--replay",
+            &both.to_string_lossy(),
+            "--methods",
+            "castl,json",
+        ],
+    );
     assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
     let text = stdout(&o);
     assert!(
@@ -421,24 +401,11 @@ fn live_and_replay_modes_judge_the_models_plan_against_the_ground_truth() {
         "{text}"
     );
     // Another domain's examples are a method of their own (Table III).
-    let o = castl(&[
-        "bench",
-        "table",
-        "--mode",
+    let o = kt1(
         "replay",
-        "--replay",
-        "/nonexistent",
-        "--domains",
-        "kt",
-        "--classes",
-        "1",
-        "--kinds",
         "impl",
-        "--trials",
-        "1",
-        "--examples-from",
-        "bw",
-    ]);
+        &["--replay", "/nonexistent", "--examples-from", "bw"],
+    );
     assert!(stdout(&o).contains("method castl@bw"), "{}", stdout(&o));
     // A goal that forgets half the request (the trays go back to the kitchen): it checks,
     // it solves, the reader misses it, and the plan breaks the ground truth.
@@ -450,26 +417,18 @@ fn live_and_replay_modes_judge_the_models_plan_against_the_ground_truth() {
     ])
     .expect("server");
     let out2 = dir.0.join("out2");
-    let o = castl(&[
-        "bench",
-        "table",
-        "--mode",
+    let o = kt1(
         "live",
-        "--domains",
-        "kt",
-        "--classes",
-        "1",
-        "--kinds",
         "no",
-        "--trials",
-        "1",
-        "--jobs",
-        "1",
-        "--base-url",
-        &bad.url,
-        "--out",
-        &out2.to_string_lossy(),
-    ]);
+        &[
+            "--jobs",
+            "1",
+            "--base-url",
+            &bad.url,
+            "--out",
+            &out2.to_string_lossy(),
+        ],
+    );
     assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
     let recs = castl::evaluate::table::read_records(
         &std::fs::read_to_string(out2.join("results.jsonl")).expect("results"),
@@ -484,22 +443,7 @@ fn live_and_replay_modes_judge_the_models_plan_against_the_ground_truth() {
         stdout(&o)
     );
     // Replay without transcripts is a clear failure of the trial, not a crash.
-    let o = castl(&[
-        "bench",
-        "table",
-        "--mode",
-        "replay",
-        "--replay",
-        "/nonexistent",
-        "--domains",
-        "kt",
-        "--classes",
-        "1",
-        "--kinds",
-        "impl",
-        "--trials",
-        "1",
-    ]);
+    let o = kt1("replay", "impl", &["--replay", "/nonexistent"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(stdout(&o).contains("no transcript at"), "{}", stdout(&o));
 }
