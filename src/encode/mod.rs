@@ -23,7 +23,7 @@ mod symmetry;
 pub use expr::{Answer, Expr, Outlet, Var};
 pub use lemmas::{Blame, Core, Lemma, LemmaId};
 
-use crate::ground::{Grounded, Prop};
+use crate::ground::{GroundConstraint, Grounded, Prop};
 use lemmas::LemmaEntry;
 use parallel::Interference;
 
@@ -150,10 +150,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
             active: g.constraints.iter().map(|c| !c.soft).collect(),
             semantics: Semantics::Sequential,
             interference: None,
-            counts_steps: g
-                .constraints
-                .iter()
-                .any(|c| !c.soft && c.parts.iter().any(|p| p.counts_steps())),
+            counts_steps: g.constraints.iter().any(GroundConstraint::counts_steps),
             busy: Vec::new(),
             deadline,
             expired: false,

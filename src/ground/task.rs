@@ -222,6 +222,14 @@ pub struct GroundConstraint {
     pub soft: bool,
 }
 
+impl GroundConstraint {
+    /// Hard, and counting steps (`within`, ...): parallel steps and the compiled task (no
+    /// counters) cannot hold it.
+    pub fn counts_steps(&self) -> bool {
+        !self.soft && self.parts.iter().any(ConstraintPart::counts_steps)
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Stats {
     pub fluents: usize,

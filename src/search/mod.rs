@@ -138,6 +138,8 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
     }
     let mut apps = Vec::new();
     let mut child = Vec::new();
+    // The state expanded, copied out of the arena, which its children are added to.
+    let mut s = Vec::new();
     while let Some(Reverse((f, _, g, id))) = open.pop() {
         if space.nodes[id as usize].g < g {
             continue; // reached more cheaply since
@@ -147,7 +149,8 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
             stats.bytes = space.bytes();
             return (Found::Stopped, stats);
         }
-        let s = space.state(id).to_vec();
+        s.clear();
+        s.extend_from_slice(space.state(id));
         if p.is_goal(&s) {
             stats.bytes = space.bytes();
             return (Found::Plan(p.ground_plan(&space, id)), stats);
@@ -248,8 +251,7 @@ fn lazy(
             state.extend_from_slice(&root);
             0
         } else {
-            let ps = space.state(parent).to_vec();
-            space::apply(&c.actions[action as usize], &ps, &mut state);
+            space::apply(&c.actions[action as usize], space.state(parent), &mut state);
             space.nodes[parent as usize].g + 1
         };
         if g >= bound.min(ctl.shorter_than()) {

@@ -24,16 +24,12 @@ pub fn holds(p: &Prop, s: &[u64]) -> bool {
 pub fn apply(a: &Action, s: &[u64], out: &mut Vec<u64>) {
     out.clear();
     out.extend_from_slice(s);
-    let fire: Vec<bool> = a.effects.iter().map(|e| holds(&e.cond, s)).collect();
-    for (e, &on) in a.effects.iter().zip(&fire) {
-        if on && !e.add {
-            out[e.fluent as usize / 64] &= !(1u64 << (e.fluent % 64));
-        }
+    // Conditions read `s`, never `out`: deletes first, then adds.
+    for e in a.effects.iter().filter(|e| !e.add && holds(&e.cond, s)) {
+        out[e.fluent as usize / 64] &= !(1u64 << (e.fluent % 64));
     }
-    for (e, &on) in a.effects.iter().zip(&fire) {
-        if on && e.add {
-            out[e.fluent as usize / 64] |= 1u64 << (e.fluent % 64);
-        }
+    for e in a.effects.iter().filter(|e| e.add && holds(&e.cond, s)) {
+        out[e.fluent as usize / 64] |= 1u64 << (e.fluent % 64);
     }
 }
 

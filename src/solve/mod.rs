@@ -135,55 +135,39 @@ pub fn unsupported(spec: &Spec, g: &Grounded, opts: &Options) -> Vec<Diagnostic>
     if opts.semantics != Semantics::ForallStep {
         return Vec::new();
     }
-    let msg = "unsupported with --parallel: a constraint that counts steps (`within`, `always-within`, `hold-during`, `hold-after`)";
-    g.constraints
-        .iter()
-        .filter(|c| !c.soft && c.parts.iter().any(|k| k.counts_steps()))
-        .map(|c| {
-            step_counting(
-                spec,
-                c,
-                msg,
-                "counts steps, and a parallel step holds several actions",
-                "solve without --parallel for step-counting constraints",
-            )
-        })
-        .collect()
-}
-
-/// The diagnostic for a step-counting constraint that a way of searching cannot read.
-fn step_counting(
-    spec: &Spec,
-    c: &crate::ground::GroundConstraint,
-    msg: &str,
-    label: &str,
-    help: &str,
-) -> Diagnostic {
-    let d = match spec.constraints[c.index].loc.0 {
-        Some(sp) => Diagnostic::error(codes::UNSUPPORTED, sp, msg).with_label(label),
-        None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
-    };
-    d.with_help(help)
+    step_counting(
+        spec,
+        g,
+        "unsupported with --parallel: a constraint that counts steps (`within`, `always-within`, `hold-during`, `hold-after`)",
+        "counts steps, and a parallel step holds several actions",
+        "solve without --parallel for step-counting constraints",
+    )
 }
 
 /// The constraints the heuristic search cannot read (it plans on the task with the
 /// constraints compiled to monitors, and a monitor cannot count steps), as diagnostics for
 /// `--backend search`.
 pub fn unsupported_by_search(spec: &Spec, g: &Grounded) -> Vec<Diagnostic> {
-    let Err(bad) = back::classical::lower(g) else {
-        return Vec::new();
-    };
-    let msg = "unsupported with --backend search: a constraint that counts steps (`within`, `always-within`, `hold-during`, `hold-after`)";
-    bad.iter()
-        .filter_map(|u| g.constraints.get(u.constraint))
+    step_counting(
+        spec,
+        g,
+        "unsupported with --backend search: a constraint that counts steps (`within`, `always-within`, `hold-during`, `hold-after`)",
+        "counts steps, which the compiled task has no counter for",
+        "use --backend sat (or the default portfolio, whose SAT side reads it)",
+    )
+}
+
+/// One diagnostic per step-counting constraint, for a way of searching that cannot read them.
+fn step_counting(spec: &Spec, g: &Grounded, msg: &str, label: &str, help: &str) -> Vec<Diagnostic> {
+    g.constraints
+        .iter()
+        .filter(|c| c.counts_steps())
         .map(|c| {
-            step_counting(
-                spec,
-                c,
-                msg,
-                "counts steps, which the compiled task has no counter for",
-                "use --backend sat (or the default portfolio, whose SAT side reads it)",
-            )
+            let d = match spec.constraints[c.index].loc.0 {
+                Some(sp) => Diagnostic::error(codes::UNSUPPORTED, sp, msg).with_label(label),
+                None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
+            };
+            d.with_help(help)
         })
         .collect()
 }
@@ -457,10 +441,7 @@ pub fn run(
     // The bounded side of a satisficing run looks for parallel plans (the fewest steps
     // with several actions each: long plans in few horizons), unless a constraint counts
     // steps (a parallel step holds several actions).
-    let counts_steps = g
-        .constraints
-        .iter()
-        .any(|c| !c.soft && c.parts.iter().any(|k| k.counts_steps()));
+    let counts_steps = g.constraints.iter().any(|c| c.counts_steps());
     let bounded_opts = Options {
         semantics: if satisficing && !counts_steps {
             Semantics::ForallStep
