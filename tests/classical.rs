@@ -5,24 +5,32 @@
 //! installed (CI installs it), the ICAPS-2021 problems and the bundled cases are solved by it.
 
 mod common;
-use castl::back::classical::{Classical, Options, compile};
+use castl::back::classical::{Classical, Options, compile, compile_lifted};
 use castl::validate::{Options as VOptions, validate};
 use common::*;
 use std::process::Command;
 
 /// Compiles, parses the output back, and compares optimal lengths; the compiled plan, mapped
-/// back, must satisfy the original constraints. Returns the compiled task.
+/// back, must satisfy the original constraints. Both forms: ground, and lifted where the
+/// constraints allow (`compile_lifted`). Returns the ground one.
 fn compiles_faithfully(name: &str, c: &Case, max: usize, opts: Options) -> Classical {
     let g = grounded(c);
     let out = compile(&g, &c.task.domain.name, &c.task.problem.name, opts)
         .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+    keeps_meaning(&format!("{name}-ground"), c, &g, &out, max);
+    let lifted = compile_lifted(&c.task, &g, opts).unwrap_or_else(|e| panic!("{name}: {e:?}"));
+    keeps_meaning(&format!("{name}-lifted"), c, &g, &lifted, max);
+    out
+}
+
+fn keeps_meaning(name: &str, c: &Case, g: &castl::ground::Grounded, out: &Classical, max: usize) {
     let back = read_back(&format!("cl-{name}"), &out.domain, &out.problem);
     assert!(
         back.spec.constraints.is_empty(),
         "{name}: no constraints left"
     );
     let gb = grounded(&back);
-    let want = shortest(&g, max).map(|p| p.len());
+    let want = shortest(g, max).map(|p| p.len());
     let got = shortest(&gb, max);
     assert_eq!(got.as_ref().map(Vec::len), want, "{name}: optimal length");
     if let Some(p) = got {
@@ -42,12 +50,11 @@ fn compiles_faithfully(name: &str, c: &Case, max: usize, opts: Options) -> Class
             &c.task,
             Some(&c.spec),
             &c.scene,
-            &plan_of(c, &g, &actions),
+            &plan_of(c, g, &actions),
             VOptions::default(),
         );
         assert!(v.valid, "{name}: {:?}", v.failures);
     }
-    out
 }
 
 #[test]
@@ -84,6 +91,7 @@ fn every_compilable_class_keeps_its_meaning() {
             10,
             Options {
                 no_conditional_effects: true,
+                ..Options::default()
             },
         );
         assert!(!plain.domain.contains("(when "), "{spec}");
@@ -141,6 +149,12 @@ fn compiled_output_is_stable_and_snapshotted() {
         assert_eq!(a.domain, b.domain);
         insta::with_settings!({snapshot_path => "../snapshots", prepend_module_to_snapshot => false}, {
             insta::assert_snapshot!(format!("classical@bw-{f}"), format!("{}\n{}", a.domain, a.problem));
+        });
+        let a = compile_lifted(&c.task, &grounded(&c), Options::default()).expect("compiles");
+        let b = compile_lifted(&c.task, &grounded(&c), Options::default()).expect("compiles");
+        assert_eq!((&a.domain, &a.problem), (&b.domain, &b.problem));
+        insta::with_settings!({snapshot_path => "../snapshots", prepend_module_to_snapshot => false}, {
+            insta::assert_snapshot!(format!("classical-lifted@bw-{f}"), format!("{}\n{}", a.domain, a.problem));
         });
     }
 }
@@ -205,18 +219,21 @@ fn fast_downward_solves_the_compiled_tasks_and_plans_validate() {
     let Some(py) = fd_python() else { return };
     // The bundled cases, one per class.
     let bw = "domains/blocksworld";
-    for f in ["p04-impl", "p04-glob", "p04-impl-glob-attr"] {
-        let o = castl_plan(
-            &py,
-            &[
-                &format!("{bw}/domain.pddl"),
-                &format!("{bw}/p04.pddl"),
-                "--spec",
-                &format!("{bw}/specs/{f}.spec"),
-                "--scene",
-                &format!("{bw}/scene-p04.json"),
-            ],
+    // Lifted (the default) and `--ground`.
+    for (f, ground) in ["p04-impl", "p04-glob", "p04-impl-glob-attr"]
+        .into_iter()
+        .flat_map(|f| [(f, false), (f, true)])
+    {
+        let (domain, problem) = (format!("{bw}/domain.pddl"), format!("{bw}/p04.pddl"));
+        let (spec, scene) = (
+            format!("{bw}/specs/{f}.spec"),
+            format!("{bw}/scene-p04.json"),
         );
+        let mut args = vec![&*domain, &*problem, "--spec", &*spec, "--scene", &*scene];
+        if ground {
+            args.push("--ground");
+        }
+        let o = castl_plan(&py, &args);
         let out = String::from_utf8_lossy(&o.stdout);
         assert_eq!(
             o.status.code(),
@@ -224,7 +241,10 @@ fn fast_downward_solves_the_compiled_tasks_and_plans_validate() {
             "{f}: {}",
             String::from_utf8_lossy(&o.stderr)
         );
-        assert!(out.contains("validated: Plan valid"), "{f}: {out}");
+        assert!(
+            out.contains("validated: Plan valid"),
+            "{f} (ground: {ground}): {out}"
+        );
     }
     // Every compilable class on p01 (the operator table of tests/solve.rs), through FD.
     let dir = std::env::temp_dir().join(format!("castl-fd-ops-{}", std::process::id()));
@@ -325,4 +345,67 @@ fn fast_downward_solves_the_compiled_tasks_and_plans_validate() {
             assert!(out.contains("validated: Plan valid"), "{d} {p}: {out}");
         }
     }
+}
+
+/// The lifted form: schemas the constraints leave alone are the domain's own, the ones they
+/// touch exclude exactly the specialised groundings (by one parameter when one tells them
+/// apart, else by a static predicate of the touched argument tuples).
+#[test]
+fn lifted_output_keeps_untouched_schemas_as_written() {
+    let bw = repo().join("domains/blocksworld");
+    let plain = case(&bw.join("domain.pddl"), &bw.join("p04.pddl"), None, None);
+    let out = compile_lifted(&plain.task, &grounded(&plain), Options::default()).expect("compiles");
+    assert_eq!(out.stats.lifted, 4);
+    assert!(!out.domain.contains(":constants"), "{}", out.domain);
+    let original = castl::back::pddl::print_domain(&plain.task.domain);
+    let actions = |d: &str| d[d.find("(:action").expect("actions")..].to_string();
+    assert_eq!(actions(&out.domain), actions(&original));
+    // `never on(d, b)` touches only stack(d, b): neither parameter alone tells it apart.
+    let c = case(
+        &bw.join("domain.pddl"),
+        &bw.join("p04.pddl"),
+        Some("never on(d, b)\n"),
+        None,
+    );
+    let out = compile_lifted(&c.task, &grounded(&c), Options::default()).expect("compiles");
+    assert_eq!(out.stats.lifted, 4);
+    assert!(
+        out.domain.contains("(not (castl-special-stack ?x ?y))"),
+        "{}",
+        out.domain
+    );
+    assert!(
+        out.problem.contains("(castl-special-stack d b)"),
+        "{}",
+        out.problem
+    );
+    assert!(
+        !out.domain.contains("(= ?"),
+        "no equality needed: {}",
+        out.domain
+    );
+    assert!(
+        !out.domain.contains("(:action stack_d_b"),
+        "forbidden, so not specialised"
+    );
+    // `sometime holding(c)` touches every grounding that picks c up: ?x tells them apart.
+    let c = case(
+        &bw.join("domain.pddl"),
+        &bw.join("p04.pddl"),
+        Some("sometime holding(c)\n"),
+        None,
+    );
+    let out = compile_lifted(&c.task, &grounded(&c), Options::default()).expect("compiles");
+    assert!(out.domain.contains("(not (= ?x c))"), "{}", out.domain);
+    assert!(out.domain.contains("(:action pick-up_c"), "{}", out.domain);
+    assert!(
+        !out.domain.contains("(:action stack_"),
+        "stack never touches holding(c) being made true"
+    );
+    // Every ground action maps back by its name, once.
+    let mut names: Vec<&str> = out.actions.iter().map(|(n, _)| n.as_str()).collect();
+    let n = names.len();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), n, "names are unique");
 }

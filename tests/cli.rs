@@ -397,14 +397,28 @@ fn plan_with_a_command_template_maps_back_and_names_each_failure() {
         "{}",
         stderr(&bogus)
     );
-    // A plan that fails validation against the original task: exit 3.
-    let bad = run("echo '(put-down_a)' > {plan}", &[]);
-    assert_eq!(bad.status.code(), Some(3), "{}", stderr(&bad));
-    assert!(
-        stderr(&bad).contains("the planner's plan") && !stderr(&bad).contains("bug in castl"),
-        "{}",
-        stderr(&bad)
-    );
+    // A plan that fails validation against the original task: exit 3. Lifted (the default),
+    // steps name the schema and its arguments; `--ground`, the 0-ary compiled action.
+    for (step, form) in [
+        ("(put-down a)", &[][..]),
+        ("(put-down_a)", &["--ground"][..]),
+    ] {
+        let bad = run(&format!("echo '{step}' > {{plan}}"), form);
+        assert_eq!(bad.status.code(), Some(3), "{step}: {}", stderr(&bad));
+        assert!(
+            stderr(&bad).contains("the planner's plan") && !stderr(&bad).contains("bug in castl"),
+            "{}",
+            stderr(&bad)
+        );
+    }
+    // The ground name is no action of the lifted task, and the lifted one none of the ground.
+    for (step, form) in [
+        ("(put-down_a)", &[][..]),
+        ("(put-down a)", &["--ground"][..]),
+    ] {
+        let other = run(&format!("echo '{step}' > {{plan}}"), form);
+        assert_eq!(other.status.code(), Some(4), "{step}: {}", stderr(&other));
+    }
     // Out of time: exit 5, and nothing the planner started is left running.
     let marker = format!("sleep 7.{}", std::process::id() % 1000);
     let slow = run(&format!("{marker} & {marker}; wait"), &["--timeout", "0.3"]);

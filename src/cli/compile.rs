@@ -81,18 +81,16 @@ pub fn run_smtlib(t: &TaskArgs, opts: Options, output: Option<&Path>) -> u8 {
 pub fn classical(
     s: &mut Session,
     p: &crate::pipeline::Prepared,
-    no_conditional_effects: bool,
+    opts: crate::back::classical::Options,
 ) -> Option<crate::back::classical::Classical> {
-    use crate::back::classical::{Options, compile};
+    use crate::back::classical::{compile, compile_lifted};
     use crate::diag::{Diagnostic, codes};
-    match compile(
-        &p.grounded,
-        &p.task.domain.name,
-        &p.task.problem.name,
-        Options {
-            no_conditional_effects,
-        },
-    ) {
+    let compiled = if opts.ground {
+        compile(&p.grounded, &p.task.domain.name, &p.task.problem.name, opts)
+    } else {
+        compile_lifted(&p.task, &p.grounded, opts)
+    };
+    match compiled {
         Ok(c) => {
             if c.stats.soft_left_out > 0 {
                 errln!(
@@ -127,20 +125,25 @@ pub fn classical(
 }
 
 /// `castl compile --target pddl -o DIR`.
-pub fn run_pddl(t: &TaskArgs, no_conditional_effects: bool, dir: &Path) -> u8 {
+pub fn run_pddl(t: &TaskArgs, opts: crate::back::classical::Options, dir: &Path) -> u8 {
     let mut s = Session::new();
     let p = match prepare(&mut s, t) {
         Ok(p) => p,
         Err(code) => return code,
     };
-    let Some(c) = classical(&mut s, &p, no_conditional_effects) else {
+    let Some(c) = classical(&mut s, &p, opts) else {
         return super::EXIT_BAD_INPUT;
     };
     if !write_pair(&mut s, dir, &c.domain, &c.problem) {
         return super::EXIT_BAD_INPUT;
     }
+    let form = if opts.ground {
+        "ground".to_string()
+    } else {
+        format!("{} lifted", c.stats.lifted)
+    };
     errln!(
-        "wrote {}/domain.pddl and problem.pddl: {} actions ({} dropped), {} monitor fluents, {} precondition literals",
+        "wrote {}/domain.pddl and problem.pddl: {} actions ({form}; {} dropped), {} monitor fluents, {} precondition literals",
         dir.display(),
         c.stats.actions,
         c.stats.dropped,

@@ -249,6 +249,10 @@ cargo run --release -- bench validate --python /tmp/up/bin/python"
         /// A Python interpreter with `unified-planning` installed, to time it too.
         #[arg(long)]
         python: Option<String>,
+        /// VAL's `Validate` binary (built by hand from KCL-Planning/VAL), to time whole
+        /// processes against it: castl's `validate` and VAL's on the same files.
+        #[arg(long)]
+        val: Option<PathBuf>,
     },
 }
 
@@ -519,6 +523,10 @@ Exit codes: 0 written, 2 bad input (or a constraint the target cannot express)."
         /// per combination of an action's effect conditions, 2^k for k conditions.
         #[arg(long)]
         no_conditional_effects: bool,
+        /// Print every action ground (pddl), as 0-ary actions named after the ground actions,
+        /// instead of keeping the schemas the constraints leave alone as the domain wrote them.
+        #[arg(long)]
+        ground: bool,
         /// Write to this file (smtlib; default stdout) or into this directory (pddl).
         #[arg(short, long, required_if_eq_any([("target", "pddl"), ("target", "pddl3")]))]
         output: Option<PathBuf>,
@@ -553,6 +561,9 @@ Exit codes: 0 plan (validated), 1 no plan (the planner proved there is none), 2 
         /// Keep the temporary directory (its path goes to stderr).
         #[arg(long)]
         keep: bool,
+        /// Give the planner the task ground (every action 0-ary), as `compile --ground` writes it.
+        #[arg(long)]
+        ground: bool,
         /// Write the plan to this file instead of stdout.
         #[arg(short, long)]
         output: Option<PathBuf>,
@@ -864,6 +875,14 @@ pub fn run(cli: Cli) -> u8 {
             EXIT_BAD_INPUT
         }
         Command::Compile {
+            target: Target::Smtlib | Target::Pddl3,
+            ground: true,
+            ..
+        } => {
+            errln!("error: --ground is for --target pddl");
+            EXIT_BAD_INPUT
+        }
+        Command::Compile {
             task,
             target: Target::Smtlib,
             horizon,
@@ -882,11 +901,15 @@ pub fn run(cli: Cli) -> u8 {
             task,
             target: Target::Pddl,
             no_conditional_effects,
+            ground,
             output,
             ..
         } => compile::run_pddl(
             &task,
-            no_conditional_effects,
+            crate::back::classical::Options {
+                no_conditional_effects,
+                ground,
+            },
             output.as_deref().unwrap_or(Path::new(".")),
         ),
         Command::Compile {
@@ -902,6 +925,7 @@ pub fn run(cli: Cli) -> u8 {
             python,
             timeout,
             keep,
+            ground,
             output,
         } => plan::run(
             &task,
@@ -911,6 +935,7 @@ pub fn run(cli: Cli) -> u8 {
                 python,
                 timeout,
                 keep,
+                ground,
             },
             output.as_deref(),
         ),
@@ -945,7 +970,8 @@ pub fn run(cli: Cli) -> u8 {
             corpus,
             runs,
             python,
-        }) => bench::run(&corpus_dir(corpus), runs, python.as_deref()),
+            val,
+        }) => bench::run(&corpus_dir(corpus), runs, python.as_deref(), val.as_deref()),
         Command::Fmt {
             file,
             to,

@@ -22,6 +22,8 @@ pub struct PlanOptions {
     pub python: String,
     pub timeout: Option<f64>,
     pub keep: bool,
+    /// The task ground (`compile --ground`), not lifted.
+    pub ground: bool,
 }
 
 pub fn run(t: &TaskArgs, opts: &PlanOptions, output: Option<&Path>) -> u8 {
@@ -30,7 +32,14 @@ pub fn run(t: &TaskArgs, opts: &PlanOptions, output: Option<&Path>) -> u8 {
         Ok(p) => p,
         Err(code) => return code,
     };
-    let Some(c) = super::compile::classical(&mut s, &p, false) else {
+    let Some(c) = super::compile::classical(
+        &mut s,
+        &p,
+        crate::back::classical::Options {
+            no_conditional_effects: false,
+            ground: opts.ground,
+        },
+    ) else {
         return EXIT_BAD_INPUT;
     };
     let nanos = std::time::SystemTime::now()

@@ -298,7 +298,9 @@ pub fn run(
         let name = l
             .trim_start_matches('(')
             .trim_end_matches(')')
-            .trim()
+            .split_whitespace()
+            .collect::<Vec<_>>()
+            .join(" ")
             .to_ascii_lowercase();
         match by_name.get(name.as_str()) {
             Some(&g) => actions.push(g),

@@ -4,12 +4,17 @@
 
 use crate::diag::{Diagnostic, Diagnostics, FileId, Span, codes, did_you_mean, list_names};
 use crate::ir::plan::{Plan, Step};
-use crate::ir::{FormulaDisplay, Task};
+use crate::ir::{FormulaDisplay, ObjId, Task};
 
 /// Reads a plan; every bad line is a located error.
 pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> Option<Plan> {
     let errors = diags.error_count();
     let mut plan = Plan::default();
+    // Long plans name the same few hundred objects thousands of times.
+    let objects: rustc_hash::FxHashMap<&str, ObjId> = task
+        .objects()
+        .map(|(id, o)| (o.name.as_str(), id))
+        .collect();
     let mut timed: Vec<(f64, usize, Step)> = Vec::new();
     // A byte-order mark is not part of the first step; lines end at `\n`, `\r\n` or `\r`.
     let mut offset = if text.starts_with('\u{feff}') { 3 } else { 0 };
@@ -164,8 +169,8 @@ pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> 
         let mut ok = true;
         for &(at, w) in &words[1..] {
             let w = w.to_lowercase();
-            match task.find_object(&w) {
-                Some(o) => args.push(o),
+            match objects.get(w.as_str()) {
+                Some(&o) => args.push(o),
                 None => {
                     ok = false;
                     let names: Vec<&str> = task.objects().map(|(_, o)| o.name.as_str()).collect();

@@ -347,13 +347,14 @@ fn ratio(peer: &Run, castl: &Run, wins: &mut usize, losses: &mut usize) -> Strin
     }
 }
 
-/// The task compiled to classical PDDL, in a temporary directory.
+/// The task compiled to classical PDDL (lifted where the constraints allow, as `castl plan`
+/// gives it to a planner), in a temporary directory.
 pub(super) fn compiled_files(
     g: &crate::ground::Grounded,
     task: &Task,
 ) -> Option<(PathBuf, PathBuf)> {
-    use crate::back::classical::{Options, compile};
-    let c = compile(g, &task.domain.name, &task.problem.name, Options::default()).ok()?;
+    use crate::back::classical::{Options, compile_lifted};
+    let c = compile_lifted(task, g, Options::default()).ok()?;
     let dir = std::env::temp_dir().join(format!("castl-bench-cl-{}", std::process::id()));
     std::fs::create_dir_all(&dir).ok()?;
     std::fs::write(dir.join("domain.pddl"), &c.domain).ok()?;

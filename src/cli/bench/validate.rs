@@ -57,8 +57,74 @@ ts.sort()
 print(res.status.name, ts[len(ts) // 2])
 "#;
 
-/// Runs the benchmark; `python` is the interpreter with `unified-planning` (or none).
-pub fn run(corpus: &Path, runs: usize, python: Option<&str>) -> u8 {
+/// Whole processes, castl's `validate` and VAL's `Validate` on the same files, alternating:
+/// median wall times, and peak memory from `/usr/bin/time` when it is there.
+fn processes(castl: &Path, val: &Path, files: [&Path; 3], runs: usize) -> String {
+    let argv = |who: usize| -> Vec<std::ffi::OsString> {
+        let mut v: Vec<std::ffi::OsString> = Vec::new();
+        if who == 0 {
+            v.push(castl.into());
+            v.push("validate".into());
+        } else {
+            v.push(val.into());
+        }
+        v.extend(files.iter().map(|f| f.as_os_str().to_owned()));
+        v
+    };
+    let quiet = |argv: &[std::ffi::OsString]| {
+        let mut c = std::process::Command::new(&argv[0]);
+        c.args(&argv[1..])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null());
+        c
+    };
+    let mut times = [Vec::new(), Vec::new()];
+    for _ in 0..runs.max(3) {
+        for (who, t) in times.iter_mut().enumerate() {
+            let t0 = Instant::now();
+            if quiet(&argv(who)).status().is_err() {
+                return format!("cannot run {}", argv(who)[0].to_string_lossy());
+            }
+            t.push(t0.elapsed().as_secs_f64());
+        }
+    }
+    let time = Path::new("/usr/bin/time");
+    let peak = |who: usize| -> Option<f64> {
+        let out = std::process::Command::new(time)
+            .arg("-f")
+            .arg("castl-peak %M")
+            .args(argv(who))
+            .stdout(std::process::Stdio::null())
+            .output()
+            .ok()?;
+        let text = String::from_utf8_lossy(&out.stderr).to_string();
+        let kb: f64 = text
+            .lines()
+            .find_map(|l| l.strip_prefix("castl-peak "))?
+            .trim()
+            .parse()
+            .ok()?;
+        Some(kb / 1024.0)
+    };
+    let [c, v] = times.map(median);
+    let mem = match (
+        time.is_file().then(|| peak(0)).flatten(),
+        time.is_file().then(|| peak(1)).flatten(),
+    ) {
+        (Some(a), Some(b)) => format!(", peak {a:.1} MiB against {b:.1} MiB ({:.2}x)", a / b),
+        _ => String::new(),
+    };
+    format!(
+        "castl {:.1} ms, VAL {:.1} ms: VAL/castl {:.2}x{mem}",
+        c * 1e3,
+        v * 1e3,
+        v / c
+    )
+}
+
+/// Runs the benchmark; `python` is the interpreter with `unified-planning` (or none), `val`
+/// VAL's `Validate` (or none).
+pub fn run(corpus: &Path, runs: usize, python: Option<&str>, val: Option<&Path>) -> u8 {
     let runs = runs.max(1);
     outln!(
         "castl bench validate: {runs} run(s) each, medians; corpus {}",
@@ -142,6 +208,17 @@ pub fn run(corpus: &Path, runs: usize, python: Option<&str>) -> u8 {
             peer_s.trim(),
             ratio,
             if verdict { "" } else { "  (castl: INVALID)" }
+        );
+        if let (Some(val), Ok(me)) = (val, std::env::current_exe()) {
+            outln!(
+                "  whole processes: {}",
+                processes(&me, val, [&d, &p, &pl], runs)
+            );
+        }
+    }
+    if val.is_none() {
+        outln!(
+            "(no VAL: pass --val PATH to its Validate binary for whole-process times against it)"
         );
     }
     if python.is_none() {

@@ -18,8 +18,13 @@
 //! - The step-counting operators (`within`, `always-within`, `hold-during`, `hold-after`)
 //!   need counters and are rejected (E0010). Preferences (soft) are left out, and said so.
 //!
-//! An action whose new precondition is false is dropped. The output is ground: names are
-//! the ground actions' (`stack_b_a`), lower case, so that a plan maps back one to one.
+//! An action whose new precondition is false is dropped. [`compile`] prints the result
+//! ground: names are the ground actions' (`stack_b_a`), lower case, so that a plan maps back
+//! one to one. [`compile_lifted`] (`castl compile --target pddl`'s default) keeps every schema
+//! the constraints leave alone as the domain wrote it (`lifted.rs`).
+
+mod lifted;
+pub use lifted::compile_lifted;
 
 use crate::ground::{ConstraintPart, FluentId, Grounded, Prop};
 use crate::ir::spec::Reading;
@@ -31,6 +36,8 @@ use std::fmt::Write;
 pub struct Options {
     /// Split actions on their conditional effects (for planners without `when`).
     pub no_conditional_effects: bool,
+    /// Every action ground ([`compile`]), not lifted where it can be ([`compile_lifted`]).
+    pub ground: bool,
 }
 
 /// A constraint part the compilation cannot express.
@@ -59,6 +66,8 @@ pub struct Stats {
     pub monitors: usize,
     pub precondition_literals: usize,
     pub soft_left_out: usize,
+    /// Schemas printed as the domain wrote them ([`compile_lifted`]; 0 when ground).
+    pub lifted: usize,
 }
 
 /// One effect of a compiled action, over fluents and monitors (ids above the fluents).
