@@ -418,9 +418,9 @@ mod tests {
         let items = scan(FileId(0), "(?x :k -5 0.75 5. 5a ? : -  ABC)");
         let kinds: Vec<(AtomKind, &str)> = items[0]
             .as_list()
-            .unwrap()
+            .expect("a list")
             .iter()
-            .map(|x| x.as_atom().unwrap())
+            .map(|x| x.as_atom().expect("an atom"))
             .collect();
         use AtomKind::*;
         assert_eq!(
