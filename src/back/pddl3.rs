@@ -214,12 +214,6 @@ fn ground_formula(g: &Prop, gr: &Grounded) -> Formula {
     }
 }
 
-fn require(reqs: &mut Vec<Requirement>, r: Requirement) {
-    if !reqs.iter().any(|d| d.implied().contains(&r)) {
-        reqs.push(r);
-    }
-}
-
 /// Lowers a task and its spec to PDDL3.
 pub fn lower(
     task: &Task,
@@ -347,18 +341,18 @@ pub fn lower(
     }
     let reqs = &mut domain.requirements;
     if !out.is_empty() {
-        require(reqs, Requirement::Constraints);
+        Requirement::Constraints.declare_in(reqs);
     }
     if soft {
-        require(reqs, Requirement::Preferences);
+        Requirement::Preferences.declare_in(reqs);
     }
     if eq {
-        require(reqs, Requirement::Equality);
-        require(reqs, Requirement::NegativePreconditions);
-        require(reqs, Requirement::DisjunctivePreconditions);
+        Requirement::Equality.declare_in(reqs);
+        Requirement::NegativePreconditions.declare_in(reqs);
+        Requirement::DisjunctivePreconditions.declare_in(reqs);
     }
     if cond {
-        require(reqs, Requirement::ConditionalEffects);
+        Requirement::ConditionalEffects.declare_in(reqs);
     }
     // What the constraints' formulas use needs its flag too (castl's own check says so).
     let mut used = Vec::new();
@@ -366,7 +360,7 @@ pub fn lower(
         constraint_features(c, &mut used);
     }
     for r in used {
-        require(reqs, r);
+        r.declare_in(reqs);
     }
     if !out.is_empty() {
         problem.constraints = Some(Constraint::And(out));
@@ -389,43 +383,12 @@ fn constraint_features(c: &Constraint, out: &mut Vec<Requirement>) {
         | Constraint::Within(_, f)
         | Constraint::AtMostOnce(f)
         | Constraint::HoldDuring(_, _, f)
-        | Constraint::HoldAfter(_, f) => formula_features(f, out),
+        | Constraint::HoldAfter(_, f) => f.requirements(out),
         Constraint::SometimeAfter(a, b)
         | Constraint::SometimeBefore(a, b)
         | Constraint::AlwaysWithin(_, a, b) => {
-            formula_features(a, out);
-            formula_features(b, out);
+            a.requirements(out);
+            b.requirements(out);
         }
-    }
-}
-
-fn formula_features(f: &crate::ir::Formula, out: &mut Vec<Requirement>) {
-    use crate::ir::Formula as F;
-    match f {
-        F::True | F::Atom(_) => {}
-        F::Eq(..) => out.push(Requirement::Equality),
-        F::Not(x) => {
-            out.push(Requirement::NegativePreconditions);
-            formula_features(x, out);
-        }
-        F::And(xs) => xs.iter().for_each(|x| formula_features(x, out)),
-        F::Or(xs) => {
-            out.push(Requirement::DisjunctivePreconditions);
-            xs.iter().for_each(|x| formula_features(x, out));
-        }
-        F::Imply(a, b) => {
-            out.push(Requirement::DisjunctivePreconditions);
-            formula_features(a, out);
-            formula_features(b, out);
-        }
-        F::Forall(_, x) => {
-            out.push(Requirement::UniversalPreconditions);
-            formula_features(x, out);
-        }
-        F::Exists(_, x) => {
-            out.push(Requirement::ExistentialPreconditions);
-            formula_features(x, out);
-        }
-        F::Preference(_, x) => formula_features(x, out),
     }
 }

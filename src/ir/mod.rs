@@ -170,6 +170,50 @@ impl Requirement {
             Time => &[Time],
         }
     }
+
+    /// Adds the requirement to a declared list unless one there already implies it.
+    pub fn declare_in(self, reqs: &mut Vec<Requirement>) {
+        if !reqs.iter().any(|d| d.implied().contains(&self)) {
+            reqs.push(self);
+        }
+    }
+}
+
+impl Formula {
+    /// The requirement flags the formula needs beyond STRIPS (with repeats): a negated
+    /// compound, like a disjunction, needs `:disjunctive-preconditions` too.
+    pub fn requirements(&self, out: &mut Vec<Requirement>) {
+        match self {
+            Formula::True | Formula::Atom(_) => {}
+            Formula::Eq(..) => out.push(Requirement::Equality),
+            Formula::Not(x) => {
+                if !matches!(**x, Formula::Atom(_) | Formula::Eq(..)) {
+                    out.push(Requirement::DisjunctivePreconditions);
+                }
+                out.push(Requirement::NegativePreconditions);
+                x.requirements(out);
+            }
+            Formula::Or(xs) => {
+                out.push(Requirement::DisjunctivePreconditions);
+                xs.iter().for_each(|x| x.requirements(out));
+            }
+            Formula::And(xs) => xs.iter().for_each(|x| x.requirements(out)),
+            Formula::Imply(a, b) => {
+                out.push(Requirement::DisjunctivePreconditions);
+                a.requirements(out);
+                b.requirements(out);
+            }
+            Formula::Forall(_, x) => {
+                out.push(Requirement::UniversalPreconditions);
+                x.requirements(out);
+            }
+            Formula::Exists(_, x) => {
+                out.push(Requirement::ExistentialPreconditions);
+                x.requirements(out);
+            }
+            Formula::Preference(_, x) => x.requirements(out),
+        }
+    }
 }
 
 /// A declared type. `object` is type 0 and has no parents.

@@ -166,40 +166,6 @@ fn atom(f: FluentId, g: &Grounded, nf: usize, monitor0: usize) -> Atom {
     }
 }
 
-/// The requirement flags a formula needs beyond STRIPS.
-fn formula_needs(f: &Formula, out: &mut Vec<Requirement>) {
-    match f {
-        Formula::True | Formula::Atom(_) => {}
-        Formula::Eq(..) => out.push(Requirement::Equality),
-        Formula::Not(x) => {
-            if !matches!(**x, Formula::Atom(_)) {
-                out.push(Requirement::DisjunctivePreconditions);
-            }
-            out.push(Requirement::NegativePreconditions);
-            formula_needs(x, out);
-        }
-        Formula::Or(xs) => {
-            out.push(Requirement::DisjunctivePreconditions);
-            xs.iter().for_each(|x| formula_needs(x, out));
-        }
-        Formula::And(xs) => xs.iter().for_each(|x| formula_needs(x, out)),
-        Formula::Imply(a, b) => {
-            out.push(Requirement::DisjunctivePreconditions);
-            formula_needs(a, out);
-            formula_needs(b, out);
-        }
-        Formula::Forall(_, x) => {
-            out.push(Requirement::UniversalPreconditions);
-            formula_needs(x, out);
-        }
-        Formula::Exists(_, x) => {
-            out.push(Requirement::ExistentialPreconditions);
-            formula_needs(x, out);
-        }
-        Formula::Preference(_, x) => formula_needs(x, out),
-    }
-}
-
 /// `name`, or `name-2`, ... if the domain has a predicate of that name.
 fn unique_predicate(d: &Domain, name: &str) -> String {
     let taken = |n: &str| d.predicates.iter().any(|p| p.name == n);
@@ -210,12 +176,6 @@ fn unique_predicate(d: &Domain, name: &str) -> String {
         k += 1;
     }
     m
-}
-
-fn require(reqs: &mut Vec<Requirement>, r: Requirement) {
-    if !reqs.iter().any(|d| d.implied().contains(&r)) {
-        reqs.push(r);
-    }
 }
 
 fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Classical {
@@ -265,33 +225,28 @@ fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Class
         ..Stats::default()
     };
     for (s, mine) in by_schema.iter().enumerate() {
-        match form(&task.domain.actions[s], g, mine, &touched, opts) {
-            Form::Lifted(exclusion) => {
-                stats.lifted += 1;
-                for &i in mine {
-                    if touched[i] {
-                        special.extend(compiled[i].cloned());
-                    } else {
-                        let n = g.actions[i].name.trim_matches(|ch| ch == '(' || ch == ')');
-                        names.push((n.to_string(), i));
-                    }
+        let form = form(&task.domain.actions[s], g, mine, &touched, opts);
+        if !matches!(form, Form::Ground) {
+            // Kept lifted: the touched groundings are specialised, the rest map back by name.
+            stats.lifted += 1;
+            for &i in mine {
+                if touched[i] {
+                    special.extend(compiled[i].cloned());
+                } else {
+                    let n = g.actions[i].name.trim_matches(|ch| ch == '(' || ch == ')');
+                    names.push((n.to_string(), i));
                 }
+            }
+        }
+        match form {
+            Form::Lifted(exclusion) => {
                 if exclusion != Formula::True {
-                    formula_needs(&exclusion, &mut reqs);
+                    exclusion.requirements(&mut reqs);
                     let a = &mut domain.actions[s];
                     a.precondition = Formula::And(vec![a.precondition.clone(), exclusion]);
                 }
             }
             Form::Marked(tuples) => {
-                stats.lifted += 1;
-                for &i in mine {
-                    if touched[i] {
-                        special.extend(compiled[i].cloned());
-                    } else {
-                        let n = g.actions[i].name.trim_matches(|ch| ch == '(' || ch == ')');
-                        names.push((n.to_string(), i));
-                    }
-                }
                 let a = &task.domain.actions[s];
                 let marker = unique_predicate(&domain, &format!("castl-special-{}", a.name));
                 domain.predicates.push(Predicate {
@@ -345,7 +300,7 @@ fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Class
     );
     for (a, name) in special.iter().zip(&special_names[schema_names.len()..]) {
         let pre = formula(&a.pre, g, nf, monitor0);
-        formula_needs(&pre, &mut reqs);
+        pre.requirements(&mut reqs);
         let mut effects: Vec<Effect> = Vec::new();
         for Eff { cond, fluent, add } in &a.effects {
             let at = atom(*fluent, g, nf, monitor0);
@@ -358,7 +313,7 @@ fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Class
                 effects.push(lit);
             } else {
                 let cf = formula(cond, g, nf, monitor0);
-                formula_needs(&cf, &mut reqs);
+                cf.requirements(&mut reqs);
                 reqs.push(Requirement::ConditionalEffects);
                 effects.push(Effect::When(cf, Box::new(lit)));
             }
@@ -406,7 +361,7 @@ fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Class
         .map(|x| formula(x, g, nf, monitor0))
         .collect();
     for x in &extra {
-        formula_needs(x, &mut reqs);
+        x.requirements(&mut reqs);
     }
     if !extra.is_empty() {
         problem.goal = Formula::And(std::iter::once(problem.goal.clone()).chain(extra).collect());
@@ -418,7 +373,7 @@ fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Class
     reqs.sort_unstable();
     reqs.dedup();
     for r in reqs {
-        require(&mut domain.requirements, r);
+        r.declare_in(&mut domain.requirements);
     }
     if domain.requirements.is_empty() {
         domain.requirements.push(Requirement::Strips);
