@@ -20,6 +20,13 @@ fn compiles_faithfully(name: &str, c: &Case, max: usize, opts: Options) -> Class
     keeps_meaning(&format!("{name}-ground"), c, &g, &out, max);
     let lifted = compile_lifted(&c.task, &g, opts).unwrap_or_else(|e| panic!("{name}: {e:?}"));
     keeps_meaning(&format!("{name}-lifted"), c, &g, &lifted, max);
+    if opts.no_conditional_effects {
+        assert!(
+            !lifted.domain.contains("(when "),
+            "{name}: {}",
+            lifted.domain
+        );
+    }
     out
 }
 
@@ -408,4 +415,44 @@ fn lifted_output_keeps_untouched_schemas_as_written() {
     names.sort_unstable();
     names.dedup();
     assert_eq!(names.len(), n, "names are unique");
+}
+
+/// `--no-conditional-effects` holds for the lifted form too: a schema with `when` is printed
+/// ground and split, even when no constraint touches it.
+#[test]
+fn no_conditional_effects_reaches_untouched_schemas() {
+    let dir = tempdir("lifted-nce");
+    let domain = dir.0.join("domain.pddl");
+    let problem = dir.0.join("problem.pddl");
+    std::fs::write(
+        &domain,
+        "(define (domain lamps) (:requirements :strips :conditional-effects)
+           (:predicates (on ?l) (wired ?l) (done))
+           (:action flip :parameters (?l)
+             :precondition (and)
+             :effect (and (when (wired ?l) (on ?l)) (done))))",
+    )
+    .expect("write");
+    std::fs::write(
+        &problem,
+        "(define (problem two) (:domain lamps) (:objects a b)
+           (:init (wired a)) (:goal (and (on a) (done))))",
+    )
+    .expect("write");
+    let c = case(&domain, &problem, None, None);
+    let opts = Options {
+        no_conditional_effects: true,
+        ..Options::default()
+    };
+    compiles_faithfully("lamps-nce", &c, 4, opts);
+    let out = compile_lifted(&c.task, &grounded(&c), opts).expect("compiles");
+    assert_eq!(out.stats.lifted, 0, "{}", out.domain);
+    assert!(
+        !out.domain.contains(":conditional-effects"),
+        "{}",
+        out.domain
+    );
+    let lifted = compile_lifted(&c.task, &grounded(&c), Options::default()).expect("compiles");
+    assert_eq!(lifted.stats.lifted, 1, "{}", lifted.domain);
+    assert!(lifted.domain.contains("(when "), "{}", lifted.domain);
 }

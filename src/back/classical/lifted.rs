@@ -95,11 +95,14 @@ fn form(
     touched: &[bool],
     opts: Options,
 ) -> Form {
+    if opts.no_conditional_effects && has_when(&a.effect) {
+        return Form::Ground;
+    }
     let hit: Vec<usize> = mine.iter().copied().filter(|&i| touched[i]).collect();
     if hit.is_empty() {
         return Form::Lifted(Formula::True);
     }
-    if a.params.is_empty() || (opts.no_conditional_effects && has_when(&a.effect)) {
+    if a.params.is_empty() {
         return Form::Ground;
     }
     let var = |p: usize| Term::Var(a.params[p].name.clone());
@@ -369,6 +372,10 @@ fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Class
     // The constraints are gone, and with them what only they needed.
     for r in [&mut domain.requirements, &mut problem.requirements] {
         r.retain(|r| !matches!(r, Requirement::Constraints | Requirement::Preferences));
+        if opts.no_conditional_effects {
+            // Every schema with `when` was printed ground and split.
+            r.retain(|r| *r != Requirement::ConditionalEffects);
+        }
     }
     reqs.sort_unstable();
     reqs.dedup();
