@@ -367,14 +367,17 @@ fn lifted_output_keeps_untouched_schemas_as_written() {
     let original = castl::back::pddl::print_domain(&plain.task.domain);
     let actions = |d: &str| d[d.find("(:action").expect("actions")..].to_string();
     assert_eq!(actions(&out.domain), actions(&original));
+    let lifted = |spec: &str| {
+        let c = case(
+            &bw.join("domain.pddl"),
+            &bw.join("p04.pddl"),
+            Some(spec),
+            None,
+        );
+        compile_lifted(&c.task, &grounded(&c), Options::default()).expect("compiles")
+    };
     // `never on(d, b)` touches only stack(d, b): neither parameter alone tells it apart.
-    let c = case(
-        &bw.join("domain.pddl"),
-        &bw.join("p04.pddl"),
-        Some("never on(d, b)\n"),
-        None,
-    );
-    let out = compile_lifted(&c.task, &grounded(&c), Options::default()).expect("compiles");
+    let out = lifted("never on(d, b)\n");
     assert_eq!(out.stats.lifted, 4);
     assert!(
         out.domain.contains("(not (castl-special-stack ?x ?y))"),
@@ -396,13 +399,7 @@ fn lifted_output_keeps_untouched_schemas_as_written() {
         "forbidden, so not specialised"
     );
     // `sometime holding(c)` touches every grounding that picks c up: ?x tells them apart.
-    let c = case(
-        &bw.join("domain.pddl"),
-        &bw.join("p04.pddl"),
-        Some("sometime holding(c)\n"),
-        None,
-    );
-    let out = compile_lifted(&c.task, &grounded(&c), Options::default()).expect("compiles");
+    let out = lifted("sometime holding(c)\n");
     assert!(out.domain.contains("(not (= ?x c))"), "{}", out.domain);
     assert!(out.domain.contains("(:action pick-up_c"), "{}", out.domain);
     assert!(

@@ -19,7 +19,7 @@
 //! - A soft statement becomes a `preference`; a soft implication has no PDDL3 form and is
 //!   rejected.
 
-use crate::ground::{ConstraintPart, Grounded, Prop, Statics};
+use crate::ground::{ConstraintPart, Grounded, Statics};
 use crate::ir::scene::Scene;
 use crate::ir::spec::{Body, Quant, Reading, SFormula, Spec};
 use crate::ir::{
@@ -192,28 +192,6 @@ impl<'a> Lower<'a> {
     }
 }
 
-/// A ground formula as a PDDL formula of ground atoms.
-fn ground_formula(g: &Prop, gr: &Grounded) -> Formula {
-    match g {
-        Prop::True => Formula::True,
-        Prop::False => falsity(),
-        Prop::Lit(f, pos) => {
-            let a = &gr.fluents[*f as usize];
-            let atom = Formula::Atom(Atom {
-                pred: a.pred,
-                args: a.args.iter().map(|&o| Term::Obj(o)).collect(),
-            });
-            if *pos {
-                atom
-            } else {
-                Formula::Not(Box::new(atom))
-            }
-        }
-        Prop::And(xs) => Formula::And(xs.iter().map(|x| ground_formula(x, gr)).collect()),
-        Prop::Or(xs) => Formula::Or(xs.iter().map(|x| ground_formula(x, gr)).collect()),
-    }
-}
-
 /// Lowers a task and its spec to PDDL3.
 pub fn lower(
     task: &Task,
@@ -266,7 +244,7 @@ pub fn lower(
                             None => pre[schema].push(Formula::Not(Box::new(binding))),
                             Some((Reading::State, phi)) => pre[schema].push(Formula::Imply(
                                 Box::new(binding),
-                                Box::new(ground_formula(phi, g)),
+                                Box::new(crate::back::ground_formula(phi, g, 0)),
                             )),
                             Some((Reading::Latched, phi)) => {
                                 let name = format!("castl-did-{did}");
@@ -291,7 +269,7 @@ pub fn lower(
                                 cond = true;
                                 out.push(Constraint::SometimeBefore(
                                     Formula::Atom(atom),
-                                    ground_formula(phi, g),
+                                    crate::back::ground_formula(phi, g, 0),
                                 ));
                             }
                         }

@@ -20,7 +20,8 @@
 use super::{
     Action, Classical, Compiled, Eff, Options, Stats, Unsupported, lower, split_conditional,
 };
-use crate::ground::{FluentId, Grounded, Prop};
+use crate::back::{ground_atom, ground_formula};
+use crate::ground::{Grounded, Prop};
 use crate::ir::*;
 
 /// Compiles the constraints away and prints the task lifted where the constraints allow.
@@ -134,51 +135,15 @@ fn form(
     )
 }
 
-/// A ground formula over the task's atoms and the monitors (ids from `nf`, predicates from
-/// `monitor0`).
-fn formula(p: &Prop, g: &Grounded, nf: usize, monitor0: usize) -> Formula {
-    match p {
-        Prop::True => Formula::True,
-        Prop::False => Formula::Or(Vec::new()),
-        Prop::Lit(f, pos) => {
-            let atom = Formula::Atom(atom(*f, g, nf, monitor0));
-            if *pos {
-                atom
-            } else {
-                Formula::Not(Box::new(atom))
-            }
-        }
-        Prop::And(xs) => Formula::And(xs.iter().map(|x| formula(x, g, nf, monitor0)).collect()),
-        Prop::Or(xs) => Formula::Or(xs.iter().map(|x| formula(x, g, nf, monitor0)).collect()),
-    }
-}
-
-fn atom(f: FluentId, g: &Grounded, nf: usize, monitor0: usize) -> Atom {
-    let f = f as usize;
-    if f < nf {
-        let a = &g.fluents[f];
-        Atom {
-            pred: a.pred,
-            args: a.args.iter().map(|&o| Term::Obj(o)).collect(),
-        }
-    } else {
-        Atom {
-            pred: PredId((monitor0 + f - nf) as u32),
-            args: Vec::new(),
-        }
-    }
-}
-
 /// `name`, or `name-2`, ... if the domain has a predicate of that name.
 fn unique_predicate(d: &Domain, name: &str) -> String {
-    let taken = |n: &str| d.predicates.iter().any(|p| p.name == n);
-    let mut m = name.to_string();
-    let mut k = 2;
-    while taken(&m) {
-        m = format!("{name}-{k}");
-        k += 1;
-    }
-    m
+    let mut names = crate::names::pddl_unique(
+        d.predicates
+            .iter()
+            .map(|p| p.name.clone())
+            .chain(std::iter::once(name.to_string())),
+    );
+    names.pop().unwrap_or_else(|| name.to_string())
 }
 
 fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Classical {
@@ -283,16 +248,15 @@ fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Class
         .iter()
         .position(|f| f.name == "total-cost")
         .map(|i| FuncId(i as u32));
-    let mut k = 0;
-    domain.actions.retain(|_| {
-        k += 1;
-        keep[k - 1]
-    });
-    let mut k = 0;
-    domain.spans.actions.retain(|_| {
-        k += 1;
-        keep.get(k - 1).copied().unwrap_or(true)
-    });
+    let mut kept = keep.iter();
+    domain
+        .actions
+        .retain(|_| kept.next().copied().unwrap_or(true));
+    let mut kept = keep.iter();
+    domain
+        .spans
+        .actions
+        .retain(|_| kept.next().copied().unwrap_or(true));
     let schema_names: Vec<String> = domain.actions.iter().map(|a| a.name.clone()).collect();
     let special_names = crate::names::pddl_unique(
         schema_names.iter().cloned().chain(
@@ -302,11 +266,11 @@ fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Class
         ),
     );
     for (a, name) in special.iter().zip(&special_names[schema_names.len()..]) {
-        let pre = formula(&a.pre, g, nf, monitor0);
+        let pre = ground_formula(&a.pre, g, monitor0);
         pre.requirements(&mut reqs);
         let mut effects: Vec<Effect> = Vec::new();
         for Eff { cond, fluent, add } in &a.effects {
-            let at = atom(*fluent, g, nf, monitor0);
+            let at = ground_atom(*fluent, g, monitor0);
             let lit = if *add {
                 Effect::Add(at)
             } else {
@@ -315,7 +279,7 @@ fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Class
             if *cond == Prop::True {
                 effects.push(lit);
             } else {
-                let cf = formula(cond, g, nf, monitor0);
+                let cf = ground_formula(cond, g, monitor0);
                 cf.requirements(&mut reqs);
                 reqs.push(Requirement::ConditionalEffects);
                 effects.push(Effect::When(cf, Box::new(lit)));
@@ -361,7 +325,7 @@ fn print_lifted(task: &Task, g: &Grounded, c: &Compiled, opts: Options) -> Class
     let extra: Vec<Formula> = conjuncts(&c.goal)
         .iter()
         .filter(|x| !own.contains(x))
-        .map(|x| formula(x, g, nf, monitor0))
+        .map(|x| ground_formula(x, g, monitor0))
         .collect();
     for x in &extra {
         x.requirements(&mut reqs);

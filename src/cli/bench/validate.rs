@@ -107,11 +107,10 @@ fn processes(castl: &Path, val: &Path, files: [&Path; 3], runs: usize) -> String
         Some(kb / 1024.0)
     };
     let [c, v] = times.map(median);
-    let mem = match (
-        time.is_file().then(|| peak(0)).flatten(),
-        time.is_file().then(|| peak(1)).flatten(),
-    ) {
-        (Some(a), Some(b)) => format!(", peak {a:.1} MiB against {b:.1} MiB ({:.2}x)", a / b),
+    let mem = match time.is_file().then(|| (peak(0), peak(1))) {
+        Some((Some(a), Some(b))) => {
+            format!(", peak {a:.1} MiB against {b:.1} MiB ({:.2}x)", a / b)
+        }
         _ => String::new(),
     };
     format!(
