@@ -260,13 +260,39 @@ impl Outlet for SatOutlet {
     }
     fn declare(&mut self, v: Var, _name: &str) {
         debug_assert_eq!(v.0 as usize, self.map.len());
+        // Negated: CaDiCaL tries a variable true first, and a plan's actions and fluents
+        // are mostly false.
         let l = self.fresh();
-        self.map.push(l);
+        self.map.push(-l);
     }
     fn assert(&mut self, e: &Expr) {
         self.assert_signed(e, true);
     }
     fn check(&mut self, assumptions: &[Var]) -> Answer {
+        // No limit: CaDiCaL's limits hold for one call, and -1 lifts this one.
+        let _ = self.solver.set_limit("conflicts", -1);
+        self.solve(assumptions)
+    }
+    fn check_within(&mut self, assumptions: &[Var], conflicts: u32) -> Answer {
+        let n = i32::try_from(conflicts).unwrap_or(i32::MAX);
+        if self.solver.set_limit("conflicts", n).is_err() {
+            return self.check(assumptions);
+        }
+        self.solve(assumptions)
+    }
+    fn budgets(&self) -> bool {
+        true
+    }
+    fn value(&mut self, v: Var) -> bool {
+        self.solver.value(self.lit_of(v)).unwrap_or(false)
+    }
+    fn core(&mut self) -> Vec<Var> {
+        self.core.clone()
+    }
+}
+
+impl SatOutlet {
+    fn solve(&mut self, assumptions: &[Var]) -> Answer {
         self.core.clear();
         let lits: Vec<i32> = assumptions.iter().map(|&v| self.lit_of(v)).collect();
         match self.solver.solve_with(lits.iter().copied()) {
@@ -282,12 +308,6 @@ impl Outlet for SatOutlet {
             }
             None => Answer::Unknown,
         }
-    }
-    fn value(&mut self, v: Var) -> bool {
-        self.solver.value(self.lit_of(v)).unwrap_or(false)
-    }
-    fn core(&mut self) -> Vec<Var> {
-        self.core.clone()
     }
 }
 

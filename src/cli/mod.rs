@@ -398,6 +398,24 @@ pub enum Backend {
     Z3,
 }
 
+/// What a parallel step may hold (`castl solve --parallel`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Parallel {
+    /// ∀-step: pairwise non-interfering actions, valid in every order.
+    Forall,
+    /// ∃-step: actions valid in one fixed order (more actions per step).
+    Exists,
+}
+
+/// How the SAT search visits horizons (`castl solve --horizons`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Horizons {
+    /// One after the other, from the lower bound.
+    Linear,
+    /// Twenty at once, five apart, sharing the solver (Rintanen's algorithm B).
+    Interleaved,
+}
+
 /// The surface forms of a constraint spec.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum SpecForm {
@@ -458,12 +476,14 @@ Exit codes: 0 valid, 1 invalid, 2 bad input (an unknown action or object, a malf
         after_help = "Examples:\n  castl solve domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl\n  \
 castl solve domains/blocksworld/domain.pddl domains/blocksworld/p04.pddl \\\n      \
 --spec domains/blocksworld/specs/p04-impl-glob.spec --max-horizon 30 -o plan.txt\n  \
-castl solve domains/blocksworld/domain.pddl domains/blocksworld/p10.pddl --parallel\n\n\
+castl solve domains/blocksworld/domain.pddl domains/blocksworld/p10.pddl --parallel\n  \
+castl solve domains/blocksworld/domain.pddl domains/blocksworld/p10.pddl --satisficing --timeout 10\n\n\
 Prints the plan in IPC format with `; cost = N`, after validating it. With no plan up to the\n\
 bound it says whether the goal alone is reachable and which constraints rule every plan out.\n\
 By default two searches run side by side (--backend portfolio): SAT over growing horizons and\n\
 A* with LM-cut on the task with its constraints compiled to monitors; the trailer says which\n\
-answered. --satisficing takes any plan first (greedy search with h_FF, parallel SAT), then,\n\
+answered. --satisficing takes any plan first (greedy search with h_FF; ∃-step SAT over\n\
+interleaved horizons), shortened by action elimination, then,\n\
 with --timeout, shorter ones until time runs out, each announced on stderr as it comes.\n\
 Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
     )]
@@ -474,13 +494,18 @@ Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
         #[arg(long, value_enum, default_value_t = Backend::Portfolio)]
         backend: Backend,
         /// Any plan, not the shortest: the first one found, then (with --timeout) shorter
-        /// ones while time remains.
-        #[arg(long, conflicts_with = "parallel")]
-        satisficing: bool,
-        /// Parallel (∀-step) plans: several non-interfering actions per step, fewer
-        /// horizons on long plans; printed as a sequential plan (not step-optimal).
+        /// ones while time remains. The SAT side looks for ∃-step parallel plans over
+        /// interleaved horizons; every plan is shortened by greedy action elimination.
         #[arg(long)]
-        parallel: bool,
+        satisficing: bool,
+        /// Parallel plans: several actions per step, fewer horizons on long plans; printed
+        /// as a sequential plan. Alone: the fewest parallel steps (not the fewest actions).
+        /// With --satisficing: what the SAT side's steps may hold (default exists).
+        #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "forall")]
+        parallel: Option<Parallel>,
+        /// How the SAT side visits horizons when any plan will do (default interleaved).
+        #[arg(long, value_enum, requires = "satisficing")]
+        horizons: Option<Horizons>,
         /// Do not break the symmetry of interchangeable objects (on by default; it changes
         /// no horizon's answer, only how fast a horizon without a plan is refuted).
         #[arg(long)]
@@ -834,6 +859,7 @@ pub fn run(cli: Cli) -> u8 {
             backend,
             satisficing,
             parallel,
+            horizons,
             no_symmetry,
             max_horizon,
             timeout,
@@ -848,7 +874,14 @@ pub fn run(cli: Cli) -> u8 {
                     Backend::Z3 => crate::solve::Engine::Bounded(crate::solve::Backend::Z3),
                 },
                 satisficing,
-                parallel,
+                parallel: parallel.map(|p| match p {
+                    Parallel::Forall => crate::solve::Semantics::ForallStep,
+                    Parallel::Exists => crate::solve::Semantics::ExistsStep,
+                }),
+                horizons: horizons.map(|h| match h {
+                    Horizons::Linear => crate::solve::Schedule::Linear,
+                    Horizons::Interleaved => crate::solve::Schedule::Interleaved,
+                }),
                 symmetry: !no_symmetry,
                 max_horizon,
                 timeout,

@@ -18,7 +18,10 @@ pub const EXIT_INTERNAL: u8 = 3;
 pub struct SolveOptions {
     pub engine: solve::Engine,
     pub satisficing: bool,
-    pub parallel: bool,
+    /// Parallel steps (`None`: sequential, or with `satisficing` the portfolio's default).
+    pub parallel: Option<Semantics>,
+    /// The SAT side's horizon schedule (`None`: the default for the kind of plan).
+    pub horizons: Option<solve::Schedule>,
     /// Break the symmetry of interchangeable objects (`Encoder::set_symmetry`).
     pub symmetry: bool,
     /// `None`: 40 without a timeout, unbounded with one (the time is the bound) or when
@@ -38,11 +41,7 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
         Err(code) => return code,
     };
     let search = solve::Options {
-        semantics: if opts.parallel {
-            Semantics::ForallStep
-        } else {
-            Semantics::Sequential
-        },
+        semantics: opts.parallel.unwrap_or(Semantics::Sequential),
         symmetry: opts.symmetry,
         max_horizon: match (opts.max_horizon, deadline) {
             (Some(m), _) => m,
@@ -51,10 +50,11 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
             (None, None) => DEFAULT_MAX_HORIZON,
         },
         deadline,
+        schedule: opts.horizons,
     };
     let mut bad = solve::unsupported(&p.spec, &p.grounded, &search);
     if opts.engine == solve::Engine::Heuristic {
-        if opts.parallel {
+        if opts.parallel.is_some() && !opts.satisficing {
             bad.push(
                 Diagnostic::error_nowhere(
                     codes::UNSUPPORTED,
@@ -180,7 +180,7 @@ fn report(
             let who = by.map_or("castl", Side::name);
             let how = if opts.satisficing {
                 format!("{who}, {} steps (satisficing)", actions.len())
-            } else if opts.parallel {
+            } else if opts.parallel.is_some() {
                 format!(
                     "{who}, {horizon} parallel steps (shortest in parallel steps, not necessarily in actions)"
                 )

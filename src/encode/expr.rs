@@ -88,6 +88,17 @@ pub trait Outlet {
     fn assert(&mut self, e: &Expr);
     /// Checks satisfiability under assumptions (activation literals).
     fn check(&mut self, assumptions: &[Var]) -> Answer;
+    /// Checks like `check`, but gives up (`Unknown`) after about `conflicts` conflicts when
+    /// the solver counts them ([`Outlet::budgets`]); others ignore the budget. A budget in
+    /// conflicts, unlike one in time, gives the same answers on every run.
+    fn check_within(&mut self, assumptions: &[Var], conflicts: u32) -> Answer {
+        let _ = conflicts;
+        self.check(assumptions)
+    }
+    /// Whether [`Outlet::check_within`] honours its budget.
+    fn budgets(&self) -> bool {
+        false
+    }
     /// A variable's value in the last model (after `Sat`).
     fn value(&mut self, v: Var) -> bool;
     /// The assumptions of the last `Unsat` that are to blame.
@@ -111,6 +122,12 @@ impl<O: Outlet + ?Sized> Outlet for Box<O> {
     }
     fn check(&mut self, assumptions: &[Var]) -> Answer {
         (**self).check(assumptions)
+    }
+    fn check_within(&mut self, assumptions: &[Var], conflicts: u32) -> Answer {
+        (**self).check_within(assumptions, conflicts)
+    }
+    fn budgets(&self) -> bool {
+        (**self).budgets()
     }
     fn value(&mut self, v: Var) -> bool {
         (**self).value(v)

@@ -82,6 +82,17 @@ impl<O: Outlet> Encoder<'_, O> {
         self.out.check(&a)
     }
 
+    /// Checks horizon h within a budget of solver conflicts (`Outlet::check_within`).
+    pub fn check_within(&mut self, h: usize, conflicts: u32) -> Answer {
+        let a = self.assumptions(h);
+        self.out.check_within(&a, conflicts)
+    }
+
+    /// Whether the outlet honours conflict budgets.
+    pub fn budgets(&self) -> bool {
+        self.out.budgets()
+    }
+
     /// Checks horizon h with no user constraint and no lemma: is the goal alone reachable?
     pub fn check_goal_only(&mut self, h: usize) -> Answer {
         let hv = self.horizon(h);
@@ -96,18 +107,23 @@ impl<O: Outlet> Encoder<'_, O> {
     }
 
     /// The actions of each step of the last `Sat` at horizon h, in an order that is valid:
-    /// in a ∀-step plan, the one action that touches what the constraints read goes last.
+    /// the step order of the parallel encoding (∃-step: the fixed order; ∀-step: any, with
+    /// the one action that touches what the constraints read last).
     pub fn plan_steps(&mut self, h: usize) -> Vec<Vec<usize>> {
-        let touching = match self.semantics {
-            Semantics::Sequential => Vec::new(),
-            Semantics::ForallStep => self.interference().touching.clone(),
+        let inter = match self.semantics {
+            Semantics::Sequential => None,
+            Semantics::ForallStep | Semantics::ExistsStep => {
+                Some(std::rc::Rc::clone(self.interference()))
+            }
         };
         let mut out = Vec::new();
         for t in 0..h {
             let mut step: Vec<usize> = (0..self.g.actions.len())
                 .filter(|&a| self.out.value(self.action_vars[t][a]))
                 .collect();
-            step.sort_by_key(|a| touching.binary_search(a).is_ok());
+            if let Some(i) = &inter {
+                step.sort_by_key(|&a| i.position[a]);
+            }
             out.push(step);
         }
         out

@@ -91,6 +91,17 @@ pub enum Semantics {
     /// touches a fluent that a user constraint reads, and it goes last, so the states a
     /// linearisation passes through repeat the step states as far as the constraints see.
     ForallStep,
+    /// ∃-step parallel plans (the same paper): the actions of a step run in one fixed order
+    /// of all actions, and none may falsify what a later one needs. Steps hold more actions
+    /// than ∀-step ones; the touching actions come last in the order, one per step.
+    ExistsStep,
+}
+
+impl Semantics {
+    /// Whether a step may hold several actions.
+    pub fn parallel(self) -> bool {
+        self != Semantics::Sequential
+    }
 }
 
 impl<O: Outlet> std::fmt::Debug for Encoder<'_, O> {
@@ -236,7 +247,7 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         }
     }
 
-    /// Switches to parallel (∀-step) plans; only before the first step.
+    /// Switches to parallel (∀-step or ∃-step) plans; only before the first step.
     pub fn set_semantics(&mut self, s: Semantics) {
         assert_eq!(
             self.steps, 0,
@@ -374,10 +385,10 @@ impl<'g, O: Outlet> Encoder<'g, O> {
         }
         match self.semantics {
             Semantics::Sequential => self.at_most_one(&acts, &format!("amo!{t}")),
-            Semantics::ForallStep => {
+            Semantics::ForallStep | Semantics::ExistsStep => {
                 let inter = std::rc::Rc::clone(self.interference());
                 for (ci, chain) in inter.chains.iter().enumerate() {
-                    self.chain(&acts, chain, &format!("chain!{t}.{ci}"));
+                    self.chain(&acts, chain, inter.both_ways, &format!("chain!{t}.{ci}"));
                 }
                 let touching: Vec<Var> = inter.touching.iter().map(|&a| acts[a]).collect();
                 self.at_most_one(&touching, &format!("amo!{t}"));

@@ -1,45 +1,67 @@
-//! ∀-step parallel steps (Rintanen, Heljanko and Niemelä 2006): the static interference of
-//! the ground task as chains per fluent, and the chain clauses of each step.
+//! Parallel steps (Rintanen, Heljanko and Niemelä 2006), as chains of implications per
+//! fluent, linear in the actions:
+//!
+//! - ∀-step: the actions of a step are pairwise non-interfering, so every order of them is
+//!   valid; each chain is checked in both directions.
+//! - ∃-step: one fixed order of the actions, and a step is valid when that order of its
+//!   actions is: no action may falsify what a later one (in the order) needs. Each chain is
+//!   checked forward only, and the order puts disabled actions before the actions that
+//!   disable them where it can (the disabling graph's strongly connected components in
+//!   topological order), so most chains need no clause at all.
 
 use super::{Encoder, Expr, Outlet, Var};
 use crate::ground::Grounded;
 
-/// The static interference of the ∀-step encoding, as ordered chains: in each chain, no
-/// `writer` may be followed by a `reader` it is not (checked in both orders).
+/// The static interference of a parallel encoding, as ordered chains: in each chain, no
+/// `writer` may be followed by a `reader` it is not.
 #[derive(Debug, Default)]
 pub(super) struct Interference {
     pub(super) chains: Vec<Chain>,
+    /// Check each chain backward too (∀-step), not only forward (∃-step).
+    pub(super) both_ways: bool,
     /// Actions whose effects touch a fluent that a constraint reads.
     pub(super) touching: Vec<usize>,
+    /// Each action's place in the order a step's actions run in (∃-step; for ∀-step, any
+    /// order with the touching actions last).
+    pub(super) position: Vec<u32>,
 }
 
-/// One chain: actions in index order, each a writer, a reader or both.
+/// One chain: actions in the step order, each a writer, a reader or both.
 #[derive(Debug, Default)]
 pub(super) struct Chain {
     pub(super) entries: Vec<(usize, bool, bool)>,
 }
 
 impl<O: Outlet> Encoder<'_, O> {
-    /// A ∀-step chain in both directions: seen@i holds when a writer came at or before
-    /// position i; a reader at j may not follow a writer before it (`seen@j-1 ⇒ ¬reader`).
-    pub(super) fn chain(&mut self, acts: &[Var], chain: &Chain, prefix: &str) {
-        for (dir, order) in [("f", false), ("b", true)] {
-            let mut idx: Vec<usize> = (0..chain.entries.len()).collect();
-            if order {
-                idx.reverse();
-            }
+    /// A chain, forward (and backward when `both`): seen@i holds when a writer came at or
+    /// before position i; a reader at j may not follow a writer before it
+    /// (`seen@j-1 ⇒ ¬reader`). Writers after the last reader of a direction set nothing.
+    pub(super) fn chain(&mut self, acts: &[Var], chain: &Chain, both: bool, prefix: &str) {
+        let dirs: &[(&str, bool)] = if both {
+            &[("f", false), ("b", true)]
+        } else {
+            &[("f", false)]
+        };
+        for &(dir, backward) in dirs {
+            let n = chain.entries.len();
+            let at = |pos: usize| {
+                if backward {
+                    chain.entries[n - 1 - pos]
+                } else {
+                    chain.entries[pos]
+                }
+            };
+            let Some(last_reader) = (0..n).rev().find(|&p| at(p).2) else {
+                continue;
+            };
             let mut seen: Option<Var> = None;
-            let last = idx.len().saturating_sub(1);
-            for (pos, &i) in idx.iter().enumerate() {
-                let (a, writes, reads) = chain.entries[i];
+            for pos in 0..=last_reader {
+                let (a, writes, reads) = at(pos);
                 let av = Expr::Var(acts[a]);
                 if reads && let Some(s) = seen {
                     self.assert(&Expr::implies(Expr::Var(s), Expr::negate(av.clone())));
                 }
-                if pos == last {
-                    break;
-                }
-                if writes {
+                if writes && pos < last_reader {
                     // Only the direction the chain needs: a writer sets seen, seen persists.
                     let n = self.var(|| format!("{prefix}{dir}.{pos}"));
                     self.assert(&Expr::implies(av, Expr::Var(n)));
@@ -54,85 +76,64 @@ impl<O: Outlet> Encoder<'_, O> {
 
     pub(super) fn interference(&mut self) -> &std::rc::Rc<Interference> {
         if self.interference.is_none() {
-            self.interference = Some(std::rc::Rc::new(interference(self.g)));
+            let i = match self.semantics {
+                super::Semantics::ExistsStep => exists_step(self.g),
+                _ => forall_step(self.g),
+            };
+            self.interference = Some(std::rc::Rc::new(i));
         }
         self.interference.as_ref().unwrap_or_else(|| unreachable!())
     }
 }
 
-/// The ∀-step interference of a ground task, as chains per fluent: deleters against the
-/// actions that need it true, adders against those that need it false, adders against
-/// deleters; an effect condition counts as needing both (any change alters the effect).
-pub(super) fn interference(g: &Grounded) -> Interference {
+/// Per fluent, the actions that delete it, add it, need it true and need it false (an
+/// effect condition needs both: any change alters the effect), as sorted lists.
+struct Uses {
+    del: Vec<Vec<usize>>,
+    add: Vec<Vec<usize>>,
+    pos: Vec<Vec<usize>>,
+    neg: Vec<Vec<usize>>,
+}
+
+fn uses(g: &Grounded) -> Uses {
     let nf = g.fluents.len();
-    // Per fluent: (deleters, adders, needs-true, needs-false), as sorted action lists.
-    let mut del: Vec<Vec<usize>> = vec![Vec::new(); nf];
-    let mut add: Vec<Vec<usize>> = vec![Vec::new(); nf];
-    let mut pos: Vec<Vec<usize>> = vec![Vec::new(); nf];
-    let mut neg: Vec<Vec<usize>> = vec![Vec::new(); nf];
+    let mut u = Uses {
+        del: vec![Vec::new(); nf],
+        add: vec![Vec::new(); nf],
+        pos: vec![Vec::new(); nf],
+        neg: vec![Vec::new(); nf],
+    };
     let mut lits = Vec::new();
     for (ai, a) in g.actions.iter().enumerate() {
         lits.clear();
         a.pre.literals(&mut lits);
         for &(f, p) in &lits {
-            let v = if p { &mut pos } else { &mut neg };
+            let v = if p { &mut u.pos } else { &mut u.neg };
             v[f as usize].push(ai);
         }
         for e in &a.effects {
-            let v = if e.add { &mut add } else { &mut del };
+            let v = if e.add { &mut u.add } else { &mut u.del };
             v[e.fluent as usize].push(ai);
             lits.clear();
             e.cond.literals(&mut lits);
             for &(f, _) in &lits {
-                pos[f as usize].push(ai);
-                neg[f as usize].push(ai);
+                u.pos[f as usize].push(ai);
+                u.neg[f as usize].push(ai);
             }
         }
     }
-    for v in [&mut del, &mut add, &mut pos, &mut neg] {
+    for v in [&mut u.del, &mut u.add, &mut u.pos, &mut u.neg] {
         for l in v.iter_mut() {
             l.dedup();
         }
     }
-    let chain = |w: &[usize], r: &[usize]| -> Option<Chain> {
-        if w.is_empty() || r.is_empty() || (w.len() == 1 && r.len() == 1 && w[0] == r[0]) {
-            return None;
-        }
-        let mut entries: Vec<(usize, bool, bool)> = Vec::new();
-        let (mut i, mut j) = (0, 0);
-        while i < w.len() || j < r.len() {
-            let (a, wr, rd) = match (w.get(i), r.get(j)) {
-                (Some(&x), Some(&y)) if x == y => {
-                    i += 1;
-                    j += 1;
-                    (x, true, true)
-                }
-                (Some(&x), Some(&y)) if x < y => {
-                    i += 1;
-                    (x, true, false)
-                }
-                (Some(&x), None) => {
-                    i += 1;
-                    (x, true, false)
-                }
-                (_, Some(&y)) => {
-                    j += 1;
-                    (y, false, true)
-                }
-                (None, None) => break,
-            };
-            entries.push((a, wr, rd));
-        }
-        Some(Chain { entries })
-    };
-    let mut chains = Vec::new();
-    for f in 0..nf {
-        chains.extend(chain(&del[f], &pos[f]));
-        chains.extend(chain(&add[f], &neg[f]));
-        chains.extend(chain(&add[f], &del[f]));
-    }
-    // What the user constraints read.
-    let mut read = vec![false; nf];
+    u
+}
+
+/// The actions whose effects touch a fluent that a hard user constraint reads.
+fn touching(g: &Grounded) -> Vec<usize> {
+    let mut read = vec![false; g.fluents.len()];
+    let mut lits = Vec::new();
     for c in g.constraints.iter().filter(|c| !c.soft) {
         for part in &c.parts {
             lits.clear();
@@ -142,12 +143,259 @@ pub(super) fn interference(g: &Grounded) -> Interference {
             }
         }
     }
-    let touching = g
-        .actions
+    g.actions
         .iter()
         .enumerate()
         .filter(|(_, a)| a.effects.iter().any(|e| read[e.fluent as usize]))
         .map(|(i, _)| i)
-        .collect();
-    Interference { chains, touching }
+        .collect()
+}
+
+/// The chain of writers `w` and readers `r` (action lists sorted by `key`), merged in that
+/// order; `None` when no reader can follow a writer it is not.
+fn merge(w: &[usize], r: &[usize], key: impl Fn(usize) -> u32) -> Option<Chain> {
+    if w.is_empty() || r.is_empty() || (w.len() == 1 && r.len() == 1 && w[0] == r[0]) {
+        return None;
+    }
+    let mut entries: Vec<(usize, bool, bool)> = Vec::with_capacity(w.len() + r.len());
+    let (mut i, mut j) = (0, 0);
+    loop {
+        let e = match (w.get(i), r.get(j)) {
+            (Some(&x), Some(&y)) if x == y => {
+                i += 1;
+                j += 1;
+                (x, true, true)
+            }
+            (Some(&x), Some(&y)) if key(x) < key(y) => {
+                i += 1;
+                (x, true, false)
+            }
+            (Some(&x), None) => {
+                i += 1;
+                (x, true, false)
+            }
+            (_, Some(&y)) => {
+                j += 1;
+                (y, false, true)
+            }
+            (None, None) => break,
+        };
+        entries.push(e);
+    }
+    Some(Chain { entries })
+}
+
+/// The ∀-step interference of a ground task, as chains per fluent in index order:
+/// deleters against the actions that need it true, adders against those that need it
+/// false, adders against deleters.
+pub(super) fn forall_step(g: &Grounded) -> Interference {
+    let u = uses(g);
+    let mut chains = Vec::new();
+    let id = |a: usize| a as u32;
+    for f in 0..g.fluents.len() {
+        chains.extend(merge(&u.del[f], &u.pos[f], id));
+        chains.extend(merge(&u.add[f], &u.neg[f], id));
+        chains.extend(merge(&u.add[f], &u.del[f], id));
+    }
+    let touching = touching(g);
+    let position = order_with_last(&(0..g.actions.len()).collect::<Vec<_>>(), &touching);
+    Interference {
+        chains,
+        both_ways: true,
+        touching,
+        position,
+    }
+}
+
+/// Positions for `order` with the `last` actions (sorted) moved behind all others, each
+/// group keeping its order.
+fn order_with_last(order: &[usize], last: &[usize]) -> Vec<u32> {
+    let mut position = vec![0u32; order.len()];
+    let is_last = |a: usize| last.binary_search(&a).is_ok();
+    let mut p = 0u32;
+    for pass in [false, true] {
+        for &a in order.iter().filter(|&&a| is_last(a) == pass) {
+            position[a] = p;
+            p += 1;
+        }
+    }
+    position
+}
+
+/// The disabling graph is walked only up to this many edges (then actions run in index
+/// order, which is as sound and may allow fewer actions per step).
+const MAX_DISABLING_EDGES: usize = 50_000_000;
+
+/// The ∃-step interference of a ground task: the step order, and per fluent literal a
+/// forward chain of the actions that falsify it against those that need it. Adders and
+/// deleters of one fluent in one step already contradict each other in the effect clauses.
+///
+/// The order: action a disables b when a falsifies a literal b needs; b should run before
+/// a. Tarjan's algorithm lists the strongly connected components of that graph with every
+/// component after those it reaches, which is that order (within a component, index order).
+/// The actions that touch what the constraints read go last, so that the states a step
+/// passes through repeat its first state, as far as the constraints see, until its one
+/// touching action.
+pub(super) fn exists_step(g: &Grounded) -> Interference {
+    let u = uses(g);
+    let n = g.actions.len();
+    let nf = g.fluents.len();
+    // Literal 2f: f true (falsified by deleters, needed by pos); 2f+1: f false.
+    let writers = |l: usize| {
+        if l.is_multiple_of(2) {
+            &u.del[l / 2]
+        } else {
+            &u.add[l / 2]
+        }
+    };
+    let readers = |l: usize| {
+        if l.is_multiple_of(2) {
+            &u.pos[l / 2]
+        } else {
+            &u.neg[l / 2]
+        }
+    };
+    let edges: usize = (0..2 * nf)
+        .map(|l| writers(l).len().saturating_mul(readers(l).len()))
+        .fold(0, usize::saturating_add);
+    let order: Vec<usize> = if edges <= MAX_DISABLING_EDGES {
+        // The literals each action falsifies.
+        let mut falsifies: Vec<Vec<usize>> = vec![Vec::new(); n];
+        for l in 0..2 * nf {
+            for &a in writers(l) {
+                falsifies[a].push(l);
+            }
+        }
+        tarjan(&falsifies, |l| readers(l).as_slice())
+    } else {
+        (0..n).collect()
+    };
+    let touching = touching(g);
+    let position = order_with_last(&order, &touching);
+    let key = |a: usize| position[a];
+    let mut chains = Vec::new();
+    let mut w: Vec<usize> = Vec::new();
+    let mut r: Vec<usize> = Vec::new();
+    for l in 0..2 * nf {
+        if writers(l).is_empty() || readers(l).is_empty() {
+            continue;
+        }
+        w.clear();
+        w.extend_from_slice(writers(l));
+        w.sort_unstable_by_key(|&a| key(a));
+        r.clear();
+        r.extend_from_slice(readers(l));
+        r.sort_unstable_by_key(|&a| key(a));
+        // Only a reader after some writer (other than itself) needs a clause.
+        let first_w = key(w[0]);
+        let later_reader = r.iter().rev().take_while(|&&b| key(b) > first_w).count() > 0;
+        if !later_reader {
+            continue;
+        }
+        chains.extend(merge(&w, &r, key));
+    }
+    Interference {
+        chains,
+        both_ways: false,
+        touching,
+        position,
+    }
+}
+
+/// The vertices of a graph in the order Tarjan's algorithm closes their strongly connected
+/// components: every component after every component it reaches, and within one, by index.
+/// The successors of v are `heads(l)` for each label l in `labels[v]` (v itself excepted),
+/// walked in place: a vertex may have thousands. Iterative: components may be large.
+fn tarjan<'a>(labels: &[Vec<usize>], heads: impl Fn(usize) -> &'a [usize]) -> Vec<usize> {
+    const NONE: u32 = u32::MAX;
+    let n = labels.len();
+    let mut index = vec![NONE; n];
+    let mut low = vec![0u32; n];
+    let mut on_stack = vec![false; n];
+    let mut stack: Vec<usize> = Vec::new();
+    let mut out: Vec<usize> = Vec::with_capacity(n);
+    let mut next = 0u32;
+    // The call stack: (vertex, label cursor, head cursor).
+    let mut calls: Vec<(usize, usize, usize)> = Vec::new();
+    for root in 0..n {
+        if index[root] != NONE {
+            continue;
+        }
+        macro_rules! visit {
+            ($v:expr) => {{
+                let v = $v;
+                index[v] = next;
+                low[v] = next;
+                next += 1;
+                stack.push(v);
+                on_stack[v] = true;
+                calls.push((v, 0, 0));
+            }};
+        }
+        visit!(root);
+        while let Some(&mut (v, ref mut li, ref mut hi)) = calls.last_mut() {
+            // The next successor, if any.
+            let mut succ = None;
+            while *li < labels[v].len() {
+                let hs = heads(labels[v][*li]);
+                if *hi < hs.len() {
+                    let w = hs[*hi];
+                    *hi += 1;
+                    if w != v {
+                        succ = Some(w);
+                        break;
+                    }
+                } else {
+                    *li += 1;
+                    *hi = 0;
+                }
+            }
+            if let Some(w) = succ {
+                if index[w] == NONE {
+                    visit!(w);
+                } else if on_stack[w] {
+                    low[v] = low[v].min(index[w]);
+                }
+                continue;
+            }
+            calls.pop();
+            if let Some(&(u, _, _)) = calls.last() {
+                low[u] = low[u].min(low[v]);
+            }
+            if low[v] == index[v] {
+                let start = out.len();
+                loop {
+                    let w = stack.pop().unwrap_or_else(|| unreachable!());
+                    on_stack[w] = false;
+                    out.push(w);
+                    if w == v {
+                        break;
+                    }
+                }
+                out[start..].sort_unstable();
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tarjan;
+
+    #[test]
+    fn tarjan_puts_components_after_what_they_reach() {
+        // 0 → 1 → 2 → 1, 3 → 0, 4 alone: {1,2} first, then 0, then 3; 4 on its own.
+        let g: Vec<Vec<usize>> = vec![vec![1], vec![2], vec![1], vec![0], vec![]];
+        let labels: Vec<Vec<usize>> = (0..5).map(|v| vec![v]).collect();
+        let order = tarjan(&labels, |l| g[l].as_slice());
+        let pos = |v: usize| order.iter().position(|&x| x == v).expect("every vertex");
+        assert_eq!(order.len(), 5);
+        assert!(pos(1) < pos(0) && pos(2) < pos(0) && pos(0) < pos(3));
+        assert_eq!(
+            pos(2),
+            pos(1) + 1,
+            "one component, in index order: {order:?}"
+        );
+    }
 }

@@ -14,7 +14,10 @@
 //! the caller validates them like any other.
 
 pub mod relaxed;
+mod shorten;
 pub mod space;
+
+pub use shorten::{neighbourhood, shorten};
 
 use crate::back::classical::Compiled;
 use crate::ground::Prop;
@@ -40,13 +43,6 @@ pub struct Control {
 }
 
 impl Control {
-    /// Plans must be shorter than this (the best one so far).
-    fn shorter_than(&self) -> u32 {
-        self.best.as_ref().map_or(u32::MAX, |b| {
-            u32::try_from(b.load(Ordering::Relaxed)).unwrap_or(u32::MAX)
-        })
-    }
-
     fn halted(&self) -> bool {
         self.deadline.is_some_and(|d| Instant::now() >= d)
             || self
@@ -198,6 +194,9 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
     }
 }
 
+/// The largest neighbourhood [`satisficing`] builds around a plan, in bytes of states.
+pub const NEIGHBOURHOOD_BYTES: usize = 512 << 20;
+
 /// One lazy best-first search: GBFS (`weight` `None`) or weighted A*, only for plans of fewer
 /// than `bound` actions.
 fn lazy(
@@ -254,7 +253,7 @@ fn lazy(
             space::apply(&c.actions[action as usize], space.state(parent), &mut state);
             space.nodes[parent as usize].g + 1
         };
-        if g >= bound.min(ctl.shorter_than()) {
+        if g >= bound {
             pruned = true;
             continue;
         }
@@ -295,6 +294,12 @@ fn lazy(
 
 /// A plan quickly, then shorter ones while time remains: `on_plan` hears each better plan
 /// (ground action indices). Returns the best plan (or why there is none).
+///
+/// Greedy search finds the first plan; every plan found is shortened by action
+/// elimination ([`shorten`]) and then by plan neighbourhood graph search ([`neighbourhood`])
+/// with a neighbourhood that doubles each time it gives nothing shorter, up to
+/// [`NEIGHBOURHOOD_BYTES`]; then weighted A* (w = 5, 3, 2, 1) looks for plans shorter than
+/// the best, each improved the same way.
 pub fn satisficing(
     c: &Compiled,
     ctl: &Control,
@@ -310,11 +315,25 @@ pub fn satisficing(
     let limit = ctl.max_len.map_or(u32::MAX, |m| {
         u32::try_from(m.saturating_add(1)).unwrap_or(u32::MAX)
     });
+    let per_state = c.names.len().div_ceil(64).max(1) * 8 + 48;
+    let max_states = (NEIGHBOURHOOD_BYTES / per_state).max(1024);
     for weight in [None, Some(5), Some(3), Some(2), Some(1)] {
         let bound = best.as_ref().map_or(limit, |b| b.len() as u32);
         match lazy(&mut p, weight, bound, ctl, &mut stats) {
             Found::Plan(plan) => {
+                let mut plan = shorten(c, &plan, ctl).unwrap_or(plan);
                 on_plan(&plan, &stats);
+                let mut budget = 4096.min(max_states);
+                while !ctl.halted() {
+                    match neighbourhood(c, &plan, budget, ctl) {
+                        Some(q) if q.len() < plan.len() => {
+                            plan = shorten(c, &q, ctl).unwrap_or(q);
+                            on_plan(&plan, &stats);
+                        }
+                        Some(_) if budget < max_states => budget = (budget * 2).min(max_states),
+                        _ => break,
+                    }
+                }
                 best = Some(plan);
             }
             found @ (Found::Unsolvable | Found::NoneWithin) if best.is_none() => {

@@ -68,7 +68,33 @@ pub struct Options {
     pub max_horizon: usize,
     /// When to give up.
     pub deadline: Option<Instant>,
+    /// How horizons are visited; `None`: linearly for the fewest steps, interleaved when
+    /// any plan will do ([`run`] with a satisficing [`Want`]).
+    pub schedule: Option<Schedule>,
 }
+
+/// How the horizon search visits horizons.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Schedule {
+    /// One after the other from the lower bound: the first plan has the fewest steps.
+    #[default]
+    Linear,
+    /// Rintanen's algorithm B ("Evaluation strategies for planning as satisfiability",
+    /// 2004): [`INTERLEAVED_HORIZONS`] horizons [`HORIZON_SPACING`] apart at once, the k-th
+    /// of them given [`SHARE`]^k of the first one's share of solver conflicts. A refuted
+    /// horizon (and every one below it) makes room for the next. The first plan need not
+    /// have the fewest steps, but long plans come much sooner. Outlets without conflict
+    /// budgets (Z3, text) search linearly.
+    Interleaved,
+}
+
+/// Algorithm B's parameters, Madagascar's defaults: 20 horizons at once, 5 apart, each
+/// given 0.9 of the share of the one below it.
+pub const INTERLEAVED_HORIZONS: usize = 20;
+pub const HORIZON_SPACING: usize = 5;
+pub const SHARE: f64 = 0.9;
+/// Conflicts per turn of one horizon in the interleaved schedule.
+pub const SLICE: u32 = 1_000;
 
 impl Default for Options {
     fn default() -> Self {
@@ -77,6 +103,7 @@ impl Default for Options {
             symmetry: true,
             max_horizon: 40,
             deadline: None,
+            schedule: None,
         }
     }
 }
@@ -132,7 +159,7 @@ pub enum Outcome {
 /// The constraints that `opts` cannot handle, as diagnostics: with parallel steps, the ones
 /// that count steps.
 pub fn unsupported(spec: &Spec, g: &Grounded, opts: &Options) -> Vec<Diagnostic> {
-    if opts.semantics != Semantics::ForallStep {
+    if !opts.semantics.parallel() {
         return Vec::new();
     }
     step_counting(
@@ -214,7 +241,7 @@ impl<'g, O: Outlet> Search<'g, O> {
                 on(Event::Bound(lb));
                 lb
             }
-            Semantics::ForallStep => Some(0),
+            Semantics::ForallStep | Semantics::ExistsStep => Some(0),
         };
         Search {
             encoder: e,
@@ -305,7 +332,13 @@ impl<'g, O: Outlet> Search<'g, O> {
                 }
             }
         }
-        // Why: a minimal core at the bound, and whether the goal alone is reachable there.
+        self.no_plan()
+    }
+
+    /// No plan up to the bound: why (a minimal core at the bound, and whether the goal
+    /// alone is reachable there).
+    fn no_plan(&mut self) -> Outcome {
+        let max = self.opts.max_horizon;
         let goal = match self.encoder.check_goal_only(max) {
             Answer::Sat => Some(true),
             Answer::Unsat => Some(false),
@@ -320,6 +353,160 @@ impl<'g, O: Outlet> Search<'g, O> {
             goal_reachable: goal,
             core,
             lower_bound: self.lower_bound,
+        }
+    }
+}
+
+impl<O: Outlet> Search<'_, O> {
+    /// Encodes up to horizon h step by step, so that a deadline also stops a long
+    /// encoding; `false` when time ran out first.
+    fn encode_to(&mut self, h: usize) -> bool {
+        while self.encoder.steps() < h {
+            if self.expired() {
+                return false;
+            }
+            self.encoder.add_step();
+            if self.encoder.expired() {
+                return false;
+            }
+        }
+        !(self.expired() || self.encoder.expired())
+    }
+
+    /// The horizon search in the order `opts.schedule` says, from `from`. With `improving`
+    /// (interleaved only), a plan does not end the search: `on_plan` hears of it, horizons
+    /// from its own on are dropped and the smaller ones go on, until none is left, the
+    /// bound is refuted or time runs out; the outcome is then the plan with the fewest
+    /// actions. `limit` gives, at any moment, a length no plan worth finding reaches (the
+    /// portfolio's best so far): horizons from it on are dropped (a parallel step holds at
+    /// least one action in every step up to the last taken).
+    pub fn run_scheduled(
+        &mut self,
+        from: usize,
+        improving: bool,
+        limit: &dyn Fn() -> usize,
+        on: &mut dyn FnMut(Event),
+        on_plan: &mut dyn FnMut(&[usize]),
+    ) -> Outcome {
+        if self.opts.schedule != Some(Schedule::Interleaved) || !self.encoder.budgets() {
+            let out = self.run(from, on);
+            if let Outcome::Plan { ref actions, .. } = out {
+                on_plan(actions);
+            }
+            return out;
+        }
+        let max = self.opts.max_horizon;
+        if from > max {
+            return self.run(from, on);
+        }
+        // Horizons up to `refuted` have no plan; candidates are below `cap`.
+        let mut refuted: Option<usize> = None;
+        let mut cap = usize::MAX;
+        let mut next = from;
+        let mut spacing = HORIZON_SPACING;
+        let mut active: Vec<(usize, u64)> = Vec::new();
+        let mut best: Option<(usize, Vec<usize>)> = None;
+        let reached = |r: Option<usize>| r.unwrap_or(from.saturating_sub(1));
+        loop {
+            let bound = cap.min(limit());
+            active.retain(|&(h, _)| h < bound);
+            let low = refuted.map_or(from, |r| r + 1);
+            if active.is_empty() && best.is_some() && next >= bound && low < bound {
+                // Improving: spread a new round over the horizons between the refuted
+                // one and the best plan's, the highest just below the plan.
+                let gap = bound - low;
+                spacing = gap.div_ceil(INTERLEAVED_HORIZONS).max(1);
+                next = low + (gap - 1) % spacing;
+            }
+            while active.len() < INTERLEAVED_HORIZONS && next <= max && next < bound {
+                active.push((next, 0));
+                next = next.saturating_add(spacing);
+            }
+            if active.is_empty() {
+                if let Some((h, actions)) = best {
+                    return Outcome::Plan {
+                        horizon: h,
+                        actions,
+                    };
+                }
+                if refuted.is_some_and(|r| r >= max) {
+                    return self.no_plan();
+                }
+                // Every horizon left reaches the limit: another side has a plan as short.
+                return Outcome::Timeout {
+                    reached: reached(refuted),
+                };
+            }
+            // The horizon furthest behind its share: rank k is owed SHARE^k of rank 0's.
+            let mut k = 0;
+            let mut owed = f64::INFINITY;
+            let mut weight = 1.0;
+            for (i, &(_, used)) in active.iter().enumerate() {
+                let r = used as f64 / weight;
+                if r < owed {
+                    owed = r;
+                    k = i;
+                }
+                weight *= SHARE;
+            }
+            let h = active[k].0;
+            if !self.encode_to(h) {
+                return match best {
+                    Some((h, actions)) => Outcome::Plan {
+                        horizon: h,
+                        actions,
+                    },
+                    None => Outcome::Timeout {
+                        reached: reached(refuted),
+                    },
+                };
+            }
+            let answer = self.encoder.check_within(h, SLICE);
+            active[k].1 += u64::from(SLICE);
+            if answer != Answer::Unknown {
+                on(Event::Horizon {
+                    horizon: h,
+                    answer,
+                    size: self.encoder.size,
+                    elapsed: self.start.elapsed(),
+                });
+            }
+            match answer {
+                Answer::Sat => {
+                    let actions = self.encoder.plan(h);
+                    if !improving {
+                        on_plan(&actions);
+                        return Outcome::Plan {
+                            horizon: h,
+                            actions,
+                        };
+                    }
+                    if best.as_ref().is_none_or(|(_, b)| actions.len() < b.len()) {
+                        on_plan(&actions);
+                        best = Some((h, actions));
+                    }
+                    cap = h;
+                    active.retain(|&(x, _)| x < h);
+                }
+                Answer::Unsat => {
+                    refuted = Some(refuted.map_or(h, |r| r.max(h)));
+                    active.retain(|&(x, _)| x > h);
+                    next = next.max(h + 1);
+                }
+                Answer::Unknown => {
+                    if self.expired() {
+                        return match best {
+                            Some((h, actions)) => Outcome::Plan {
+                                horizon: h,
+                                actions,
+                            },
+                            None => Outcome::Timeout {
+                                reached: reached(refuted),
+                            },
+                        };
+                    }
+                }
+            }
         }
     }
 }
@@ -420,34 +607,45 @@ pub fn run(
 ) -> Result<Answered, NoBackend> {
     let start = Instant::now();
     let satisficing = want != Want::Optimal;
-    let optimal_parallel = opts.semantics == Semantics::ForallStep && !satisficing;
-    let compiled = match engine {
-        Engine::Bounded(_) => None,
-        _ if optimal_parallel => None,
-        _ => match back::classical::lower(g) {
+    let optimal_parallel = opts.semantics.parallel() && !satisficing;
+    // The compiled task: the heuristic side plans on it, and a satisficing run shortens
+    // every plan on it (greedy action elimination), whoever found it.
+    let wants_heuristic = !matches!(engine, Engine::Bounded(_)) && !optimal_parallel;
+    let compiled = if wants_heuristic || satisficing {
+        match back::classical::lower(g) {
             Ok(c) => Some(c),
             Err(_) => {
-                progress(Progress::HeuristicUnavailable);
+                if wants_heuristic {
+                    progress(Progress::HeuristicUnavailable);
+                }
                 None
             }
-        },
+        }
+    } else {
+        None
     };
+    let heuristic_side = wants_heuristic && compiled.is_some();
     let backend = match engine {
         Engine::Bounded(b) => Some(b),
         Engine::Portfolio => Some(Backend::Sat),
-        Engine::Heuristic if compiled.is_none() => Some(Backend::Sat),
+        Engine::Heuristic if !heuristic_side => Some(Backend::Sat),
         Engine::Heuristic => None,
     };
-    // The bounded side of a satisficing run looks for parallel plans (the fewest steps
-    // with several actions each: long plans in few horizons), unless a constraint counts
-    // steps (a parallel step holds several actions).
+    // The bounded side of a satisficing run looks for parallel plans (∃-step unless asked
+    // for ∀-step: long plans in few horizons) over interleaved horizons, unless a
+    // constraint counts steps (a parallel step holds several actions).
     let counts_steps = g.constraints.iter().any(|c| c.counts_steps());
     let bounded_opts = Options {
-        semantics: if satisficing && !counts_steps {
-            Semantics::ForallStep
-        } else {
-            opts.semantics
+        semantics: match (satisficing, counts_steps, opts.semantics) {
+            (true, true, _) => Semantics::Sequential,
+            (true, false, Semantics::Sequential) => Semantics::ExistsStep,
+            (_, _, s) => s,
         },
+        schedule: Some(match (opts.schedule, satisficing) {
+            (Some(s), _) => s,
+            (None, true) => Schedule::Interleaved,
+            (None, false) => Schedule::Linear,
+        }),
         ..opts.clone()
     };
     let stop = Arc::new(AtomicBool::new(false));
@@ -469,28 +667,37 @@ pub fn run(
     };
     let has_bounded = outlet.is_some();
     let bounded_horizon = opts.max_horizon < UNBOUNDED;
-    let best = std::sync::Mutex::new(usize::MAX);
-    let announce = |steps: usize, by: Side| {
+    // The best plan so far (satisficing runs), shortened, and who found it.
+    let best = std::sync::Mutex::new(None::<(Vec<usize>, Side)>);
+    let announce = |plan: &[usize], by: Side| {
+        let plan = match (satisficing, &compiled) {
+            (true, Some(c)) => {
+                // Shortening needs no deadline of its own: it is quadratic in the plan.
+                let quiet = crate::search::Control::default();
+                crate::search::shorten(c, plan, &quiet).unwrap_or_else(|| plan.to_vec())
+            }
+            _ => plan.to_vec(),
+        };
         let mut b = best.lock().unwrap_or_else(|e| e.into_inner());
-        if steps < *b {
-            *b = steps;
-            best_len.store(steps, Ordering::Relaxed);
+        if b.as_ref().is_none_or(|(p, _)| plan.len() < p.len()) {
+            best_len.store(plan.len(), Ordering::Relaxed);
             progress(Progress::Plan {
-                steps,
+                steps: plan.len(),
                 by,
                 elapsed: start.elapsed(),
             });
+            *b = Some((plan, by));
         }
     };
     let (bounded, heuristic) = std::thread::scope(|sc| {
-        let heuristic = compiled.as_ref().map(|c| {
+        let heuristic = compiled.as_ref().filter(|_| heuristic_side).map(|c| {
             let ctl = &ctl;
             let stop = &stop;
             let announce = &announce;
             sc.spawn(move || {
                 let r = if satisficing {
                     crate::search::satisficing(c, ctl, &mut |plan, _| {
-                        announce(plan.len(), Side::Heuristic);
+                        announce(plan, Side::Heuristic);
                         if !keep_improving {
                             stop.store(true, Ordering::Relaxed);
                         }
@@ -518,12 +725,21 @@ pub fn run(
             let mut s = Search::new(g, o, &bounded_opts, &mut on);
             s.set_stop(stop.clone());
             let from = s.first_horizon();
-            let out = s.run(from, &mut on);
-            if let Outcome::Plan { ref actions, .. } = out {
-                announce(actions.len(), Side::Bounded);
-            }
-            // A plan ends an optimal run; a satisficing one goes on improving while time
-            // allows. A proof of no plan ends both.
+            // Horizons a plan found elsewhere already matches are not worth a check.
+            let limit = || {
+                if satisficing {
+                    best_len.load(Ordering::Relaxed)
+                } else {
+                    usize::MAX
+                }
+            };
+            let out = s.run_scheduled(from, keep_improving, &limit, &mut on, &mut |plan| {
+                if satisficing {
+                    announce(plan, Side::Bounded);
+                }
+            });
+            // A plan ends an optimal run, and a satisficing one unless it improves while
+            // time allows. A proof of no plan ends both.
             if matches!(out, Outcome::NoPlan { .. })
                 || (matches!(out, Outcome::Plan { .. }) && !keep_improving)
             {
@@ -565,6 +781,16 @@ pub fn run(
         by,
         search: stats,
     };
+    if satisficing && let Some((actions, by)) = best.into_inner().unwrap_or_else(|e| e.into_inner())
+    {
+        return Ok(answered(
+            Outcome::Plan {
+                horizon: actions.len(),
+                actions,
+            },
+            Some(by),
+        ));
+    }
     Ok(match (bounded, from_search) {
         (Some(b), None) => {
             let by = (!matches!(b, Outcome::Timeout { .. })).then_some(Side::Bounded);

@@ -74,6 +74,7 @@ fn engine_run(
         symmetry: true,
         max_horizon: UNBOUNDED,
         deadline: Some(t0 + std::time::Duration::from_secs_f64(timeout)),
+        schedule: None,
     };
     let Ok(a) = run(g, engine, &opts, want, &|_| {}, &|_| {}) else {
         return (Run::Failed("(no z3 build)".into()), None);
