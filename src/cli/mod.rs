@@ -156,6 +156,11 @@ cargo run --release --features z3 -- bench solve --timeout 60 --python /tmp/fd/b
         /// A Python interpreter with `pip install up-fast-downward`, to race Fast Downward.
         #[arg(long)]
         python: Option<String>,
+        /// Madagascar's `M` binary (built by hand from Rintanen's sources), for the table
+        /// of plans by time: castl's best plan at the moment Madagascar and lama-first
+        /// give their first.
+        #[arg(long)]
+        madagascar: Option<PathBuf>,
     },
     /// Ground growing blocksworld tasks with castl and, in the same run, with Fast Downward's
     /// translator (which grounds too): median times over several runs.
@@ -976,7 +981,13 @@ pub fn run(cli: Cli) -> u8 {
             corpus,
             timeout,
             python,
-        }) => bench::run_solve(&corpus_dir(corpus), timeout, python.as_deref()),
+            madagascar,
+        }) => bench::run_solve(
+            &corpus_dir(corpus),
+            timeout,
+            python.as_deref(),
+            madagascar.as_deref(),
+        ),
         Command::Bench(BenchCommand::Ground {
             corpus,
             runs,

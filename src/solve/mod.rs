@@ -95,6 +95,11 @@ pub const HORIZON_SPACING: usize = 5;
 pub const SHARE: f64 = 0.9;
 /// Conflicts per turn of one horizon in the interleaved schedule.
 pub const SLICE: u32 = 1_000;
+/// The interleaved schedule adds no horizon whose steps would take the encoding past this
+/// many assertions (about 150 bytes of solver memory each): on tasks that large, the
+/// horizons it could still reach are rarely satisfiable in time, and the heuristic side
+/// plans within its own memory.
+pub const MAX_INTERLEAVED_ASSERTIONS: usize = 4_000_000;
 
 impl Default for Options {
     fn default() -> Self {
@@ -399,6 +404,8 @@ impl<O: Outlet> Search<'_, O> {
         if from > max {
             return self.run(from, on);
         }
+        // The largest horizon the schedule may add (the bound, or less past the size cap).
+        let mut max_h = max;
         // Horizons up to `refuted` have no plan; candidates are below `cap`.
         let mut refuted: Option<usize> = None;
         let mut cap = usize::MAX;
@@ -418,9 +425,18 @@ impl<O: Outlet> Search<'_, O> {
                 spacing = gap.div_ceil(INTERLEAVED_HORIZONS).max(1);
                 next = low + (gap - 1) % spacing;
             }
-            while active.len() < INTERLEAVED_HORIZONS && next <= max && next < bound {
-                active.push((next, 0));
-                next = next.saturating_add(spacing);
+            // The grid of horizons, then the largest one allowed, so that the bound itself
+            // is checked (a proof of no plan needs it).
+            while active.len() < INTERLEAVED_HORIZONS && next < bound && next <= max_h {
+                let top = active.last().map_or(refuted, |&(x, _)| Some(x));
+                if top.is_none_or(|t| t < next) {
+                    active.push((next, 0));
+                }
+                next = if next < max_h && next.saturating_add(spacing) > max_h {
+                    max_h
+                } else {
+                    next.saturating_add(spacing)
+                };
             }
             if active.is_empty() {
                 if let Some((h, actions)) = best {
@@ -450,6 +466,19 @@ impl<O: Outlet> Search<'_, O> {
                 weight *= SHARE;
             }
             let h = active[k].0;
+            let steps = self.encoder.steps();
+            if h > steps && steps > 0 {
+                let per_step = self.encoder.size.assertions / steps;
+                let need = self.encoder.size.assertions + (h - steps) * per_step;
+                if need > MAX_INTERLEAVED_ASSERTIONS {
+                    // Too large: this horizon and every later one are left out.
+                    let room =
+                        MAX_INTERLEAVED_ASSERTIONS.saturating_sub(self.encoder.size.assertions);
+                    max_h = max_h.min(steps + room / per_step.max(1)).min(h - 1);
+                    active.retain(|&(x, _)| x <= max_h);
+                    continue;
+                }
+            }
             if !self.encode_to(h) {
                 return match best {
                     Some((h, actions)) => Outcome::Plan {

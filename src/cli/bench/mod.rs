@@ -35,15 +35,38 @@ pub(super) fn load(s: &mut Session, d: &Path, p: &Path) -> Option<Task> {
     pddl::parse(&s.src.map, &files, &mut s.src.diags).into_task()
 }
 
-/// Fast Downward with some options on a PDDL pair, in a directory of its own (it writes its
-/// output there: give it absolute paths) and its own process group, killed whole past the
-/// time limit. Gives the wall time, the exit status (`None`: timed out) and what `read`
-/// makes of the directory before it is removed.
+/// Fast Downward with some options on a PDDL pair (see [`peer_process`]).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn fd_process<T>(
     python: &str,
     fd: &Path,
     opts: &[&str],
+    d: &Path,
+    p: &Path,
+    timeout: f64,
+    tag: &str,
+    read: impl FnOnce(&Path) -> T,
+) -> Result<(f64, Option<std::process::ExitStatus>, T), &'static str> {
+    let mut args = vec![fd.as_os_str()];
+    args.extend(opts.iter().map(std::ffi::OsStr::new));
+    peer_process(
+        std::ffi::OsStr::new(python),
+        &args,
+        d,
+        p,
+        timeout,
+        tag,
+        read,
+    )
+}
+
+/// A peer planner (`program`, then `args`, then the domain and problem) in a directory of
+/// its own (it writes its output there: it is given absolute paths) and its own process
+/// group, killed whole past the time limit. Gives the wall time, the exit status (`None`:
+/// timed out) and what `read` makes of the directory before it is removed.
+pub(super) fn peer_process<T>(
+    program: &std::ffi::OsStr,
+    args: &[&std::ffi::OsStr],
     d: &Path,
     p: &Path,
     timeout: f64,
@@ -58,9 +81,8 @@ pub(super) fn fd_process<T>(
         return Err("no such file");
     };
     let t0 = Instant::now();
-    let mut child = Command::new(python)
-        .arg(fd)
-        .args(opts)
+    let mut child = Command::new(program)
+        .args(args)
         .arg(&d)
         .arg(&p)
         .current_dir(&dir)

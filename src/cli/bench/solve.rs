@@ -59,6 +59,77 @@ fn fd_run(fd: &Path, python: &str, alias: &str, d: &Path, p: &Path, timeout: f64
     }
 }
 
+/// Madagascar (`M`, Rintanen's SAT planner, built by hand) on a PDDL pair: its first plan.
+fn madagascar_run(m: &Path, d: &Path, p: &Path, timeout: f64) -> Run {
+    let limit = format!("{}", timeout.ceil());
+    let words = ["-Q", "-o", "plan", "-r", limit.as_str()];
+    let args: Vec<&std::ffi::OsStr> = words.iter().map(std::ffi::OsStr::new).collect();
+    let (secs, status, plan) =
+        match super::peer_process(m.as_os_str(), &args, d, p, timeout, "mg", |dir| {
+            std::fs::read_to_string(dir.join("plan")).ok()
+        }) {
+            Ok(x) => x,
+            Err(why) => return Run::Failed(why.into()),
+        };
+    match (status, plan) {
+        (None, _) => Run::Failed(format!(">{timeout}s")),
+        (Some(_), Some(text)) => Run::Plan {
+            secs,
+            len: text.lines().filter(|l| l.contains('(')).count(),
+        },
+        (Some(st), None) => Run::Failed(format!("exit {}", st.code().unwrap_or(-1))),
+    }
+}
+
+/// `castl solve --satisficing --timeout` on a ground task: every better plan as it came
+/// (seconds from `t0`, which counts grounding, and length).
+fn anytime_run(g: &crate::ground::Grounded, timeout: f64, t0: Instant) -> Vec<(f64, usize)> {
+    use crate::solve::{Engine, Options, Progress, UNBOUNDED, Want, run};
+    let opts = Options {
+        max_horizon: UNBOUNDED,
+        deadline: Some(t0 + std::time::Duration::from_secs_f64(timeout)),
+        ..Options::default()
+    };
+    let plans = std::sync::Mutex::new(Vec::new());
+    let progress = |p: Progress| {
+        if let Progress::Plan { steps, .. } = p {
+            let mut v = plans.lock().unwrap_or_else(|e| e.into_inner());
+            v.push((t0.elapsed().as_secs_f64(), steps));
+        }
+    };
+    let _ = run(
+        g,
+        Engine::Portfolio,
+        &opts,
+        Want::Improving,
+        &|_| {},
+        &progress,
+    );
+    plans.into_inner().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The shortest of `plans` (time, length) found by `secs` (plus a 5 % allowance for the
+/// noise of timing two processes).
+fn best_by(plans: &[(f64, usize)], secs: f64) -> Option<usize> {
+    plans
+        .iter()
+        .filter(|(t, _)| *t <= secs * 1.05)
+        .map(|&(_, l)| l)
+        .min()
+}
+
+/// castl's best plan at a peer's time against the peer's plan: the cell, and whether
+/// castl's is no longer (`None`: the peer had no plan).
+fn at_peer(plans: &[(f64, usize)], peer: &Run) -> (String, Option<bool>) {
+    match peer {
+        Run::Plan { secs, len } => match best_by(plans, *secs) {
+            Some(l) => (format!("{l:>6}"), Some(l <= *len)),
+            None => (format!("{:>6}", "none"), Some(false)),
+        },
+        Run::Failed(_) => (format!("{:>6}", "-"), None),
+    }
+}
+
 /// castl's `solve::run` on a ground task, as `castl solve` runs it (grounding counted from
 /// `t0`): the run and who answered.
 fn engine_run(
@@ -187,7 +258,12 @@ fn bench_tasks(corpus: &Path, repo: &Path) -> Vec<BenchTask> {
     tasks
 }
 
-pub fn run_solve(corpus: &Path, timeout: f64, python: Option<&str>) -> u8 {
+pub fn run_solve(
+    corpus: &Path,
+    timeout: f64,
+    python: Option<&str>,
+    madagascar: Option<&Path>,
+) -> u8 {
     use crate::ground::ground;
     use crate::solve::{Backend, Engine, Want};
     outln!(
@@ -203,7 +279,11 @@ pub fn run_solve(corpus: &Path, timeout: f64, python: Option<&str>) -> u8 {
     let tasks = bench_tasks(corpus, &repo);
     let mut rows: Vec<(String, Vec<String>)> = Vec::new();
     let mut sat_rows: Vec<(String, Vec<String>)> = Vec::new();
+    let mut anytime_rows: Vec<(String, Vec<String>)> = Vec::new();
     let (mut wins, mut losses) = ([0usize; 2], [0usize; 2]);
+    // Rows where castl's plan at the peer's time was no longer than the peer's, of rows
+    // where the peer had one: Madagascar, lama-first.
+    let (mut no_longer, mut peer_rows) = ([0usize; 2], [0usize; 2]);
     for t in tasks {
         let mut s = Session::new();
         let checked = crate::pipeline::check(
@@ -276,6 +356,34 @@ pub fn run_solve(corpus: &Path, timeout: f64, python: Option<&str>) -> u8 {
                     ratio(&lama, &port, &mut wins[1], &mut losses[1]),
                 ],
             ));
+            // Plans by time: castl's anytime run against each peer's first plan.
+            let Some(g2) = ground_now(&mut s) else {
+                continue;
+            };
+            let t2 = Instant::now();
+            let plans = anytime_run(&g2, timeout, t2);
+            let mg = match (madagascar, &compiled) {
+                (None, _) => Run::Failed("-".into()),
+                (Some(_), None) => Run::Failed("no compile".into()),
+                (Some(m), Some((cd, cp))) => madagascar_run(m, cd, cp, timeout),
+            };
+            let mut cells = vec![mg.cell()];
+            for (k, peer) in [&mg, &lama].into_iter().enumerate() {
+                let (cell, ok) = at_peer(&plans, peer);
+                if let Some(ok) = ok {
+                    peer_rows[k] += 1;
+                    no_longer[k] += usize::from(ok);
+                }
+                if k == 1 {
+                    cells.push(lama.cell());
+                }
+                cells.push(cell);
+            }
+            let last = plans
+                .last()
+                .map_or("-".to_string(), |&(t, l)| format!("{l:>4} at {t:.2} s"));
+            cells.push(format!("{last:>16}"));
+            anytime_rows.push((t.name.clone(), cells));
         }
     }
     outln!(
@@ -310,6 +418,30 @@ parallel SAT), FD lama-first."
     for (name, cells) in &sat_rows {
         outln!("{name:<28} {}", cells.join(" "));
     }
+    outln!(
+        "\nplans by time: castl solve --satisficing --timeout {timeout} (every better plan as it \
+comes) against Madagascar M's and lama-first's first plan; \"castl@\" is the length of castl's \
+best plan by the peer's time (5 % allowance), \"castl best\" its last plan and when."
+    );
+    outln!(
+        "{:<28} {:>14} {:>8} {:>14} {:>8} {:>16}",
+        "task",
+        "Madagascar M",
+        "castl@M",
+        "FD lama",
+        "castl@",
+        "castl best"
+    );
+    for (name, cells) in &anytime_rows {
+        outln!("{name:<28} {}", cells.join(" "));
+    }
+    outln!(
+        "\ncastl's plan no longer than the peer's at the peer's time: {} of {} rows against Madagascar, {} of {} against lama-first (rows where the peer had a plan)",
+        no_longer[0],
+        peer_rows[0],
+        no_longer[1],
+        peer_rows[1]
+    );
     outln!(
         "\ncastl faster than the peer: {} of {} optimal rows, {} of {} satisficing rows (rows where either answered)",
         wins[0],

@@ -1,0 +1,346 @@
+//! What the satisficing search adds: ∃-step parallel steps (one fixed order, valid plans,
+//! never more steps than ∀-step), Rintanen's interleaved horizons (valid plans, the same
+//! plan on every run, proofs of no plan), and plan improvement on the compiled task (action
+//! elimination and plan neighbourhood graph search: never longer, still valid, constraints
+//! kept).
+
+mod common;
+use castl::back::sat::SatOutlet;
+use castl::encode::{Answer, Encoder, Semantics};
+use castl::ground::Index;
+use castl::solve::{Options, Outcome, Schedule, Search};
+use castl::validate::{Options as VOptions, validate};
+use common::*;
+
+/// The first horizon with a plan under `sem` (no symmetry breaking), with the plan, which
+/// the validator accepts.
+fn first(c: &Case, sem: Semantics, max: usize) -> Option<(usize, Vec<usize>)> {
+    let g = grounded(c);
+    let mut e = Encoder::new(&g, SatOutlet::new(None));
+    e.set_semantics(sem);
+    let h = (0..=max).find(|&h| e.check(h) == Answer::Sat)?;
+    let actions = e.plan(h);
+    let plan = plan_of(c, &g, &actions);
+    let v = validate(&c.task, Some(&c.spec), &c.scene, &plan, VOptions::default());
+    assert!(v.valid, "{sem:?}, horizon {h}: {:?}", v.failures);
+    assert!(
+        actions.len() >= h,
+        "every step up to the last holds an action"
+    );
+    Some((h, actions))
+}
+
+fn valid(c: &Case, actions: &[usize]) -> bool {
+    let g = grounded(c);
+    let plan = plan_of(c, &g, actions);
+    validate(&c.task, Some(&c.spec), &c.scene, &plan, VOptions::default()).valid
+}
+
+#[test]
+fn exists_step_plans_are_valid_and_take_no_more_steps_than_forall_step() {
+    let mut cases = vec![(
+        "bw p10".to_string(),
+        bundled("blocksworld", "p10.pddl", None, None),
+    )];
+    for f in ["p04-no", "p04-impl", "p04-glob", "p04-impl-glob-attr"] {
+        cases.push((
+            f.to_string(),
+            bundled("blocksworld", "p04.pddl", Some(f), Some("scene-p04.json")),
+        ));
+    }
+    cases.push((
+        "kitchen p01".into(),
+        bundled("kitchen", "p01.pddl", None, None),
+    ));
+    cases.push((
+        "kitchen p01-glob".into(),
+        bundled(
+            "kitchen",
+            "p01.pddl",
+            Some("p01-glob"),
+            Some("scene-p01.json"),
+        ),
+    ));
+    if let Some(root) = corpus() {
+        let icaps = root.join("03-ipc2006-pddl3/icaps2021-hard-constraints-classical");
+        for d in ["rovers", "storage", "tpp", "trucks"] {
+            let dir = icaps.join(d);
+            let own = dir.join("domain-p01.pddl");
+            let dom = if own.is_file() {
+                own
+            } else {
+                dir.join("domain.pddl")
+            };
+            cases.push((
+                format!("icaps {d} p01"),
+                case(&dom, &dir.join("p01.pddl"), None, None),
+            ));
+        }
+    }
+    let mut fewer = 0;
+    for (name, c) in &cases {
+        let (hf, _) = first(c, Semantics::ForallStep, 40).unwrap_or_else(|| panic!("{name}"));
+        let (he, _) = first(c, Semantics::ExistsStep, 40).unwrap_or_else(|| panic!("{name}"));
+        assert!(he <= hf, "{name}: ∃-step {he} steps, ∀-step {hf}");
+        fewer += usize::from(he < hf);
+    }
+    assert!(fewer > 0, "∃-step never took fewer steps than ∀-step");
+}
+
+/// Two actions where one disables the other: ∀-step needs two steps, ∃-step one, run in the
+/// order that works (the disabled action first).
+#[test]
+fn an_exists_step_runs_its_actions_in_the_order_that_works() {
+    let dir = tempdir("exists");
+    let d = dir.0.join("d.pddl");
+    let p = dir.0.join("p.pddl");
+    std::fs::write(
+        &d,
+        "(define (domain order) (:requirements :strips :negative-preconditions)
+  (:predicates (p) (q) (r) (s))
+  (:action first-disables :parameters () :precondition (p) :effect (and (not (q)) (r)))
+  (:action needs-q :parameters () :precondition (q) :effect (s)))",
+    )
+    .expect("write");
+    std::fs::write(
+        &p,
+        "(define (problem o) (:domain order) (:init (p) (q)) (:goal (and (r) (s))))",
+    )
+    .expect("write");
+    let c = case(&d, &p, None, None);
+    let g = grounded(&c);
+    let (hf, _) = first(&c, Semantics::ForallStep, 4).expect("plan");
+    let (he, plan) = first(&c, Semantics::ExistsStep, 4).expect("plan");
+    assert_eq!((hf, he), (2, 1));
+    let names: Vec<&str> = plan.iter().map(|&a| g.action_names[a].as_str()).collect();
+    assert_eq!(names, ["needs-q", "first-disables"]);
+}
+
+fn scheduled(c: &Case, sem: Semantics, max: usize, improving: bool) -> Outcome {
+    let g = grounded(c);
+    let opts = Options {
+        semantics: sem,
+        max_horizon: max,
+        schedule: Some(Schedule::Interleaved),
+        ..Options::default()
+    };
+    let mut s = Search::new(&g, SatOutlet::new(None), &opts, &mut |_| {});
+    let from = s.first_horizon();
+    let mut plans: Vec<usize> = Vec::new();
+    let out = s.run_scheduled(from, improving, &|| usize::MAX, &mut |_| {}, &mut |p| {
+        plans.push(p.len())
+    });
+    if let Outcome::Plan { actions, .. } = &out {
+        assert!(valid(c, actions), "invalid interleaved plan");
+        assert_eq!(
+            plans.last(),
+            Some(&actions.len()),
+            "the last plan heard is the answer"
+        );
+        assert!(
+            plans.windows(2).all(|w| w[1] < w[0]),
+            "each plan shorter: {plans:?}"
+        );
+    }
+    out
+}
+
+#[test]
+fn interleaved_horizons_give_valid_plans_the_same_on_every_run() {
+    let bw = bundled("blocksworld", "p10.pddl", None, None);
+    let k = bundled(
+        "kitchen",
+        "p01.pddl",
+        Some("p01-glob"),
+        Some("scene-p01.json"),
+    );
+    for (name, c) in [("bw p10", &bw), ("kitchen p01-glob", &k)] {
+        for sem in [Semantics::ExistsStep, Semantics::ForallStep] {
+            let a = scheduled(c, sem, 200, false);
+            let b = scheduled(c, sem, 200, false);
+            assert!(matches!(a, Outcome::Plan { .. }), "{name} {sem:?}: {a:?}");
+            assert_eq!(a, b, "{name} {sem:?}: two runs differ");
+        }
+        // Improving goes on below the first plan's horizon: never a longer plan.
+        let Outcome::Plan { actions: first, .. } = scheduled(c, Semantics::ExistsStep, 200, false)
+        else {
+            unreachable!()
+        };
+        let Outcome::Plan { actions: best, .. } = scheduled(c, Semantics::ExistsStep, 200, true)
+        else {
+            panic!("{name}: improving lost the plan")
+        };
+        assert!(best.len() <= first.len(), "{name}");
+    }
+    // Sequential steps over interleaved horizons, improving to the end: the optimum (bw p10
+    // has 20 steps), every horizon below it refuted.
+    let Outcome::Plan { actions, .. } = scheduled(&bw, Semantics::Sequential, 200, true) else {
+        panic!("no plan")
+    };
+    assert_eq!(actions.len(), 20);
+}
+
+#[test]
+fn interleaved_horizons_prove_there_is_no_plan_and_say_why() {
+    let bw = repo().join("domains/blocksworld");
+    // p10 needs 20 steps: none up to 12.
+    let c = case(&bw.join("domain.pddl"), &bw.join("p10.pddl"), None, None);
+    match scheduled(&c, Semantics::ExistsStep, 12, false) {
+        Outcome::NoPlan {
+            bound,
+            goal_reachable,
+            ..
+        } => assert_eq!((bound, goal_reachable), (12, Some(false))),
+        o => panic!("{o:?}"),
+    }
+    let spec = "first-cd: sometime-before on(b, a), on(c, d)\nno-cd: never on(c, d)\n";
+    let c = case(
+        &bw.join("domain.pddl"),
+        &bw.join("p01.pddl"),
+        Some(spec),
+        None,
+    );
+    let g = grounded(&c);
+    match scheduled(&c, Semantics::ExistsStep, 10, true) {
+        Outcome::NoPlan {
+            goal_reachable,
+            core,
+            ..
+        } => {
+            assert_eq!(goal_reachable, Some(true));
+            let names: Vec<&str> = core
+                .constraints
+                .iter()
+                .map(|&k| g.constraints[k].name.as_str())
+                .collect();
+            assert_eq!(names, ["first-cd", "no-cd"]);
+        }
+        o => panic!("{o:?}"),
+    }
+}
+
+/// Two blocks on the table, `a` to go on `b`; with `spec`, the compiled task's monitors.
+fn two_blocks(spec: Option<&str>) -> Case {
+    let dir = tempdir(&format!("two-{}", spec.is_some()));
+    let p = dir.0.join("p.pddl");
+    std::fs::write(
+        &p,
+        "(define (problem two) (:domain blocks) (:objects a b - block)
+  (:init (clear a) (clear b) (ontable a) (ontable b) (handempty))
+  (:goal (on a b)))",
+    )
+    .expect("write");
+    case(
+        &repo().join("domains/blocksworld/domain.pddl"),
+        &p,
+        spec,
+        None,
+    )
+}
+
+#[test]
+fn action_elimination_drops_detours_but_not_what_a_constraint_needs() {
+    use castl::search::{Control, neighbourhood, shorten};
+    let quiet = Control::default();
+    for spec in [None, Some("held: sometime holding(b)")] {
+        let c = two_blocks(spec);
+        let g = grounded(&c);
+        let ix = Index::new(&c.task, &g);
+        let act = |n: &str, args: &[&str]| ix.action_named(n, args).expect("action");
+        // A detour through holding b, then the plan.
+        let plan = vec![
+            act("pick-up", &["b"]),
+            act("put-down", &["b"]),
+            act("pick-up", &["a"]),
+            act("stack", &["a", "b"]),
+        ];
+        assert!(valid(&c, &plan));
+        let compiled = castl::back::classical::lower(&g).expect("compiles");
+        let short = shorten(&compiled, &plan, &quiet).expect("runs");
+        let near = neighbourhood(&compiled, &plan, 10_000, &quiet).expect("runs");
+        let want = if spec.is_some() { 4 } else { 2 };
+        assert_eq!((short.len(), near.len()), (want, want), "{spec:?}");
+        assert!(valid(&c, &short) && valid(&c, &near), "{spec:?}");
+        // A plan that does not reach the goal is not castl's to shorten.
+        assert_eq!(shorten(&compiled, &plan[..2], &quiet), None);
+    }
+}
+
+#[test]
+fn plan_improvement_never_lengthens_and_keeps_every_constraint() {
+    use castl::search::{Control, neighbourhood, satisficing, shorten};
+    let quiet = Control::default();
+    let mut cases = vec![
+        bundled("blocksworld", "p10.pddl", None, None),
+        bundled(
+            "kitchen",
+            "p01.pddl",
+            Some("p01-impl-glob"),
+            Some("scene-p01.json"),
+        ),
+    ];
+    for f in ["p04-impl", "p04-glob", "p04-impl-glob-attr"] {
+        cases.push(bundled(
+            "blocksworld",
+            "p04.pddl",
+            Some(f),
+            Some("scene-p04.json"),
+        ));
+    }
+    if let Some(root) = corpus() {
+        for i in [20, 35] {
+            cases.push(ipc_blocksworld(&root, i).0);
+        }
+    }
+    for c in &cases {
+        let g = grounded(c);
+        let compiled = castl::back::classical::lower(&g).expect("compiles");
+        // Every plan the anytime search reports: each one valid and shorter than the last.
+        let ctl = Control {
+            deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(2)),
+            ..Control::default()
+        };
+        let mut plans: Vec<Vec<usize>> = Vec::new();
+        satisficing(&compiled, &ctl, &mut |p, _| plans.push(p.to_vec()));
+        assert!(!plans.is_empty());
+        for w in plans.windows(2) {
+            assert!(w[1].len() < w[0].len());
+        }
+        for p in &plans {
+            assert!(valid(c, p), "an improved plan is invalid");
+            let s = shorten(&compiled, p, &quiet).expect("runs");
+            let n = neighbourhood(&compiled, p, 4096, &quiet).expect("runs");
+            assert!(s.len() <= p.len() && n.len() <= p.len());
+            assert!(valid(c, &s) && valid(c, &n));
+        }
+    }
+}
+
+#[test]
+fn castl_solve_takes_the_parallel_kind_and_the_schedule() {
+    let d = "domains/blocksworld/domain.pddl";
+    let p = "domains/blocksworld/p10.pddl";
+    for args in [
+        vec!["--parallel", "exists"],
+        vec!["--parallel"],
+        vec![
+            "--satisficing",
+            "--parallel",
+            "forall",
+            "--horizons",
+            "linear",
+        ],
+        vec!["--satisficing", "--backend", "sat"],
+        vec!["--satisficing", "--backend", "sat", "--timeout", "5"],
+    ] {
+        let mut a = vec!["solve", d, p];
+        a.extend(&args);
+        let o = castl(&a);
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(stdout(&o).contains("validated: Plan valid"), "{args:?}");
+    }
+    // An interleaved schedule is for any plan, not the fewest steps.
+    let o = castl(&["solve", d, p, "--horizons", "interleaved"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--satisficing"), "{}", stderr(&o));
+}
