@@ -15,19 +15,8 @@ use crate::back::classical::Compiled;
 pub fn shorten(c: &Compiled, plan: &[usize], ctl: &Control) -> Option<Vec<usize>> {
     let mut steps = compiled_steps(c, plan)?;
     let words = c.names.len().div_ceil(64).max(1);
-    let mut s = initial(c, words);
     let mut next = Vec::with_capacity(words);
-    for &a in &steps {
-        let a = &c.actions[a as usize];
-        if !holds(&a.pre, &s) {
-            return None;
-        }
-        apply(a, &s, &mut next);
-        std::mem::swap(&mut s, &mut next);
-    }
-    if !holds(&c.goal, &s) {
-        return None;
-    }
+    trace(c, &steps, words, |_| {})?;
     // `before`: the state before steps[i].
     let mut before = initial(c, words);
     let mut trial = Vec::with_capacity(words);
@@ -83,26 +72,16 @@ pub fn neighbourhood(
     let succ = Successors::new(c);
     let mut v = Space::new(c.names.len());
     let words = v.words;
-    let mut s = initial(c, words);
     let mut next = Vec::with_capacity(words);
     let mut queue: VecDeque<u32> = VecDeque::new();
-    let root = v.insert(&s, NONE, NONE, 0);
-    queue.push_back(root);
-    for &a in &steps {
-        let a = &c.actions[a as usize];
-        if !holds(&a.pre, &s) {
-            return None;
-        }
-        apply(a, &s, &mut next);
-        std::mem::swap(&mut s, &mut next);
-        if v.find(&s).is_none() {
-            let id = v.insert(&s, NONE, NONE, 0);
+    // Every state of the plan, the initial one first (node 0).
+    let mut s = trace(c, &steps, words, |s| {
+        if v.find(s).is_none() {
+            let id = v.insert(s, NONE, NONE, 0);
             queue.push_back(id);
         }
-    }
-    if !holds(&c.goal, &s) {
-        return None;
-    }
+    })?;
+    let root = 0;
     // Grow the neighbourhood breadth first (g: distance from the plan).
     let mut apps = Vec::new();
     let mut tick = 0u32;
@@ -165,6 +144,30 @@ pub fn neighbourhood(
     }
     // Not reached: the plan's own states lead to the goal.
     None
+}
+
+/// Runs compiled steps from the initial state, showing `visit` every state on the way
+/// (the initial one first); the final state, or `None` when a precondition or the goal
+/// fails.
+fn trace(
+    c: &Compiled,
+    steps: &[u32],
+    words: usize,
+    mut visit: impl FnMut(&[u64]),
+) -> Option<Vec<u64>> {
+    let mut s = initial(c, words);
+    let mut next = Vec::with_capacity(words);
+    visit(&s);
+    for &a in steps {
+        let a = &c.actions[a as usize];
+        if !holds(&a.pre, &s) {
+            return None;
+        }
+        apply(a, &s, &mut next);
+        std::mem::swap(&mut s, &mut next);
+        visit(&s);
+    }
+    holds(&c.goal, &s).then_some(s)
 }
 
 /// The compiled actions of a plan of ground actions (`None`: one of them was compiled away).

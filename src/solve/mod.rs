@@ -316,12 +316,7 @@ impl<'g, O: Outlet> Search<'g, O> {
                 };
             }
             let answer = self.encoder.check(h);
-            on(Event::Horizon {
-                horizon: h,
-                answer,
-                size: self.encoder.size,
-                elapsed: self.start.elapsed(),
-            });
+            self.tell(h, answer, on);
             match answer {
                 Answer::Sat => {
                     return Outcome::Plan {
@@ -338,6 +333,16 @@ impl<'g, O: Outlet> Search<'g, O> {
             }
         }
         self.no_plan()
+    }
+
+    /// Tells `on` how horizon h was answered.
+    fn tell(&self, h: usize, answer: Answer, on: &mut dyn FnMut(Event)) {
+        on(Event::Horizon {
+            horizon: h,
+            answer,
+            size: self.encoder.size,
+            elapsed: self.start.elapsed(),
+        });
     }
 
     /// No plan up to the bound: why (a minimal core at the bound, and whether the goal
@@ -493,12 +498,7 @@ impl<O: Outlet> Search<'_, O> {
             let answer = self.encoder.check_within(h, SLICE);
             active[k].1 += u64::from(SLICE);
             if answer != Answer::Unknown {
-                on(Event::Horizon {
-                    horizon: h,
-                    answer,
-                    size: self.encoder.size,
-                    elapsed: self.start.elapsed(),
-                });
+                self.tell(h, answer, on);
             }
             match answer {
                 Answer::Sat => {
