@@ -432,16 +432,23 @@ impl<O: Outlet> Search<'_, O> {
             }
             // The grid of horizons, then the largest one allowed, so that the bound itself
             // is checked (a proof of no plan needs it).
-            while active.len() < INTERLEAVED_HORIZONS && next < bound && next <= max_h {
-                let top = active.last().map_or(refuted, |&(x, _)| Some(x));
-                if top.is_none_or(|t| t < next) {
+            // The largest horizon worth adding: the bound, or below the best plan's length.
+            let last = max_h.min(bound.saturating_sub(1));
+            let covered =
+                |active: &Vec<(usize, u64)>| active.last().map_or(refuted, |&(x, _)| Some(x));
+            while active.len() < INTERLEAVED_HORIZONS && next <= last && bound > 0 {
+                if covered(&active).is_none_or(|t| t < next) {
                     active.push((next, 0));
                 }
-                next = if next < max_h && next.saturating_add(spacing) > max_h {
-                    max_h
-                } else {
-                    next.saturating_add(spacing)
-                };
+                next = next.saturating_add(spacing);
+            }
+            if active.len() < INTERLEAVED_HORIZONS
+                && next > last
+                && bound > 0
+                && last >= from
+                && covered(&active).is_none_or(|t| t < last)
+            {
+                active.push((last, 0));
             }
             if active.is_empty() {
                 if let Some((h, actions)) = best {
@@ -768,8 +775,13 @@ pub fn run(
                 }
             });
             // A plan ends an optimal run, and a satisficing one unless it improves while
-            // time allows. A proof of no plan ends both.
+            // time allows. A proof of no plan ends both, and so does a proof that the best
+            // plan is the shortest: every horizon below its length refuted (a sequential
+            // plan is a parallel one too, so a refuted horizon bounds plans in actions).
+            let proved_best = matches!(out, Outcome::Timeout { reached }
+                if reached.saturating_add(1) >= best_len.load(Ordering::Relaxed));
             if matches!(out, Outcome::NoPlan { .. })
+                || proved_best
                 || (matches!(out, Outcome::Plan { .. }) && !keep_improving)
             {
                 stop.store(true, Ordering::Relaxed);
