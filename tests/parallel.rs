@@ -344,3 +344,34 @@ fn castl_solve_takes_the_parallel_kind_and_the_schedule() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--satisficing"), "{}", stderr(&o));
 }
+
+/// With a long timeout, a satisficing run still ends as soon as the SAT side has refuted
+/// every horizon below the best plan: that plan is then the shortest. (Were it to run on, the
+/// test would wait out the ten minutes.)
+#[test]
+fn an_improving_run_ends_once_its_plan_is_proved_shortest() {
+    use castl::solve::{Engine, Want, run};
+    let c = bundled("blocksworld", "p10.pddl", None, None);
+    let g = grounded(&c);
+    let opts = Options {
+        max_horizon: castl::solve::UNBOUNDED,
+        deadline: Options::deadline_in(Some(600.0)),
+        ..Options::default()
+    };
+    let a = run(
+        &g,
+        Engine::Portfolio,
+        &opts,
+        Want::Improving,
+        &|_| {},
+        &|_| {},
+    )
+    .expect("sat");
+    match a.outcome {
+        Outcome::Plan { actions, .. } => {
+            assert_eq!(actions.len(), 20, "p10's optimum");
+            assert!(valid(&c, &actions));
+        }
+        o => panic!("{o:?}"),
+    }
+}
