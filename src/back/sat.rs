@@ -260,10 +260,8 @@ impl Outlet for SatOutlet {
     }
     fn declare(&mut self, v: Var, _name: &str) {
         debug_assert_eq!(v.0 as usize, self.map.len());
-        // Negated: CaDiCaL tries a variable true first, and a plan's actions and fluents
-        // are mostly false.
         let l = self.fresh();
-        self.map.push(-l);
+        self.map.push(l);
     }
     fn assert(&mut self, e: &Expr) {
         self.assert_signed(e, true);

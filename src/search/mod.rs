@@ -195,7 +195,7 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
 }
 
 /// The largest neighbourhood [`satisficing`] builds around a plan, in bytes of states.
-pub const NEIGHBOURHOOD_BYTES: usize = 512 << 20;
+pub const NEIGHBOURHOOD_BYTES: usize = 256 << 20;
 
 /// One lazy best-first search: GBFS (`weight` `None`) or weighted A*, only for plans of fewer
 /// than `bound` actions.
