@@ -419,6 +419,16 @@ impl<O: Outlet> Search<'_, O> {
         let mut active: Vec<(usize, u64)> = Vec::new();
         let mut best: Option<(usize, Vec<usize>)> = None;
         let reached = |r: Option<usize>| r.unwrap_or(from.saturating_sub(1));
+        // Time ran out: the best plan so far, or how far the refutations got.
+        let stopped = |best: Option<(usize, Vec<usize>)>, refuted: Option<usize>| match best {
+            Some((h, actions)) => Outcome::Plan {
+                horizon: h,
+                actions,
+            },
+            None => Outcome::Timeout {
+                reached: reached(refuted),
+            },
+        };
         loop {
             let bound = cap.min(limit());
             active.retain(|&(h, _)| h < bound);
@@ -492,15 +502,7 @@ impl<O: Outlet> Search<'_, O> {
                 }
             }
             if !self.encode_to(h) {
-                return match best {
-                    Some((h, actions)) => Outcome::Plan {
-                        horizon: h,
-                        actions,
-                    },
-                    None => Outcome::Timeout {
-                        reached: reached(refuted),
-                    },
-                };
+                return stopped(best, refuted);
             }
             let answer = self.encoder.check_within(h, SLICE);
             active[k].1 += u64::from(SLICE);
@@ -531,15 +533,7 @@ impl<O: Outlet> Search<'_, O> {
                 }
                 Answer::Unknown => {
                     if self.expired() {
-                        return match best {
-                            Some((h, actions)) => Outcome::Plan {
-                                horizon: h,
-                                actions,
-                            },
-                            None => Outcome::Timeout {
-                                reached: reached(refuted),
-                            },
-                        };
+                        return stopped(best, refuted);
                     }
                 }
             }
