@@ -26,7 +26,7 @@ use space::{NONE, Space, Successors};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// When to stop.
@@ -37,9 +37,6 @@ pub struct Control {
     pub stop: Option<Arc<AtomicBool>>,
     /// Only plans of at most this many actions (`None`: any length).
     pub max_len: Option<usize>,
-    /// The shortest plan found so far by anyone (the portfolio's other side too): the
-    /// satisficing search only looks for shorter ones.
-    pub best: Option<Arc<AtomicUsize>>,
 }
 
 impl Control {

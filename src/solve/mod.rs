@@ -684,7 +684,6 @@ pub fn run(
         deadline: opts.deadline,
         stop: Some(stop.clone()),
         max_len: (opts.max_horizon < UNBOUNDED).then_some(opts.max_horizon),
-        best: Some(best_len.clone()),
     };
     let keep_improving = want == Want::Improving;
     let outlet = match backend {
