@@ -287,9 +287,7 @@ pub(super) fn exists_step(g: &Grounded) -> Interference {
         r.extend_from_slice(readers(l));
         r.sort_unstable_by_key(|&a| key(a));
         // Only a reader after some writer (other than itself) needs a clause.
-        let first_w = key(w[0]);
-        let later_reader = r.iter().rev().take_while(|&&b| key(b) > first_w).count() > 0;
-        if !later_reader {
+        if r.last().is_none_or(|&b| key(b) <= key(w[0])) {
             continue;
         }
         chains.extend(merge(&w, &r, key));

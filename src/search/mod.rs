@@ -312,7 +312,7 @@ pub fn satisficing(
     let limit = ctl.max_len.map_or(u32::MAX, |m| {
         u32::try_from(m.saturating_add(1)).unwrap_or(u32::MAX)
     });
-    let per_state = c.names.len().div_ceil(64).max(1) * 8 + 48;
+    let per_state = space::words(c.names.len()) * 8 + 48;
     let max_states = (NEIGHBOURHOOD_BYTES / per_state).max(1024);
     for weight in [None, Some(5), Some(3), Some(2), Some(1)] {
         let bound = best.as_ref().map_or(limit, |b| b.len() as u32);
@@ -322,7 +322,7 @@ pub fn satisficing(
                 on_plan(&plan, &stats);
                 let mut budget = 4096.min(max_states);
                 while !ctl.halted() {
-                    match neighbourhood(c, &plan, budget, ctl) {
+                    match shorten::neighbourhood_with(c, &p.succ, &plan, budget, ctl) {
                         Some(q) if q.len() < plan.len() => {
                             plan = shorten(c, &q, ctl).unwrap_or(q);
                             on_plan(&plan, &stats);

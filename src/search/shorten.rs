@@ -6,7 +6,7 @@
 //! constraint breaks a precondition or the goal, and is not kept.
 
 use super::Control;
-use super::space::{apply, holds, initial};
+use super::space::{Successors, apply, holds, initial};
 use crate::back::classical::Compiled;
 
 /// `plan` (ground action indices) with redundant actions removed, or `None` when it does
@@ -14,7 +14,7 @@ use crate::back::classical::Compiled;
 /// early, keeping what was cut so far, when `ctl` halts.
 pub fn shorten(c: &Compiled, plan: &[usize], ctl: &Control) -> Option<Vec<usize>> {
     let mut steps = compiled_steps(c, plan)?;
-    let words = c.names.len().div_ceil(64).max(1);
+    let words = super::space::words(c.names.len());
     let mut next = Vec::with_capacity(words);
     trace(c, &steps, words, |_| {})?;
     // `before`: the state before steps[i].
@@ -66,10 +66,20 @@ pub fn neighbourhood(
     budget: usize,
     ctl: &Control,
 ) -> Option<Vec<usize>> {
-    use super::space::{NONE, Space, Successors};
+    neighbourhood_with(c, &Successors::new(c), plan, budget, ctl)
+}
+
+/// [`neighbourhood`] with the successor index of `c` already built (the search has one).
+pub(super) fn neighbourhood_with(
+    c: &Compiled,
+    succ: &Successors,
+    plan: &[usize],
+    budget: usize,
+    ctl: &Control,
+) -> Option<Vec<usize>> {
+    use super::space::{NONE, Space};
     use std::collections::VecDeque;
     let steps = compiled_steps(c, plan)?;
-    let succ = Successors::new(c);
     let mut v = Space::new(c.names.len());
     let words = v.words;
     let mut next = Vec::with_capacity(words);

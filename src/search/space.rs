@@ -119,7 +119,7 @@ fn hash(s: &[u64]) -> u64 {
 impl Space {
     pub fn new(n_fluents: usize) -> Space {
         Space {
-            words: n_fluents.div_ceil(64).max(1),
+            words: words(n_fluents),
             ..Space::default()
         }
     }
@@ -174,6 +174,11 @@ impl Space {
             + self.nodes.len() * std::mem::size_of::<Node>()
             + self.table.len() * 16
     }
+}
+
+/// The 64-bit words of a state over `n_fluents` fluents (at least one).
+pub fn words(n_fluents: usize) -> usize {
+    n_fluents.div_ceil(64).max(1)
 }
 
 /// The initial state as bits.

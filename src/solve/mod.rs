@@ -419,7 +419,8 @@ impl<O: Outlet> Search<'_, O> {
         let mut active: Vec<(usize, u64)> = Vec::new();
         let mut best: Option<(usize, Vec<usize>)> = None;
         let reached = |r: Option<usize>| r.unwrap_or(from.saturating_sub(1));
-        // Time ran out: the best plan so far, or how far the refutations got.
+        // The search stops short (time, or nothing left below the limit): the best plan so
+        // far, or how far the refutations got.
         let stopped = |best: Option<(usize, Vec<usize>)>, refuted: Option<usize>| match best {
             Some((h, actions)) => Outcome::Plan {
                 horizon: h,
@@ -440,9 +441,8 @@ impl<O: Outlet> Search<'_, O> {
                 spacing = gap.div_ceil(INTERLEAVED_HORIZONS).max(1);
                 next = low + (gap - 1) % spacing;
             }
-            // The grid of horizons, then the largest one allowed, so that the bound itself
-            // is checked (a proof of no plan needs it).
-            // The largest horizon worth adding: the bound, or below the best plan's length.
+            // The grid of horizons, then the largest one worth adding (the bound, or just
+            // below the best plan's length), so that it is checked: a proof needs it.
             let last = max_h.min(bound.saturating_sub(1));
             let covered =
                 |active: &Vec<(usize, u64)>| active.last().map_or(refuted, |&(x, _)| Some(x));
@@ -461,19 +461,12 @@ impl<O: Outlet> Search<'_, O> {
                 active.push((last, 0));
             }
             if active.is_empty() {
-                if let Some((h, actions)) = best {
-                    return Outcome::Plan {
-                        horizon: h,
-                        actions,
-                    };
-                }
-                if refuted.is_some_and(|r| r >= max) {
+                if best.is_none() && refuted.is_some_and(|r| r >= max) {
                     return self.no_plan();
                 }
-                // Every horizon left reaches the limit: another side has a plan as short.
-                return Outcome::Timeout {
-                    reached: reached(refuted),
-                };
+                // The best plan, or: every horizon left reaches the limit (another side has
+                // a plan as short).
+                return stopped(best, refuted);
             }
             // The horizon furthest behind its share: rank k is owed SHARE^k of rank 0's.
             let mut k = 0;
