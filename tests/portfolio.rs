@@ -107,6 +107,61 @@ fn a_star_plans_satisfy_the_icaps_2021_hard_constraints() {
 }
 
 #[test]
+fn a_star_with_operator_counting_reaches_the_kitchen_and_childsnack_optima() {
+    // LM-cut says 11 or 12 here; operator counting (the state equation with LM-cut's
+    // landmarks) says the optimum, and A* with it (lazily, one LP per expanded state) finds
+    // a plan that long, constraints and all. Without it this search ran out of 60 s.
+    let mut cases: Vec<(String, Case, usize)> = vec![(
+        "kitchen p01".into(),
+        bundled("kitchen", "p01.pddl", None, None),
+        21,
+    )];
+    for spec in ["p01-impl", "p01-impl-glob"] {
+        cases.push((
+            format!("kitchen {spec}"),
+            bundled("kitchen", "p01.pddl", Some(spec), Some("scene-p01.json")),
+            21,
+        ));
+    }
+    if let Some(root) = corpus() {
+        let cs = root.join("02-childsnack/ipc2014-optimal");
+        for (i, n) in [(2, 20), (4, 23)] {
+            let c = case(
+                &cs.join("domain.pddl"),
+                &cs.join(format!("instances/instance-{i}.pddl")),
+                None,
+                None,
+            );
+            cases.push((format!("childsnack instance-{i}"), c, n));
+        }
+    }
+    let ctl = Control {
+        deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(120)),
+        ..Control::default()
+    };
+    for (name, c, optimum) in &cases {
+        let g = grounded(c);
+        let compiled = lower(&g).unwrap_or_else(|_| panic!("{name}: compiles"));
+        let (found, stats) = optimal(&compiled, &ctl);
+        let Found::Plan(a) = found else {
+            panic!("{name}: A* found {found:?} ({stats:?})")
+        };
+        assert!(stats.counted, "{name}: no operator counting");
+        assert_eq!(a.len(), *optimum, "{name}");
+        check_plan(name, c, &g, &a);
+    }
+    // Where the LP says little more than LM-cut (blocksworld p10: 14 against 13), A* keeps
+    // LM-cut alone.
+    let c = bundled("blocksworld", "p10.pddl", None, None);
+    let (found, stats) = optimal(&lower(&grounded(&c)).expect("compiles"), &ctl);
+    assert!(
+        matches!(found, Found::Plan(ref a) if a.len() == 20),
+        "{found:?}"
+    );
+    assert!(!stats.counted);
+}
+
+#[test]
 fn an_exhausted_search_proves_there_is_no_plan() {
     let Some(root) = corpus() else { return };
     let mut seen = 0;

@@ -154,10 +154,10 @@ fn the_lower_bound_never_exceeds_the_optimum() {
         // Every task here needs some action, and LM-cut sees at least one landmark.
         assert!(lb > 0, "{name}: no bound");
         // Childsnack: the state equation counts three actions per child (make, put on a
-        // tray, serve), where LM-cut alone saw 11 or 12 of 20 to 27; only the tray moves
-        // are left out.
+        // tray, serve), where LM-cut alone saw 11 or 12 of 20 to 27, and LM-cut's landmarks
+        // as constraints add the tray moves: operator counting is the optimum there.
         if name.starts_with("childsnack") || name == "kitchen p01" {
-            assert!(lb + 3 >= *optimal, "{name}: bound {lb}, optimum {optimal}");
+            assert_eq!(lb, *optimal, "{name}: bound {lb}, optimum {optimal}");
         }
         exact += usize::from(lb == *optimal);
     }

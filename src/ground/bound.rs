@@ -10,7 +10,7 @@
 //! constraints and lemmas only remove plans, so the bound holds for every plan of the task
 //! under any spec.
 
-use super::{Grounded, Prop};
+use super::{FluentId, Grounded, Prop};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -48,8 +48,13 @@ pub fn lower_bound_until(g: &Grounded, deadline: Option<std::time::Instant>) -> 
         .collect();
     let goal = g.goal.required().into_iter().map(|f| f as usize).collect();
     let init: Vec<usize> = (0..nf).filter(|&f| g.init[f]).collect();
-    let lm = Relaxed::new(nf, ops, goal).lmcut(&init, deadline)?;
-    match state_equation(g, deadline) {
+    let n = g.actions.len();
+    let mut landmarks: Vec<Vec<u32>> = Vec::new();
+    let lm = Relaxed::new(nf, ops, goal).lmcut_cuts(&init, deadline, &mut |cut| {
+        // Operator i is action i; the last one, the goal's, costs nothing and is never cut.
+        landmarks.push(cut.iter().filter(|&&o| o < n).map(|&o| o as u32).collect());
+    })?;
+    match counting(g, &landmarks, deadline) {
         Counted::Bound(n) => Some(lm.max(n)),
         Counted::Infeasible => None,
         Counted::Unknown => Some(lm),
@@ -80,78 +85,168 @@ pub enum Counted {
 /// LP optimum is a bound. It counts what LM-cut cannot: childsnack's sandwiches, one per child
 /// (LM-cut 11 against an optimum of 21).
 pub fn state_equation(g: &Grounded, deadline: Option<std::time::Instant>) -> Counted {
-    use microlp::{ComparisonOp, OptimizationDirection, Problem};
+    counting(g, &[], deadline)
+}
+
+/// The state equation with landmarks (sets of actions of which every plan runs one) as
+/// further constraints: operator counting, which with LM-cut's landmarks is the optimum on
+/// childsnack instances 1 to 5 (the state equation alone is 3 short: it does not see that
+/// serving at a table needs a tray moved there).
+fn counting(g: &Grounded, landmarks: &[Vec<u32>], deadline: Option<std::time::Instant>) -> Counted {
     if g.goal == Prop::False {
         return Counted::Infeasible;
     }
     if g.actions.len() > MAX_LP_ACTIONS || g.actions.is_empty() {
         return Counted::Unknown;
     }
-    let nf = g.fluents.len();
-    let mut lp = Problem::new(OptimizationDirection::Minimize);
-    let vars: Vec<_> = g
-        .actions
-        .iter()
-        .map(|_| lp.add_var(1.0, (0.0, f64::INFINITY)))
-        .collect();
-    // Per fluent: the coefficient of each action (+1 producer, −1 certain consumer).
-    let mut rows: Vec<Vec<(usize, f64)>> = vec![Vec::new(); nf];
-    let mut consumed = vec![false; nf];
-    for (i, a) in g.actions.iter().enumerate() {
-        let pre = a.pre.required();
-        let mut touched: Vec<(u32, f64)> = Vec::new();
-        for e in &a.effects {
-            let f = e.fluent;
-            if e.add {
-                if !pre.contains(&f) && !touched.iter().any(|&(x, _)| x == f) {
-                    touched.push((f, 1.0));
-                }
-            } else if e.cond == Prop::True
-                && pre.contains(&f)
-                && !a.effects.iter().any(|x| x.add && x.fluent == f)
-                && !touched.iter().any(|&(x, _)| x == f)
-            {
-                touched.push((f, -1.0));
-                consumed[f as usize] = true;
-            }
-        }
-        for (f, c) in touched {
-            rows[f as usize].push((i, c));
-        }
-    }
-    let goal = g.goal.required();
-    let mut wanted = vec![false; nf];
-    for &f in &goal {
-        wanted[f as usize] = true;
-    }
-    for f in 0..nf {
-        if !wanted[f] && !consumed[f] {
-            continue;
-        }
-        let need = f64::from(u8::from(wanted[f])) - f64::from(u8::from(g.init[f]));
-        let terms: Vec<_> = rows[f].iter().map(|&(i, c)| (vars[i], c)).collect();
-        if terms.is_empty() {
-            if need > 0.0 {
-                return Counted::Infeasible;
-            }
-            continue;
-        }
-        lp.add_constraint(&terms, ComparisonOp::Ge, need);
-    }
+    let actions = g.actions.iter().map(|a| {
+        let effects = a.effects.iter();
+        (
+            a.pre.required(),
+            effects
+                .map(|e| (e.fluent, e.add, e.cond == Prop::True))
+                .collect(),
+        )
+    });
+    let se = StateEquation::new(g.fluents.len(), actions, &g.goal.required());
     let left = match deadline {
         Some(d) => d.saturating_duration_since(std::time::Instant::now()),
         None => std::time::Duration::from_secs(5),
     };
-    lp.set_time_limit(left.min(std::time::Duration::from_secs(5)));
-    match lp.solve() {
-        Ok(out) if out.is_optimal() => match out.solution() {
-            // An optimum within the solver's tolerance: round up what is clearly above an
-            // integer, never what is only noise above one.
-            Some(s) => Counted::Bound((s.objective() - 1e-3).ceil().max(0.0) as usize),
-            None => Counted::Unknown,
-        },
-        Err(microlp::Error::Infeasible) => Counted::Infeasible,
-        _ => Counted::Unknown,
+    se.bound(
+        |f| g.init[f],
+        landmarks,
+        left.min(std::time::Duration::from_secs(5)),
+    )
+}
+
+/// The state equation as a skeleton built once and solved from any state, with any extra
+/// landmark constraints: castl's A* asks it state by state (the right-hand sides and the
+/// landmarks are all that change).
+#[derive(Debug, Clone)]
+pub struct StateEquation {
+    /// Per kept fluent: the goal wants it, and its terms (action, coefficient).
+    rows: Vec<(usize, bool, Vec<(u32, f64)>)>,
+    /// The actions that produce something some row counts. An action that only consumes is
+    /// 0 at every optimum unless a landmark names it, so it gets a column only then.
+    producer: Vec<bool>,
+}
+
+/// An action as the state equation reads it: the fluents its precondition requires (the
+/// positive literals of its top-level conjunction), and its effects as (fluent, add,
+/// unconditional).
+pub type Counts = (Vec<FluentId>, Vec<(FluentId, bool, bool)>);
+
+impl StateEquation {
+    /// The equation of `n` fluents, the actions, and the fluents the goal requires.
+    pub fn new(
+        n: usize,
+        actions: impl IntoIterator<Item = Counts>,
+        goal: &[FluentId],
+    ) -> StateEquation {
+        let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
+        let mut consumed = vec![false; n];
+        let mut count = 0;
+        for (i, (pre, effects)) in actions.into_iter().enumerate() {
+            count = i + 1;
+            let mut touched: Vec<(FluentId, f64)> = Vec::new();
+            for &(f, add, unconditional) in &effects {
+                if add {
+                    if !pre.contains(&f) && !touched.iter().any(|&(x, _)| x == f) {
+                        touched.push((f, 1.0));
+                    }
+                } else if unconditional
+                    && pre.contains(&f)
+                    && !effects.iter().any(|&(x, a, _)| a && x == f)
+                    && !touched.iter().any(|&(x, _)| x == f)
+                {
+                    touched.push((f, -1.0));
+                    consumed[f as usize] = true;
+                }
+            }
+            for (f, c) in touched {
+                rows[f as usize].push((i as u32, c));
+            }
+        }
+        let mut wanted = vec![false; n];
+        for &f in goal {
+            wanted[f as usize] = true;
+        }
+        let mut producer = vec![false; count];
+        let rows: Vec<_> = (0..n)
+            .filter(|&f| wanted[f] || consumed[f])
+            .map(|f| {
+                for &(i, c) in &rows[f] {
+                    producer[i as usize] |= c > 0.0;
+                }
+                (f, wanted[f], std::mem::take(&mut rows[f]))
+            })
+            .collect();
+        StateEquation { rows, producer }
+    }
+
+    /// The bound from the state where `holds(f)` says which fluents are true, with
+    /// `landmarks` (sets of actions of which every plan from there uses one), solved within
+    /// `time`.
+    pub fn bound(
+        &self,
+        holds: impl Fn(usize) -> bool,
+        landmarks: &[Vec<u32>],
+        time: std::time::Duration,
+    ) -> Counted {
+        use microlp::{ComparisonOp, OptimizationDirection, Problem};
+        let mut lp = Problem::new(OptimizationDirection::Minimize);
+        let mut var: Vec<Option<microlp::Variable>> = self
+            .producer
+            .iter()
+            .map(|&p| p.then(|| lp.add_var(1.0, (0.0, f64::INFINITY))))
+            .collect();
+        for l in landmarks {
+            for &a in l {
+                let v = &mut var[a as usize];
+                if v.is_none() {
+                    *v = Some(lp.add_var(1.0, (0.0, f64::INFINITY)));
+                }
+            }
+        }
+        let mut any = false;
+        let mut terms = Vec::new();
+        for (f, wanted, row) in &self.rows {
+            let need = f64::from(u8::from(*wanted)) - f64::from(u8::from(holds(*f)));
+            terms.clear();
+            terms.extend(
+                row.iter()
+                    .filter_map(|&(i, c)| var[i as usize].map(|v| (v, c))),
+            );
+            if terms.iter().all(|&(_, c)| c > 0.0) && need <= 0.0 {
+                continue; // x = 0 meets it
+            }
+            if terms.is_empty() {
+                return Counted::Infeasible; // nothing can make it true
+            }
+            lp.add_constraint(terms.as_slice(), ComparisonOp::Ge, need);
+            any = true;
+        }
+        for l in landmarks {
+            terms.clear();
+            terms.extend(l.iter().filter_map(|&a| var[a as usize].map(|v| (v, 1.0))));
+            lp.add_constraint(terms.as_slice(), ComparisonOp::Ge, 1.0);
+            any = true;
+        }
+        if !any {
+            return Counted::Bound(0);
+        }
+        lp.set_time_limit(time);
+        match lp.solve() {
+            Ok(out) if out.is_optimal() => match out.solution() {
+                // An optimum within the solver's tolerance: round up what is clearly above an
+                // integer, never what is only noise above one.
+                Some(s) => Counted::Bound((s.objective() - 1e-3).ceil().max(0.0) as usize),
+                None => Counted::Unknown,
+            },
+            Err(microlp::Error::Infeasible) => Counted::Infeasible,
+            _ => Counted::Unknown,
+        }
     }
 }
 
@@ -252,6 +347,18 @@ impl Relaxed {
     /// LM-cut from the facts `init` (true), stopping at the deadline with what the rounds
     /// so far found: `None` when the goal is unreachable even ignoring deletes.
     pub fn lmcut(&self, init: &[usize], deadline: Option<std::time::Instant>) -> Option<usize> {
+        self.lmcut_cuts(init, deadline, &mut |_| {})
+    }
+
+    /// LM-cut, telling `cut` each landmark it finds: a set of operators of which every
+    /// relaxed plan, and so every plan, uses one (the operator-counting constraint
+    /// `Σ count ≥ 1` of Pommerening et al. 2014).
+    pub fn lmcut_cuts(
+        &self,
+        init: &[usize],
+        deadline: Option<std::time::Instant>,
+        on_cut: &mut dyn FnMut(&[usize]),
+    ) -> Option<usize> {
         let n_ops = self.pre.len();
         let mut cost = self.cost.clone();
         let mut h = vec![INF; self.n_facts];
@@ -326,6 +433,7 @@ impl Relaxed {
                 return Some(total);
             }
             total += m as usize;
+            on_cut(&cut);
             for a in cut {
                 cost[a] -= m;
             }
@@ -414,6 +522,58 @@ mod tests {
         let mut g = chains(2, 2);
         g.actions.truncate(1);
         assert_eq!(state_equation(&g, None), Counted::Infeasible);
+    }
+
+    #[test]
+    fn landmarks_and_counts_together_say_more_than_either() {
+        // Fluents: token, at, served1, served2. `make` gives a token, `move` gives `at`; each
+        // `serve` needs `at` (kept) and a token (used up). The state equation counts two
+        // makes and two serves (4) but not the move; LM-cut sees one make, the move and both
+        // serves (4); operator counting sees all 5 the plan needs.
+        let (token, at) = (0u32, 1u32);
+        let eff = |fluent: u32, add: bool| GroundEffect {
+            cond: Prop::True,
+            fluent,
+            add,
+        };
+        let act = |name: &str, pre: Prop, effects: Vec<GroundEffect>| GroundAction {
+            schema: ActionId(0),
+            args: vec![],
+            name: name.into(),
+            pre,
+            effects,
+            cost: 1.0,
+        };
+        let serve = |name: &str, goal: u32| {
+            act(
+                name,
+                Prop::And(vec![Prop::Lit(token, true), Prop::Lit(at, true)]),
+                vec![eff(goal, true), eff(token, false)],
+            )
+        };
+        let actions = vec![
+            act("make", Prop::True, vec![eff(token, true)]),
+            act("move", Prop::True, vec![eff(at, true)]),
+            serve("serve1", 2),
+            serve("serve2", 3),
+        ];
+        let g = Grounded {
+            fluent_names: (0..4).map(|i| format!("f{i}")).collect(),
+            fluents: (0..4)
+                .map(|i| GroundAtom {
+                    pred: PredId(i),
+                    args: vec![],
+                })
+                .collect(),
+            init: vec![false; 4],
+            action_names: actions.iter().map(|x| x.name.clone()).collect(),
+            actions,
+            goal: Prop::And(vec![Prop::Lit(2, true), Prop::Lit(3, true)]),
+            constraints: vec![],
+            stats: Default::default(),
+        };
+        assert_eq!(state_equation(&g, None), Counted::Bound(4));
+        assert_eq!(lower_bound(&g), Some(5));
     }
 
     #[test]

@@ -21,6 +21,7 @@ pub use shorten::{neighbourhood, shorten};
 
 use crate::back::classical::Compiled;
 use crate::ground::Prop;
+use crate::ground::bound::{Counted, StateEquation};
 use relaxed::Relaxation;
 use space::{NONE, Space, Successors};
 use std::cmp::Reverse;
@@ -73,6 +74,9 @@ pub struct Stats {
     /// A* only: every plan has at least this many actions (the largest f taken from the
     /// open list; each was the least f there, a bound, when it was taken).
     pub proved: usize,
+    /// A* only: whether it estimated by operator counting (an LP per state) rather than
+    /// LM-cut alone.
+    pub counted: bool,
 }
 
 /// What both searches share: the task, its successor index and its relaxation.
@@ -113,12 +117,37 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
     let p = Problem::new(c);
     let mut space = Space::new(c.names.len());
     let root = space::initial(c, space.words);
-    let Some(h0) = p.relax.lmcut(&root) else {
+    // Operator counting (the state equation with LM-cut's landmarks as constraints, one LP
+    // per state) replaces plain LM-cut where it says clearly more at the start (childsnack:
+    // 21 against 11); elsewhere its LP per state costs more than it prunes.
+    let counting = counting(c);
+    let with_lp = |s: &[u64], lm: u32, landmarks: &[Vec<u32>]| -> Option<u32> {
+        match counting.bound(|f| space::bit(s, f), landmarks, per_state_time(ctl)) {
+            Counted::Infeasible => None,
+            Counted::Bound(n) => Some(lm.max(u32::try_from(n).unwrap_or(relaxed::INF - 1))),
+            Counted::Unknown => Some(lm),
+        }
+    };
+    let Some((lm0, landmarks)) = p.relax.lmcut_landmarks(&root) else {
         return (Found::Unsolvable, stats);
+    };
+    let Some(h0) = with_lp(&root, lm0, &landmarks) else {
+        return (Found::Unsolvable, stats);
+    };
+    let lp = h0 >= lm0 + (lm0 / 8).max(2);
+    stats.counted = lp;
+    // With the LP, a state is first estimated by LM-cut (and pathmax) when generated, and
+    // its LP is solved only when it comes off the open list (lazy evaluation, Tolpin et al.
+    // 2013): most generated states never do.
+    let refine = |s: &[u64]| -> Option<u32> {
+        let (lm, landmarks) = p.relax.lmcut_landmarks(s)?;
+        with_lp(s, lm, &landmarks)
     };
     stats.evaluated += 1;
     let id = space.insert(&root, NONE, NONE, 0);
     let mut h_of: Vec<u32> = vec![h0];
+    // Whether a node's LP has been solved (only read with `lp`).
+    let mut exact: Vec<bool> = vec![true];
     // (f, h, g, node): lowest f first, then lowest h (deepest), then first in.
     let mut open: BinaryHeap<Reverse<(u32, u32, u32, u32)>> = BinaryHeap::new();
     open.push(Reverse((h0, h0, 0, id)));
@@ -148,7 +177,29 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
             stats.bytes = space.bytes();
             return (Found::Plan(p.ground_plan(&space, id)), stats);
         }
+        if lp && !exact[id as usize] {
+            exact[id as usize] = true;
+            stats.evaluated += 1;
+            let Some(h) = refine(&s) else {
+                h_of[id as usize] = relaxed::INF; // a dead end
+                continue;
+            };
+            let h = h.max(h_of[id as usize]);
+            h_of[id as usize] = h;
+            if g + h > f {
+                if g.saturating_add(h) > max {
+                    pruned = true;
+                } else {
+                    open.push(Reverse((g + h, h, g, id)));
+                }
+                continue;
+            }
+        }
         stats.expanded += 1;
+        // Pathmax: a child is at most one action closer to the goal than its parent, so
+        // `h(parent) − 1` bounds it too; f then never falls along a path, and a plateau the
+        // parent's estimate has already ruled out is not searched again under its children.
+        let floor = h_of[id as usize].saturating_sub(1);
         p.succ.applicable(c, &s, &mut apps);
         for &a in &apps {
             space::apply(&c.actions[a as usize], &s, &mut child);
@@ -157,7 +208,11 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
             match space.find(&child) {
                 Some(cid) => {
                     let n = &mut space.nodes[cid as usize];
-                    let hc = h_of[cid as usize];
+                    let hc = &mut h_of[cid as usize];
+                    if *hc != relaxed::INF {
+                        *hc = (*hc).max(floor);
+                    }
+                    let hc = *hc;
                     if g2 < n.g && hc != relaxed::INF {
                         n.g = g2;
                         n.parent = id;
@@ -170,10 +225,11 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
                     }
                 }
                 None => {
-                    let hc = p.relax.lmcut(&child);
+                    let hc = p.relax.lmcut(&child).map(|h| h.max(floor));
                     stats.evaluated += 1;
                     let cid = space.insert(&child, id, a, g2);
                     h_of.push(hc.unwrap_or(relaxed::INF));
+                    exact.push(!lp);
                     match hc {
                         Some(hc) if g2.saturating_add(hc) > max => pruned = true,
                         Some(hc) => open.push(Reverse((g2 + hc, hc, g2, cid))),
@@ -189,6 +245,28 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
     } else {
         (Found::Unsolvable, stats)
     }
+}
+
+/// The state equation of the compiled task (its monitors included).
+fn counting(c: &Compiled) -> StateEquation {
+    let actions = c.actions.iter().map(|a| {
+        let effects = a.effects.iter();
+        (
+            a.pre.required(),
+            effects
+                .map(|e| (e.fluent, e.add, e.cond == Prop::True))
+                .collect(),
+        )
+    });
+    StateEquation::new(c.names.len(), actions, &c.goal.required())
+}
+
+/// How long one state's LP may take: a second, or what is left before the deadline.
+fn per_state_time(ctl: &Control) -> std::time::Duration {
+    let second = std::time::Duration::from_secs(1);
+    ctl.deadline.map_or(second, |d| {
+        d.saturating_duration_since(Instant::now()).min(second)
+    })
 }
 
 /// The largest neighbourhood [`satisficing`] builds around a plan, in bytes of states.

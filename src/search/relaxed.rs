@@ -110,6 +110,8 @@ pub struct Relaxation {
     free: Vec<u32>,
     pre_of: Vec<Vec<u32>>,
     lmcut: bound::Relaxed,
+    /// The compiled action of each LM-cut operator.
+    lm_action: Vec<u32>,
     // Scratch.
     h: Vec<u32>,
     unsat: Vec<u32>,
@@ -167,6 +169,7 @@ impl Relaxation {
         let mut add = Vec::new();
         let mut action = Vec::new();
         let mut lm_ops = Vec::new();
+        let mut lm_action = Vec::new();
         for (ai, a) in c.actions.iter().enumerate() {
             let effect_facts = |e: &crate::back::classical::Eff| -> Option<u32> {
                 if e.add {
@@ -181,6 +184,7 @@ impl Relaxation {
             all.sort_unstable();
             all.dedup();
             for cl in &pre_clauses {
+                lm_action.push(ai as u32);
                 lm_ops.push((
                     facts(cl).into_iter().map(|f| f as usize).collect(),
                     all.iter().map(|&f| f as usize).collect(),
@@ -247,6 +251,7 @@ impl Relaxation {
             free,
             pre_of,
             lmcut,
+            lm_action,
             h: vec![INF; n_facts],
             unsat: vec![0; n_ops],
             sum: vec![0; n_ops],
@@ -385,6 +390,25 @@ impl Relaxation {
         self.lmcut
             .lmcut(&init, None)
             .map(|h| u32::try_from(h).unwrap_or(INF - 1))
+    }
+
+    /// LM-cut of a state with its landmarks, each a sorted set of compiled actions of which
+    /// every plan from the state runs one (`None`: a dead end).
+    pub fn lmcut_landmarks(&self, state: &[u64]) -> Option<(u32, Vec<Vec<u32>>)> {
+        let mut init = Vec::new();
+        self.true_facts(state, &mut init);
+        let init: Vec<usize> = init.into_iter().map(|f| f as usize).collect();
+        let mut landmarks = Vec::new();
+        let h = self.lmcut.lmcut_cuts(&init, None, &mut |cut| {
+            let mut l: Vec<u32> = cut
+                .iter()
+                .filter_map(|&o| self.lm_action.get(o).copied())
+                .collect();
+            l.sort_unstable();
+            l.dedup();
+            landmarks.push(l);
+        })?;
+        Some((u32::try_from(h).unwrap_or(INF - 1), landmarks))
     }
 
     /// How many facts and operators the relaxation has (for the bench).

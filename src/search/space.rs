@@ -9,12 +9,17 @@ use crate::ground::Prop;
 use rustc_hash::FxHashMap;
 use std::hash::{Hash, Hasher};
 
+/// Whether fluent `f` is true in the bit set `s`.
+pub fn bit(s: &[u64], f: usize) -> bool {
+    s[f / 64] >> (f % 64) & 1 == 1
+}
+
 /// Whether `p` holds in the bit set `s`.
 pub fn holds(p: &Prop, s: &[u64]) -> bool {
     match p {
         Prop::True => true,
         Prop::False => false,
-        Prop::Lit(f, v) => (s[*f as usize / 64] >> (*f % 64) & 1 == 1) == *v,
+        Prop::Lit(f, v) => bit(s, *f as usize) == *v,
         Prop::And(xs) => xs.iter().all(|x| holds(x, s)),
         Prop::Or(xs) => xs.iter().any(|x| holds(x, s)),
     }
