@@ -125,12 +125,15 @@ fn counting(g: &Grounded, landmarks: &[Vec<u32>], deadline: Option<std::time::In
 /// landmarks are all that change).
 #[derive(Debug, Clone)]
 pub struct StateEquation {
-    /// Per kept fluent: the goal wants it, and its terms (action, coefficient).
-    rows: Vec<(usize, bool, Vec<(u32, f64)>)>,
+    rows: Vec<Row>,
     /// The actions that produce something some row counts. An action that only consumes is
     /// 0 at every optimum unless a landmark names it, so it gets a column only then.
     producer: Vec<bool>,
 }
+
+/// A kept fluent's row: the fluent, whether the goal wants it, and its terms (action,
+/// coefficient).
+type Row = (usize, bool, Vec<(u32, f64)>);
 
 /// An action as the state equation reads it: the fluents its precondition requires (the
 /// positive literals of its top-level conjunction), and its effects as (fluent, add,
