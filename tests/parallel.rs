@@ -375,3 +375,58 @@ fn an_improving_run_ends_once_its_plan_is_proved_shortest() {
         o => panic!("{o:?}"),
     }
 }
+
+/// With constraints, the satisficing SAT side plans on the compiled task, where monitors are
+/// fluents: actions that touch what a constraint reads (here every tray move, load and
+/// serve) share ∃-step steps, where on the task itself they would go one per step.
+#[test]
+fn constrained_satisficing_steps_hold_several_constraint_touching_actions() {
+    use castl::solve::{Backend, Engine, Want, run};
+    let c = bundled(
+        "kitchen",
+        "p01.pddl",
+        Some("p01-impl-glob"),
+        Some("scene-p01.json"),
+    );
+    let g = grounded(&c);
+    assert!(!g.constraints.is_empty());
+    let opts = Options {
+        max_horizon: castl::solve::UNBOUNDED,
+        deadline: Options::deadline_in(Some(120.0)),
+        ..Options::default()
+    };
+    // The horizon the SAT side found its plan at: its number of parallel steps.
+    let steps = std::sync::Mutex::new(None);
+    let on = |e: castl::solve::Event| {
+        if let castl::solve::Event::Horizon {
+            horizon,
+            answer: Answer::Sat,
+            ..
+        } = e
+        {
+            steps.lock().expect("lock").get_or_insert(horizon);
+        }
+    };
+    let a = run(
+        &g,
+        Engine::Bounded(Backend::Sat),
+        &opts,
+        Want::AnyPlan,
+        &on,
+        &|_| {},
+    )
+    .expect("sat");
+    let steps = steps
+        .into_inner()
+        .expect("lock")
+        .expect("a satisfiable horizon");
+    match a.outcome {
+        Outcome::Plan { actions, .. } => {
+            assert!(valid(&c, &actions), "the plan breaks a constraint");
+            // 21 or more actions, at least 14 of them touching a constraint's fluents.
+            assert!(actions.len() >= 21, "{} actions", actions.len());
+            assert!(steps * 2 < actions.len(), "{steps} steps");
+        }
+        o => panic!("{o:?}"),
+    }
+}

@@ -95,12 +95,12 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
             Event::Classes(_) | Event::Bound(Some(0)) => {}
             Event::Bound(Some(n)) => {
                 errln!(
-                    "lower bound (LM-cut, state equation): {n} steps; shorter horizons are skipped"
+                    "lower bound (LM-cut, operator counting): {n} steps; shorter horizons are skipped"
                 )
             }
             Event::Bound(None) => {
                 errln!(
-                    "lower bound (LM-cut, state equation): the goal is unreachable even ignoring deletes"
+                    "lower bound (LM-cut, operator counting): the goal is unreachable even ignoring deletes"
                 )
             }
             Event::Horizon {

@@ -689,6 +689,26 @@ pub fn run(
     };
     let has_bounded = outlet.is_some();
     let bounded_horizon = opts.max_horizon < UNBOUNDED;
+    // With constraints (none counting steps) and no bound but time, the satisficing SAT side
+    // plans on the compiled task, as Madagascar does on `--target pddl`'s output: there the
+    // monitors are fluents, so actions that touch what a constraint reads may share an ∃-step
+    // step (on the task itself they go one per step, last). Its plans are mapped back; it
+    // can prove no bound, so no core is lost.
+    let flat = match (&compiled, satisficing && !counts_steps && !bounded_horizon) {
+        (Some(c), true) if !g.constraints.is_empty() => Some(c.as_task(g)),
+        _ => None,
+    };
+    let bounded_task = flat.as_ref().unwrap_or(g);
+    let bounded_opts = Options {
+        symmetry: bounded_opts.symmetry && flat.is_none(),
+        ..bounded_opts
+    };
+    let to_ground = |plan: &[usize]| -> Vec<usize> {
+        match (&flat, &compiled) {
+            (Some(_), Some(c)) => plan.iter().map(|&i| c.actions[i].ground).collect(),
+            _ => plan.to_vec(),
+        }
+    };
     // The best plan so far (satisficing runs), shortened, and who found it.
     let best = std::sync::Mutex::new(None::<(Vec<usize>, Side)>);
     let announce = |plan: &[usize], by: Side| {
@@ -744,7 +764,7 @@ pub fn run(
         });
         let bounded = outlet.map(|o| {
             let mut on = |e: Event| on(e);
-            let mut s = Search::new(g, o, &bounded_opts, &mut on);
+            let mut s = Search::new(bounded_task, o, &bounded_opts, &mut on);
             s.set_stop(stop.clone());
             let from = s.first_horizon();
             // Horizons a plan found elsewhere already matches are not worth a check.
@@ -757,9 +777,16 @@ pub fn run(
             };
             let out = s.run_scheduled(from, keep_improving, &limit, &mut on, &mut |plan| {
                 if satisficing {
-                    announce(plan, Side::Bounded);
+                    announce(&to_ground(plan), Side::Bounded);
                 }
             });
+            let out = match out {
+                Outcome::Plan { horizon, actions } => Outcome::Plan {
+                    horizon,
+                    actions: to_ground(&actions),
+                },
+                out => out,
+            };
             // A plan ends an optimal run, and a satisficing one unless it improves while
             // time allows. A proof of no plan ends both, and so does a proof that the best
             // plan is the shortest: every horizon below its length refuted (a sequential

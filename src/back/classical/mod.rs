@@ -113,6 +113,62 @@ pub struct Compiled {
     pub stats: Stats,
 }
 
+impl Compiled {
+    /// The compiled task as a ground task of its own, without constraints: the monitors
+    /// are fluents (with no atom: `args` empty, `pred` `u32::MAX`), and action i is compiled
+    /// action i (`self.actions[i].ground` is its action in `g`, the task it was compiled
+    /// from). A planner that plans on this needs no constraint of its own, as an external
+    /// one on `--target pddl`'s output; object symmetry is not read from it (the monitors
+    /// name objects the atoms do not show).
+    pub fn as_task(&self, g: &Grounded) -> Grounded {
+        let mut fluents = g.fluents[..self.fluents].to_vec();
+        fluents.resize(
+            self.names.len(),
+            crate::ir::GroundAtom {
+                pred: crate::ir::PredId(u32::MAX),
+                args: Vec::new(),
+            },
+        );
+        let actions: Vec<crate::ground::GroundAction> = self
+            .actions
+            .iter()
+            .map(|a| {
+                let of = &g.actions[a.ground];
+                crate::ground::GroundAction {
+                    schema: of.schema,
+                    args: of.args.clone(),
+                    name: of.name.clone(),
+                    pre: a.pre.clone(),
+                    effects: a
+                        .effects
+                        .iter()
+                        .map(|e| crate::ground::GroundEffect {
+                            cond: e.cond.clone(),
+                            fluent: e.fluent,
+                            add: e.add,
+                        })
+                        .collect(),
+                    cost: of.cost,
+                }
+            })
+            .collect();
+        Grounded {
+            fluents,
+            fluent_names: self.names.clone(),
+            init: self.init.clone(),
+            action_names: self
+                .actions
+                .iter()
+                .map(|a| g.action_names[a.ground].clone())
+                .collect(),
+            actions,
+            goal: self.goal.clone(),
+            constraints: Vec::new(),
+            stats: g.stats.clone(),
+        }
+    }
+}
+
 fn fluents_of(g: &Prop, out: &mut Vec<FluentId>) {
     let mut lits = Vec::new();
     g.literals(&mut lits);
