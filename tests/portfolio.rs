@@ -124,15 +124,8 @@ fn a_star_with_operator_counting_reaches_the_kitchen_and_childsnack_optima() {
         ));
     }
     if let Some(root) = corpus() {
-        let cs = root.join("02-childsnack/ipc2014-optimal");
         for (i, n) in [(2, 20), (4, 23)] {
-            let c = case(
-                &cs.join("domain.pddl"),
-                &cs.join(format!("instances/instance-{i}.pddl")),
-                None,
-                None,
-            );
-            cases.push((format!("childsnack instance-{i}"), c, n));
+            cases.push((format!("childsnack instance-{i}"), childsnack(&root, i), n));
         }
     }
     let ctl = Control {

@@ -91,14 +91,8 @@ fn symmetry_breaking_keeps_every_shortest_horizon() {
     // Parallel steps on the IPC childsnack tasks.
     let mut cases = vec![kitchen("p01.pddl", None), kitchen("p02.pddl", None)];
     if let Some(root) = corpus() {
-        let cs = root.join("02-childsnack/ipc2014-optimal");
         for i in 3..=5 {
-            cases.push(case(
-                &cs.join("domain.pddl"),
-                &cs.join(format!("instances/instance-{i}.pddl")),
-                None,
-                None,
-            ));
+            cases.push(childsnack(&root, i));
         }
     }
     for c in &cases {
@@ -133,15 +127,8 @@ fn the_lower_bound_never_exceeds_the_optimum() {
                 cases.push((format!("blocksworld instance-{i}"), c, n));
             }
         }
-        let cs = root.join("02-childsnack/ipc2014-optimal");
         for (i, n) in [(1, 21), (2, 20), (3, 24), (4, 23), (5, 27)] {
-            let c = case(
-                &cs.join("domain.pddl"),
-                &cs.join(format!("instances/instance-{i}.pddl")),
-                None,
-                None,
-            );
-            cases.push((format!("childsnack instance-{i}"), c, n));
+            cases.push((format!("childsnack instance-{i}"), childsnack(&root, i), n));
         }
     }
     let mut exact = 0;

@@ -144,14 +144,8 @@ fn parallel_plans_are_valid_and_take_no_more_steps() {
         plan.steps.len()
     );
     let Some(root) = corpus() else { return };
-    let cs = root.join("02-childsnack/ipc2014-optimal");
     for (i, optimal) in [(1, 21), (2, 20), (3, 24), (4, 23), (5, 27)] {
-        let c = case(
-            &cs.join("domain.pddl"),
-            &cs.join(format!("instances/instance-{i}.pddl")),
-            None,
-            None,
-        );
+        let c = childsnack(&root, i);
         let (plan, _) = solve_with(&c, 40, "sat", Semantics::ForallStep).expect("plan");
         assert!(plan.steps.len() >= optimal, "instance-{i}");
     }

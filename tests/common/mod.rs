@@ -340,6 +340,17 @@ pub fn ipc_blocksworld(root: &Path, i: usize) -> (Case, Option<usize>) {
     (c, n)
 }
 
+/// IPC-2014 childsnack (optimal track) instance `i` of the corpus.
+pub fn childsnack(root: &Path, i: usize) -> Case {
+    let cs = root.join("02-childsnack/ipc2014-optimal");
+    case(
+        &cs.join("domain.pddl"),
+        &cs.join(format!("instances/instance-{i}.pddl")),
+        None,
+        None,
+    )
+}
+
 /// A domain and problem given as text (a compiler's output), read back as a case through a
 /// temporary directory named after `tag`.
 pub fn read_back(tag: &str, domain: &str, problem: &str) -> Case {
