@@ -270,7 +270,7 @@ fn per_state_time(ctl: &Control) -> std::time::Duration {
 }
 
 /// The largest neighbourhood [`satisficing`] builds around a plan, in bytes of states.
-pub const NEIGHBOURHOOD_BYTES: usize = 256 << 20;
+pub const NEIGHBOURHOOD_BYTES: usize = 64 << 20;
 
 /// One lazy best-first search: GBFS (`weight` `None`) or weighted A*, only for plans of fewer
 /// than `bound` actions.
