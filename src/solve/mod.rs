@@ -692,8 +692,8 @@ pub fn run(
     // With constraints (none counting steps) and no bound but time, the satisficing SAT side
     // plans on the compiled task, as Madagascar does on `--target pddl`'s output: there the
     // monitors are fluents, so actions that touch what a constraint reads may share an ∃-step
-    // step (on the task itself they go one per step, last). Its plans are mapped back; it
-    // can prove no bound, so no core is lost.
+    // step (on the task itself they go one per step, last). Its plans are mapped back.
+    // Without a horizon bound it never answers "no plan", so no core of constraints is lost.
     let flat = match (&compiled, satisficing && !counts_steps && !bounded_horizon) {
         (Some(c), true) if !g.constraints.is_empty() => Some(c.as_task(g)),
         _ => None,
