@@ -430,3 +430,61 @@ fn constrained_satisficing_steps_hold_several_constraint_touching_actions() {
         o => panic!("{o:?}"),
     }
 }
+
+/// A satisficing run's SAT side breaks no symmetry (a model must then be the canonical one
+/// of its class, which slows finding plans); a step-optimal run's does (it speeds the
+/// refutations an optimum needs).
+#[test]
+fn satisficing_sat_side_goes_without_symmetry_breaking() {
+    use castl::solve::{Backend, Engine, Want, run};
+    let c = bundled("kitchen", "p01.pddl", None, None);
+    let g = grounded(&c);
+    // How many objects the SAT side's symmetry classes hold, for one kind of run.
+    let classes_of = |want: Want, seconds: f64| {
+        let n = std::sync::Mutex::new(None);
+        let on = |e: castl::solve::Event| {
+            if let castl::solve::Event::Classes(cs) = e {
+                *n.lock().expect("lock") = Some(cs.iter().map(Vec::len).sum::<usize>());
+            }
+        };
+        let opts = Options {
+            deadline: Options::deadline_in(Some(seconds)),
+            ..Options::default()
+        };
+        let a = run(&g, Engine::Bounded(Backend::Sat), &opts, want, &on, &|_| {}).expect("sat");
+        if want == Want::AnyPlan {
+            assert!(matches!(a.outcome, Outcome::Plan { .. }), "{:?}", a.outcome);
+        }
+        n.into_inner().expect("lock").expect("a Classes event")
+    };
+    // (The step-optimal run's answer does not matter here: the classes come first.)
+    assert!(
+        classes_of(Want::Optimal, 0.5) > 0,
+        "kitchen p01 has interchangeable objects"
+    );
+    assert_eq!(classes_of(Want::AnyPlan, 120.0), 0);
+}
+
+/// Why: on childsnack instance-5, the ∃-step horizon 4 (the fewest parallel steps) is found
+/// in the interleaved schedule's first turn (1,000 conflicts) without symmetry breaking,
+/// and not with it.
+#[test]
+fn symmetry_breaking_slows_finding_a_plan_at_a_satisfiable_horizon() {
+    let Some(root) = corpus() else { return };
+    let c = childsnack(&root, 5);
+    let g = grounded(&c);
+    let within_one_turn = |symmetric: bool| {
+        let mut e = Encoder::new(&g, SatOutlet::new(None));
+        e.set_semantics(Semantics::ExistsStep);
+        if symmetric {
+            let classes = castl::ground::symmetry::classes(&g);
+            assert!(!classes.is_empty());
+            e.set_symmetry(&classes);
+        }
+        // As the interleaved schedule goes: horizon 0, then a first turn at 4.
+        assert_eq!(e.check(0), Answer::Unsat);
+        e.check_within(4, 1000)
+    };
+    assert_eq!(within_one_turn(false), Answer::Sat);
+    assert_eq!(within_one_turn(true), Answer::Unknown);
+}

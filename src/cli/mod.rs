@@ -511,8 +511,10 @@ Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
         /// How the SAT side visits horizons when any plan will do (default interleaved).
         #[arg(long, value_enum, requires = "satisficing")]
         horizons: Option<Horizons>,
-        /// Do not break the symmetry of interchangeable objects (on by default; it changes
-        /// no horizon's answer, only how fast a horizon without a plan is refuted).
+        /// Do not break the symmetry of interchangeable objects (on by default when the
+        /// shortest plan is asked for; it changes no horizon's answer, only how fast a
+        /// horizon without a plan is refuted; --satisficing goes without, as it slows
+        /// finding plans).
         #[arg(long)]
         no_symmetry: bool,
         /// The longest plan to look for, in steps (default: 40 without --timeout or

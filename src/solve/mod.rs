@@ -62,7 +62,8 @@ pub fn outlet(backend: Backend, deadline: Option<Instant>) -> Result<Box<dyn Out
 pub struct Options {
     /// Sequential (step-optimal) or ∀-step parallel plans.
     pub semantics: Semantics,
-    /// Break the symmetry of interchangeable objects (changes no horizon's answer).
+    /// Break the symmetry of interchangeable objects (changes no horizon's answer; the
+    /// portfolio's satisficing SAT side ignores it, see [`run`]).
     pub symmetry: bool,
     /// The longest plan to look for, in steps.
     pub max_horizon: usize,
@@ -699,8 +700,12 @@ pub fn run(
         _ => None,
     };
     let bounded_task = flat.as_ref().unwrap_or(g);
+    // Symmetry breaking speeds refutations but slows finding plans (a model must be the
+    // canonical one of its class): on childsnack's interchangeable sandwiches and trays, the
+    // ∃-step horizon 4 of instance-5 takes CaDiCaL over 7,000 conflicts with it and under
+    // 1,000 without. A satisficing run wants plans first, so its SAT side goes without.
     let bounded_opts = Options {
-        symmetry: bounded_opts.symmetry && flat.is_none(),
+        symmetry: bounded_opts.symmetry && !satisficing,
         ..bounded_opts
     };
     let to_ground = |plan: &[usize]| -> Vec<usize> {
