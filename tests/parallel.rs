@@ -488,3 +488,23 @@ fn symmetry_breaking_slows_finding_a_plan_at_a_satisfiable_horizon() {
     assert_eq!(within_one_turn(false), Answer::Sat);
     assert_eq!(within_one_turn(true), Answer::Unknown);
 }
+
+/// Pairs of actions that the mutex invariants keep out of one step need no interference
+/// clause: on blocksworld (every pick-up and unstack needs `handempty` and adds a `holding`
+/// the others' exclude) no chain is left, so a step adds one variable per action and per
+/// fluent and no more, in both semantics, as in Madagascar (castl had 1,170 chain
+/// variables per step on instance-35 before). Plans stay valid (the tests above).
+#[test]
+fn blocksworld_steps_need_no_interference_chain_where_mutexes_exclude_the_pair() {
+    let c = bundled("blocksworld", "p10.pddl", None, None);
+    let g = grounded(&c);
+    let per_step = g.actions.len() + g.fluents.len();
+    for sem in [Semantics::ExistsStep, Semantics::ForallStep] {
+        let mut e = Encoder::new(&g, SatOutlet::new(None));
+        e.set_semantics(sem);
+        e.add_step();
+        let before = e.size.vars;
+        e.add_step();
+        assert_eq!(e.size.vars - before, per_step, "{sem:?}");
+    }
+}

@@ -377,3 +377,48 @@ fn successors_are_exactly_the_applicable_actions_along_random_walks() {
         }
     }
 }
+
+/// A step-optimal portfolio gives A* a head start of a fixed number of evaluations: a small
+/// task (the README's example) is answered by A* alone, before the SAT side starts, so the
+/// plan is the same on every run however loaded the machine is, and it is A*'s own plan.
+/// Past the head start the two sides race as before.
+#[test]
+fn a_small_step_optimal_task_gets_the_same_plan_on_every_run() {
+    use castl::solve::{Engine, HEAD_START_EVALUATIONS, Side, Want, run};
+    let c = bundled(
+        "blocksworld",
+        "p04.pddl",
+        Some("p04-impl-glob"),
+        Some("scene-p04.json"),
+    );
+    let g = grounded(&c);
+    let opts = castl::solve::Options {
+        deadline: castl::solve::Options::deadline_in(Some(120.0)),
+        ..castl::solve::Options::default()
+    };
+    let plan_of = |engine| {
+        let a = run(&g, engine, &opts, Want::Optimal, &|_| {}, &|_| {}).expect("runs");
+        match a.outcome {
+            castl::solve::Outcome::Plan { actions, .. } => (actions, a.by, a.search),
+            o => panic!("{o:?}"),
+        }
+    };
+    let (alone, _, stats) = plan_of(Engine::Heuristic);
+    let stats = stats.expect("A* ran");
+    assert!(stats.evaluated < HEAD_START_EVALUATIONS, "{stats:?}");
+    check_plan("p04 impl-glob", &c, &g, &alone);
+    for _ in 0..8 {
+        let (plan, by, _) = plan_of(Engine::Portfolio);
+        assert_eq!(by, Some(Side::Heuristic));
+        assert_eq!(plan, alone);
+    }
+    // The cap itself: A* stops where it is told to, the same way on every machine.
+    let compiled = lower(&g).expect("compiles");
+    let ctl = Control {
+        max_evaluated: Some(2),
+        ..Control::default()
+    };
+    let (found, stats) = optimal(&compiled, &ctl);
+    assert_eq!(found, Found::Stopped);
+    assert!(stats.evaluated >= 2 && stats.expanded <= 1, "{stats:?}");
+}

@@ -8,9 +8,12 @@
 //!   checked forward only, and the order puts disabled actions before the actions that
 //!   disable them where it can (the disabling graph's strongly connected components in
 //!   topological order), so most chains need no clause at all.
+//!
+//! Both leave out of a chain the actions that the mutex invariants keep out of a step with
+//! every partner the chain would check them against (`Exclusion`).
 
 use super::{Encoder, Expr, Outlet, Var};
-use crate::ground::Grounded;
+use crate::ground::{FluentId, Grounded};
 
 /// The static interference of a parallel encoding, as ordered chains: in each chain, no
 /// `writer` may be followed by a `reader` it is not.
@@ -77,8 +80,8 @@ impl<O: Outlet> Encoder<'_, O> {
     pub(super) fn interference(&mut self) -> &std::rc::Rc<Interference> {
         if self.interference.is_none() {
             let i = match self.semantics {
-                super::Semantics::ExistsStep => exists_step(self.g),
-                _ => forall_step(self.g),
+                super::Semantics::ExistsStep => exists_step(self.g, &self.mutexes),
+                _ => forall_step(self.g, &self.mutexes),
             };
             self.interference = Some(std::rc::Rc::new(i));
         }
@@ -151,6 +154,149 @@ fn touching(g: &Grounded) -> Vec<usize> {
         .collect()
 }
 
+/// Pairs of actions that never share a step, by the mutex invariants the encoder asserts
+/// at every state after the first (they hold in every state a parallel plan passes
+/// through, as its steps are sequences of actions): two actions whose required
+/// preconditions hold a mutex pair are never applicable together, and two whose
+/// unconditional adds do are never in one step either (after a step every unconditional
+/// add of it holds: the effect clauses forbid a delete of it in the same step). Such a pair
+/// needs no interference clause, so a chain keeps only the writers and readers that have a
+/// partner they could share a step with: on blocksworld every chain of `handempty`,
+/// `clear` and `holding` goes, as in Madagascar.
+struct Exclusion {
+    /// Mutex partners of each fluent.
+    partners: Vec<Vec<FluentId>>,
+    /// Each action's required preconditions and unconditional adds.
+    pre: Vec<Vec<FluentId>>,
+    add: Vec<Vec<FluentId>>,
+    /// The actions that require, and that add, each fluent.
+    pre_users: Vec<Vec<u32>>,
+    add_users: Vec<Vec<u32>>,
+    /// `stamp[b] == round`: b is excluded by the action marked last.
+    stamp: Vec<u32>,
+    round: u32,
+    /// Steps of work left (pruning stops, soundly, when it runs out).
+    work: usize,
+}
+
+/// The work [`Exclusion::prune`] may do over a whole task (marks and scans).
+const MAX_EXCLUSION_WORK: usize = 200_000_000;
+
+impl Exclusion {
+    fn new(g: &Grounded, mutexes: &[(FluentId, FluentId)]) -> Self {
+        let nf = g.fluents.len();
+        let mut partners: Vec<Vec<FluentId>> = vec![Vec::new(); nf];
+        for &(p, q) in mutexes {
+            partners[p as usize].push(q);
+            partners[q as usize].push(p);
+        }
+        let pre: Vec<Vec<FluentId>> = g.actions.iter().map(|a| a.pre.required()).collect();
+        let add: Vec<Vec<FluentId>> = g
+            .actions
+            .iter()
+            .map(|a| {
+                let mut v: Vec<FluentId> = a
+                    .effects
+                    .iter()
+                    .filter(|e| e.add && e.cond == crate::ground::Prop::True)
+                    .map(|e| e.fluent)
+                    .collect();
+                v.sort_unstable();
+                v.dedup();
+                v
+            })
+            .collect();
+        let users = |lists: &[Vec<FluentId>]| {
+            let mut u: Vec<Vec<u32>> = vec![Vec::new(); nf];
+            for (a, l) in lists.iter().enumerate() {
+                for &f in l {
+                    u[f as usize].push(a as u32);
+                }
+            }
+            u
+        };
+        Exclusion {
+            pre_users: users(&pre),
+            add_users: users(&add),
+            partners,
+            pre,
+            add,
+            stamp: vec![0; g.actions.len()],
+            round: 0,
+            work: if mutexes.is_empty() {
+                0
+            } else {
+                MAX_EXCLUSION_WORK
+            },
+        }
+    }
+
+    /// Marks the actions that never share a step with `a`; false when out of work.
+    fn mark(&mut self, a: usize) -> bool {
+        self.round += 1;
+        let round = self.round;
+        for (mine, users) in [
+            (&self.pre[a], &self.pre_users),
+            (&self.add[a], &self.add_users),
+        ] {
+            for &p in mine {
+                for &q in &self.partners[p as usize] {
+                    let us = &users[q as usize];
+                    if self.work < us.len() {
+                        self.work = 0;
+                        return false;
+                    }
+                    self.work -= us.len();
+                    for &b in us {
+                        self.stamp[b as usize] = round;
+                    }
+                }
+            }
+        }
+        true
+    }
+
+    /// Drops from writers `w` and readers `r` (sorted by `key`) those with no partner they
+    /// could share a step with: a writer keeps its place with a reader after it (or, with
+    /// `both` ways, anywhere), a reader with a writer before it. Leaves both lists as they
+    /// are when out of work.
+    fn prune(
+        &mut self,
+        w: &mut Vec<usize>,
+        r: &mut Vec<usize>,
+        key: impl Fn(usize) -> u32,
+        both: bool,
+    ) {
+        if self.work < w.len().saturating_mul(r.len()).saturating_mul(2) {
+            self.work = 0;
+            return;
+        }
+        self.work -= w.len() * r.len() * 2;
+        let mut keep_w = vec![false; w.len()];
+        for (i, &a) in w.iter().enumerate() {
+            if !self.mark(a) {
+                return;
+            }
+            keep_w[i] = r
+                .iter()
+                .any(|&b| b != a && self.stamp[b] != self.round && (both || key(b) > key(a)));
+        }
+        let mut keep_r = vec![false; r.len()];
+        for (j, &b) in r.iter().enumerate() {
+            if !self.mark(b) {
+                return;
+            }
+            keep_r[j] = w
+                .iter()
+                .any(|&a| a != b && self.stamp[a] != self.round && (both || key(a) < key(b)));
+        }
+        let mut i = 0;
+        w.retain(|_| (keep_w[i], i += 1).0);
+        let mut j = 0;
+        r.retain(|_| (keep_r[j], j += 1).0);
+    }
+}
+
 /// The chain of writers `w` and readers `r` (action lists sorted by `key`), merged in that
 /// order; `None` when no reader can follow a writer it is not.
 fn merge(w: &[usize], r: &[usize], key: impl Fn(usize) -> u32) -> Option<Chain> {
@@ -188,14 +334,23 @@ fn merge(w: &[usize], r: &[usize], key: impl Fn(usize) -> u32) -> Option<Chain> 
 /// The ∀-step interference of a ground task, as chains per fluent in index order:
 /// deleters against the actions that need it true, adders against those that need it
 /// false, adders against deleters.
-pub(super) fn forall_step(g: &Grounded) -> Interference {
+pub(super) fn forall_step(g: &Grounded, mutexes: &[(FluentId, FluentId)]) -> Interference {
     let u = uses(g);
+    let mut ex = Exclusion::new(g, mutexes);
     let mut chains = Vec::new();
     let id = |a: usize| a as u32;
+    let (mut w, mut r) = (Vec::new(), Vec::new());
     for f in 0..g.fluents.len() {
-        chains.extend(merge(&u.del[f], &u.pos[f], id));
-        chains.extend(merge(&u.add[f], &u.neg[f], id));
-        chains.extend(merge(&u.add[f], &u.del[f], id));
+        for (writers, readers) in [
+            (&u.del[f], &u.pos[f]),
+            (&u.add[f], &u.neg[f]),
+            (&u.add[f], &u.del[f]),
+        ] {
+            w.clone_from(writers);
+            r.clone_from(readers);
+            ex.prune(&mut w, &mut r, id, true);
+            chains.extend(merge(&w, &r, id));
+        }
     }
     let touching = touching(g);
     let position = order_with_last(&(0..g.actions.len()).collect::<Vec<_>>(), &touching);
@@ -236,8 +391,9 @@ const MAX_DISABLING_EDGES: usize = 50_000_000;
 /// The actions that touch what the constraints read go last, so that the states a step
 /// passes through repeat its first state, as far as the constraints see, until its one
 /// touching action.
-pub(super) fn exists_step(g: &Grounded) -> Interference {
+pub(super) fn exists_step(g: &Grounded, mutexes: &[(FluentId, FluentId)]) -> Interference {
     let u = uses(g);
+    let mut ex = Exclusion::new(g, mutexes);
     let n = g.actions.len();
     let nf = g.fluents.len();
     // Literal 2f: f true (falsified by deleters, needed by pos); 2f+1: f false.
@@ -290,6 +446,7 @@ pub(super) fn exists_step(g: &Grounded) -> Interference {
         if r.last().is_none_or(|&b| key(b) <= key(w[0])) {
             continue;
         }
+        ex.prune(&mut w, &mut r, key, false);
         chains.extend(merge(&w, &r, key));
     }
     Interference {

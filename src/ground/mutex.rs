@@ -1,7 +1,9 @@
 //! Binary mutex invariants of a ground task (h², Haslum and Geffner 2000): pairs of fluents
 //! that no reachable state holds together. The encoder asserts them at every step; they are
 //! implied by the transition relation, so they change no answer, but they let the SAT solver
-//! refute short horizons far sooner (as in Graphplan, Blackbox and SATPLAN).
+//! refute short horizons far sooner (as in Graphplan, Blackbox and SATPLAN). Parallel steps
+//! also lean on them: two actions they keep out of one step get no interference clause
+//! (`encode::parallel`).
 //!
 //! Sound on every action the grounder produces: only the top-level positive preconditions
 //! count as required, a conditional add counts as an add, and a conditional delete as no

@@ -38,6 +38,9 @@ pub struct Control {
     pub stop: Option<Arc<AtomicBool>>,
     /// Only plans of at most this many actions (`None`: any length).
     pub max_len: Option<usize>,
+    /// A* only: stop (as `Stopped`) once this many states are evaluated (`None`: no cap). A
+    /// cap in evaluations, unlike a deadline, stops at the same point on every machine.
+    pub max_evaluated: Option<usize>,
 }
 
 impl Control {
@@ -167,7 +170,9 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
             continue; // reached more cheaply since
         }
         stats.proved = stats.proved.max(f as usize);
-        if stats.expanded.is_multiple_of(64) && ctl.halted() {
+        if (stats.expanded.is_multiple_of(64) && ctl.halted())
+            || ctl.max_evaluated.is_some_and(|m| stats.evaluated >= m)
+        {
             stats.bytes = space.bytes();
             return (Found::Stopped, stats);
         }

@@ -548,6 +548,11 @@ pub fn solve<O: Outlet>(
     s.run(from, on)
 }
 
+/// How many states A* evaluates alone before a step-optimal portfolio starts its SAT side
+/// (see [`run`]): the README's example takes 41; on blocksworld 30 the head start costs
+/// about 15 ms of LM-cut.
+pub const HEAD_START_EVALUATIONS: usize = 256;
+
 /// A `max_horizon` that bounds nothing: the deadline (or a plan) ends the search.
 pub const UNBOUNDED: usize = usize::MAX / 2;
 
@@ -678,6 +683,7 @@ pub fn run(
         deadline: opts.deadline,
         stop: Some(stop.clone()),
         max_len: (opts.max_horizon < UNBOUNDED).then_some(opts.max_horizon),
+        max_evaluated: None,
     };
     let keep_improving = want == Want::Improving;
     let outlet = match backend {
@@ -736,7 +742,27 @@ pub fn run(
             *b = Some((plan, by));
         }
     };
+    // A step-optimal portfolio gives A* a head start, alone, of a fixed number of state
+    // evaluations: a task it solves within them (every small one, the README's example
+    // among them) gets the same plan on every run and machine, with no race between the
+    // sides. The SAT side then starts with A* anew beside it.
+    let head_start = match (&compiled, satisficing) {
+        (Some(c), false) if heuristic_side && has_bounded => {
+            let head = crate::search::Control {
+                max_evaluated: Some(HEAD_START_EVALUATIONS),
+                ..ctl.clone()
+            };
+            match crate::search::optimal(c, &head) {
+                r @ (crate::search::Found::Plan(_), _) => Some(r),
+                _ => None,
+            }
+        }
+        _ => None,
+    };
     let (bounded, heuristic) = std::thread::scope(|sc| {
+        if let Some(r) = head_start {
+            return (None, Some(r));
+        }
         let heuristic = compiled.as_ref().filter(|_| heuristic_side).map(|c| {
             let ctl = &ctl;
             let stop = &stop;
