@@ -119,6 +119,75 @@ pub struct Relaxation {
     supporter: Vec<u32>,
     marked: Vec<bool>,
     in_plan: Vec<bool>,
+    queue: Queue,
+}
+
+/// The priority queue of h_FF's Dijkstra over h_add costs, which only grow (an operator's
+/// cost is at least that of the precondition that fired it): one bucket per cost up to
+/// [`Queue::BUCKETS`], a heap past it. Entries of one cost come out by fact index, as from
+/// a binary heap of (cost, fact), so estimates are the same as with one; this is faster
+/// (a binary heap's pops were a third of the greedy search's time on blocksworld 45).
+#[derive(Debug, Clone, Default)]
+struct Queue {
+    buckets: Vec<Vec<u32>>,
+    /// The cost being taken, its entries by fact, and the largest bucket in use.
+    cur: usize,
+    now: BinaryHeap<Reverse<u32>>,
+    hi: usize,
+    far: BinaryHeap<Reverse<(u32, u32)>>,
+}
+
+impl Queue {
+    const BUCKETS: usize = 1 << 14;
+
+    fn clear(&mut self) {
+        let top = self.hi.min(self.buckets.len().saturating_sub(1));
+        for b in self.buckets.iter_mut().take(top + 1) {
+            b.clear();
+        }
+        self.cur = 0;
+        self.hi = 0;
+        self.now.clear();
+        self.far.clear();
+    }
+
+    /// Adds fact f at cost c (never below the cost being taken).
+    fn push(&mut self, c: u32, f: u32) {
+        let k = c as usize;
+        // Past the buckets (`cur` is then `usize::MAX`), everything goes to the heap.
+        if k == self.cur {
+            self.now.push(Reverse(f));
+        } else if k < Self::BUCKETS && self.cur != usize::MAX {
+            if self.buckets.len() <= k {
+                self.buckets.resize_with(k + 1, Vec::new);
+            }
+            self.buckets[k].push(f);
+            self.hi = self.hi.max(k);
+        } else {
+            self.far.push(Reverse((c, f)));
+        }
+    }
+
+    /// The entry of least cost, then least fact.
+    fn pop(&mut self) -> Option<(u32, u32)> {
+        loop {
+            if let Some(Reverse(f)) = self.now.pop() {
+                return Some((self.cur as u32, f));
+            }
+            if self.cur < self.hi {
+                self.cur += 1;
+                let b = std::mem::take(&mut self.buckets[self.cur]);
+                self.now.extend(b.iter().map(|&f| Reverse(f)));
+                self.buckets[self.cur] = b;
+                self.buckets[self.cur].clear();
+                continue;
+            }
+            // Past the buckets: the heap (its costs are all above them).
+            let Reverse((c, f)) = self.far.pop()?;
+            self.cur = usize::MAX;
+            return Some((c, f));
+        }
+    }
 }
 
 /// What h_FF says of a state.
@@ -258,6 +327,7 @@ impl Relaxation {
             supporter: vec![u32::MAX; n_facts],
             marked: vec![false; n_facts],
             in_plan: vec![false; c.actions.len()],
+            queue: Queue::default(),
         }
     }
 
@@ -284,16 +354,17 @@ impl Relaxation {
             self.unsat[o] = p.len() as u32;
             self.sum[o] = 0;
         }
-        let mut heap: BinaryHeap<Reverse<(u32, u32)>> = BinaryHeap::new();
+        let mut heap = std::mem::take(&mut self.queue);
+        heap.clear();
         for &f in &init {
             self.h[f as usize] = 0;
-            heap.push(Reverse((0, f)));
+            heap.push(0, f);
         }
         let fire = |o: usize,
                     d: u32,
                     h: &mut [u32],
                     supporter: &mut [u32],
-                    heap: &mut BinaryHeap<Reverse<(u32, u32)>>,
+                    heap: &mut Queue,
                     add: &[Vec<u32>],
                     action: &[u32]| {
             let c = d.saturating_add(u32::from(action[o] != u32::MAX));
@@ -301,7 +372,7 @@ impl Relaxation {
                 if c < h[q as usize] {
                     h[q as usize] = c;
                     supporter[q as usize] = o as u32;
-                    heap.push(Reverse((c, q)));
+                    heap.push(c, q);
                 }
             }
         };
@@ -316,7 +387,7 @@ impl Relaxation {
                 &self.action,
             );
         }
-        while let Some(Reverse((d, f))) = heap.pop() {
+        while let Some((d, f)) = heap.pop() {
             if d > self.h[f as usize] {
                 continue;
             }
@@ -341,6 +412,7 @@ impl Relaxation {
                 }
             }
         }
+        self.queue = heap;
         if self.h[self.goal_fact] == INF {
             return Estimate::default();
         }
@@ -420,6 +492,50 @@ impl Relaxation {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bucket queue gives entries in the order a binary heap of (cost, fact) would,
+    /// under the pushes Dijkstra makes (never below the cost taken), past the buckets too,
+    /// and after a clear.
+    #[test]
+    fn the_bucket_queue_pops_like_a_heap() {
+        let mut q = Queue::default();
+        for round in 0..2u32 {
+            q.clear();
+            let mut heap: BinaryHeap<Reverse<(u32, u32)>> = BinaryHeap::new();
+            let mut seed = 12345u64 + u64::from(round);
+            let mut next = || {
+                seed = seed
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (seed >> 33) as u32
+            };
+            for f in 0..50 {
+                let c = next() % 4;
+                q.push(c, f);
+                heap.push(Reverse((c, f)));
+            }
+            let mut popped = 0;
+            while let Some(Reverse((d, f))) = heap.pop() {
+                assert_eq!(q.pop(), Some((d, f)), "round {round}, pop {popped}");
+                popped += 1;
+                // Pushes at or above the cost just taken, some far past the buckets.
+                if popped < 400 {
+                    for _ in 0..(next() % 3) {
+                        let jump = if next() % 10 == 0 {
+                            Queue::BUCKETS as u32
+                        } else {
+                            next() % 3
+                        };
+                        let (c, g) = (d + jump, next() % 1000);
+                        q.push(c, g);
+                        heap.push(Reverse((c, g)));
+                    }
+                }
+            }
+            assert_eq!(q.pop(), None);
+            assert!(popped > 50);
+        }
+    }
 
     #[test]
     fn dnf_distributes_and_drops_contradictions() {
