@@ -256,6 +256,28 @@ impl Exclusion {
         true
     }
 
+    /// For each action of `mine`, whether some other action of `others` on the side
+    /// `side(mine, other)` allows could share a step with it; `None` when out of work.
+    fn partnered(
+        &mut self,
+        mine: &[usize],
+        others: &[usize],
+        side: impl Fn(usize, usize) -> bool,
+    ) -> Option<Vec<bool>> {
+        let mut keep = Vec::with_capacity(mine.len());
+        for &a in mine {
+            if !self.mark(a) {
+                return None;
+            }
+            keep.push(
+                others
+                    .iter()
+                    .any(|&b| b != a && self.stamp[b] != self.round && side(a, b)),
+            );
+        }
+        Some(keep)
+    }
+
     /// Drops from writers `w` and readers `r` (sorted by `key`) those with no partner they
     /// could share a step with: a writer keeps its place with a reader after it (or, with
     /// `both` ways, anywhere), a reader with a writer before it. Leaves both lists as they
@@ -272,24 +294,13 @@ impl Exclusion {
             return;
         }
         self.work -= w.len() * r.len() * 2;
-        let mut keep_w = vec![false; w.len()];
-        for (i, &a) in w.iter().enumerate() {
-            if !self.mark(a) {
-                return;
-            }
-            keep_w[i] = r
-                .iter()
-                .any(|&b| b != a && self.stamp[b] != self.round && (both || key(b) > key(a)));
-        }
-        let mut keep_r = vec![false; r.len()];
-        for (j, &b) in r.iter().enumerate() {
-            if !self.mark(b) {
-                return;
-            }
-            keep_r[j] = w
-                .iter()
-                .any(|&a| a != b && self.stamp[a] != self.round && (both || key(a) < key(b)));
-        }
+        // Writers need a reader after them, readers a writer before them (both ways: anywhere).
+        let Some(keep_w) = self.partnered(w, r, |a, b| both || key(b) > key(a)) else {
+            return;
+        };
+        let Some(keep_r) = self.partnered(r, w, |b, a| both || key(a) < key(b)) else {
+            return;
+        };
         let mut i = 0;
         w.retain(|_| (keep_w[i], i += 1).0);
         let mut j = 0;
