@@ -163,6 +163,7 @@ fn touching(g: &Grounded) -> Vec<usize> {
 /// needs no interference clause, so a chain keeps only the writers and readers that have a
 /// partner they could share a step with: on blocksworld every chain of `handempty`,
 /// `clear` and `holding` goes, as in Madagascar.
+#[derive(Default)]
 struct Exclusion {
     /// Mutex partners of each fluent.
     partners: Vec<Vec<FluentId>>,
@@ -184,6 +185,11 @@ const MAX_EXCLUSION_WORK: usize = 200_000_000;
 
 impl Exclusion {
     fn new(g: &Grounded, mutexes: &[(FluentId, FluentId)]) -> Self {
+        if mutexes.is_empty() {
+            // Nothing to exclude (above the mutex analysis's size cap, on the largest
+            // tasks): no tables, and no work, so `prune` leaves every chain whole.
+            return Exclusion::default();
+        }
         let nf = g.fluents.len();
         let mut partners: Vec<Vec<FluentId>> = vec![Vec::new(); nf];
         for &(p, q) in mutexes {
@@ -223,11 +229,7 @@ impl Exclusion {
             add,
             stamp: vec![0; g.actions.len()],
             round: 0,
-            work: if mutexes.is_empty() {
-                0
-            } else {
-                MAX_EXCLUSION_WORK
-            },
+            work: MAX_EXCLUSION_WORK,
         }
     }
 

@@ -141,8 +141,7 @@ impl Queue {
     const BUCKETS: usize = 1 << 14;
 
     fn clear(&mut self) {
-        let top = self.hi.min(self.buckets.len().saturating_sub(1));
-        for b in self.buckets.iter_mut().take(top + 1) {
+        for b in self.buckets.iter_mut().take(self.hi + 1) {
             b.clear();
         }
         self.cur = 0;
@@ -176,10 +175,8 @@ impl Queue {
             }
             if self.cur < self.hi {
                 self.cur += 1;
-                let b = std::mem::take(&mut self.buckets[self.cur]);
-                self.now.extend(b.iter().map(|&f| Reverse(f)));
-                self.buckets[self.cur] = b;
-                self.buckets[self.cur].clear();
+                self.now
+                    .extend(self.buckets[self.cur].drain(..).map(Reverse));
                 continue;
             }
             // Past the buckets: the heap (its costs are all above them).
