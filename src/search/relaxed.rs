@@ -102,17 +102,21 @@ pub struct Relaxation {
     n_facts: usize,
     goal_fact: usize,
     /// Operators: precondition facts, added facts, the compiled action (`u32::MAX`: a goal
-    /// operator, of cost 0).
-    pre: Vec<Vec<u32>>,
-    add: Vec<Vec<u32>>,
+    /// operator, of cost 0). Flat, one slice per operator (per fact for `pre_of`): the
+    /// evaluation walks them millions of times, and nested vectors cost a pointer each.
+    pre: Flat,
+    add: Flat,
     action: Vec<u32>,
+    /// How many preconditions each operator has (copied into `unsat` per evaluation).
+    pre_len: Vec<u32>,
     /// Operators with no precondition.
     free: Vec<u32>,
-    pre_of: Vec<Vec<u32>>,
+    pre_of: Flat,
     lmcut: bound::Relaxed,
     /// The compiled action of each LM-cut operator.
     lm_action: Vec<u32>,
     // Scratch.
+    init: Vec<u32>,
     h: Vec<u32>,
     unsat: Vec<u32>,
     sum: Vec<u32>,
@@ -126,13 +130,17 @@ pub struct Relaxation {
 /// cost is at least that of the precondition that fired it): one bucket per cost up to
 /// [`Queue::BUCKETS`], a heap past it. Entries of one cost come out by fact index, as from
 /// a binary heap of (cost, fact), so estimates are the same as with one; this is faster
-/// (a binary heap's pops were a third of the greedy search's time on blocksworld 45).
+/// (a binary heap's pops were a third of the greedy search's time on blocksworld 45). The
+/// bucket being taken is sorted once; a push at its own cost (only a cost-0 operator makes
+/// one: the goal's) goes into its place among the entries not yet taken.
 #[derive(Debug, Clone, Default)]
 struct Queue {
     buckets: Vec<Vec<u32>>,
-    /// The cost being taken, its entries by fact, and the largest bucket in use.
+    /// The cost being taken, its entries sorted by fact, how many of them were taken, and
+    /// the largest bucket in use.
     cur: usize,
-    now: BinaryHeap<Reverse<u32>>,
+    now: Vec<u32>,
+    taken: usize,
     hi: usize,
     far: BinaryHeap<Reverse<(u32, u32)>>,
 }
@@ -140,14 +148,18 @@ struct Queue {
 impl Queue {
     const BUCKETS: usize = 1 << 14;
 
-    fn clear(&mut self) {
+    /// Empties the queue, then holds `facts` at cost 0.
+    fn start(&mut self, facts: &[u32]) {
         for b in self.buckets.iter_mut().take(self.hi + 1) {
             b.clear();
         }
         self.cur = 0;
         self.hi = 0;
-        self.now.clear();
         self.far.clear();
+        self.now.clear();
+        self.now.extend_from_slice(facts);
+        self.now.sort_unstable();
+        self.taken = 0;
     }
 
     /// Adds fact f at cost c (never below the cost being taken).
@@ -155,7 +167,9 @@ impl Queue {
         let k = c as usize;
         // Past the buckets (`cur` is then `usize::MAX`), everything goes to the heap.
         if k == self.cur {
-            self.now.push(Reverse(f));
+            let rest = &self.now[self.taken..];
+            let at = self.taken + rest.partition_point(|&x| x < f);
+            self.now.insert(at, f);
         } else if k < Self::BUCKETS && self.cur != usize::MAX {
             if self.buckets.len() <= k {
                 self.buckets.resize_with(k + 1, Vec::new);
@@ -170,13 +184,16 @@ impl Queue {
     /// The entry of least cost, then least fact.
     fn pop(&mut self) -> Option<(u32, u32)> {
         loop {
-            if let Some(Reverse(f)) = self.now.pop() {
+            if let Some(&f) = self.now.get(self.taken) {
+                self.taken += 1;
                 return Some((self.cur as u32, f));
             }
             if self.cur < self.hi {
                 self.cur += 1;
-                self.now
-                    .extend(self.buckets[self.cur].drain(..).map(Reverse));
+                std::mem::swap(&mut self.now, &mut self.buckets[self.cur]);
+                self.buckets[self.cur].clear();
+                self.now.sort_unstable();
+                self.taken = 0;
                 continue;
             }
             // Past the buckets: the heap (its costs are all above them).
@@ -184,6 +201,35 @@ impl Queue {
             self.cur = usize::MAX;
             return Some((c, f));
         }
+    }
+}
+
+/// Lists of facts or operators in one buffer: list i is `items[start[i]..start[i + 1]]`.
+#[derive(Debug, Clone, Default)]
+struct Flat {
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Flat {
+    fn from_lists(lists: &[Vec<u32>]) -> Flat {
+        let mut start = Vec::with_capacity(lists.len() + 1);
+        let mut items = Vec::with_capacity(lists.iter().map(Vec::len).sum());
+        start.push(0);
+        for l in lists {
+            items.extend_from_slice(l);
+            start.push(items.len() as u32);
+        }
+        Flat { start, items }
+    }
+
+    fn len(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    #[inline]
+    fn get(&self, i: usize) -> &[u32] {
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
     }
 }
 
@@ -311,13 +357,15 @@ impl Relaxation {
             neg,
             n_facts,
             goal_fact,
-            pre,
-            add,
+            pre_len: pre.iter().map(|p| p.len() as u32).collect(),
+            pre: Flat::from_lists(&pre),
+            add: Flat::from_lists(&add),
             action,
             free,
-            pre_of,
+            pre_of: Flat::from_lists(&pre_of),
             lmcut,
             lm_action,
+            init: Vec::new(),
             h: vec![INF; n_facts],
             unsat: vec![0; n_ops],
             sum: vec![0; n_ops],
@@ -343,73 +391,73 @@ impl Relaxation {
 
     /// h_FF of a state, with its preferred operators.
     pub fn ff(&mut self, state: &[u64]) -> Estimate {
-        let mut init = Vec::new();
+        let mut init = std::mem::take(&mut self.init);
         self.true_facts(state, &mut init);
-        self.h.fill(INF);
-        self.supporter.fill(u32::MAX);
-        for (o, p) in self.pre.iter().enumerate() {
-            self.unsat[o] = p.len() as u32;
-            self.sum[o] = 0;
-        }
-        let mut heap = std::mem::take(&mut self.queue);
-        heap.clear();
+        let Relaxation {
+            h,
+            supporter,
+            unsat,
+            sum,
+            pre_len,
+            pre_of,
+            add,
+            action,
+            free,
+            queue,
+            goal_fact,
+            ..
+        } = self;
+        let goal_fact = *goal_fact as u32;
+        h.fill(INF);
+        supporter.fill(u32::MAX);
+        unsat.copy_from_slice(pre_len);
+        sum.fill(0);
         for &f in &init {
-            self.h[f as usize] = 0;
-            heap.push(0, f);
+            h[f as usize] = 0;
         }
-        let fire = |o: usize,
-                    d: u32,
-                    h: &mut [u32],
-                    supporter: &mut [u32],
-                    heap: &mut Queue,
-                    add: &[Vec<u32>],
-                    action: &[u32]| {
+        queue.start(&init);
+        // An operator fires once all its preconditions are reached: its adds cost the sum of
+        // their costs, plus one for an action (a goal operator costs nothing).
+        #[inline]
+        fn fire(
+            o: usize,
+            d: u32,
+            (h, supporter): (&mut [u32], &mut [u32]),
+            queue: &mut Queue,
+            add: &Flat,
+            action: &[u32],
+        ) {
             let c = d.saturating_add(u32::from(action[o] != u32::MAX));
-            for &q in &add[o] {
-                if c < h[q as usize] {
-                    h[q as usize] = c;
+            for &q in add.get(o) {
+                let hq = &mut h[q as usize];
+                if c < *hq {
+                    *hq = c;
                     supporter[q as usize] = o as u32;
-                    heap.push(c, q);
+                    queue.push(c, q);
                 }
             }
-        };
-        for &o in &self.free {
-            fire(
-                o as usize,
-                0,
-                &mut self.h,
-                &mut self.supporter,
-                &mut heap,
-                &self.add,
-                &self.action,
-            );
         }
-        while let Some((d, f)) = heap.pop() {
-            if d > self.h[f as usize] {
-                continue;
-            }
-            if f as usize == self.goal_fact {
+        for &o in free.iter() {
+            fire(o as usize, 0, (h, supporter), queue, add, action);
+        }
+        while let Some((d, f)) = queue.pop() {
+            if f == goal_fact {
                 break;
             }
-            for &o in &self.pre_of[f as usize] {
+            if d > h[f as usize] {
+                continue;
+            }
+            for &o in pre_of.get(f as usize) {
                 let o = o as usize;
-                self.sum[o] = self.sum[o].saturating_add(d);
-                self.unsat[o] -= 1;
-                if self.unsat[o] == 0 {
-                    let s = self.sum[o];
-                    fire(
-                        o,
-                        s,
-                        &mut self.h,
-                        &mut self.supporter,
-                        &mut heap,
-                        &self.add,
-                        &self.action,
-                    );
+                let s = sum[o].saturating_add(d);
+                sum[o] = s;
+                unsat[o] -= 1;
+                if unsat[o] == 0 {
+                    fire(o, s, (h, supporter), queue, add, action);
                 }
             }
         }
-        self.queue = heap;
+        self.init = init;
         if self.h[self.goal_fact] == INF {
             return Estimate::default();
         }
@@ -433,11 +481,11 @@ impl Relaxation {
             if a != u32::MAX && !self.in_plan[a as usize] {
                 self.in_plan[a as usize] = true;
                 count += 1;
-                if self.pre[o].iter().all(|&p| self.h[p as usize] == 0) {
+                if self.pre.get(o).iter().all(|&p| self.h[p as usize] == 0) {
                     preferred.push(a);
                 }
             }
-            for &p in &self.pre[o] {
+            for &p in self.pre.get(o) {
                 if !self.marked[p as usize] {
                     self.marked[p as usize] = true;
                     stack.push(p);
@@ -497,7 +545,7 @@ mod tests {
     fn the_bucket_queue_pops_like_a_heap() {
         let mut q = Queue::default();
         for round in 0..2u32 {
-            q.clear();
+            q.start(&[]);
             let mut heap: BinaryHeap<Reverse<(u32, u32)>> = BinaryHeap::new();
             let mut seed = 12345u64 + u64::from(round);
             let mut next = || {
