@@ -80,10 +80,15 @@ pub(super) fn neighbourhood_with(
     use super::space::{NONE, Space};
     use std::collections::VecDeque;
     let steps = compiled_steps(c, plan)?;
-    let mut v = Space::new(c.names.len());
+    // Room for the whole neighbourhood at once (up to the search's own cap): grown by
+    // doubling, the arena and the table would hold up to twice what they use, and three
+    // times while a vector is copied.
+    let per_state = super::space::words(c.names.len()) * 8 + 48;
+    let room = budget.min(super::NEIGHBOURHOOD_BYTES / per_state) + plan.len() + 1;
+    let mut v = Space::with_capacity(c.names.len(), room);
     let words = v.words;
     let mut next = Vec::with_capacity(words);
-    let mut queue: VecDeque<u32> = VecDeque::new();
+    let mut queue: VecDeque<u32> = VecDeque::with_capacity(room);
     // Every state of the plan, the initial one first (node 0).
     let mut s = trace(c, &steps, words, |s| {
         if v.find(s).is_none() {
