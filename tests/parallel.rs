@@ -508,3 +508,35 @@ fn blocksworld_steps_need_no_interference_chain_where_mutexes_exclude_the_pair()
         assert_eq!(e.size.vars - before, per_step, "{sem:?}");
     }
 }
+
+/// A task with no mutex pair at all (two independent marks) has no exclusion to prune its
+/// interference chains with: both parallel kinds leave the chains whole and plan (this
+/// panicked once, when the empty exclusion was asked about a chain with one side empty).
+#[test]
+fn parallel_steps_plan_a_task_without_mutexes() {
+    let dir = tempdir("no-mutex");
+    let d = dir.0.join("d.pddl");
+    let p = dir.0.join("p.pddl");
+    std::fs::write(
+        &d,
+        "(define (domain free) (:requirements :strips) (:predicates (p ?x) (q ?x))
+  (:action mark :parameters (?x) :precondition (p ?x) :effect (q ?x)))",
+    )
+    .expect("write");
+    std::fs::write(
+        &p,
+        "(define (problem free1) (:domain free) (:objects a b)
+  (:init (p a) (p b)) (:goal (and (q a) (q b))))",
+    )
+    .expect("write");
+    let c = case(&d, &p, None, None);
+    assert!(castl::ground::mutex::mutexes(&grounded(&c)).is_empty());
+    for sem in [Semantics::ForallStep, Semantics::ExistsStep] {
+        let (h, actions) = first(&c, sem, 3).expect("a plan");
+        assert_eq!(
+            (h, actions.len()),
+            (1, 2),
+            "{sem:?}: both marks in one step"
+        );
+    }
+}

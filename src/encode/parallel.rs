@@ -291,7 +291,9 @@ impl Exclusion {
         key: impl Fn(usize) -> u32,
         both: bool,
     ) {
-        if self.work < w.len().saturating_mul(r.len()).saturating_mul(2) {
+        // No work left, which is where the empty exclusion (no mutexes, no tables) starts:
+        // the lists stay whole, even when one of them is empty.
+        if self.work == 0 || self.work < w.len().saturating_mul(r.len()).saturating_mul(2) {
             self.work = 0;
             return;
         }
