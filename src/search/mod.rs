@@ -277,6 +277,13 @@ fn per_state_time(ctl: &Control) -> std::time::Duration {
 /// The largest neighbourhood [`satisficing`] builds around a plan, in bytes of states.
 pub const NEIGHBOURHOOD_BYTES: usize = 64 << 20;
 
+/// The most states a plan neighbourhood of `c` holds: [`NEIGHBOURHOOD_BYTES`] of states
+/// (a state's words, its node and its slot in the table), and at least 1,024.
+fn neighbourhood_states(c: &Compiled) -> usize {
+    let per_state = space::words(c.names.len()) * 8 + 48;
+    (NEIGHBOURHOOD_BYTES / per_state).max(1024)
+}
+
 /// One lazy best-first search: GBFS (`weight` `None`) or weighted A*, only for plans of fewer
 /// than `bound` actions.
 fn lazy(
@@ -395,8 +402,7 @@ pub fn satisficing(
     let limit = ctl.max_len.map_or(u32::MAX, |m| {
         u32::try_from(m.saturating_add(1)).unwrap_or(u32::MAX)
     });
-    let per_state = space::words(c.names.len()) * 8 + 48;
-    let max_states = (NEIGHBOURHOOD_BYTES / per_state).max(1024);
+    let max_states = neighbourhood_states(c);
     for weight in [None, Some(5), Some(3), Some(2), Some(1)] {
         let bound = best.as_ref().map_or(limit, |b| b.len() as u32);
         match lazy(&mut p, weight, bound, ctl, &mut stats) {

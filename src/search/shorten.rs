@@ -83,8 +83,7 @@ pub(super) fn neighbourhood_with(
     // Room for the whole neighbourhood at once (up to the search's own cap): grown by
     // doubling, the arena and the table would hold up to twice what they use, and three
     // times while a vector is copied.
-    let per_state = super::space::words(c.names.len()) * 8 + 48;
-    let room = budget.min(super::NEIGHBOURHOOD_BYTES / per_state) + plan.len() + 1;
+    let room = budget.min(super::neighbourhood_states(c)) + plan.len() + 1;
     let mut v = Space::with_capacity(c.names.len(), room);
     let words = v.words;
     let mut next = Vec::with_capacity(words);
