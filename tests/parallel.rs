@@ -258,6 +258,9 @@ fn action_elimination_drops_detours_but_not_what_a_constraint_needs() {
         let compiled = castl::back::classical::lower(&g).expect("compiles");
         let short = shorten(&compiled, &plan, &quiet).expect("runs");
         let near = neighbourhood(&compiled, &plan, 10_000, &quiet).expect("runs");
+        // Two blocks: the neighbourhood closes (every reachable state), so it is shortest.
+        assert!(near.whole, "{spec:?}");
+        let near = near.plan;
         let want = if spec.is_some() { 4 } else { 2 };
         assert_eq!((short.len(), near.len()), (want, want), "{spec:?}");
         assert!(valid(&c, &short) && valid(&c, &near), "{spec:?}");
@@ -309,7 +312,9 @@ fn plan_improvement_never_lengthens_and_keeps_every_constraint() {
         for p in &plans {
             assert!(valid(c, p), "an improved plan is invalid");
             let s = shorten(&compiled, p, &quiet).expect("runs");
-            let n = neighbourhood(&compiled, p, 4096, &quiet).expect("runs");
+            let n = neighbourhood(&compiled, p, 4096, &quiet)
+                .expect("runs")
+                .plan;
             assert!(s.len() <= p.len() && n.len() <= p.len());
             assert!(valid(c, &s) && valid(c, &n));
         }
@@ -367,6 +372,7 @@ fn an_improving_run_ends_once_its_plan_is_proved_shortest() {
         &|_| {},
     )
     .expect("sat");
+    assert!(a.shortest, "the run ended on a proof, and says so");
     match a.outcome {
         Outcome::Plan { actions, .. } => {
             assert_eq!(actions.len(), 20, "p10's optimum");

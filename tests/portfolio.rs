@@ -68,14 +68,21 @@ fn a_star_is_as_short_as_the_step_optimal_sat_search_and_greedy_plans_are_valid(
         assert!(stats.expanded > 0 || a.is_empty(), "{name}");
         check_plan(&name, &c, &g, &a);
         let mut heard = Vec::new();
-        let (found, _) = satisficing(&compiled, &Control::default(), &mut |p, _| {
+        let (found, st) = satisficing(&compiled, &Control::default(), &mut |p, _| {
             heard.push(p.len())
         });
         let Found::Plan(s) = found else {
             panic!("{name}: greedy search found {found:?}")
         };
         check_plan(&name, &c, &g, &s);
-        assert!(s.len() >= a.len(), "{name}: shorter than optimal?");
+        // With no time limit it runs to its end: its last round (A* bounded by the best
+        // plan), or a neighbourhood that closed, proves the plan shortest.
+        assert_eq!(
+            s.len(),
+            a.len(),
+            "{name}: satisficing search, run to its end"
+        );
+        assert_eq!(st.proved, s.len(), "{name}: the proof is not reported");
         // Each plan announced is shorter than the one before, the last is the answer.
         assert!(heard.windows(2).all(|w| w[1] < w[0]), "{name}: {heard:?}");
         assert_eq!(heard.last(), Some(&s.len()), "{name}");
@@ -421,4 +428,52 @@ fn a_small_step_optimal_task_gets_the_same_plan_on_every_run() {
     let (found, stats) = optimal(&compiled, &ctl);
     assert_eq!(found, Found::Stopped);
     assert!(stats.evaluated >= 2 && stats.expanded <= 1, "{stats:?}");
+}
+
+#[test]
+fn a_satisficing_run_proves_its_plan_shortest_on_the_core_the_sat_side_leaves() {
+    // Kitchen p03 (11 actions). The SAT side has its fewest ∃-steps at once, and refuted
+    // parallel horizons bound plans in steps, not in actions; A* bounded by the best plan
+    // proves it shortest on the core the SAT side leaves free. Before, the run went on until
+    // the time limit (600 s here) and never said the plan was shortest.
+    let d = "domains/kitchen/domain.pddl";
+    let p = "domains/kitchen/p03.pddl";
+    let spec = "domains/kitchen/specs/p01-impl-glob.spec";
+    for extra in [vec![], vec!["--spec", spec]] {
+        let mut args = vec!["solve", d, p, "--satisficing", "--timeout", "600"];
+        args.extend_from_slice(&extra);
+        let o = castl(&args);
+        assert_eq!(o.status.code(), Some(0), "{extra:?}: {}", stderr(&o));
+        let out = stdout(&o);
+        assert!(
+            out.contains("11 steps (satisficing, proved shortest)")
+                && out.contains("validated: Plan valid"),
+            "{extra:?}: {out}"
+        );
+    }
+    // The search alone: its last round (A* bounded by its best plan) proves it.
+    let o = solve_p04(&["--satisficing", "--timeout", "600", "--backend", "search"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("; castl: search, 12 steps (satisficing, proved shortest)"),
+        "{}",
+        stdout(&o)
+    );
+    // The SAT side alone knows only that no plan has fewer parallel steps: it claims nothing.
+    let o = castl(&[
+        "solve",
+        d,
+        p,
+        "--satisficing",
+        "--timeout",
+        "600",
+        "--backend",
+        "sat",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("11 steps (satisficing),"),
+        "{}",
+        stdout(&o)
+    );
 }

@@ -161,7 +161,7 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
     let outcome = answered.outcome;
     let by = answered.by;
     s.print_diagnostics();
-    let code = report(&mut s, &p, &opts, outcome, by, output);
+    let code = report(&mut s, &p, &opts, outcome, by, answered.shortest, output);
     std::mem::forget(p);
     code
 }
@@ -173,12 +173,18 @@ fn report(
     opts: &SolveOptions,
     outcome: Outcome,
     by: Option<Side>,
+    shortest: bool,
     output: Option<&Path>,
 ) -> u8 {
     match outcome {
         Outcome::Plan { horizon, actions } => {
             let who = by.map_or("castl", Side::name);
-            let how = if opts.satisficing {
+            let how = if opts.satisficing && shortest {
+                format!(
+                    "{who}, {} steps (satisficing, proved shortest)",
+                    actions.len()
+                )
+            } else if opts.satisficing {
                 format!("{who}, {} steps (satisficing)", actions.len())
             } else if opts.parallel.is_some() {
                 format!(

@@ -17,7 +17,7 @@ pub mod relaxed;
 mod shorten;
 pub mod space;
 
-pub use shorten::{neighbourhood, shorten};
+pub use shorten::{Neighbourhood, neighbourhood, shorten};
 
 use crate::back::classical::Compiled;
 use crate::ground::Prop;
@@ -75,7 +75,9 @@ pub struct Stats {
     /// Bytes of states and nodes held at the end.
     pub bytes: usize,
     /// A* only: every plan has at least this many actions (the largest f taken from the
-    /// open list; each was the least f there, a bound, when it was taken).
+    /// open list; each was the least f there, a bound, when it was taken). In a satisficing
+    /// search, from its last round (A* bounded by the best plan): the best plan's length
+    /// once that round proves it shortest.
     pub proved: usize,
     /// A* only: whether it estimated by operator counting (an LP per state) rather than
     /// LM-cut alone.
@@ -385,8 +387,11 @@ fn lazy(
 /// Greedy search finds the first plan; every plan found is shortened by action
 /// elimination ([`shorten`]) and then by plan neighbourhood graph search ([`neighbourhood`])
 /// with a neighbourhood that doubles each time it gives nothing shorter, up to
-/// [`NEIGHBOURHOOD_BYTES`]; then weighted A* (w = 5, 3, 2, 1) looks for plans shorter than
-/// the best, each improved the same way.
+/// [`NEIGHBOURHOOD_BYTES`]; then weighted A* (w = 5, 3, 2) looks for plans shorter than the
+/// best, each improved the same way; then A* with the optimal search's admissible estimate,
+/// bounded by the best plan. The search ends early, with [`Stats::proved`] the plan's
+/// length, when a plan is known to be shortest: the last round ended, or a neighbourhood
+/// closed (it held every reachable state).
 pub fn satisficing(
     c: &Compiled,
     ctl: &Control,
@@ -405,15 +410,56 @@ pub fn satisficing(
     let max_states = neighbourhood_states(c);
     for weight in [None, Some(5), Some(3), Some(2), Some(1)] {
         let bound = best.as_ref().map_or(limit, |b| b.len() as u32);
-        match lazy(&mut p, weight, bound, ctl, &mut stats) {
+        let found = match (weight, &best) {
+            (Some(1), Some(b)) => {
+                // The last round is A* with the optimal search's admissible estimate,
+                // bounded by the best plan: it finds the shortest plan or proves the best one
+                // shortest. Its pruning on g + h ends where weighted A* with h_FF
+                // (inadmissible, so pruned on g alone) searches every state closer than the
+                // plan: on kitchen p03, 190 states against 500,000.
+                let within = Control {
+                    max_len: Some(b.len().saturating_sub(1)),
+                    ..ctl.clone()
+                };
+                let (found, a) = optimal(c, &within);
+                stats.expanded += a.expanded;
+                stats.evaluated += a.evaluated;
+                stats.generated += a.generated;
+                stats.bytes = stats.bytes.max(a.bytes);
+                match found {
+                    Found::Plan(plan) => {
+                        stats.proved = plan.len();
+                        on_plan(&plan, &stats);
+                        best = Some(plan);
+                        break;
+                    }
+                    Found::NoneWithin | Found::Unsolvable => {
+                        stats.proved = b.len();
+                        break;
+                    }
+                    Found::Stopped => break,
+                }
+            }
+            _ => lazy(&mut p, weight, bound, ctl, &mut stats),
+        };
+        match found {
             Found::Plan(plan) => {
                 let mut plan = shorten(c, &plan, ctl).unwrap_or(plan);
                 on_plan(&plan, &stats);
                 let mut budget = 4096.min(max_states);
                 while !ctl.halted() {
                     match shorten::neighbourhood_with(c, &p.succ, &plan, budget, ctl) {
-                        Some(q) if q.len() < plan.len() => {
-                            plan = shorten(c, &q, ctl).unwrap_or(q);
+                        // The neighbourhood closed: it is every reachable state, and its
+                        // plan a shortest one. Nothing is left to improve.
+                        Some(n) if n.whole => {
+                            if n.plan.len() < plan.len() {
+                                on_plan(&n.plan, &stats);
+                            }
+                            stats.proved = n.plan.len();
+                            return (Found::Plan(n.plan), stats);
+                        }
+                        Some(n) if n.plan.len() < plan.len() => {
+                            plan = shorten(c, &n.plan, ctl).unwrap_or(n.plan);
                             on_plan(&plan, &stats);
                         }
                         Some(_) if budget < max_states => budget = (budget * 2).min(max_states),
@@ -429,6 +475,7 @@ pub fn satisficing(
             Found::Stopped => break,
         }
         if best.as_ref().is_some_and(|b| b.is_empty()) {
+            stats.proved = 0;
             break;
         }
     }

@@ -65,8 +65,18 @@ pub fn neighbourhood(
     plan: &[usize],
     budget: usize,
     ctl: &Control,
-) -> Option<Vec<usize>> {
+) -> Option<Neighbourhood> {
     neighbourhood_with(c, &Successors::new(c), plan, budget, ctl)
+}
+
+/// What [`neighbourhood`] found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Neighbourhood {
+    /// The shortest plan through the neighbourhood (ground action indices).
+    pub plan: Vec<usize>,
+    /// Whether the neighbourhood closed before the budget: it holds every state reachable
+    /// from the initial one (which is among the plan's), so `plan` is a shortest plan.
+    pub whole: bool,
 }
 
 /// [`neighbourhood`] with the successor index of `c` already built (the search has one).
@@ -76,7 +86,7 @@ pub(super) fn neighbourhood_with(
     plan: &[usize],
     budget: usize,
     ctl: &Control,
-) -> Option<Vec<usize>> {
+) -> Option<Neighbourhood> {
     use super::space::{NONE, Space};
     use std::collections::VecDeque;
     let steps = compiled_steps(c, plan)?;
@@ -99,6 +109,7 @@ pub(super) fn neighbourhood_with(
     // Grow the neighbourhood breadth first (g: distance from the plan).
     let mut apps = Vec::new();
     let mut tick = 0u32;
+    let mut whole = true;
     'grow: while let Some(id) = queue.pop_front() {
         tick = tick.wrapping_add(1);
         if tick.is_multiple_of(256) && ctl.halted() {
@@ -114,6 +125,7 @@ pub(super) fn neighbourhood_with(
                 let n = v.insert(&next, NONE, NONE, g + 1);
                 queue.push_back(n);
                 if v.nodes.len() >= budget {
+                    whole = false;
                     break 'grow;
                 }
             }
@@ -142,7 +154,7 @@ pub(super) fn neighbourhood_with(
                 at = p;
             }
             out.reverse();
-            return Some(out);
+            return Some(Neighbourhood { plan: out, whole });
         }
         succ.applicable(c, &s, &mut apps);
         for &a in &apps {

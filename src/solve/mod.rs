@@ -622,6 +622,9 @@ pub struct Answered {
     pub by: Option<Side>,
     /// The heuristic search's counts, when it ran.
     pub search: Option<crate::search::Stats>,
+    /// A satisficing run's plan is proved shortest in actions: the run ended on that proof,
+    /// not on the time limit.
+    pub shortest: bool,
 }
 
 /// A plan for `g`, by `engine`, of the kind `want` asks for. Parallel step-optimal plans
@@ -679,6 +682,8 @@ pub fn run(
     };
     let stop = Arc::new(AtomicBool::new(false));
     let best_len = Arc::new(AtomicUsize::new(usize::MAX));
+    // A satisficing run's best plan is known to be shortest (the run ended on a proof).
+    let shortest = AtomicBool::new(false);
     let ctl = crate::search::Control {
         deadline: opts.deadline,
         stop: Some(stop.clone()),
@@ -767,14 +772,22 @@ pub fn run(
             let ctl = &ctl;
             let stop = &stop;
             let announce = &announce;
+            let shortest = &shortest;
             sc.spawn(move || {
                 let r = if satisficing {
-                    crate::search::satisficing(c, ctl, &mut |plan, _| {
+                    let r = crate::search::satisficing(c, ctl, &mut |plan, _| {
                         announce(plan, Side::Heuristic);
                         if !keep_improving {
                             stop.store(true, Ordering::Relaxed);
                         }
-                    })
+                    });
+                    if let (crate::search::Found::Plan(p), st) = &r
+                        && keep_improving
+                        && st.proved >= p.len()
+                    {
+                        shortest.store(true, Ordering::Relaxed);
+                    }
+                    r
                 } else {
                     crate::search::optimal(c, ctl)
                 };
@@ -822,10 +835,40 @@ pub fn run(
             // time allows. A proof of no plan ends both, and so does a proof that the best
             // plan is the shortest: every horizon below its length refuted (a sequential
             // plan is a parallel one too, so a refuted horizon bounds plans in actions).
-            let proved_best = matches!(out, Outcome::Timeout { reached }
-                if reached.saturating_add(1) >= best_len.load(Ordering::Relaxed));
+            let proved_best =
+                |reached: usize| reached.saturating_add(1) >= best_len.load(Ordering::Relaxed);
+            let mut proved = matches!(out, Outcome::Timeout { reached } if proved_best(reached));
+            // An improving run whose SAT side has no horizon left (every one below its best
+            // plan refuted or taken) has a core to spare: there it proves the best plan
+            // shortest, or finds the shortest, by A* with the admissible estimate bounded by
+            // the best plan (refuted ∃-step horizons bound plans in steps, not in actions).
+            // On kitchen p03 that ends the run at 0.1 s instead of the time limit.
+            if let (true, Some(c), Outcome::Plan { .. } | Outcome::Timeout { .. }) =
+                (keep_improving && heuristic_side, &compiled, &out)
+                && !proved
+                && best_len.load(Ordering::Relaxed) < usize::MAX
+                && !stop.load(Ordering::Relaxed)
+            {
+                let within = crate::search::Control {
+                    max_len: Some(best_len.load(Ordering::Relaxed).saturating_sub(1)),
+                    ..ctl.clone()
+                };
+                match crate::search::optimal(c, &within) {
+                    (crate::search::Found::Plan(plan), _) => {
+                        announce(&plan, Side::Heuristic);
+                        proved = true;
+                    }
+                    (crate::search::Found::NoneWithin | crate::search::Found::Unsolvable, _) => {
+                        proved = true;
+                    }
+                    (crate::search::Found::Stopped, _) => {}
+                }
+            }
+            if proved && satisficing {
+                shortest.store(true, Ordering::Relaxed);
+            }
             if matches!(out, Outcome::NoPlan { .. })
-                || proved_best
+                || proved
                 || (matches!(out, Outcome::Plan { .. }) && !keep_improving)
             {
                 stop.store(true, Ordering::Relaxed);
@@ -865,6 +908,7 @@ pub fn run(
         outcome,
         by,
         search: stats,
+        shortest: shortest.load(Ordering::Relaxed),
     };
     if satisficing && let Some((actions, by)) = best.into_inner().unwrap_or_else(|e| e.into_inner())
     {
