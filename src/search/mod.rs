@@ -172,9 +172,10 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
             continue; // reached more cheaply since
         }
         stats.proved = stats.proved.max(f as usize);
-        if (stats.expanded.is_multiple_of(64) && ctl.halted())
-            || ctl.max_evaluated.is_some_and(|m| stats.evaluated >= m)
-        {
+        // The clock is read at every expansion: one can take a second on a large task (an
+        // LM-cut of 10 ms for each of its children on blocksworld with 39 blocks), so that
+        // a check every 64 of them kept a one-second limit waiting for minutes.
+        if ctl.halted() || ctl.max_evaluated.is_some_and(|m| stats.evaluated >= m) {
             stats.bytes = space.bytes();
             return (Found::Stopped, stats);
         }
@@ -232,6 +233,10 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
                     }
                 }
                 None => {
+                    if stats.evaluated.is_multiple_of(16) && ctl.halted() {
+                        stats.bytes = space.bytes();
+                        return (Found::Stopped, stats);
+                    }
                     let hc = p.relax.lmcut(&child).map(|h| h.max(floor));
                     stats.evaluated += 1;
                     let cid = space.insert(&child, id, a, g2);

@@ -242,13 +242,15 @@ fn bench_tasks(corpus: &Path, repo: &Path) -> Vec<BenchTask> {
         }
     }
     let k = repo.join("domains/kitchen");
-    // The spec and the scene name p01's objects, which p02 has too.
-    for p in ["p01", "p02"] {
+    // The spec and the scene name p01's objects, which p02 has too. p03 (three children,
+    // two trays) has the objects the spec names but not all the scene's: it goes without the
+    // scene, which the spec does not read.
+    for p in ["p01", "p02", "p03"] {
         tasks.push(BenchTask {
             name: format!("kitchen {p} impl-glob"),
             domain: k.join("domain.pddl"),
             problem: k.join(format!("{p}.pddl")),
-            scene: Some(k.join("scene-p01.json")),
+            scene: (p != "p03").then(|| k.join("scene-p01.json")),
             spec: Some(k.join("specs/p01-impl-glob.spec")),
             constrained: true,
             optimal: true,
