@@ -848,6 +848,7 @@ pub fn run(
                 && !proved
                 && best_len.load(Ordering::Relaxed) < usize::MAX
                 && !stop.load(Ordering::Relaxed)
+                && opts.deadline.is_none_or(|d| Instant::now() < d)
             {
                 let within = crate::search::Control {
                     max_len: Some(best_len.load(Ordering::Relaxed).saturating_sub(1)),

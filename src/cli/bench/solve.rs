@@ -82,8 +82,13 @@ fn madagascar_run(m: &Path, d: &Path, p: &Path, timeout: f64) -> Run {
 }
 
 /// `castl solve --satisficing --timeout` on a ground task: every better plan as it came
-/// (seconds from `t0`, which counts grounding, and length).
-fn anytime_run(g: &crate::ground::Grounded, timeout: f64, t0: Instant) -> Vec<(f64, usize)> {
+/// (seconds from `t0`, which counts grounding, and length), and when the run ended on a
+/// proof that its plan is shortest (`None`: at the time limit).
+fn anytime_run(
+    g: &crate::ground::Grounded,
+    timeout: f64,
+    t0: Instant,
+) -> (Vec<(f64, usize)>, Option<f64>) {
     use crate::solve::{Engine, Options, Progress, UNBOUNDED, Want, run};
     let opts = Options {
         max_horizon: UNBOUNDED,
@@ -97,7 +102,7 @@ fn anytime_run(g: &crate::ground::Grounded, timeout: f64, t0: Instant) -> Vec<(f
             v.push((t0.elapsed().as_secs_f64(), steps));
         }
     };
-    let _ = run(
+    let answered = run(
         g,
         Engine::Portfolio,
         &opts,
@@ -105,7 +110,13 @@ fn anytime_run(g: &crate::ground::Grounded, timeout: f64, t0: Instant) -> Vec<(f
         &|_| {},
         &progress,
     );
-    plans.into_inner().unwrap_or_else(|e| e.into_inner())
+    let proved = answered
+        .is_ok_and(|a| a.shortest)
+        .then(|| t0.elapsed().as_secs_f64());
+    (
+        plans.into_inner().unwrap_or_else(|e| e.into_inner()),
+        proved,
+    )
 }
 
 /// The shortest of `plans` (time, length) found by `secs` (plus a 5 % allowance for the
@@ -363,7 +374,7 @@ pub fn run_solve(
                 continue;
             };
             let t2 = Instant::now();
-            let plans = anytime_run(&g2, timeout, t2);
+            let (plans, proved) = anytime_run(&g2, timeout, t2);
             let mg = match (madagascar, &compiled) {
                 (None, _) => Run::Failed("-".into()),
                 (Some(_), None) => Run::Failed("no compile".into()),
@@ -385,6 +396,7 @@ pub fn run_solve(
                 .last()
                 .map_or("-".to_string(), |&(t, l)| format!("{l:>4} at {t:.2} s"));
             cells.push(format!("{last:>16}"));
+            cells.push(proved.map_or(format!("{:>8}", "-"), |t| format!("{t:>6.2} s")));
             anytime_rows.push((t.name.clone(), cells));
         }
     }
@@ -423,16 +435,17 @@ parallel SAT), FD lama-first."
     outln!(
         "\nplans by time: castl solve --satisficing --timeout {timeout} (every better plan as it \
 comes) against Madagascar M's and lama-first's first plan; \"castl@\" is the length of castl's \
-best plan by the peer's time (5 % allowance), \"castl best\" its last plan and when."
+best plan by the peer's time (5 % allowance), \"castl best\" its last plan and when, \"proved\" when the run ended on a proof that this plan is shortest (-: at the time limit)."
     );
     outln!(
-        "{:<28} {:>14} {:>8} {:>14} {:>8} {:>16}",
+        "{:<28} {:>14} {:>8} {:>14} {:>8} {:>16} {:>8}",
         "task",
         "Madagascar M",
         "castl@M",
         "FD lama",
         "castl@",
-        "castl best"
+        "castl best",
+        "proved"
     );
     for (name, cells) in &anytime_rows {
         outln!("{name:<28} {}", cells.join(" "));
