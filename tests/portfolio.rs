@@ -477,3 +477,35 @@ fn a_satisficing_run_proves_its_plan_shortest_on_the_core_the_sat_side_leaves() 
         stdout(&o)
     );
 }
+
+#[test]
+fn a_time_limited_satisficing_search_probes_its_first_plan_with_a_star() {
+    // Openstacks p01: greedy search finds the optimum (30 actions) at once. The rounds after
+    // it (plan neighbourhoods up to 64 MB, weighted A* pruned on g alone) reached the A* that
+    // proves it only after 9 s; the probe (A* bounded by the first plan, for at least 0.1 s)
+    // proves it in milliseconds, well inside this limit.
+    let Some(root) = corpus() else { return };
+    let dir = root.join("03-ipc2006-pddl3/icaps2021-hard-constraints-classical/openstacks");
+    let c = case(
+        &dir.join("domain-p01.pddl"),
+        &dir.join("p01.pddl"),
+        None,
+        None,
+    );
+    let g = grounded(&c);
+    let compiled = lower(&g).expect("compiles");
+    let ctl = Control {
+        deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(5)),
+        ..Control::default()
+    };
+    let (found, st) = satisficing(&compiled, &ctl, &mut |_, _| {});
+    let Found::Plan(p) = found else {
+        panic!("{found:?}")
+    };
+    check_plan("openstacks p01", &c, &g, &p);
+    assert_eq!(
+        (p.len(), st.proved),
+        (30, 30),
+        "proved shortest by the probe"
+    );
+}

@@ -386,12 +386,16 @@ fn lazy(
     }
 }
 
+/// The least time the A* probe after a satisficing search's first plan gets.
+pub const PROBE: std::time::Duration = std::time::Duration::from_millis(100);
+
 /// A plan quickly, then shorter ones while time remains: `on_plan` hears each better plan
 /// (ground action indices). Returns the best plan (or why there is none).
 ///
-/// Greedy search finds the first plan; every plan found is shortened by action
-/// elimination ([`shorten`]) and then by plan neighbourhood graph search ([`neighbourhood`])
-/// with a neighbourhood that doubles each time it gives nothing shorter, up to
+/// Greedy search finds the first plan. With a deadline, that plan gets a probe: A* bounded
+/// by it looks for a shorter one or a proof, for a quarter of the time the plan took (at
+/// least [`PROBE`]). Every plan found is shortened by action elimination ([`shorten`]) and then by
+/// plan neighbourhood graph search ([`neighbourhood`]) with a neighbourhood that doubles each time it gives nothing shorter, up to
 /// [`NEIGHBOURHOOD_BYTES`]; then weighted A* (w = 5, 3, 2) looks for plans shorter than the
 /// best, each improved the same way; then A* with the optimal search's admissible estimate,
 /// bounded by the best plan. The search ends early, with [`Stats::proved`] the plan's
@@ -413,6 +417,7 @@ pub fn satisficing(
         u32::try_from(m.saturating_add(1)).unwrap_or(u32::MAX)
     });
     let max_states = neighbourhood_states(c);
+    let started = Instant::now();
     for weight in [None, Some(5), Some(3), Some(2), Some(1)] {
         let bound = best.as_ref().map_or(limit, |b| b.len() as u32);
         let found = match (weight, &best) {
@@ -451,6 +456,41 @@ pub fn satisficing(
             Found::Plan(plan) => {
                 let mut plan = shorten(c, &plan, ctl).unwrap_or(plan);
                 on_plan(&plan, &stats);
+                // With a time limit, the first plan gets a probe: A* bounded by it, for a
+                // quarter of the time the plan took (at least PROBE). On a small task it
+                // proves the plan shortest or finds the shortest (openstacks p01: 30
+                // actions, proved at 0.01 s, where the rounds below took 9 s to reach that
+                // A*; childsnack instance-1: 21 actions at 0.05 s, search alone); on a large
+                // one it gives up, having delayed the improvements below by a quarter of
+                // what the first plan cost (blocksworld 60: 0.12 s).
+                if weight.is_none()
+                    && let Some(end) = ctl.deadline
+                {
+                    let probe = Control {
+                        deadline: Some(
+                            end.min(Instant::now() + (started.elapsed() / 4).max(PROBE)),
+                        ),
+                        max_len: Some(plan.len().saturating_sub(1)),
+                        ..ctl.clone()
+                    };
+                    let (found, a) = optimal(c, &probe);
+                    stats.expanded += a.expanded;
+                    stats.evaluated += a.evaluated;
+                    stats.generated += a.generated;
+                    stats.bytes = stats.bytes.max(a.bytes);
+                    match found {
+                        Found::Plan(q) => {
+                            stats.proved = q.len();
+                            on_plan(&q, &stats);
+                            return (Found::Plan(q), stats);
+                        }
+                        Found::NoneWithin | Found::Unsolvable => {
+                            stats.proved = plan.len();
+                            return (Found::Plan(plan), stats);
+                        }
+                        Found::Stopped => {}
+                    }
+                }
                 let mut budget = 4096.min(max_states);
                 while !ctl.halted() {
                     match shorten::neighbourhood_with(c, &p.succ, &plan, budget, ctl) {
