@@ -386,6 +386,27 @@ fn lazy(
     }
 }
 
+/// A* with the admissible estimate for a plan of fewer than `len` actions, its counts added
+/// to `stats`, and `stats.proved` set when it decides: the shortest plan's length, or `len`
+/// when there is none shorter.
+fn shortest_below(c: &Compiled, ctl: &Control, len: usize, stats: &mut Stats) -> Found {
+    let within = Control {
+        max_len: Some(len.saturating_sub(1)),
+        ..ctl.clone()
+    };
+    let (found, a) = optimal(c, &within);
+    stats.expanded += a.expanded;
+    stats.evaluated += a.evaluated;
+    stats.generated += a.generated;
+    stats.bytes = stats.bytes.max(a.bytes);
+    match &found {
+        Found::Plan(q) => stats.proved = q.len(),
+        Found::NoneWithin | Found::Unsolvable => stats.proved = len,
+        Found::Stopped => {}
+    }
+    found
+}
+
 /// The least time the A* probe after a satisficing search's first plan gets.
 pub const PROBE: std::time::Duration = std::time::Duration::from_millis(100);
 
@@ -427,28 +448,11 @@ pub fn satisficing(
                 // shortest. Its pruning on g + h ends where weighted A* with h_FF
                 // (inadmissible, so pruned on g alone) searches every state closer than the
                 // plan: on kitchen p03, 190 states against 500,000.
-                let within = Control {
-                    max_len: Some(b.len().saturating_sub(1)),
-                    ..ctl.clone()
-                };
-                let (found, a) = optimal(c, &within);
-                stats.expanded += a.expanded;
-                stats.evaluated += a.evaluated;
-                stats.generated += a.generated;
-                stats.bytes = stats.bytes.max(a.bytes);
-                match found {
-                    Found::Plan(plan) => {
-                        stats.proved = plan.len();
-                        on_plan(&plan, &stats);
-                        best = Some(plan);
-                        break;
-                    }
-                    Found::NoneWithin | Found::Unsolvable => {
-                        stats.proved = b.len();
-                        break;
-                    }
-                    Found::Stopped => break,
+                if let Found::Plan(plan) = shortest_below(c, ctl, b.len(), &mut stats) {
+                    on_plan(&plan, &stats);
+                    best = Some(plan);
                 }
+                break;
             }
             _ => lazy(&mut p, weight, bound, ctl, &mut stats),
         };
@@ -470,22 +474,14 @@ pub fn satisficing(
                         deadline: Some(
                             end.min(Instant::now() + (started.elapsed() / 4).max(PROBE)),
                         ),
-                        max_len: Some(plan.len().saturating_sub(1)),
                         ..ctl.clone()
                     };
-                    let (found, a) = optimal(c, &probe);
-                    stats.expanded += a.expanded;
-                    stats.evaluated += a.evaluated;
-                    stats.generated += a.generated;
-                    stats.bytes = stats.bytes.max(a.bytes);
-                    match found {
+                    match shortest_below(c, &probe, plan.len(), &mut stats) {
                         Found::Plan(q) => {
-                            stats.proved = q.len();
                             on_plan(&q, &stats);
                             return (Found::Plan(q), stats);
                         }
                         Found::NoneWithin | Found::Unsolvable => {
-                            stats.proved = plan.len();
                             return (Found::Plan(plan), stats);
                         }
                         Found::Stopped => {}
