@@ -119,6 +119,11 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
     if c.goal == Prop::False {
         return (Found::Unsolvable, stats);
     }
+    // Stopped already: the setup below (the relaxation, LM-cut and the LP at the root) can
+    // take a tenth of a second on a large task.
+    if ctl.halted() {
+        return (Found::Stopped, stats);
+    }
     let p = Problem::new(c);
     let mut space = Space::new(c.names.len());
     let root = space::initial(c, space.words);
@@ -468,6 +473,7 @@ pub fn satisficing(
                 // one it gives up, having delayed the improvements below by a quarter of
                 // what the first plan cost (blocksworld 60: 0.12 s).
                 if weight.is_none()
+                    && !ctl.halted()
                     && let Some(end) = ctl.deadline
                 {
                     let probe = Control {
