@@ -76,8 +76,8 @@ pub struct Stats {
     pub bytes: usize,
     /// A* only: every plan has at least this many actions (the largest f taken from the
     /// open list; each was the least f there, a bound, when it was taken). In a satisficing
-    /// search, from its last round (A* bounded by the best plan): the best plan's length
-    /// once that round proves it shortest.
+    /// search: the best plan's length once it is proved shortest (by A* bounded by a plan,
+    /// in the probe or the last round, or by a neighbourhood that closed); 0 otherwise.
     pub proved: usize,
     /// A* only: whether it estimated by operator counting (an LP per state) rather than
     /// LM-cut alone.
@@ -420,11 +420,11 @@ pub const PROBE: std::time::Duration = std::time::Duration::from_millis(100);
 ///
 /// Greedy search finds the first plan. With a deadline, that plan gets a probe: A* bounded
 /// by it looks for a shorter one or a proof, for a quarter of the time the plan took (at
-/// least [`PROBE`]). Every plan found is shortened by action elimination ([`shorten`]) and then by
-/// plan neighbourhood graph search ([`neighbourhood`]) with a neighbourhood that doubles each time it gives nothing shorter, up to
-/// [`NEIGHBOURHOOD_BYTES`]; then weighted A* (w = 5, 3, 2) looks for plans shorter than the
-/// best, each improved the same way; then A* with the optimal search's admissible estimate,
-/// bounded by the best plan. The search ends early, with [`Stats::proved`] the plan's
+/// least [`PROBE`]). Every plan found is shortened by action elimination ([`shorten`]),
+/// then by plan neighbourhood graph search ([`neighbourhood`]) with a neighbourhood that
+/// doubles each time it gives nothing shorter, up to [`NEIGHBOURHOOD_BYTES`]; then weighted
+/// A* (w = 5, 3, 2) looks for plans shorter than the best, each improved the same way; then
+/// A* with the optimal search's admissible estimate, bounded by the best plan. The search ends early, with [`Stats::proved`] the plan's
 /// length, when a plan is known to be shortest: the last round ended, or a neighbourhood
 /// closed (it held every reachable state).
 pub fn satisficing(
