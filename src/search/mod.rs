@@ -424,9 +424,10 @@ pub const PROBE: std::time::Duration = std::time::Duration::from_millis(100);
 /// then by plan neighbourhood graph search ([`neighbourhood`]) with a neighbourhood that
 /// doubles each time it gives nothing shorter, up to [`NEIGHBOURHOOD_BYTES`]; then weighted
 /// A* (w = 5, 3, 2) looks for plans shorter than the best, each improved the same way; then
-/// A* with the optimal search's admissible estimate, bounded by the best plan. The search ends early, with [`Stats::proved`] the plan's
-/// length, when a plan is known to be shortest: the last round ended, or a neighbourhood
-/// closed (it held every reachable state).
+/// A* with the optimal search's admissible estimate, bounded by the best plan. The search
+/// ends early, with [`Stats::proved`] the plan's length, when a plan is known to be
+/// shortest: the probe or the last round ended, or a neighbourhood closed (it held every
+/// reachable state).
 pub fn satisficing(
     c: &Compiled,
     ctl: &Control,
