@@ -451,7 +451,8 @@ fn a_satisficing_run_proves_its_plan_shortest_on_the_core_the_sat_side_leaves() 
             "{extra:?}: {out}"
         );
     }
-    // The search alone: its last round (A* bounded by its best plan) proves it.
+    // The search alone: its A* bounded by its best plan (the probe of the first plan, or the
+    // last round) proves it.
     let o = solve_p04(&["--satisficing", "--timeout", "600", "--backend", "search"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(

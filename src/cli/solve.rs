@@ -179,13 +179,9 @@ fn report(
     match outcome {
         Outcome::Plan { horizon, actions } => {
             let who = by.map_or("castl", Side::name);
-            let how = if opts.satisficing && shortest {
-                format!(
-                    "{who}, {} steps (satisficing, proved shortest)",
-                    actions.len()
-                )
-            } else if opts.satisficing {
-                format!("{who}, {} steps (satisficing)", actions.len())
+            let how = if opts.satisficing {
+                let proof = if shortest { ", proved shortest" } else { "" };
+                format!("{who}, {} steps (satisficing{proof})", actions.len())
             } else if opts.parallel.is_some() {
                 format!(
                     "{who}, {horizon} parallel steps (shortest in parallel steps, not necessarily in actions)"

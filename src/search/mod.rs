@@ -394,7 +394,7 @@ fn lazy(
 /// A* with the admissible estimate for a plan of fewer than `len` actions, its counts added
 /// to `stats`, and `stats.proved` set when it decides: the shortest plan's length, or `len`
 /// when there is none shorter.
-fn shortest_below(c: &Compiled, ctl: &Control, len: usize, stats: &mut Stats) -> Found {
+pub fn shortest_below(c: &Compiled, ctl: &Control, len: usize, stats: &mut Stats) -> Found {
     let within = Control {
         max_len: Some(len.saturating_sub(1)),
         ..ctl.clone()
@@ -474,7 +474,6 @@ pub fn satisficing(
                 // one it gives up, having delayed the improvements below by a quarter of
                 // what the first plan cost (blocksworld 60: 0.12 s).
                 if weight.is_none()
-                    && !ctl.halted()
                     && let Some(end) = ctl.deadline
                 {
                     let probe = Control {
@@ -523,7 +522,6 @@ pub fn satisficing(
             Found::Stopped => break,
         }
         if best.as_ref().is_some_and(|b| b.is_empty()) {
-            stats.proved = 0;
             break;
         }
     }

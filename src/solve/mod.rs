@@ -835,34 +835,30 @@ pub fn run(
             // time allows. A proof of no plan ends both, and so does a proof that the best
             // plan is the shortest: every horizon below its length refuted (a sequential
             // plan is a parallel one too, so a refuted horizon bounds plans in actions).
-            let proved_best =
-                |reached: usize| reached.saturating_add(1) >= best_len.load(Ordering::Relaxed);
-            let mut proved = matches!(out, Outcome::Timeout { reached } if proved_best(reached));
+            let mut proved = matches!(out, Outcome::Timeout { reached }
+                if reached.saturating_add(1) >= best_len.load(Ordering::Relaxed));
             // An improving run whose SAT side has no horizon left (every one below its best
             // plan refuted or taken) has a core to spare: there it proves the best plan
             // shortest, or finds the shortest, by A* with the admissible estimate bounded by
             // the best plan (refuted ∃-step horizons bound plans in steps, not in actions).
-            // On kitchen p03 that ends the run at 0.1 s instead of the time limit.
+            // On kitchen p03 that ends the run at 0.1 s instead of the time limit. (A* stopped
+            // already, by the other side or the deadline, returns at once.)
+            let len = best_len.load(Ordering::Relaxed);
             if let (true, Some(c), Outcome::Plan { .. } | Outcome::Timeout { .. }) =
                 (keep_improving && heuristic_side, &compiled, &out)
                 && !proved
-                && best_len.load(Ordering::Relaxed) < usize::MAX
-                && !stop.load(Ordering::Relaxed)
-                && opts.deadline.is_none_or(|d| Instant::now() < d)
+                && len < usize::MAX
             {
-                let within = crate::search::Control {
-                    max_len: Some(best_len.load(Ordering::Relaxed).saturating_sub(1)),
-                    ..ctl.clone()
-                };
-                match crate::search::optimal(c, &within) {
-                    (crate::search::Found::Plan(plan), _) => {
+                let mut counts = crate::search::Stats::default();
+                match crate::search::shortest_below(c, &ctl, len, &mut counts) {
+                    crate::search::Found::Plan(plan) => {
                         announce(&plan, Side::Heuristic);
                         proved = true;
                     }
-                    (crate::search::Found::NoneWithin | crate::search::Found::Unsolvable, _) => {
+                    crate::search::Found::NoneWithin | crate::search::Found::Unsolvable => {
                         proved = true;
                     }
-                    (crate::search::Found::Stopped, _) => {}
+                    crate::search::Found::Stopped => {}
                 }
             }
             if proved && satisficing {
