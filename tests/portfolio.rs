@@ -461,19 +461,36 @@ fn a_satisficing_run_proves_its_plan_shortest_on_the_core_the_sat_side_leaves() 
         stdout(&o)
     );
     // The SAT side alone knows only that no plan has fewer parallel steps: it claims nothing.
-    let o = castl(&[
-        "solve",
-        d,
-        p,
-        "--satisficing",
-        "--timeout",
-        "600",
-        "--backend",
-        "sat",
-    ]);
+    let sat_alone = |d: &str, p: &str| {
+        castl(&[
+            "solve",
+            d,
+            p,
+            "--satisficing",
+            "--timeout",
+            "600",
+            "--backend",
+            "sat",
+        ])
+    };
+    let o = sat_alone(d, p);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(
         stdout(&o).contains("11 steps (satisficing),"),
+        "{}",
+        stdout(&o)
+    );
+    // Unless its steps hold one action each, as on blocksworld (every action needs or gives
+    // `handempty`): there a refuted horizon is a bound in actions, and once its schedule
+    // ends on its own plan with every horizon below refuted, the plan is proved shortest.
+    // Before, only a schedule cut short by the other side's plan could claim it.
+    let o = sat_alone(
+        "domains/blocksworld/domain.pddl",
+        "domains/blocksworld/p10.pddl",
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("; castl: sat, 20 steps (satisficing, proved shortest)"),
         "{}",
         stdout(&o)
     );

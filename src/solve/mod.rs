@@ -216,6 +216,8 @@ pub struct Search<'g, O: Outlet> {
     start: Instant,
     /// Set by the portfolio's other side: stop between horizons.
     stop: Option<Arc<AtomicBool>>,
+    /// No horizon up to this one has a plan (see [`Search::refuted`]).
+    refuted: Option<usize>,
 }
 
 impl<O: Outlet> std::fmt::Debug for Search<'_, O> {
@@ -256,6 +258,26 @@ impl<'g, O: Outlet> Search<'g, O> {
             opts: opts.clone(),
             start,
             stop: None,
+            refuted: None,
+        }
+    }
+
+    /// The largest horizon known to have no plan, with every horizon below it: checked and
+    /// refuted, or below the horizon a search started from (a lower bound). `None`: nothing
+    /// is known. A sequential plan is a parallel one too, so no plan at all has this many
+    /// actions or fewer.
+    pub fn refuted(&self) -> Option<usize> {
+        self.refuted
+    }
+
+    fn note_refuted(&mut self, h: usize) {
+        self.refuted = Some(self.refuted.map_or(h, |r| r.max(h)));
+    }
+
+    /// Notes that the horizons below `from` have no plan (the caller's lower bound).
+    fn note_start(&mut self, from: usize) {
+        if let Some(below) = from.checked_sub(1) {
+            self.note_refuted(below);
         }
     }
 
@@ -295,6 +317,7 @@ impl<'g, O: Outlet> Search<'g, O> {
                 lower_bound: self.lower_bound,
             };
         }
+        self.note_start(from);
         for h in from..=max {
             // Steps are added one by one so that a deadline also stops a long first
             // encoding (the search may start at a large bound).
@@ -325,7 +348,7 @@ impl<'g, O: Outlet> Search<'g, O> {
                         actions: self.encoder.plan(h),
                     };
                 }
-                Answer::Unsat => {}
+                Answer::Unsat => self.note_refuted(h),
                 Answer::Unknown => {
                     return Outcome::Timeout {
                         reached: h.saturating_sub(1),
@@ -410,6 +433,7 @@ impl<O: Outlet> Search<'_, O> {
         if from > max {
             return self.run(from, on);
         }
+        self.note_start(from);
         // The largest horizon the schedule may add (the bound, or less past the size cap).
         let mut max_h = max;
         // Horizons up to `refuted` have no plan; candidates are below `cap`.
@@ -521,6 +545,7 @@ impl<O: Outlet> Search<'_, O> {
                     active.retain(|&(x, _)| x < h);
                 }
                 Answer::Unsat => {
+                    self.note_refuted(h);
                     refuted = Some(refuted.map_or(h, |r| r.max(h)));
                     active.retain(|&(x, _)| x > h);
                     next = next.max(h + 1);
@@ -834,9 +859,11 @@ pub fn run(
             // A plan ends an optimal run, and a satisficing one unless it improves while
             // time allows. A proof of no plan ends both, and so does a proof that the best
             // plan is the shortest: every horizon below its length refuted (a sequential
-            // plan is a parallel one too, so a refuted horizon bounds plans in actions).
-            let mut proved = matches!(out, Outcome::Timeout { reached }
-                if reached.saturating_add(1) >= best_len.load(Ordering::Relaxed));
+            // plan is a parallel one too, so a refuted horizon bounds plans in actions),
+            // whether the schedule ended on the SAT side's own plan or at the other side's.
+            let mut proved = matches!(out, Outcome::Plan { .. } | Outcome::Timeout { .. })
+                && s.refuted()
+                    .is_some_and(|r| r.saturating_add(1) >= best_len.load(Ordering::Relaxed));
             // An improving run whose SAT side has no horizon left (every one below its best
             // plan refuted or taken) has a core to spare: there it proves the best plan
             // shortest, or finds the shortest, by A* with the admissible estimate bounded by
