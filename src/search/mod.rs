@@ -296,6 +296,20 @@ fn neighbourhood_states(c: &Compiled) -> usize {
     (NEIGHBOURHOOD_BYTES / per_state).max(1024)
 }
 
+/// The successors of one expanded state not yet taken from an open list: one entry for all
+/// of them, since they share the parent's key. Taking them one by one from the entry, left
+/// in place until its last is taken, gives the order one entry per successor gave (key,
+/// then order of generation): no other entry was generated between two of them. On
+/// childsnack (IPC-2014 satisficing instance-15: 1,700 successors per expanded state) that
+/// is 4 bytes per pending successor instead of 16 to 24, and no heap operation per successor.
+#[derive(Debug)]
+struct Pending {
+    parent: u32,
+    /// Compiled actions, in the order they were generated (`NONE` for the root).
+    acts: Vec<u32>,
+    next: usize,
+}
+
 /// One lazy best-first search: GBFS (`weight` `None`) or weighted A*, only for plans of fewer
 /// than `bound` actions.
 fn lazy(
@@ -308,8 +322,12 @@ fn lazy(
     let c = p.c;
     let mut space = Space::new(c.names.len());
     let root = space::initial(c, space.words);
-    // Entries: (key, sequence number) → (parent node, action); the root is evaluated first.
-    let mut entries: Vec<(u32, u32)> = vec![(NONE, NONE)];
+    // Queues of (key, pending entry); the root is evaluated first.
+    let mut pending = vec![Pending {
+        parent: NONE,
+        acts: vec![NONE],
+        next: 0,
+    }];
     let mut queues: [BinaryHeap<Reverse<(u32, u32)>>; 2] = [BinaryHeap::new(), BinaryHeap::new()];
     queues[0].push(Reverse((0, 0)));
     // Preferred successors' queue first; each pick lowers the picked queue's priority, and
@@ -335,15 +353,21 @@ fn lazy(
             }
         };
         priority[q] -= 1;
-        let Some(Reverse((_, e))) = queues[q].pop() else {
+        let Some(&Reverse((_, e))) = queues[q].peek() else {
             continue;
         };
+        let entry = &mut pending[e as usize];
+        let (parent, action) = (entry.parent, entry.acts[entry.next]);
+        entry.next += 1;
+        if entry.next == entry.acts.len() {
+            entry.acts = Vec::new();
+            queues[q].pop();
+        }
         tick = tick.wrapping_add(1);
         if tick.is_multiple_of(64) && ctl.halted() {
             stats.bytes = stats.bytes.max(space.bytes());
             return Found::Stopped;
         }
-        let (parent, action) = entries[e as usize];
         let g = if parent == NONE {
             state.clear();
             state.extend_from_slice(&root);
@@ -375,18 +399,30 @@ fn lazy(
         }
         stats.expanded += 1;
         p.succ.applicable(c, &state, &mut apps);
+        if apps.is_empty() {
+            continue;
+        }
+        stats.generated += apps.len();
         let key = match weight {
             None => h,
             Some(w) => (g + 1).saturating_add(w.saturating_mul(h)),
         };
-        for &a in &apps {
-            let seq = entries.len() as u32;
-            entries.push((id, a));
-            stats.generated += 1;
-            queues[0].push(Reverse((key, seq)));
-            if est.preferred.contains(&a) {
-                queues[1].push(Reverse((key, seq)));
+        let preferred: Vec<u32> = apps
+            .iter()
+            .copied()
+            .filter(|a| est.preferred.contains(a))
+            .collect();
+        for (k, acts) in [(0, apps.clone()), (1, preferred)] {
+            if acts.is_empty() {
+                continue;
             }
+            let e = pending.len() as u32;
+            pending.push(Pending {
+                parent: id,
+                acts,
+                next: 0,
+            });
+            queues[k].push(Reverse((key, e)));
         }
     }
 }
