@@ -162,6 +162,22 @@ cargo run --release --features z3 -- bench solve --timeout 60 --python /tmp/fd/b
         #[arg(long)]
         madagascar: Option<PathBuf>,
     },
+    /// Peak memory, whole processes side by side: `castl solve --satisficing --timeout`
+    /// against Madagascar's first plan, on blocksworld, childsnack and constraint tasks.
+    #[command(
+        after_help = "Example:\n  cargo build --release && target/release/castl bench memory --madagascar /tmp/mada/M"
+    )]
+    Memory {
+        /// The benchmark corpus (default: $CASTL_CORPUS or ../shared/corpus).
+        #[arg(long)]
+        corpus: Option<PathBuf>,
+        /// Seconds per task and planner.
+        #[arg(long, default_value_t = 10.0, value_parser = seconds)]
+        timeout: f64,
+        /// Madagascar's `M` binary (built by hand from Rintanen's sources).
+        #[arg(long)]
+        madagascar: Option<PathBuf>,
+    },
     /// Ground growing blocksworld tasks with castl and, in the same run, with Fast Downward's
     /// translator (which grounds too): median times over several runs.
     #[command(
@@ -990,6 +1006,11 @@ pub fn run(cli: Cli) -> u8 {
             python.as_deref(),
             madagascar.as_deref(),
         ),
+        Command::Bench(BenchCommand::Memory {
+            corpus,
+            timeout,
+            madagascar,
+        }) => bench::run_memory(&corpus_dir(corpus), timeout, madagascar.as_deref()),
         Command::Bench(BenchCommand::Ground {
             corpus,
             runs,

@@ -129,7 +129,8 @@ pub fn stop_on_signals() {
     });
 }
 
-fn interrupted() -> bool {
+/// Whether Ctrl-C (or a termination signal) came since [`stop_on_signals`].
+pub fn interrupted() -> bool {
     INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
 }
 

@@ -1,11 +1,12 @@
 //! `castl bench ...`: castl against a peer on the same files, in one run, as medians and
 //! ratios: `validate` (unified-planning's validator), `ground` (Fast Downward's translator),
-//! `solve` (Fast Downward's search), `compile` (unified-planning's compile-away). Process
+//! `solve` (Fast Downward's search), `memory` (Madagascar's peak memory), `compile` (unified-planning's compile-away). Process
 //! control of the peers comes from `crate::external`; the tables are printed here.
 
 mod compile;
 mod frontend;
 mod ground;
+mod memory;
 mod motion;
 mod solve;
 pub mod table;
@@ -14,6 +15,7 @@ mod validate;
 pub use compile::run_compile;
 pub use frontend::run_frontend;
 pub use ground::run_ground;
+pub use memory::run_memory;
 pub use motion::run_motion;
 pub use solve::run_solve;
 pub use validate::run;
