@@ -1,7 +1,8 @@
 //! `castl bench ...`: castl against a peer on the same files, in one run, as medians and
 //! ratios: `validate` (unified-planning's validator), `ground` (Fast Downward's translator),
-//! `solve` (Fast Downward's search), `memory` (Madagascar's peak memory), `compile` (unified-planning's compile-away). Process
-//! control of the peers comes from `crate::external`; the tables are printed here.
+//! `solve` (Fast Downward's search), `memory` (Madagascar's peak memory), `compile`
+//! (unified-planning's compile-away). Process control of the peers comes from
+//! `crate::external`; the tables are printed here.
 
 mod compile;
 mod frontend;
