@@ -436,8 +436,8 @@ impl<O: Outlet> Search<'_, O> {
         self.note_start(from);
         // The largest horizon the schedule may add (the bound, or less past the size cap).
         let mut max_h = max;
-        // Horizons up to `refuted` have no plan; candidates are below `cap`.
-        let mut refuted: Option<usize> = None;
+        // Horizons up to `self.refuted` have no plan (from `from - 1` on: `note_start`);
+        // candidates are below `cap`.
         let mut cap = usize::MAX;
         let mut next = from;
         let mut spacing = HORIZON_SPACING;
@@ -458,7 +458,7 @@ impl<O: Outlet> Search<'_, O> {
         loop {
             let bound = cap.min(limit());
             active.retain(|&(h, _)| h < bound);
-            let low = refuted.map_or(from, |r| r + 1);
+            let low = self.refuted.map_or(from, |r| r + 1);
             if active.is_empty() && best.is_some() && next >= bound && low < bound {
                 // Improving: spread a new round over the horizons between the refuted
                 // one and the best plan's, the highest just below the plan.
@@ -469,6 +469,7 @@ impl<O: Outlet> Search<'_, O> {
             // The grid of horizons, then the largest one worth adding (the bound, or just
             // below the best plan's length), so that it is checked: a proof needs it.
             let last = max_h.min(bound.saturating_sub(1));
+            let refuted = self.refuted;
             let covered =
                 |active: &Vec<(usize, u64)>| active.last().map_or(refuted, |&(x, _)| Some(x));
             while active.len() < INTERLEAVED_HORIZONS && next <= last && bound > 0 {
@@ -520,7 +521,7 @@ impl<O: Outlet> Search<'_, O> {
                 }
             }
             if !self.encode_to(h) {
-                return stopped(best, refuted);
+                return stopped(best, self.refuted);
             }
             let answer = self.encoder.check_within(h, SLICE);
             active[k].1 += u64::from(SLICE);
@@ -546,13 +547,12 @@ impl<O: Outlet> Search<'_, O> {
                 }
                 Answer::Unsat => {
                     self.note_refuted(h);
-                    refuted = Some(refuted.map_or(h, |r| r.max(h)));
                     active.retain(|&(x, _)| x > h);
                     next = next.max(h + 1);
                 }
                 Answer::Unknown => {
                     if self.expired() {
-                        return stopped(best, refuted);
+                        return stopped(best, self.refuted);
                     }
                 }
             }
