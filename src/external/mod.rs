@@ -129,8 +129,7 @@ pub fn stop_on_signals() {
     });
 }
 
-/// Whether Ctrl-C (or a termination signal) came since [`stop_on_signals`].
-pub fn interrupted() -> bool {
+fn interrupted() -> bool {
     INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst)
 }
 
@@ -150,7 +149,20 @@ pub fn wait_limited(
     start: Instant,
     limit: Option<Duration>,
 ) -> (Option<ExitStatus>, f64) {
+    wait_watching(child, start, limit, Duration::from_millis(5), &mut |_| {})
+}
+
+/// The same, polling every `every` and calling `watch` with the child's pid before each
+/// poll while it runs (the memory bench samples its high-water mark there).
+pub fn wait_watching(
+    child: &mut Child,
+    start: Instant,
+    limit: Option<Duration>,
+    every: Duration,
+    watch: &mut dyn FnMut(u32),
+) -> (Option<ExitStatus>, f64) {
     let status = loop {
+        watch(child.id());
         match child.try_wait() {
             Ok(Some(st)) => break Some(st),
             Ok(None) if interrupted() || limit.is_some_and(|l| start.elapsed() > l) => {
@@ -158,7 +170,7 @@ pub fn wait_limited(
                 let _ = child.wait();
                 break None;
             }
-            Ok(None) => std::thread::sleep(Duration::from_millis(5)),
+            Ok(None) => std::thread::sleep(every),
             Err(_) => break None,
         }
     };

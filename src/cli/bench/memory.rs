@@ -7,7 +7,7 @@
 //! it and proving it shortest. So castl is read twice: by Madagascar's time (its peak and its
 //! best plan when Madagascar printed its one), and over its whole run.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -118,34 +118,23 @@ fn sampled(mut cmd: Command, limit: Duration) -> Result<Sampled, &'static str> {
     use std::os::unix::process::CommandExt;
     let t0 = Instant::now();
     let mut child = cmd.process_group(0).spawn().map_err(|_| "cannot run")?;
-    let mut out = Sampled::default();
-    loop {
-        if let Some(k) = high_water(child.id()) {
-            out.hwm.push((t0.elapsed().as_secs_f64(), k));
-        }
-        match child.try_wait() {
-            Ok(Some(_)) => {
-                out.ended = true;
-                break;
+    let mut hwm = Vec::new();
+    let (status, secs) = crate::external::wait_watching(
+        &mut child,
+        t0,
+        Some(limit),
+        Duration::from_millis(2),
+        &mut |pid| {
+            if let Some(k) = high_water(pid) {
+                hwm.push((t0.elapsed().as_secs_f64(), k));
             }
-            Ok(None) if crate::external::interrupted() || t0.elapsed() > limit => {
-                crate::external::kill_group(&mut child);
-                let _ = child.wait();
-                break;
-            }
-            Ok(None) => std::thread::sleep(Duration::from_millis(2)),
-            Err(_) => break,
-        }
-    }
-    out.secs = t0.elapsed().as_secs_f64();
-    Ok(out)
-}
-
-fn scratch(tag: &str) -> Result<PathBuf, &'static str> {
-    let dir = std::env::temp_dir().join(format!("castl-bench-mem-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).map_err(|_| "no temp dir")?;
-    Ok(dir)
+        },
+    );
+    Ok(Sampled {
+        secs,
+        ended: status.is_some(),
+        hwm,
+    })
 }
 
 /// castl's better plans as its stderr announced them: (seconds, actions).
@@ -175,7 +164,7 @@ fn run_row(m: &Path, d: &Path, p: &Path, timeout: f64) -> Result<Row, &'static s
         return Err("no such file");
     };
     let grace = Duration::from_secs_f64(timeout + 5.0);
-    let dir = scratch("m")?;
+    let dir = super::scratch_dir("mem-m")?;
     let mut cmd = Command::new(m);
     cmd.args(["-Q", "-o", "plan", "-r"])
         .arg(format!("{}", timeout.ceil()))
@@ -191,7 +180,7 @@ fn run_row(m: &Path, d: &Path, p: &Path, timeout: f64) -> Result<Row, &'static s
         .filter(|_| ms.ended);
     let _ = std::fs::remove_dir_all(&dir);
 
-    let dir = scratch("castl")?;
+    let dir = super::scratch_dir("mem-castl")?;
     let exe = std::env::current_exe().map_err(|_| "cannot find castl")?;
     let err = std::fs::File::create(dir.join("stderr")).map_err(|_| "no temp dir")?;
     let mut cmd = Command::new(exe);

@@ -77,9 +77,7 @@ pub(super) fn peer_process<T>(
     read: impl FnOnce(&Path) -> T,
 ) -> Result<(f64, Option<std::process::ExitStatus>, T), &'static str> {
     use std::process::{Command, Stdio};
-    let dir = std::env::temp_dir().join(format!("castl-bench-{tag}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).map_err(|_| "no temp dir")?;
+    let dir = scratch_dir(tag)?;
     let (Ok(d), Ok(p)) = (std::fs::canonicalize(d), std::fs::canonicalize(p)) else {
         return Err("no such file");
     };
@@ -102,4 +100,13 @@ pub(super) fn peer_process<T>(
     let out = read(&dir);
     let _ = std::fs::remove_dir_all(&dir);
     Ok((secs, status, out))
+}
+
+/// An empty directory of this process's own under the temporary directory, for a peer's (or
+/// castl's) output files; the caller removes it.
+pub(super) fn scratch_dir(tag: &str) -> Result<std::path::PathBuf, &'static str> {
+    let dir = std::env::temp_dir().join(format!("castl-bench-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).map_err(|_| "no temp dir")?;
+    Ok(dir)
 }
