@@ -58,9 +58,30 @@ pub struct SatStats {
     pub clauses: usize,
 }
 
+/// How a session's CaDiCaL is set up, by the kind of search that uses it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Profile {
+    /// CaDiCaL's defaults: a formula that grows by one horizon between checks (the linear
+    /// schedule, its proofs above all).
+    #[default]
+    Default,
+    /// Many horizons of one growing formula, each checked in short turns (the interleaved
+    /// schedule). No inprocessing (CaDiCaL's `plain` configuration): variable elimination,
+    /// subsumption and probing pass over the whole formula, millions of clauses on large
+    /// tasks, whatever small part a turn needs, and the clauses every new step adds start
+    /// them again. And every encoder variable is false until decided otherwise (its solver
+    /// variable is negated: CaDiCaL's first phase is true), as in SAT planners'
+    /// own solvers: the steps past the horizon checked, and the actions a plan does not
+    /// need, then cost no conflicts. On 16 blocksworld and childsnack tasks, SAT side alone
+    /// (docs/performance.md), the first plan came sooner on 12 and as soon on the others.
+    Interleaved,
+}
+
 /// An incremental CaDiCaL session.
 pub struct SatOutlet {
     solver: cadical::Solver<Deadline>,
+    /// `Profile::Interleaved`: encoder variables map to negative solver literals.
+    negate: bool,
     /// The solver variable (DIMACS, from 1) of each encoder variable.
     map: Vec<i32>,
     next: i32,
@@ -93,10 +114,26 @@ impl SatOutlet {
 
     /// A session whose checks also stop (answering `Unknown`) once `stop` is set.
     pub fn with_stop(deadline: Option<Instant>, stop: Option<Arc<AtomicBool>>) -> Self {
-        let mut solver = cadical::Solver::new();
+        Self::with_profile(deadline, stop, Profile::Default)
+    }
+
+    /// A session set up for the search `profile` names.
+    pub fn with_profile(
+        deadline: Option<Instant>,
+        stop: Option<Arc<AtomicBool>>,
+        profile: Profile,
+    ) -> Self {
+        let mut solver = match profile {
+            Profile::Default => cadical::Solver::new(),
+            // "plain" is one of CaDiCaL's own configurations: it cannot fail.
+            Profile::Interleaved => {
+                cadical::Solver::with_config("plain").unwrap_or_else(|_| cadical::Solver::new())
+            }
+        };
         solver.set_callbacks(Some(Deadline(deadline, stop)));
         SatOutlet {
             solver,
+            negate: profile == Profile::Interleaved,
             map: Vec::new(),
             next: 1,
             truth: None,
@@ -261,7 +298,7 @@ impl Outlet for SatOutlet {
     fn declare(&mut self, v: Var, _name: &str) {
         debug_assert_eq!(v.0 as usize, self.map.len());
         let l = self.fresh();
-        self.map.push(l);
+        self.map.push(if self.negate { -l } else { l });
     }
     fn assert(&mut self, e: &Expr) {
         self.assert_signed(e, true);
@@ -317,8 +354,10 @@ mod tests {
         Expr::Var(Var(i))
     }
 
-    fn outlet(n: u32) -> SatOutlet {
-        let mut o = SatOutlet::new(None);
+    const PROFILES: [Profile; 2] = [Profile::Default, Profile::Interleaved];
+
+    fn outlet_with(n: u32, profile: Profile) -> SatOutlet {
+        let mut o = SatOutlet::with_profile(None, None, profile);
         for i in 0..n {
             o.declare(Var(i), &format!("x{i}"));
         }
@@ -326,7 +365,7 @@ mod tests {
     }
 
     /// Every assignment of three variables: the CNF of each formula admits exactly the
-    /// assignments that satisfy it.
+    /// assignments that satisfy it, under either profile (negated solver literals included).
     #[test]
     fn tseitin_agrees_with_truth_tables() {
         let forms = [
@@ -358,10 +397,10 @@ mod tests {
             }
             go(e, m)
         };
-        for f in &forms {
+        for (f, profile) in forms.iter().flat_map(|f| PROFILES.map(|p| (f, p))) {
             for bits in 0..8u32 {
                 let m: Vec<bool> = (0..3).map(|k| bits >> k & 1 == 1).collect();
-                let mut o = outlet(3);
+                let mut o = outlet_with(3, profile);
                 o.assert(f);
                 for (k, &b) in m.iter().enumerate() {
                     let x = v(k as u32);
@@ -372,20 +411,27 @@ mod tests {
                 } else {
                     Answer::Unsat
                 };
-                assert_eq!(o.check(&[]), want, "{f:?} under {m:?}");
+                assert_eq!(o.check(&[]), want, "{f:?} under {m:?}, {profile:?}");
+                if want == Answer::Sat {
+                    // The model read back is the assignment forced.
+                    let got: Vec<bool> = (0..3).map(|k| o.value(Var(k))).collect();
+                    assert_eq!(got, m, "{f:?}, {profile:?}");
+                }
             }
         }
     }
 
     #[test]
     fn failed_assumptions_are_the_core() {
-        // x0 ⇒ x2, x1 ⇒ ¬x2: assuming x0, x1 and x3 fails on x0 and x1 only.
-        let mut o = outlet(4);
-        o.assert(&Expr::implies(v(0), v(2)));
-        o.assert(&Expr::implies(v(1), Expr::negate(v(2))));
-        assert_eq!(o.check(&[Var(0), Var(1), Var(3)]), Answer::Unsat);
-        assert_eq!(o.core(), vec![Var(0), Var(1)]);
-        assert_eq!(o.check(&[Var(0), Var(3)]), Answer::Sat);
-        assert!(o.value(Var(0)) && o.value(Var(2)) && o.value(Var(3)));
+        for profile in PROFILES {
+            // x0 ⇒ x2, x1 ⇒ ¬x2: assuming x0, x1 and x3 fails on x0 and x1 only.
+            let mut o = outlet_with(4, profile);
+            o.assert(&Expr::implies(v(0), v(2)));
+            o.assert(&Expr::implies(v(1), Expr::negate(v(2))));
+            assert_eq!(o.check(&[Var(0), Var(1), Var(3)]), Answer::Unsat);
+            assert_eq!(o.core(), vec![Var(0), Var(1)], "{profile:?}");
+            assert_eq!(o.check(&[Var(0), Var(3)]), Answer::Sat);
+            assert!(o.value(Var(0)) && o.value(Var(2)) && o.value(Var(3)));
+        }
     }
 }

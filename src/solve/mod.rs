@@ -717,9 +717,13 @@ pub fn run(
     };
     let keep_improving = want == Want::Improving;
     let outlet = match backend {
-        Some(Backend::Sat) => Some(Box::new(back::sat::SatOutlet::with_stop(
+        Some(Backend::Sat) => Some(Box::new(back::sat::SatOutlet::with_profile(
             opts.deadline,
             Some(stop.clone()),
+            match bounded_opts.schedule {
+                Some(Schedule::Interleaved) => back::sat::Profile::Interleaved,
+                _ => back::sat::Profile::Default,
+            },
         )) as Box<dyn Outlet>),
         Some(b) => Some(outlet(b, opts.deadline)?),
         None => None,

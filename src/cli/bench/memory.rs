@@ -66,9 +66,24 @@ const ROWS: &[(&str, &str, &str)] = &[
         "02-childsnack/ipc2014-satisficing/instances/instance-2.pddl",
     ),
     (
+        "childsnack sat instance-6",
+        "02-childsnack/ipc2014-satisficing/domain.pddl",
+        "02-childsnack/ipc2014-satisficing/instances/instance-6.pddl",
+    ),
+    (
         "childsnack sat instance-10",
         "02-childsnack/ipc2014-satisficing/domain.pddl",
         "02-childsnack/ipc2014-satisficing/instances/instance-10.pddl",
+    ),
+    (
+        "childsnack sat instance-11",
+        "02-childsnack/ipc2014-satisficing/domain.pddl",
+        "02-childsnack/ipc2014-satisficing/instances/instance-11.pddl",
+    ),
+    (
+        "childsnack sat instance-13",
+        "02-childsnack/ipc2014-satisficing/domain.pddl",
+        "02-childsnack/ipc2014-satisficing/instances/instance-13.pddl",
     ),
     (
         "openstacks p01 (compiled)",
