@@ -94,8 +94,25 @@ pub enum Schedule {
 pub const INTERLEAVED_HORIZONS: usize = 20;
 pub const HORIZON_SPACING: usize = 5;
 pub const SHARE: f64 = 0.9;
-/// Conflicts per turn of one horizon in the interleaved schedule.
+/// Conflicts per turn of one horizon in the interleaved schedule, for steps of up to
+/// `SLICE_STEP` assertions; larger steps get as many more, up to `MAX_SLICE`
+/// (`slice_for`).
 pub const SLICE: u32 = 1_000;
+pub const SLICE_STEP: usize = 25_000;
+pub const MAX_SLICE: u32 = 8_000;
+
+/// The conflicts of one turn for steps of `per_step` assertions: `SLICE` per `SLICE_STEP`
+/// (rounded up), from `SLICE` to `MAX_SLICE`. Encoding a horizon's steps and rebuilding
+/// the solver's trail at each turn cost in proportion to the steps' size, and a turn's
+/// conflicts must outweigh them: with 1,000 conflicts per turn, childsnack's steps (90,000
+/// assertions) took the schedule through 43 horizons' encoding while the small ones, where
+/// the plans were, had each had a few turns (docs/performance.md).
+pub fn slice_for(per_step: usize) -> u32 {
+    let k = per_step.div_ceil(SLICE_STEP).max(1);
+    u32::try_from(k)
+        .map_or(MAX_SLICE, |k| SLICE.saturating_mul(k))
+        .min(MAX_SLICE)
+}
 /// The interleaved schedule adds no horizon whose steps would take the encoding past this
 /// many assertions (about 150 bytes of solver memory each): on tasks that large, the
 /// horizons it could still reach are rarely satisfiable in time, and the heuristic side
@@ -523,8 +540,10 @@ impl<O: Outlet> Search<'_, O> {
             if !self.encode_to(h) {
                 return stopped(best, self.refuted);
             }
-            let answer = self.encoder.check_within(h, SLICE);
-            active[k].1 += u64::from(SLICE);
+            let steps = self.encoder.steps();
+            let slice = slice_for(self.encoder.size.assertions / steps.max(1));
+            let answer = self.encoder.check_within(h, slice);
+            active[k].1 += u64::from(slice);
             if answer != Answer::Unknown {
                 self.tell(h, answer, on);
             }
@@ -974,4 +993,22 @@ pub fn run(
         // Not reached: a run has at least one side.
         (None, None) => answered(Outcome::Timeout { reached: 0 }, None),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A turn's conflicts follow the step size: 1,000 up to 25,000 assertions a step, one
+    /// more thousand per 25,000 after, never past `MAX_SLICE`.
+    #[test]
+    fn turns_grow_with_the_steps() {
+        assert_eq!(slice_for(0), SLICE);
+        assert_eq!(slice_for(SLICE_STEP), SLICE);
+        assert_eq!(slice_for(SLICE_STEP + 1), 2 * SLICE);
+        // Childsnack satisficing instance-11: 92,753 assertions a step.
+        assert_eq!(slice_for(92_753), 4 * SLICE);
+        assert_eq!(slice_for(usize::MAX), MAX_SLICE);
+        assert_eq!(slice_for(20 * SLICE_STEP), MAX_SLICE);
+    }
 }
