@@ -8,7 +8,7 @@
 //! best plan when Madagascar printed its one), and over its whole run.
 
 use std::path::Path;
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 /// The rows: IPC-2000 blocksworld (the sizes where Madagascar answers and beyond), childsnack
@@ -175,40 +175,31 @@ struct Row {
 }
 
 fn run_row(m: &Path, d: &Path, p: &Path, timeout: f64) -> Result<Row, &'static str> {
-    let (Ok(d), Ok(p)) = (std::fs::canonicalize(d), std::fs::canonicalize(p)) else {
-        return Err("no such file");
-    };
-    let grace = Duration::from_secs_f64(timeout + 5.0);
-    let dir = super::scratch_dir("mem-m")?;
-    let mut cmd = Command::new(m);
-    cmd.args(["-Q", "-o", "plan", "-r"])
-        .arg(format!("{}", timeout.ceil()))
-        .arg(&d)
-        .arg(&p)
-        .current_dir(&dir)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null());
-    let ms = sampled(cmd, Duration::from_secs_f64(timeout))?;
-    let m_len = std::fs::read_to_string(dir.join("plan"))
-        .ok()
-        .map(|t| t.lines().filter(|l| l.contains('(')).count())
-        .filter(|_| ms.ended);
+    let (cmd, dir) = super::madagascar_command(m, d, p, timeout, "mem-m")?;
+    let ms = sampled(cmd, Duration::from_secs_f64(timeout));
+    let m_len = super::madagascar_plan_len(&dir);
     let _ = std::fs::remove_dir_all(&dir);
+    let ms = ms?;
+    let m_len = m_len.filter(|_| ms.ended);
 
-    let dir = super::scratch_dir("mem-castl")?;
     let exe = std::env::current_exe().map_err(|_| "cannot find castl")?;
-    let err = std::fs::File::create(dir.join("stderr")).map_err(|_| "no temp dir")?;
-    let mut cmd = Command::new(exe);
-    cmd.arg("solve")
-        .arg(&d)
-        .arg(&p)
-        .args(["--satisficing", "--timeout"])
-        .arg(format!("{timeout}"))
-        .args(["-o", "plan"])
-        .current_dir(&dir)
-        .stdout(Stdio::null())
-        .stderr(err);
-    let cs = sampled(cmd, grace)?;
+    let t = format!("{timeout}");
+    let words = [
+        "solve",
+        "--satisficing",
+        "--timeout",
+        t.as_str(),
+        "-o",
+        "plan",
+    ];
+    let args: Vec<&std::ffi::OsStr> = words.iter().map(std::ffi::OsStr::new).collect();
+    let (mut cmd, dir) = super::peer_command(exe.as_os_str(), &args, d, p, "mem-castl")?;
+    let cs = std::fs::File::create(dir.join("stderr"))
+        .map_err(|_| "no temp dir")
+        .and_then(|err| {
+            cmd.stderr(err);
+            sampled(cmd, Duration::from_secs_f64(timeout + 5.0))
+        });
     let plans = announced(&std::fs::read_to_string(dir.join("stderr")).unwrap_or_default());
     let text = std::fs::read_to_string(dir.join("plan")).unwrap_or_default();
     let proved = text.contains("proved shortest");
@@ -216,7 +207,7 @@ fn run_row(m: &Path, d: &Path, p: &Path, timeout: f64) -> Result<Row, &'static s
     Ok(Row {
         m: ms,
         m_len,
-        castl: cs,
+        castl: cs?,
         plans,
         proved,
     })

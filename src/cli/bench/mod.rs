@@ -76,30 +76,79 @@ pub(super) fn peer_process<T>(
     tag: &str,
     read: impl FnOnce(&Path) -> T,
 ) -> Result<(f64, Option<std::process::ExitStatus>, T), &'static str> {
+    let (cmd, dir) = peer_command(program, args, d, p, tag)?;
+    run_peer(cmd, &dir, timeout, read)
+}
+
+/// The command of [`peer_process`], unstarted, and its directory (the caller removes it):
+/// run in that directory and in its own process group, output to nowhere.
+pub(super) fn peer_command(
+    program: &std::ffi::OsStr,
+    args: &[&std::ffi::OsStr],
+    d: &Path,
+    p: &Path,
+    tag: &str,
+) -> Result<(std::process::Command, std::path::PathBuf), &'static str> {
     use std::process::{Command, Stdio};
-    let dir = scratch_dir(tag)?;
     let (Ok(d), Ok(p)) = (std::fs::canonicalize(d), std::fs::canonicalize(p)) else {
         return Err("no such file");
     };
-    let t0 = Instant::now();
-    let mut child = Command::new(program)
-        .args(args)
+    let dir = scratch_dir(tag)?;
+    let mut cmd = Command::new(program);
+    cmd.args(args)
         .arg(&d)
         .arg(&p)
         .current_dir(&dir)
         .process_group(0)
         .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .map_err(|_| "cannot run")?;
+        .stderr(Stdio::null());
+    Ok((cmd, dir))
+}
+
+/// Runs a [`peer_command`] to its end or `timeout` (its group killed then), then gives the
+/// wall time, the exit status and what `read` makes of `dir`, which it removes.
+pub(super) fn run_peer<T>(
+    mut cmd: std::process::Command,
+    dir: &Path,
+    timeout: f64,
+    read: impl FnOnce(&Path) -> T,
+) -> Result<(f64, Option<std::process::ExitStatus>, T), &'static str> {
+    let t0 = Instant::now();
+    let spawned = cmd.spawn();
+    let Ok(mut child) = spawned else {
+        let _ = std::fs::remove_dir_all(dir);
+        return Err("cannot run");
+    };
     let (status, secs) = crate::external::wait_limited(
         &mut child,
         t0,
         Some(std::time::Duration::from_secs_f64(timeout.min(1e9))),
     );
-    let out = read(&dir);
-    let _ = std::fs::remove_dir_all(&dir);
+    let out = read(dir);
+    let _ = std::fs::remove_dir_all(dir);
     Ok((secs, status, out))
+}
+
+/// Madagascar's `M` (Rintanen's SAT planner, built by hand) on a PDDL pair, as a
+/// [`peer_command`]: quiet, its plan to `plan` in its directory, its own limit at `timeout`
+/// rounded up.
+pub(super) fn madagascar_command(
+    m: &Path,
+    d: &Path,
+    p: &Path,
+    timeout: f64,
+    tag: &str,
+) -> Result<(std::process::Command, std::path::PathBuf), &'static str> {
+    let limit = format!("{}", timeout.ceil());
+    let words = ["-Q", "-o", "plan", "-r", limit.as_str()];
+    let args: Vec<&std::ffi::OsStr> = words.iter().map(std::ffi::OsStr::new).collect();
+    peer_command(m.as_os_str(), &args, d, p, tag)
+}
+
+/// The length of the plan a [`madagascar_command`] left in `dir`, if it left one.
+pub(super) fn madagascar_plan_len(dir: &Path) -> Option<usize> {
+    let text = std::fs::read_to_string(dir.join("plan")).ok()?;
+    Some(text.lines().filter(|l| l.contains('(')).count())
 }
 
 /// An empty directory of this process's own under the temporary directory, for a peer's (or

@@ -61,22 +61,15 @@ fn fd_run(fd: &Path, python: &str, alias: &str, d: &Path, p: &Path, timeout: f64
 
 /// Madagascar (`M`, Rintanen's SAT planner, built by hand) on a PDDL pair: its first plan.
 fn madagascar_run(m: &Path, d: &Path, p: &Path, timeout: f64) -> Run {
-    let limit = format!("{}", timeout.ceil());
-    let words = ["-Q", "-o", "plan", "-r", limit.as_str()];
-    let args: Vec<&std::ffi::OsStr> = words.iter().map(std::ffi::OsStr::new).collect();
-    let (secs, status, plan) =
-        match super::peer_process(m.as_os_str(), &args, d, p, timeout, "mg", |dir| {
-            std::fs::read_to_string(dir.join("plan")).ok()
-        }) {
-            Ok(x) => x,
-            Err(why) => return Run::Failed(why.into()),
-        };
-    match (status, plan) {
+    let ran = super::madagascar_command(m, d, p, timeout, "mg")
+        .and_then(|(cmd, dir)| super::run_peer(cmd, &dir, timeout, super::madagascar_plan_len));
+    let (secs, status, len) = match ran {
+        Ok(x) => x,
+        Err(why) => return Run::Failed(why.into()),
+    };
+    match (status, len) {
         (None, _) => Run::Failed(format!(">{timeout}s")),
-        (Some(_), Some(text)) => Run::Plan {
-            secs,
-            len: text.lines().filter(|l| l.contains('(')).count(),
-        },
+        (Some(_), Some(len)) => Run::Plan { secs, len },
         (Some(st), None) => Run::Failed(format!("exit {}", st.code().unwrap_or(-1))),
     }
 }
