@@ -321,6 +321,81 @@ fn plan_improvement_never_lengthens_and_keeps_every_constraint() {
     }
 }
 
+/// Plan neighbourhoods hold their states as links (the state reached from, the action) and
+/// make them again by replaying: a state held twice, or one made wrong, shows as a count
+/// other than the reachable states' when the neighbourhood closes, or as a plan that is not
+/// the shortest.
+#[test]
+fn a_plan_neighbourhood_holds_each_state_once_and_closes_on_the_reachable_ones() {
+    use castl::search::space::{Successors, apply, initial, words};
+    use castl::search::{Control, Found, neighbourhood, optimal, satisficing};
+    use std::collections::{HashSet, VecDeque};
+    let quiet = Control::default();
+    let mut cases = vec![
+        (
+            "bw p04".to_string(),
+            bundled("blocksworld", "p04.pddl", None, None),
+        ),
+        (
+            "bw p10".to_string(),
+            bundled("blocksworld", "p10.pddl", None, None),
+        ),
+    ];
+    for f in ["p04-impl", "p04-glob", "p04-impl-glob-attr"] {
+        cases.push((
+            f.to_string(),
+            bundled("blocksworld", "p04.pddl", Some(f), Some("scene-p04.json")),
+        ));
+    }
+    for (name, c) in &cases {
+        let g = grounded(c);
+        let compiled = castl::back::classical::lower(&g).expect("compiles");
+        // Every reachable state, breadth first, each held in full.
+        let succ = Successors::new(&compiled);
+        let w = words(compiled.names.len());
+        let start = initial(&compiled, w);
+        let mut seen: HashSet<Vec<u64>> = HashSet::from([start.clone()]);
+        let mut queue = VecDeque::from([start]);
+        let (mut apps, mut next) = (Vec::new(), Vec::new());
+        while let Some(s) = queue.pop_front() {
+            succ.applicable(&compiled, &s, &mut apps);
+            for &a in &apps {
+                apply(&compiled.actions[a as usize], &s, &mut next);
+                if seen.insert(next.clone()) {
+                    queue.push_back(next.clone());
+                }
+            }
+        }
+        let reachable = seen.len();
+        let Found::Plan(shortest) = optimal(&compiled, &quiet).0 else {
+            panic!("{name}: no plan");
+        };
+        // The greedy search's first plan, longer than the shortest.
+        let mut first: Option<Vec<usize>> = None;
+        satisficing(&compiled, &quiet, &mut |p, _| {
+            first.get_or_insert_with(|| p.to_vec());
+        });
+        let first = first.expect("a plan");
+        let near = neighbourhood(&compiled, &first, reachable + 1, &quiet).expect("runs");
+        assert!(near.whole, "{name}");
+        assert_eq!(near.states, reachable, "{name}");
+        assert_eq!(near.plan.len(), shortest.len(), "{name}");
+        assert!(valid(c, &near.plan), "{name}");
+        // Smaller budgets: exactly that many states, a valid plan, no longer as they grow.
+        let mut last = first.len();
+        for budget in [reachable / 16, reachable / 4, reachable / 2] {
+            let budget = budget.max(first.len() + 2);
+            let n = neighbourhood(&compiled, &first, budget, &quiet).expect("runs");
+            assert!(!n.whole && n.states == budget, "{name}, budget {budget}");
+            assert!(
+                n.plan.len() <= last && valid(c, &n.plan),
+                "{name}, budget {budget}"
+            );
+            last = n.plan.len();
+        }
+    }
+}
+
 #[test]
 fn castl_solve_takes_the_parallel_kind_and_the_schedule() {
     let d = "domains/blocksworld/domain.pddl";

@@ -286,11 +286,16 @@ fn per_state_time(ctl: &Control) -> std::time::Duration {
     })
 }
 
-/// The largest neighbourhood [`satisficing`] builds around a plan, in bytes of states.
+/// The largest neighbourhood [`satisficing`] builds around a plan, in bytes its states
+/// would take held in full (their words, a node and a slot in the table each). The time to
+/// grow a neighbourhood grows with that (every state is made, hashed and expanded); its
+/// memory is less, since the states are held as links (about 60 bytes each; `shorten.rs`).
+/// A cap on the links alone (a million states at any size) gave no shorter plan by 10 s on
+/// blocksworld 35 to 60 and took more memory.
 pub const NEIGHBOURHOOD_BYTES: usize = 64 << 20;
 
-/// The most states a plan neighbourhood of `c` holds: [`NEIGHBOURHOOD_BYTES`] of states
-/// (a state's words, its node and its slot in the table), and at least 1,024.
+/// The most states a plan neighbourhood of `c` holds: [`NEIGHBOURHOOD_BYTES`] of states,
+/// and at least 1,024.
 fn neighbourhood_states(c: &Compiled) -> usize {
     let per_state = space::words(c.names.len()) * 8 + 48;
     (NEIGHBOURHOOD_BYTES / per_state).max(1024)

@@ -6,8 +6,9 @@
 //! constraint breaks a precondition or the goal, and is not kept.
 
 use super::Control;
-use super::space::{Successors, apply, holds, initial};
+use super::space::{Successors, apply, holds, initial, state_hash};
 use crate::back::classical::Compiled;
+use rustc_hash::FxHashMap;
 
 /// `plan` (ground action indices) with redundant actions removed, or `None` when it does
 /// not run on the compiled task to the goal (then it is not castl's to shorten). Stops
@@ -77,6 +78,8 @@ pub struct Neighbourhood {
     /// Whether the neighbourhood closed before the budget: it holds every state reachable
     /// from the initial one (which is among the plan's), so `plan` is a shortest plan.
     pub whole: bool,
+    /// The states it held.
+    pub states: usize,
 }
 
 /// [`neighbourhood`] with the successor index of `c` already built (the search has one).
@@ -87,26 +90,25 @@ pub(super) fn neighbourhood_with(
     budget: usize,
     ctl: &Control,
 ) -> Option<Neighbourhood> {
-    use super::space::{NONE, Space};
     use std::collections::VecDeque;
     let steps = compiled_steps(c, plan)?;
     // Room for the whole neighbourhood at once (up to the search's own cap): grown by
-    // doubling, the arena and the table would hold up to twice what they use, and three
+    // doubling, the nodes and the table would hold up to twice what they use, and three
     // times while a vector is copied.
     let room = budget.min(super::neighbourhood_states(c)) + plan.len() + 1;
-    let mut v = Space::with_capacity(c.names.len(), room);
-    let words = v.words;
+    let words = super::space::words(c.names.len());
+    let mut v = Held::new(c, words, room);
+    let mut s = Vec::with_capacity(words);
     let mut next = Vec::with_capacity(words);
     let mut queue: VecDeque<u32> = VecDeque::with_capacity(room);
     // Every state of the plan, the initial one first (node 0).
-    let mut s = trace(c, &steps, words, |s| {
+    trace(c, &steps, words, |s| {
         if v.find(s).is_none() {
-            let id = v.insert(s, NONE, NONE, 0);
-            queue.push_back(id);
+            queue.push_back(v.insert_root(s));
         }
     })?;
     let root = 0;
-    // Grow the neighbourhood breadth first (g: distance from the plan).
+    // Grow the neighbourhood breadth first from the plan's states.
     let mut apps = Vec::new();
     let mut tick = 0u32;
     let mut whole = true;
@@ -115,16 +117,13 @@ pub(super) fn neighbourhood_with(
         if tick.is_multiple_of(256) && ctl.halted() {
             return None;
         }
-        s.clear();
-        s.extend_from_slice(v.state(id));
-        let g = v.nodes[id as usize].g;
+        v.expand(id, &mut s);
         succ.applicable(c, &s, &mut apps);
         for &a in &apps {
             apply(&c.actions[a as usize], &s, &mut next);
             if v.find(&next).is_none() {
-                let n = v.insert(&next, NONE, NONE, g + 1);
-                queue.push_back(n);
-                if v.nodes.len() >= budget {
+                queue.push_back(v.insert(&next, id, a));
+                if v.len() >= budget {
                     whole = false;
                     break 'grow;
                 }
@@ -132,7 +131,7 @@ pub(super) fn neighbourhood_with(
         }
     }
     // Breadth first from the initial state through the neighbourhood alone.
-    let n = v.nodes.len();
+    let n = v.len();
     let mut parent: Vec<(u32, u32)> = vec![(NONE, NONE); n];
     let mut seen = vec![false; n];
     seen[root as usize] = true;
@@ -143,8 +142,7 @@ pub(super) fn neighbourhood_with(
         if tick.is_multiple_of(256) && ctl.halted() {
             return None;
         }
-        s.clear();
-        s.extend_from_slice(v.state(id));
+        v.expand(id, &mut s);
         if holds(&c.goal, &s) {
             let mut out = Vec::new();
             let mut at = id;
@@ -154,7 +152,11 @@ pub(super) fn neighbourhood_with(
                 at = p;
             }
             out.reverse();
-            return Some(Neighbourhood { plan: out, whole });
+            return Some(Neighbourhood {
+                plan: out,
+                whole,
+                states: n,
+            });
         }
         succ.applicable(c, &s, &mut apps);
         for &a in &apps {
@@ -170,6 +172,150 @@ pub(super) fn neighbourhood_with(
     }
     // Not reached: the plan's own states lead to the goal.
     None
+}
+
+const NONE: u32 = u32::MAX;
+
+/// The states of a plan neighbourhood, each held as the way to it: a state of the plan in
+/// full, any other as the node it was reached from and the action, made again by replaying
+/// those actions from the plan's state. Around a plan every state is a few actions from it,
+/// so a replay is short, and a state costs its link (12 bytes) and its slot in the table
+/// instead of its words as well: on blocksworld instance-30 (16 words a state) about 60
+/// bytes instead of 190, on instance-60 (58 words) 60 instead of 520.
+///
+/// The state a node was reached from is kept after the node is made again (`memo`): the
+/// breadth-first queue takes the states reached from one node one after the other, so each
+/// is one action from the memo, and so are the successors most often found held again
+/// (the state an inverse action leads back to, a sibling).
+struct Held<'c> {
+    c: &'c Compiled,
+    words: usize,
+    /// The plan's states, in full, one after the other.
+    roots: Vec<u64>,
+    links: Vec<Link>,
+    /// A state's hash to the last node with it; the others are chained through `Link::next`.
+    table: FxHashMap<u64, u32>,
+    /// The node whose state `memo` is (`NONE`: none).
+    memo_id: u32,
+    memo: Vec<u64>,
+    /// Replay scratch: the actions back to a known state, a state, and a state compared.
+    path: Vec<u32>,
+    other: Vec<u64>,
+    probe: Vec<u64>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Link {
+    /// The node this state was reached from (`NONE` for a state of the plan).
+    from: u32,
+    /// The compiled action from `from`, or for a state of the plan its place in `roots`.
+    action: u32,
+    /// The next node with the same hash.
+    next: u32,
+}
+
+impl<'c> Held<'c> {
+    fn new(c: &'c Compiled, words: usize, room: usize) -> Held<'c> {
+        Held {
+            c,
+            words,
+            roots: Vec::new(),
+            links: Vec::with_capacity(room),
+            table: FxHashMap::with_capacity_and_hasher(room, Default::default()),
+            memo_id: NONE,
+            memo: Vec::with_capacity(words),
+            path: Vec::new(),
+            other: Vec::with_capacity(words),
+            probe: Vec::with_capacity(words),
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.links.len()
+    }
+
+    /// The state of node `id`, replayed into `out` from the memo or from the plan's state.
+    fn replay(&mut self, id: u32, out: &mut Vec<u64>) {
+        self.path.clear();
+        let mut at = id;
+        out.clear();
+        loop {
+            if at == self.memo_id {
+                out.extend_from_slice(&self.memo);
+                break;
+            }
+            let l = self.links[at as usize];
+            if l.from == NONE {
+                let r = l.action as usize * self.words;
+                out.extend_from_slice(&self.roots[r..r + self.words]);
+                break;
+            }
+            self.path.push(l.action);
+            at = l.from;
+        }
+        for &a in self.path.iter().rev() {
+            apply(&self.c.actions[a as usize], out, &mut self.other);
+            std::mem::swap(out, &mut self.other);
+        }
+    }
+
+    /// The state of node `id` into `out`, to expand it: the state it was reached from
+    /// becomes the memo.
+    fn expand(&mut self, id: u32, out: &mut Vec<u64>) {
+        let from = self.links[id as usize].from;
+        if from == NONE {
+            return self.replay(id, out);
+        }
+        if from != self.memo_id {
+            // Replayed into the scratch (the replay may start from the memo), then swapped in.
+            let mut fresh = std::mem::take(&mut self.probe);
+            self.replay(from, &mut fresh);
+            std::mem::swap(&mut self.memo, &mut fresh);
+            self.probe = fresh;
+            self.memo_id = from;
+        }
+        let a = self.links[id as usize].action;
+        apply(&self.c.actions[a as usize], &self.memo, out);
+    }
+
+    /// The node holding state `s`, if it is held.
+    fn find(&mut self, s: &[u64]) -> Option<u32> {
+        // The state an inverse action of the last expanded one leads back to: no replay.
+        if self.memo_id != NONE && self.memo == s {
+            return Some(self.memo_id);
+        }
+        let mut id = *self.table.get(&state_hash(s))?;
+        let mut probe = std::mem::take(&mut self.probe);
+        let mut found = None;
+        while id != NONE {
+            self.replay(id, &mut probe);
+            if probe == s {
+                found = Some(id);
+                break;
+            }
+            id = self.links[id as usize].next;
+        }
+        self.probe = probe;
+        found
+    }
+
+    /// Holds state `s` (not held yet), reached from node `from` by compiled action `action`
+    /// (`NONE`, and its place in `roots`, for a state of the plan).
+    fn insert(&mut self, s: &[u64], from: u32, action: u32) -> u32 {
+        let id = self.links.len() as u32;
+        let slot = self.table.entry(state_hash(s)).or_insert(NONE);
+        let next = *slot;
+        *slot = id;
+        self.links.push(Link { from, action, next });
+        id
+    }
+
+    /// Holds a state of the plan (not held yet), in full.
+    fn insert_root(&mut self, s: &[u64]) -> u32 {
+        let r = (self.roots.len() / self.words) as u32;
+        self.roots.extend_from_slice(s);
+        self.insert(s, NONE, r)
+    }
 }
 
 /// Runs compiled steps from the initial state, showing `visit` every state on the way

@@ -115,7 +115,8 @@ pub struct Space {
     table: FxHashMap<u64, u32>,
 }
 
-fn hash(s: &[u64]) -> u64 {
+/// The hash of a state's words (the key of a table of states).
+pub fn state_hash(s: &[u64]) -> u64 {
     let mut h = rustc_hash::FxHasher::default();
     s.hash(&mut h);
     h.finish()
@@ -134,22 +135,9 @@ impl Space {
         &self.arena[i..i + self.words]
     }
 
-    /// A space with room for `states` states reserved: it holds that many without growing,
-    /// so without the copies (and the doubled capacity) of a vector that grows, and memory
-    /// is taken only as states come.
-    pub fn with_capacity(n_fluents: usize, states: usize) -> Space {
-        let words = words(n_fluents);
-        Space {
-            words,
-            arena: Vec::with_capacity(states * words),
-            nodes: Vec::with_capacity(states),
-            table: FxHashMap::with_capacity_and_hasher(states, Default::default()),
-        }
-    }
-
     /// The node holding state `s`, if it was seen.
     pub fn find(&self, s: &[u64]) -> Option<u32> {
-        let mut id = *self.table.get(&hash(s))?;
+        let mut id = *self.table.get(&state_hash(s))?;
         while id != NONE {
             if self.state(id) == s {
                 return Some(id);
@@ -162,7 +150,7 @@ impl Space {
     /// Adds an unseen state.
     pub fn insert(&mut self, s: &[u64], parent: u32, action: u32, g: u32) -> u32 {
         let id = self.nodes.len() as u32;
-        let slot = self.table.entry(hash(s)).or_insert(NONE);
+        let slot = self.table.entry(state_hash(s)).or_insert(NONE);
         let next = *slot;
         *slot = id;
         self.arena.extend_from_slice(s);
@@ -214,25 +202,6 @@ pub fn initial(c: &Compiled, words: usize) -> Vec<u64> {
 mod tests {
     use super::*;
     use crate::back::classical::Eff;
-
-    /// A space made with room for k states holds k without growing any of its buffers (the
-    /// plan neighbourhood's memory is what it uses, not a doubled capacity), and finds them.
-    #[test]
-    fn a_space_with_room_for_k_states_holds_them_without_growing() {
-        let k = 5000;
-        let mut v = Space::with_capacity(130, k);
-        let (arena, nodes, table) = (v.arena.capacity(), v.nodes.capacity(), v.table.capacity());
-        assert!(arena >= k * v.words && nodes >= k && table >= k);
-        for i in 0..k as u64 {
-            let s = [i, i.wrapping_mul(0x9e37_79b9), 7];
-            assert_eq!(v.find(&s), None);
-            v.insert(&s, NONE, NONE, 0);
-        }
-        assert_eq!(v.arena.capacity(), arena);
-        assert_eq!(v.nodes.capacity(), nodes);
-        assert_eq!(v.table.capacity(), table);
-        assert_eq!(v.find(&[17, 17u64.wrapping_mul(0x9e37_79b9), 7]), Some(17));
-    }
 
     #[test]
     fn an_add_wins_over_a_delete_and_conditions_read_the_state_before() {
