@@ -241,8 +241,10 @@ impl Record {
     }
 }
 
-fn ms(x: f64) -> f64 {
-    (x * 1000.0).round() / 1000.0
+/// Seconds to the microsecond: a grid path of HouseChip is checked in well under a
+/// millisecond in a release build, which rounding to milliseconds recorded as no time.
+fn micros(x: f64) -> f64 {
+    (x * 1e6).round() / 1e6
 }
 
 /// Oracle mode: the ground truth itself solved (with motion where the domain has it) and
@@ -278,8 +280,8 @@ fn first_error(src: &Sources) -> String {
 fn fill(rec: &mut Record, r: &Run) {
     rec.logic = Some(r.logic);
     rec.motion = r.motion.then_some(r.solved);
-    rec.solver_seconds = ms(r.task_seconds);
-    rec.motion_seconds = ms(r.motion_seconds);
+    rec.solver_seconds = micros(r.task_seconds);
+    rec.motion_seconds = micros(r.motion_seconds);
     if !r.solved {
         rec.stage = Some(if r.logic { "motion" } else { "solve" }.into());
         rec.reason = r.failure.clone();
@@ -443,7 +445,7 @@ pub fn live(case: &Case, how: &Live, record: Option<crate::llm::client::Recorder
     };
     rec.prompt_tokens = t.usage.prompt_tokens;
     rec.completion_tokens = t.usage.completion_tokens;
-    rec.llm_seconds = ms(t.usage.latency.as_secs_f64());
+    rec.llm_seconds = micros(t.usage.latency.as_secs_f64());
     rec.attempts = t.stages.iter().map(|s| s.calls).sum();
     let mut diags = Diagnostics::default();
     let seed = seed ^ case.trial.wrapping_mul(0x9e37_79b9_7f4a_7c15);
