@@ -527,3 +527,80 @@ fn a_time_limited_satisficing_search_probes_its_first_plan_with_a_star() {
         "proved shortest by the probe"
     );
 }
+
+/// A plan another searcher offers (the SAT side, in the portfolio) is taken up in place of
+/// a first plan of the search's own. Offered a shortest plan, the search hears no plan
+/// (none is shorter) and ends on the one offered, proved shortest; offered one with a
+/// detour, it hears only plans shorter than it and ends on a shortest one. (Without the
+/// offer, its greedy search's first plan would be heard.)
+#[test]
+fn the_satisficing_search_takes_up_a_plan_offered_in_place_of_its_own_first() {
+    use castl::ground::Index;
+    use castl::search::Offer;
+    use std::sync::Arc;
+    let cases = [
+        (
+            "blocksworld p10",
+            bundled("blocksworld", "p10.pddl", None, None),
+        ),
+        (
+            "blocksworld p04-impl-glob-attr",
+            bundled(
+                "blocksworld",
+                "p04.pddl",
+                Some("p04-impl-glob-attr"),
+                Some("scene-p04.json"),
+            ),
+        ),
+    ];
+    for (name, c) in &cases {
+        let g = grounded(c);
+        let compiled = lower(&g).expect("compiles");
+        let Found::Plan(shortest) = optimal(&compiled, &Control::default()).0 else {
+            panic!("{name}: no plan");
+        };
+        let offered = |plan: &[usize]| {
+            let offer = Arc::new(Offer::default());
+            offer.put(plan);
+            Control {
+                offer: Some(offer),
+                ..Control::default()
+            }
+        };
+        let mut heard = Vec::new();
+        let (found, stats) = satisficing(&compiled, &offered(&shortest), &mut |p, _| {
+            heard.push(p.len())
+        });
+        assert!(heard.is_empty(), "{name}: heard {heard:?}");
+        let Found::Plan(end) = found else {
+            panic!("{name}: {found:?}")
+        };
+        assert_eq!((end.len(), stats.proved), (shortest.len(), shortest.len()));
+        check_plan(name, c, &g, &end);
+        // The initial state again after two actions, then the shortest plan.
+        let ix = Index::new(&c.task, &g);
+        let detour: Vec<usize> = if *name == "blocksworld p10" {
+            ["unstack", "stack"]
+                .iter()
+                .map(|n| ix.action_named(n, &["e", "g"]).expect("action"))
+                .chain(shortest.iter().copied())
+                .collect()
+        } else {
+            continue;
+        };
+        check_plan(name, c, &g, &detour);
+        let mut heard = Vec::new();
+        let (found, stats) = satisficing(&compiled, &offered(&detour), &mut |p, _| {
+            heard.push(p.len())
+        });
+        assert!(
+            !heard.is_empty() && heard.iter().all(|&n| n < detour.len()),
+            "{name}: heard {heard:?}"
+        );
+        let Found::Plan(end) = found else {
+            panic!("{name}: {found:?}")
+        };
+        assert_eq!((end.len(), stats.proved), (shortest.len(), shortest.len()));
+        check_plan(name, c, &g, &end);
+    }
+}

@@ -41,6 +41,9 @@ pub struct Control {
     /// A* only: stop (as `Stopped`) once this many states are evaluated (`None`: no cap). A
     /// cap in evaluations, unlike a deadline, stops at the same point on every machine.
     pub max_evaluated: Option<usize>,
+    /// [`satisficing`] only: plans another searcher found, taken up when shorter than the
+    /// search's own best.
+    pub offer: Option<Arc<Offer>>,
 }
 
 impl Control {
@@ -50,6 +53,54 @@ impl Control {
                 .stop
                 .as_ref()
                 .is_some_and(|s| s.load(Ordering::Relaxed))
+    }
+
+    /// Whether a plan of fewer than `len` actions is on offer.
+    fn offered_below(&self, len: usize) -> bool {
+        self.offer.as_ref().is_some_and(|o| o.len() < len)
+    }
+}
+
+/// The best plan another searcher found (ground action indices), offered to the
+/// satisficing search. A plan shorter than the search's best stops the round under way
+/// and is taken up as if that round had found it: shortened, improved through plan
+/// neighbourhoods, and the bound of the weighted A* rounds after it. In the portfolio the
+/// SAT side offers its plans, so the heuristic side stops looking for a first plan it may
+/// never find (IPC-2014 childsnack from instance-6 on) and works on the SAT side's.
+#[derive(Debug)]
+pub struct Offer {
+    len: std::sync::atomic::AtomicUsize,
+    plan: std::sync::Mutex<Option<Vec<usize>>>,
+}
+
+impl Default for Offer {
+    fn default() -> Offer {
+        Offer {
+            len: std::sync::atomic::AtomicUsize::new(usize::MAX),
+            plan: std::sync::Mutex::new(None),
+        }
+    }
+}
+
+impl Offer {
+    /// Offers `plan`, if it is shorter than the plan on offer.
+    pub fn put(&self, plan: &[usize]) {
+        let mut held = self.plan.lock().unwrap_or_else(|e| e.into_inner());
+        if held.as_ref().is_none_or(|p| plan.len() < p.len()) {
+            *held = Some(plan.to_vec());
+            self.len.store(plan.len(), Ordering::Relaxed);
+        }
+    }
+
+    /// The length of the plan on offer (`usize::MAX`: none).
+    fn len(&self) -> usize {
+        self.len.load(Ordering::Relaxed)
+    }
+
+    /// The plan on offer, if it has fewer than `len` actions.
+    fn below(&self, len: usize) -> Option<Vec<usize>> {
+        let held = self.plan.lock().unwrap_or_else(|e| e.into_inner());
+        held.as_ref().filter(|p| p.len() < len).cloned()
     }
 }
 
@@ -369,7 +420,7 @@ fn lazy(
             queues[q].pop();
         }
         tick = tick.wrapping_add(1);
-        if tick.is_multiple_of(64) && ctl.halted() {
+        if tick.is_multiple_of(64) && (ctl.halted() || ctl.offered_below(bound as usize)) {
             stats.bytes = stats.bytes.max(space.bytes());
             return Found::Stopped;
         }
@@ -486,10 +537,20 @@ pub fn satisficing(
     });
     let max_states = neighbourhood_states(c);
     let started = Instant::now();
-    for weight in [None, Some(5), Some(3), Some(2), Some(1)] {
+    let rounds = [None, Some(5), Some(3), Some(2), Some(1)];
+    let mut round = 0;
+    while let Some(&weight) = rounds.get(round) {
         let bound = best.as_ref().map_or(limit, |b| b.len() as u32);
-        let found = match (weight, &best) {
-            (Some(1), Some(b)) => {
+        // A plan on offer shorter than the best is taken up as this round's. The round runs
+        // again, bounded by it, unless it was the greedy one (a first plan is what it is for).
+        let offered = ctl.offer.as_ref().and_then(|o| o.below(bound as usize));
+        let adopted = offered.as_ref().map(Vec::len);
+        if adopted.is_none() || weight.is_none() {
+            round += 1;
+        }
+        let found = match (offered, weight, &best) {
+            (Some(plan), _, _) => Found::Plan(plan),
+            (None, Some(1), Some(b)) => {
                 // The last round is A* with the optimal search's admissible estimate,
                 // bounded by the best plan: it finds the shortest plan or proves the best one
                 // shortest. Its pruning on g + h ends where weighted A* with h_FF
@@ -503,10 +564,19 @@ pub fn satisficing(
             }
             _ => lazy(&mut p, weight, bound, ctl, &mut stats),
         };
+        // Stopped by a plan on offer (the only other reason a round stops early): taken up
+        // above, and the round runs again.
+        if found == Found::Stopped && !ctl.halted() && adopted.is_none() {
+            round -= 1;
+            continue;
+        }
         match found {
             Found::Plan(plan) => {
                 let mut plan = shorten(c, &plan, ctl).unwrap_or(plan);
-                on_plan(&plan, &stats);
+                // The search's own plans are heard; one taken up only once it is improved.
+                if adopted.is_none_or(|n| plan.len() < n) {
+                    on_plan(&plan, &stats);
+                }
                 // With a time limit, the first plan gets a probe: A* bounded by it, for a
                 // quarter of the time the plan took (at least PROBE). On a small task it
                 // proves the plan shortest or finds the shortest (openstacks p01: 30

@@ -728,13 +728,17 @@ pub fn run(
     let best_len = Arc::new(AtomicUsize::new(usize::MAX));
     // A satisficing run's best plan is known to be shortest (the run ended on a proof).
     let shortest = AtomicBool::new(false);
+    let keep_improving = want == Want::Improving;
+    // An improving run's SAT side offers its plans to the heuristic side, which takes up one
+    // shorter than its own (`search::Offer`).
+    let offer = (satisficing && keep_improving).then(|| Arc::new(crate::search::Offer::default()));
     let ctl = crate::search::Control {
         deadline: opts.deadline,
         stop: Some(stop.clone()),
         max_len: (opts.max_horizon < UNBOUNDED).then_some(opts.max_horizon),
         max_evaluated: None,
+        offer: offer.clone(),
     };
-    let keep_improving = want == Want::Improving;
     let outlet = match backend {
         Some(Backend::Sat) => Some(Box::new(back::sat::SatOutlet::with_profile(
             opts.deadline,
@@ -787,6 +791,9 @@ pub fn run(
         let mut b = best.lock().unwrap_or_else(|e| e.into_inner());
         if b.as_ref().is_none_or(|(p, _)| plan.len() < p.len()) {
             best_len.store(plan.len(), Ordering::Relaxed);
+            if let (Side::Bounded, Some(o)) = (by, &offer) {
+                o.put(&plan);
+            }
             progress(Progress::Plan {
                 steps: plan.len(),
                 by,
