@@ -27,7 +27,8 @@ use space::{NONE, Space, Successors};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// When to stop.
@@ -69,15 +70,15 @@ impl Control {
 /// never find (IPC-2014 childsnack from instance-6 on) and works on the SAT side's.
 #[derive(Debug)]
 pub struct Offer {
-    len: std::sync::atomic::AtomicUsize,
-    plan: std::sync::Mutex<Option<Vec<usize>>>,
+    len: AtomicUsize,
+    plan: Mutex<Option<Vec<usize>>>,
 }
 
 impl Default for Offer {
     fn default() -> Offer {
         Offer {
-            len: std::sync::atomic::AtomicUsize::new(usize::MAX),
-            plan: std::sync::Mutex::new(None),
+            len: AtomicUsize::new(usize::MAX),
+            plan: Mutex::new(None),
         }
     }
 }

@@ -6,7 +6,7 @@
 //! constraint breaks a precondition or the goal, and is not kept.
 
 use super::Control;
-use super::space::{Successors, apply, holds, initial, state_hash};
+use super::space::{NONE, Successors, apply, holds, initial, state_hash};
 use crate::back::classical::Compiled;
 use rustc_hash::FxHashMap;
 
@@ -173,8 +173,6 @@ pub(super) fn neighbourhood_with(
     // Not reached: the plan's own states lead to the goal.
     None
 }
-
-const NONE: u32 = u32::MAX;
 
 /// The states of a plan neighbourhood, each held as the way to it: a state of the plan in
 /// full, any other as the node it was reached from and the action, made again by replaying
@@ -344,7 +342,6 @@ fn trace(
 
 /// The compiled actions of a plan of ground actions (`None`: one of them was compiled away).
 fn compiled_steps(c: &Compiled, plan: &[usize]) -> Option<Vec<u32>> {
-    const NONE: u32 = u32::MAX;
     let top = c.actions.iter().map(|a| a.ground + 1).max().unwrap_or(0);
     let mut of_ground = vec![NONE; top];
     for (i, a) in c.actions.iter().enumerate() {
