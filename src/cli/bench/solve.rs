@@ -276,7 +276,9 @@ pub fn run_solve(
         "castl bench solve: corpus {}, {timeout} s per task and solver",
         corpus.display()
     );
+    // Fast Downward's translator takes minutes on the largest file: `bench ground` times it.
     ground_table(corpus, 1, None);
+    outln!("(Fast Downward's translator on the same files: castl bench ground --python PY)");
     let fd = python.and_then(|py| crate::external::fd_script(py).map(|f| (py, f)));
     if python.is_some() && fd.is_none() {
         outln!("\n(the interpreter has no up_fast_downward: pip install up-fast-downward)");
