@@ -530,9 +530,10 @@ fn a_time_limited_satisficing_search_probes_its_first_plan_with_a_star() {
 
 /// A plan another searcher offers (the SAT side, in the portfolio) is taken up in place of
 /// a first plan of the search's own. Offered a shortest plan, the search hears no plan
-/// (none is shorter) and ends on the one offered, proved shortest; offered one with a
-/// detour, it hears only plans shorter than it and ends on a shortest one. (Without the
-/// offer, its greedy search's first plan would be heard.)
+/// (none is shorter) and ends on a shortest one, proved (the one offered, or another as
+/// short that a closed neighbourhood gives); offered one with a detour, it hears only plans
+/// shorter than it and ends on a shortest one. (Without the offer, its greedy search's first
+/// plan would be heard: 22 and then 20 actions on p10.)
 #[test]
 fn the_satisficing_search_takes_up_a_plan_offered_in_place_of_its_own_first() {
     use castl::ground::Index;
