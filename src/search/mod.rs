@@ -206,7 +206,7 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
         with_lp(s, lm, &landmarks)
     };
     stats.evaluated += 1;
-    let id = space.insert(&root, NONE, NONE, 0);
+    let id = space.insert(&root, space::Unseen::of(&root), NONE, NONE, 0);
     let mut h_of: Vec<u32> = vec![h0];
     // Whether a node's LP has been solved (only read with `lp`).
     let mut exact: Vec<bool> = vec![true];
@@ -271,7 +271,7 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
             stats.generated += 1;
             let g2 = g + 1;
             match space.find(&child) {
-                Some(cid) => {
+                Ok(cid) => {
                     let n = &mut space.nodes[cid as usize];
                     let hc = &mut h_of[cid as usize];
                     if *hc != relaxed::INF {
@@ -289,14 +289,14 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
                         }
                     }
                 }
-                None => {
+                Err(at) => {
                     if stats.evaluated.is_multiple_of(16) && ctl.halted() {
                         stats.bytes = space.bytes();
                         return (Found::Stopped, stats);
                     }
                     let hc = p.relax.lmcut(&child).map(|h| h.max(floor));
                     stats.evaluated += 1;
-                    let cid = space.insert(&child, id, a, g2);
+                    let cid = space.insert(&child, at, id, a, g2);
                     h_of.push(hc.unwrap_or(relaxed::INF));
                     exact.push(!lp);
                     match hc {
@@ -437,10 +437,10 @@ fn lazy(
             pruned = true;
             continue;
         }
-        if space.find(&state).is_some() {
+        let Err(at) = space.find(&state) else {
             continue;
-        }
-        let id = space.insert(&state, parent, action, g);
+        };
+        let id = space.insert(&state, at, parent, action, g);
         if p.is_goal(&state) {
             stats.bytes = stats.bytes.max(space.bytes());
             return Found::Plan(p.ground_plan(&space, id));

@@ -6,7 +6,7 @@
 //! constraint breaks a precondition or the goal, and is not kept.
 
 use super::Control;
-use super::space::{NONE, Successors, apply, holds, initial, state_hash};
+use super::space::{NONE, Successors, Unseen, apply, holds, initial, state_hash};
 use crate::back::classical::Compiled;
 use rustc_hash::FxHashMap;
 
@@ -103,8 +103,8 @@ pub(super) fn neighbourhood_with(
     let mut queue: VecDeque<u32> = VecDeque::with_capacity(room);
     // Every state of the plan, the initial one first (node 0).
     trace(c, &steps, words, |s| {
-        if v.find(s).is_none() {
-            queue.push_back(v.insert_root(s));
+        if let Err(at) = v.find(s) {
+            queue.push_back(v.insert_root(s, at));
         }
     })?;
     let root = 0;
@@ -121,8 +121,8 @@ pub(super) fn neighbourhood_with(
         succ.applicable(c, &s, &mut apps);
         for &a in &apps {
             apply(&c.actions[a as usize], &s, &mut next);
-            if v.find(&next).is_none() {
-                queue.push_back(v.insert(&next, id, a));
+            if let Err(at) = v.find(&next) {
+                queue.push_back(v.insert(at, id, a));
                 if v.len() >= budget {
                     whole = false;
                     break 'grow;
@@ -161,7 +161,7 @@ pub(super) fn neighbourhood_with(
         succ.applicable(c, &s, &mut apps);
         for &a in &apps {
             apply(&c.actions[a as usize], &s, &mut next);
-            if let Some(w) = v.find(&next)
+            if let Ok(w) = v.find(&next)
                 && !seen[w as usize]
             {
                 seen[w as usize] = true;
@@ -276,19 +276,23 @@ impl<'c> Held<'c> {
         apply(&self.c.actions[a as usize], &self.memo, out);
     }
 
-    /// The node holding state `s`, if it is held.
-    fn find(&mut self, s: &[u64]) -> Option<u32> {
+    /// The node holding state `s`, if it is held; otherwise its hash, for [`Held::insert`].
+    fn find(&mut self, s: &[u64]) -> Result<u32, Unseen> {
         // The state an inverse action of the last expanded one leads back to: no replay.
         if self.memo_id != NONE && self.memo == s {
-            return Some(self.memo_id);
+            return Ok(self.memo_id);
         }
-        let mut id = *self.table.get(&state_hash(s))?;
+        let h = state_hash(s);
+        let Some(&first) = self.table.get(&h) else {
+            return Err(Unseen(h));
+        };
         let mut probe = std::mem::take(&mut self.probe);
-        let mut found = None;
+        let mut found = Err(Unseen(h));
+        let mut id = first;
         while id != NONE {
             self.replay(id, &mut probe);
             if probe == s {
-                found = Some(id);
+                found = Ok(id);
                 break;
             }
             id = self.links[id as usize].next;
@@ -297,22 +301,22 @@ impl<'c> Held<'c> {
         found
     }
 
-    /// Holds state `s` (not held yet), reached from node `from` by compiled action `action`
-    /// (`NONE`, and its place in `roots`, for a state of the plan).
-    fn insert(&mut self, s: &[u64], from: u32, action: u32) -> u32 {
+    /// Holds the state [`Held::find`] did not find (`at`), reached from node `from` by
+    /// compiled action `action` (`NONE`, and its place in `roots`, for a state of the plan).
+    fn insert(&mut self, at: Unseen, from: u32, action: u32) -> u32 {
         let id = self.links.len() as u32;
-        let slot = self.table.entry(state_hash(s)).or_insert(NONE);
+        let slot = self.table.entry(at.0).or_insert(NONE);
         let next = *slot;
         *slot = id;
         self.links.push(Link { from, action, next });
         id
     }
 
-    /// Holds a state of the plan (not held yet), in full.
-    fn insert_root(&mut self, s: &[u64]) -> u32 {
+    /// Holds a state of the plan that [`Held::find`] did not find (`at`), in full.
+    fn insert_root(&mut self, s: &[u64], at: Unseen) -> u32 {
         let r = (self.roots.len() / self.words) as u32;
         self.roots.extend_from_slice(s);
-        self.insert(s, NONE, r)
+        self.insert(at, NONE, r)
     }
 }
 

@@ -115,6 +115,18 @@ pub struct Space {
     table: FxHashMap<u64, u32>,
 }
 
+/// A state not held yet, by its hash: what a failed lookup gives and an insertion takes, so
+/// that a state's words are hashed once between the two.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Unseen(pub(super) u64);
+
+impl Unseen {
+    /// A state known not to be held (the first one), hashed.
+    pub fn of(s: &[u64]) -> Unseen {
+        Unseen(state_hash(s))
+    }
+}
+
 /// The hash of a state's words (the key of a table of states).
 pub fn state_hash(s: &[u64]) -> u64 {
     let mut h = rustc_hash::FxHasher::default();
@@ -135,22 +147,23 @@ impl Space {
         &self.arena[i..i + self.words]
     }
 
-    /// The node holding state `s`, if it was seen.
-    pub fn find(&self, s: &[u64]) -> Option<u32> {
-        let mut id = *self.table.get(&state_hash(s))?;
+    /// The node holding state `s`, if it was seen; otherwise its hash, for [`Space::insert`].
+    pub fn find(&self, s: &[u64]) -> Result<u32, Unseen> {
+        let h = state_hash(s);
+        let mut id = *self.table.get(&h).ok_or(Unseen(h))?;
         while id != NONE {
             if self.state(id) == s {
-                return Some(id);
+                return Ok(id);
             }
             id = self.nodes[id as usize].next;
         }
-        None
+        Err(Unseen(h))
     }
 
-    /// Adds an unseen state.
-    pub fn insert(&mut self, s: &[u64], parent: u32, action: u32, g: u32) -> u32 {
+    /// Adds state `s`, which [`Space::find`] did not find (`at`).
+    pub fn insert(&mut self, s: &[u64], at: Unseen, parent: u32, action: u32, g: u32) -> u32 {
         let id = self.nodes.len() as u32;
-        let slot = self.table.entry(state_hash(s)).or_insert(NONE);
+        let slot = self.table.entry(at.0).or_insert(NONE);
         let next = *slot;
         *slot = id;
         self.arena.extend_from_slice(s);
@@ -237,10 +250,11 @@ mod tests {
         // f0 stays (the add wins), f1 appears (f0 held before), f2 stays (f1 did not hold).
         assert_eq!(out, vec![0b111]);
         let mut space = Space::new(3);
-        let id = space.insert(&out, NONE, NONE, 0);
-        assert_eq!(space.find(&[0b111]), Some(id));
-        assert_eq!(space.find(&[0b001]), None);
-        let b = space.insert(&[0b001], id, 7, 1);
+        let id = space.insert(&out, Unseen::of(&out), NONE, NONE, 0);
+        assert_eq!(space.find(&[0b111]), Ok(id));
+        let unseen = space.find(&[0b001]);
+        assert_eq!(unseen, Err(Unseen::of(&[0b001])));
+        let b = space.insert(&[0b001], unseen.expect_err("not held"), id, 7, 1);
         assert_eq!(space.path(b), vec![7]);
     }
 }
