@@ -480,6 +480,35 @@ fn step_counting_operators_agree_with_a_brute_force_reading() {
                     }
                     other => assert_eq!(shortest, None, "{text} on t{task}: {other:?}"),
                 }
+                // castl's heuristic search reads the same operators from the compiled
+                // task's clock: A* and the satisficing search, run to their end, agree.
+                let compiled = castl::back::classical::lower(&g);
+                let ctl = castl::search::Control {
+                    max_len: Some(5),
+                    ..Default::default()
+                };
+                let (a_star, _) = castl::search::optimal(&compiled, &ctl);
+                let (any, _) = castl::search::satisficing(&compiled, &ctl, &mut |_, _| {});
+                for (who, found) in [("A*", a_star), ("satisficing", any)] {
+                    match found {
+                        castl::search::Found::Plan(actions) => {
+                            let v = validate(
+                                &c.task,
+                                Some(&c.spec),
+                                &c.scene,
+                                &g.plan(&c.task, &actions),
+                                Options::default(),
+                            );
+                            assert!(
+                                v.valid,
+                                "{text} on t{task}: {who}'s plan {actions:?} fails: {:?}",
+                                v.failures
+                            );
+                            assert_eq!(Some(actions.len()), shortest, "{who}: {text} on t{task}");
+                        }
+                        other => assert_eq!(shortest, None, "{who}: {text} on t{task}: {other:?}"),
+                    }
+                }
             }
         }
     }

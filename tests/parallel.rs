@@ -255,7 +255,7 @@ fn action_elimination_drops_detours_but_not_what_a_constraint_needs() {
             act("stack", &["a", "b"]),
         ];
         assert!(valid(&c, &plan));
-        let compiled = castl::back::classical::lower(&g).expect("compiles");
+        let compiled = castl::back::classical::lower(&g);
         let short = shorten(&compiled, &plan, &quiet).expect("runs");
         let near = neighbourhood(&compiled, &plan, 10_000, &quiet).expect("runs");
         // Two blocks: the neighbourhood closes (every reachable state), so it is shortest.
@@ -297,7 +297,7 @@ fn plan_improvement_never_lengthens_and_keeps_every_constraint() {
     }
     for c in &cases {
         let g = grounded(c);
-        let compiled = castl::back::classical::lower(&g).expect("compiles");
+        let compiled = castl::back::classical::lower(&g);
         // Every plan the anytime search reports: each one valid and shorter than the last.
         let ctl = Control {
             deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(2)),
@@ -327,7 +327,7 @@ fn plan_improvement_never_lengthens_and_keeps_every_constraint() {
 /// the shortest.
 #[test]
 fn a_plan_neighbourhood_holds_each_state_once_and_closes_on_the_reachable_ones() {
-    use castl::search::space::{Successors, apply, initial, words};
+    use castl::search::space::{Successors, initial, step, steps_taken, words};
     use castl::search::{Control, Found, neighbourhood, optimal, satisficing};
     use std::collections::{HashSet, VecDeque};
     let quiet = Control::default();
@@ -347,26 +347,25 @@ fn a_plan_neighbourhood_holds_each_state_once_and_closes_on_the_reachable_ones()
             bundled("blocksworld", "p04.pddl", Some(f), Some("scene-p04.json")),
         ));
     }
+    // Constraints that count steps: the states carry a step count and an age, and the
+    // states that break a deadline are not reachable.
+    let bw = repo().join("domains/blocksworld/domain.pddl");
+    let p04 = repo().join("domains/blocksworld/p04.pddl");
+    for (f, text) in [
+        (
+            "p04 within",
+            "within 8 on(b, d)\nalways-within 1 holding(c), ontable(c)\n",
+        ),
+        (
+            "p04 hold",
+            "hold-during 2 6 not on(c, e)\nhold-after 11 handempty\n",
+        ),
+    ] {
+        cases.push((f.to_string(), case(&bw, &p04, Some(text), None)));
+    }
     for (name, c) in &cases {
         let g = grounded(c);
-        let compiled = castl::back::classical::lower(&g).expect("compiles");
-        // Every reachable state, breadth first, each held in full.
-        let succ = Successors::new(&compiled);
-        let w = words(compiled.names.len());
-        let start = initial(&compiled, w);
-        let mut seen: HashSet<Vec<u64>> = HashSet::from([start.clone()]);
-        let mut queue = VecDeque::from([start]);
-        let (mut apps, mut next) = (Vec::new(), Vec::new());
-        while let Some(s) = queue.pop_front() {
-            succ.applicable(&compiled, &s, &mut apps);
-            for &a in &apps {
-                apply(&compiled.actions[a as usize], &s, &mut next);
-                if seen.insert(next.clone()) {
-                    queue.push_back(next.clone());
-                }
-            }
-        }
-        let reachable = seen.len();
+        let compiled = castl::back::classical::lower(&g);
         let Found::Plan(shortest) = optimal(&compiled, &quiet).0 else {
             panic!("{name}: no plan");
         };
@@ -376,8 +375,45 @@ fn a_plan_neighbourhood_holds_each_state_once_and_closes_on_the_reachable_ones()
             first.get_or_insert_with(|| p.to_vec());
         });
         let first = first.expect("a plan");
+        // Every reachable state, breadth first, each held in full; with a clock, only those
+        // fewer steps in than the plan is long (no others are on a shorter plan), and the
+        // plan's own.
+        let succ = Successors::new(&compiled);
+        let w = words(compiled.names.len());
+        let start = initial(&compiled, w);
+        let mut seen: HashSet<Vec<u64>> = HashSet::from([start.clone()]);
+        let (mut apps, mut next) = (Vec::new(), Vec::new());
+        let mut queue = VecDeque::from([start.clone()]);
+        while let Some(s) = queue.pop_front() {
+            succ.applicable(&compiled, &s, &mut apps);
+            for &a in &apps {
+                if !step(&compiled, &compiled.actions[a as usize], &s, &mut next)
+                    || steps_taken(&compiled, &next) >= first.len() as u64
+                {
+                    continue;
+                }
+                if seen.insert(next.clone()) {
+                    queue.push_back(next.clone());
+                }
+            }
+        }
+        let mut s = start;
+        for &a in &first {
+            let i = compiled
+                .actions
+                .iter()
+                .position(|x| x.ground == a)
+                .expect("compiled");
+            assert!(
+                step(&compiled, &compiled.actions[i], &s, &mut next),
+                "{name}"
+            );
+            s = next.clone();
+            seen.insert(s.clone());
+        }
+        let reachable = seen.len();
         let near = neighbourhood(&compiled, &first, reachable + 1, &quiet).expect("runs");
-        assert!(near.whole, "{name}");
+        assert!(near.whole, "{name}: {} of {reachable}", near.states);
         assert_eq!(near.states, reachable, "{name}");
         assert_eq!(near.plan.len(), shortest.len(), "{name}");
         assert!(valid(c, &near.plan), "{name}");

@@ -9,7 +9,7 @@ use castl::search::{Control, Found, optimal, satisficing};
 use castl::validate::{Options, validate};
 use common::*;
 
-/// The bundled tasks with specs the compiled task can hold (no step counting).
+/// The bundled tasks with specs (kitchen small-impl-glob-attr's `within` counts steps).
 fn bundled_cases() -> Vec<(String, Case)> {
     let mut out = Vec::new();
     for spec in BW_P04_SPECS {
@@ -52,9 +52,7 @@ fn a_star_is_as_short_as_the_step_optimal_sat_search_and_greedy_plans_are_valid(
     let mut compared = 0;
     for (name, c) in bundled_cases() {
         let g = grounded(&c);
-        let Ok(compiled) = lower(&g) else {
-            continue; // a constraint that counts steps: SAT only
-        };
+        let compiled = lower(&g);
         let sat = shortest(&g, 30).unwrap_or_else(|| panic!("{name}: SAT finds a plan"));
         let (found, stats) = optimal(&compiled, &Control::default());
         let Found::Plan(a) = found else {
@@ -104,7 +102,7 @@ fn a_star_plans_satisfy_the_icaps_2021_hard_constraints() {
         };
         let c = case(&domain, &dir.join(d).join("p01.pddl"), None, None);
         let g = grounded(&c);
-        let compiled = lower(&g).unwrap_or_else(|_| panic!("{d}: compiles"));
+        let compiled = lower(&g);
         let (found, _) = optimal(&compiled, &Control::default());
         let Found::Plan(a) = found else {
             panic!("{d}: A* found {found:?}")
@@ -141,7 +139,7 @@ fn a_star_with_operator_counting_reaches_the_kitchen_and_childsnack_optima() {
     };
     for (name, c, optimum) in &cases {
         let g = grounded(c);
-        let compiled = lower(&g).unwrap_or_else(|_| panic!("{name}: compiles"));
+        let compiled = lower(&g);
         let (found, stats) = optimal(&compiled, &ctl);
         let Found::Plan(a) = found else {
             panic!("{name}: A* found {found:?} ({stats:?})")
@@ -153,7 +151,7 @@ fn a_star_with_operator_counting_reaches_the_kitchen_and_childsnack_optima() {
     // Where the LP says little more than LM-cut (blocksworld p10: 14 against 13), A* keeps
     // LM-cut alone.
     let c = bundled("blocksworld", "p10.pddl", None, None);
-    let (found, stats) = optimal(&lower(&grounded(&c)).expect("compiles"), &ctl);
+    let (found, stats) = optimal(&lower(&grounded(&c)), &ctl);
     assert!(
         matches!(found, Found::Plan(ref a) if a.len() == 20),
         "{found:?}"
@@ -174,7 +172,7 @@ fn an_exhausted_search_proves_there_is_no_plan() {
             None,
         );
         let g = grounded(&c);
-        let Ok(compiled) = lower(&g) else { continue };
+        let compiled = lower(&g);
         let (a, _) = optimal(&compiled, &Control::default());
         assert_eq!(a, Found::Unsolvable, "{}", m.display());
         let (s, _) = satisficing(&compiled, &Control::default(), &mut |_, _| {});
@@ -290,30 +288,45 @@ fn solve_p04(extra: &[&str]) -> std::process::Output {
 }
 
 #[test]
-fn the_search_backend_refuses_what_it_cannot_read() {
+fn the_search_backend_reads_constraints_that_count_steps() {
     let dir = tempdir("search-within");
     let spec = dir.join("w.spec");
     std::fs::write(&spec, "within 8 holding(a)\n").expect("write");
     let spec = spec.to_string_lossy().into_owned();
-    let o = solve_p04(&["--spec", &spec, "--backend", "search"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    let err = stderr(&o);
+    // The deadline is read from the clock the search's states carry: the plan is the
+    // step-optimal SAT search's length, and valid.
+    let search = solve_p04(&["--spec", &spec, "--backend", "search"]);
+    let sat = solve_p04(&["--spec", &spec, "--backend", "sat"]);
+    for o in [&search, &sat] {
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(o));
+        assert!(stdout(o).contains("validated: Plan valid"), "{}", stdout(o));
+    }
     assert!(
-        err.contains("w.spec:1:1") && err.contains("--backend sat"),
-        "{err}"
+        stdout(&search).contains("; castl: search,"),
+        "{}",
+        stdout(&search)
     );
-    // The portfolio reads it with its SAT side.
-    let o = solve_p04(&["--spec", &spec]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    assert!(stdout(&o).contains("; castl: sat,"), "{}", stdout(&o));
+    let steps = |o: &std::process::Output| stdout(o).lines().filter(|l| l.starts_with('(')).count();
+    assert_eq!(steps(&search), steps(&sat));
     // Any plan will do: the SAT side stays sequential (a parallel step would hold several
-    // actions of the eight).
+    // actions of the eight), beside the search.
     let o = solve_p04(&["--spec", &spec, "--satisficing"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(
-        stdout(&o).contains("; castl: sat,") && stdout(&o).contains("validated: Plan valid"),
+        stdout(&o).contains("validated: Plan valid"),
         "{}",
         stdout(&o)
+    );
+    // A deadline no plan meets: the search sees every state (the step count is no part of
+    // a state's identity, so there are finitely many) and proves that no plan exists.
+    let tight = dir.join("t.spec");
+    std::fs::write(&tight, "within 3 on(a, e)\n").expect("write");
+    let o = solve_p04(&["--spec", &tight.to_string_lossy(), "--backend", "search"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no plan of any length"),
+        "{}",
+        stderr(&o)
     );
     let o = solve_p04(&["--backend", "search", "--parallel"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -356,10 +369,10 @@ fn the_portfolio_answers_where_the_sat_search_alone_runs_out_of_time() {
 
 #[test]
 fn successors_are_exactly_the_applicable_actions_along_random_walks() {
-    use castl::search::space::{Successors, apply, holds, initial};
+    use castl::search::space::{Successors, holds, initial, step};
     for (name, c) in bundled_cases() {
         let g = grounded(&c);
-        let Ok(compiled) = lower(&g) else { continue };
+        let compiled = lower(&g);
         let succ = Successors::new(&compiled);
         let words = compiled.names.len().div_ceil(64).max(1);
         let mut state = initial(&compiled, words);
@@ -379,7 +392,9 @@ fn successors_are_exactly_the_applicable_actions_along_random_walks() {
             seed ^= seed >> 7;
             seed ^= seed << 17;
             let a = apps[(seed % apps.len() as u64) as usize];
-            apply(&compiled.actions[a as usize], &state, &mut next);
+            if !step(&compiled, &compiled.actions[a as usize], &state, &mut next) {
+                break; // a deadline broken: no plan goes on from here
+            }
             std::mem::swap(&mut state, &mut next);
         }
     }
@@ -420,7 +435,7 @@ fn a_small_step_optimal_task_gets_the_same_plan_on_every_run() {
         assert_eq!(plan, alone);
     }
     // The cap itself: A* stops where it is told to, the same way on every machine.
-    let compiled = lower(&g).expect("compiles");
+    let compiled = lower(&g);
     let ctl = Control {
         max_evaluated: Some(2),
         ..Control::default()
@@ -511,7 +526,7 @@ fn a_time_limited_satisficing_search_probes_its_first_plan_with_a_star() {
         None,
     );
     let g = grounded(&c);
-    let compiled = lower(&g).expect("compiles");
+    let compiled = lower(&g);
     let ctl = Control {
         deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(5)),
         ..Control::default()
@@ -556,7 +571,7 @@ fn the_satisficing_search_takes_up_a_plan_offered_in_place_of_its_own_first() {
     ];
     for (name, c) in &cases {
         let g = grounded(c);
-        let compiled = lower(&g).expect("compiles");
+        let compiled = lower(&g);
         let Found::Plan(shortest) = optimal(&compiled, &Control::default()).0 else {
             panic!("{name}: no plan");
         };

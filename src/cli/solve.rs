@@ -53,17 +53,14 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
         schedule: opts.horizons,
     };
     let mut bad = solve::unsupported(&p.spec, &p.grounded, &search);
-    if opts.engine == solve::Engine::Heuristic {
-        if opts.parallel.is_some() && !opts.satisficing {
-            bad.push(
-                Diagnostic::error_nowhere(
-                    codes::UNSUPPORTED,
-                    "--backend search finds sequential plans: the fewest parallel steps are the SAT search's",
-                )
-                .with_help("drop --parallel, or use --backend sat"),
-            );
-        }
-        bad.extend(solve::unsupported_by_search(&p.spec, &p.grounded));
+    if opts.engine == solve::Engine::Heuristic && opts.parallel.is_some() && !opts.satisficing {
+        bad.push(
+            Diagnostic::error_nowhere(
+                codes::UNSUPPORTED,
+                "--backend search finds sequential plans: the fewest parallel steps are the SAT search's",
+            )
+            .with_help("drop --parallel, or use --backend sat"),
+        );
     }
     if !bad.is_empty() {
         for d in bad {
@@ -124,10 +121,6 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
             elapsed.as_secs_f64()
         ),
         Progress::Plan { .. } => {}
-        Progress::HeuristicUnavailable if tty => {
-            errln!("heuristic search: not for constraints that count steps; SAT alone searches")
-        }
-        Progress::HeuristicUnavailable => {}
     };
     let answered = match solve::run(
         &p.grounded,

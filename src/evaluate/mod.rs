@@ -90,8 +90,8 @@ pub fn execute(
 pub fn solve_task(p: &Prepared, timeout: f64) -> Result<Run, RunError> {
     let t0 = Instant::now();
     // `castl solve --satisficing`'s portfolio, first plan only: greedy search with h_FF on
-    // the compiled task beside ∀-step parallel SAT (sequential SAT alone when a constraint
-    // counts steps). The time is the only bound.
+    // the compiled task beside ∀-step parallel SAT (sequential SAT when a constraint counts
+    // steps). The time is the only bound.
     let opts = solve::Options {
         deadline: solve::Options::deadline_in(Some(timeout)),
         max_horizon: solve::UNBOUNDED,

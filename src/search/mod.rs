@@ -161,7 +161,7 @@ impl<'c> Problem<'c> {
     }
 
     fn is_goal(&self, s: &[u64]) -> bool {
-        space::holds(&self.c.goal, s)
+        space::is_goal(self.c, s)
     }
 }
 
@@ -177,7 +177,7 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
         return (Found::Stopped, stats);
     }
     let p = Problem::new(c);
-    let mut space = Space::new(c.names.len());
+    let mut space = Space::for_task(c);
     let root = space::initial(c, space.words);
     // Operator counting (the state equation with LM-cut's landmarks as constraints, one LP
     // per state) replaces plain LM-cut where it says clearly more at the start (childsnack:
@@ -206,7 +206,7 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
         with_lp(s, lm, &landmarks)
     };
     stats.evaluated += 1;
-    let id = space.insert(&root, space::Unseen::of(&root), NONE, NONE, 0);
+    let id = space.insert(&root, space.unseen(&root), NONE, NONE, 0);
     let mut h_of: Vec<u32> = vec![h0];
     // Whether a node's LP has been solved (only read with `lp`).
     let mut exact: Vec<bool> = vec![true];
@@ -267,21 +267,22 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
         let floor = h_of[id as usize].saturating_sub(1);
         p.succ.applicable(c, &s, &mut apps);
         for &a in &apps {
-            space::apply(&c.actions[a as usize], &s, &mut child);
             stats.generated += 1;
+            if !space::step(c, &c.actions[a as usize], &s, &mut child) {
+                continue; // it breaks a constraint that counts steps
+            }
             let g2 = g + 1;
             match space.find(&child) {
                 Ok(cid) => {
-                    let n = &mut space.nodes[cid as usize];
                     let hc = &mut h_of[cid as usize];
                     if *hc != relaxed::INF {
                         *hc = (*hc).max(floor);
                     }
                     let hc = *hc;
-                    if g2 < n.g && hc != relaxed::INF {
-                        n.g = g2;
-                        n.parent = id;
-                        n.action = a;
+                    if g2 < space.nodes[cid as usize].g && hc != relaxed::INF {
+                        // The state as reached now: with its step count, if that is not
+                        // a part of its identity (`Space::for_task`).
+                        space.reopen(cid, &child, id, a, g2);
                         if g2 + hc > max {
                             pruned = true;
                         } else {
@@ -377,7 +378,7 @@ fn lazy(
     stats: &mut Stats,
 ) -> Found {
     let c = p.c;
-    let mut space = Space::new(c.names.len());
+    let mut space = Space::for_task(c);
     let root = space::initial(c, space.words);
     // Queues of (key, pending entry); the root is evaluated first.
     let mut pending = vec![Pending {
@@ -395,8 +396,14 @@ fn lazy(
     let mut state = Vec::new();
     let mut tick = 0u32;
     let mut pruned = false;
+    let mut skipped_sooner = false;
     loop {
         let q = match (queues[0].is_empty(), queues[1].is_empty()) {
+            // A state was left as first reached when another way had fewer steps: A*, which
+            // reopens it, says whether a plan shorter than the bound exists.
+            (true, true) if skipped_sooner => {
+                return shortest_below(c, ctl, bound as usize, stats);
+            }
             (true, true) if pruned => return Found::NoneWithin,
             (true, true) => return Found::Unsolvable,
             (false, true) => 0,
@@ -430,17 +437,27 @@ fn lazy(
             state.extend_from_slice(&root);
             0
         } else {
-            space::apply(&c.actions[action as usize], space.state(parent), &mut state);
+            let a = &c.actions[action as usize];
+            if !space::step(c, a, space.state(parent), &mut state) {
+                continue; // it breaks a constraint that counts steps
+            }
             space.nodes[parent as usize].g + 1
         };
         if g >= bound {
             pruned = true;
             continue;
         }
-        let Err(at) = space.find(&state) else {
-            continue;
+        let id = match space.find(&state) {
+            Err(at) => space.insert(&state, at, parent, action, g),
+            // Seen, but in more steps, where step counts are not a part of a state: this way
+            // keeps more deadlines. Not searched again (reopening slows the greedy search
+            // down: kitchen p01 with `within 40`, 27 actions at 6.5 s against 22 at 8 s), so
+            // running out of states no longer proves anything (see below).
+            Ok(id) => {
+                skipped_sooner |= space.reached_sooner(id, g);
+                continue;
+            }
         };
-        let id = space.insert(&state, at, parent, action, g);
         if p.is_goal(&state) {
             stats.bytes = stats.bytes.max(space.bytes());
             return Found::Plan(p.ground_plan(&space, id));
@@ -537,6 +554,20 @@ pub fn satisficing(
         u32::try_from(m.saturating_add(1)).unwrap_or(u32::MAX)
     });
     let max_states = neighbourhood_states(c);
+    // Plan neighbourhoods look for shorter plans on the task without its deadlines when
+    // fewer steps never make one harder to keep: a neighbourhood holds a state as the way it
+    // was first reached, not the shortest, so with the step count every count would be a
+    // state of its own (kitchen p01 with `within 40`: no shorter plan in 10 s). A plan
+    // found there counts only if it keeps the deadlines.
+    let untimed = c
+        .clock
+        .as_ref()
+        .filter(|k| k.fewer_steps_dominate())
+        .map(|_| Compiled {
+            clock: None,
+            ..c.clone()
+        });
+    let near = untimed.as_ref().unwrap_or(c);
     let started = Instant::now();
     let rounds = [None, Some(5), Some(3), Some(2), Some(1)];
     let mut round = 0;
@@ -607,7 +638,8 @@ pub fn satisficing(
                 }
                 let mut budget = 4096.min(max_states);
                 while !ctl.halted() {
-                    match shorten::neighbourhood_with(c, &p.succ, &plan, budget, ctl) {
+                    match shorten::neighbourhood_with(near, &p.succ, &plan, budget, ctl) {
+                        Some(n) if untimed.is_some() && !shorten::runs(c, &n.plan) => break,
                         // The neighbourhood closed: it is every reachable state, and its
                         // plan a shortest one. Nothing is left to improve.
                         Some(n) if n.whole => {

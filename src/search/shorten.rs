@@ -6,7 +6,9 @@
 //! constraint breaks a precondition or the goal, and is not kept.
 
 use super::Control;
-use super::space::{NONE, Successors, Unseen, apply, holds, initial, state_hash};
+use super::space::{
+    NONE, Successors, Unseen, holds, initial, is_goal, state_hash, step, steps_taken,
+};
 use crate::back::classical::Compiled;
 use rustc_hash::FxHashMap;
 
@@ -32,18 +34,18 @@ pub fn shorten(c: &Compiled, plan: &[usize], ctl: &Control) -> Option<Vec<usize>
         kept.clear();
         for &b in &steps[i + 1..] {
             let a = &c.actions[b as usize];
-            if holds(&a.pre, &trial) {
-                apply(a, &trial, &mut next);
+            if holds(&a.pre, &trial) && step(c, a, &trial, &mut next) {
                 std::mem::swap(&mut trial, &mut next);
                 kept.push(b);
             }
         }
-        if holds(&c.goal, &trial) {
+        if is_goal(c, &trial) {
             steps.truncate(i);
             steps.extend_from_slice(&kept);
             continue;
         }
-        apply(&c.actions[steps[i] as usize], &before, &mut next);
+        // The plan runs (`trace` above): each of its states keeps the clock.
+        step(c, &c.actions[steps[i] as usize], &before, &mut next);
         std::mem::swap(&mut before, &mut next);
         i += 1;
     }
@@ -76,7 +78,8 @@ pub struct Neighbourhood {
     /// The shortest plan through the neighbourhood (ground action indices).
     pub plan: Vec<usize>,
     /// Whether the neighbourhood closed before the budget: it holds every state reachable
-    /// from the initial one (which is among the plan's), so `plan` is a shortest plan.
+    /// from the initial one (which is among the plan's; with a clock, every one fewer steps
+    /// in than the plan is long), so `plan` is a shortest plan.
     pub whole: bool,
     /// The states it held.
     pub states: usize,
@@ -120,7 +123,14 @@ pub(super) fn neighbourhood_with(
         v.expand(id, &mut s);
         succ.applicable(c, &s, &mut apps);
         for &a in &apps {
-            apply(&c.actions[a as usize], &s, &mut next);
+            // A state the clock shows to be as many steps in as the plan is on no shorter
+            // plan: without this, a clock that counts up to a large deadline (or an
+            // `always-within` run) makes every step count a state of its own.
+            if !step(c, &c.actions[a as usize], &s, &mut next)
+                || steps_taken(c, &next) >= steps.len() as u64
+            {
+                continue;
+            }
             if let Err(at) = v.find(&next) {
                 queue.push_back(v.insert(at, id, a));
                 if v.len() >= budget {
@@ -143,7 +153,7 @@ pub(super) fn neighbourhood_with(
             return None;
         }
         v.expand(id, &mut s);
-        if holds(&c.goal, &s) {
+        if is_goal(c, &s) {
             let mut out = Vec::new();
             let mut at = id;
             while parent[at as usize].0 != NONE {
@@ -160,7 +170,9 @@ pub(super) fn neighbourhood_with(
         }
         succ.applicable(c, &s, &mut apps);
         for &a in &apps {
-            apply(&c.actions[a as usize], &s, &mut next);
+            if !step(c, &c.actions[a as usize], &s, &mut next) {
+                continue;
+            }
             if let Ok(w) = v.find(&next)
                 && !seen[w as usize]
             {
@@ -251,8 +263,9 @@ impl<'c> Held<'c> {
             self.path.push(l.action);
             at = l.from;
         }
+        // Every link is a step that kept the clock (only those are held).
         for &a in self.path.iter().rev() {
-            apply(&self.c.actions[a as usize], out, &mut self.other);
+            step(self.c, &self.c.actions[a as usize], out, &mut self.other);
             std::mem::swap(out, &mut self.other);
         }
     }
@@ -273,7 +286,7 @@ impl<'c> Held<'c> {
             self.memo_id = from;
         }
         let a = self.links[id as usize].action;
-        apply(&self.c.actions[a as usize], &self.memo, out);
+        step(self.c, &self.c.actions[a as usize], &self.memo, out);
     }
 
     /// The node holding state `s`, if it is held; otherwise its hash, for [`Held::insert`].
@@ -334,14 +347,20 @@ fn trace(
     visit(&s);
     for &a in steps {
         let a = &c.actions[a as usize];
-        if !holds(&a.pre, &s) {
+        if !holds(&a.pre, &s) || !step(c, a, &s, &mut next) {
             return None;
         }
-        apply(a, &s, &mut next);
         std::mem::swap(&mut s, &mut next);
         visit(&s);
     }
-    holds(&c.goal, &s).then_some(s)
+    is_goal(c, &s).then_some(s)
+}
+
+/// Whether `plan` (ground action indices) runs on `c` to its goal.
+pub(super) fn runs(c: &Compiled, plan: &[usize]) -> bool {
+    compiled_steps(c, plan)
+        .and_then(|steps| trace(c, &steps, super::space::words(c.names.len()), |_| {}))
+        .is_some()
 }
 
 /// The compiled actions of a plan of ground actions (`None`: one of them was compiled away).

@@ -4,7 +4,7 @@
 //! arena; the table of seen states maps a state's hash to the first node with it and chains
 //! the rest through the nodes, so that no state is stored twice.
 
-use crate::back::classical::{Action, Compiled};
+use crate::back::classical::{Action, Clock, Compiled, Deadline};
 use crate::ground::Prop;
 use rustc_hash::FxHashMap;
 use std::hash::{Hash, Hasher};
@@ -25,8 +25,129 @@ pub fn holds(p: &Prop, s: &[u64]) -> bool {
     }
 }
 
-/// The state after `a` in `s` (effect conditions read before it; an add wins over a delete).
-pub fn apply(a: &Action, s: &[u64], out: &mut Vec<u64>) {
+/// The state after `a` in `s` (effect conditions read before it; an add wins over a
+/// delete), with the clock of the constraints that count steps moved on: `false` when that
+/// state breaks one of them, so that no plan goes through it.
+pub fn step(c: &Compiled, a: &Action, s: &[u64], out: &mut Vec<u64>) -> bool {
+    apply(a, s, out);
+    c.clock.as_ref().is_none_or(|k| tick(k, s, out))
+}
+
+/// Whether `s` is a goal state: the goal and the monitors hold, and so does what the
+/// step-counting constraints ask of a plan that ends here.
+pub fn is_goal(c: &Compiled, s: &[u64]) -> bool {
+    holds(&c.goal, s) && c.clock.as_ref().is_none_or(|k| may_end(k, s))
+}
+
+/// The `width`-bit number at bit `at` of `s`.
+fn count(s: &[u64], at: usize, width: u32) -> u64 {
+    (0..width as usize).fold(0, |n, i| n | u64::from(bit(s, at + i)) << i)
+}
+
+fn set_count(s: &mut [u64], at: usize, width: u32, n: u64) {
+    for i in 0..width as usize {
+        let (w, b) = ((at + i) / 64, (at + i) % 64);
+        s[w] = s[w] & !(1u64 << b) | (n >> i & 1) << b;
+    }
+}
+
+/// The step counter of `s`: its state's index, or `Clock::settled` once nothing reads it.
+fn steps(k: &Clock, s: &[u64]) -> u64 {
+    if k.width == 0 {
+        k.settled
+    } else {
+        count(s, k.at, k.width)
+    }
+}
+
+/// Moves the clock from `before` on to `after`, the state one action later (its fluents and
+/// monitors already updated): whether `after` keeps every step-counting part.
+fn tick(k: &Clock, before: &[u64], after: &mut [u64]) -> bool {
+    let t = match steps(k, before) {
+        t if t >= k.settled => k.settled,
+        t => t + 1,
+    };
+    for p in &k.parts {
+        if let Deadline::AlwaysWithin {
+            waiting,
+            age,
+            width,
+            ..
+        } = p.deadline
+        {
+            let run = if !bit(after, waiting as usize) {
+                0
+            } else if bit(before, waiting as usize) {
+                count(before, age, width) + 1
+            } else {
+                0
+            };
+            if !keeps(&p.deadline, t, after, run) {
+                return false;
+            }
+            set_count(after, age, width, run);
+        } else if !keeps(&p.deadline, t, after, 0) {
+            return false;
+        }
+    }
+    settle(k, t, after);
+    true
+}
+
+/// Whether state `s`, the `t`-th, keeps `d` (`run`: for `always-within`, the states before
+/// this one in a row where it has waited).
+fn keeps(d: &Deadline, t: u64, s: &[u64], run: u64) -> bool {
+    match d {
+        Deadline::Within { k, held } => bit(s, *held as usize) || t < *k,
+        Deadline::AlwaysWithin { k, waiting, .. } => !bit(s, *waiting as usize) || run < *k,
+        Deadline::HoldDuring { from, to, phi } => t < *from || t >= *to || holds(phi, s),
+        Deadline::HoldAfter { k, phi } => t <= *k || holds(phi, s),
+    }
+}
+
+/// At most how many steps from the initial state `s` can be: its step count while a part
+/// reads it, else the longest run an `always-within` has waited (one state a step), else 0.
+/// A state the clock reached in `n` steps is on no plan shorter than `n`.
+pub fn steps_taken(c: &Compiled, s: &[u64]) -> u64 {
+    let Some(k) = &c.clock else { return 0 };
+    let t = steps(k, s);
+    if t < k.settled {
+        return t;
+    }
+    k.parts
+        .iter()
+        .map(|p| match p.deadline {
+            Deadline::AlwaysWithin { age, width, .. } => count(s, age, width),
+            _ => 0,
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+/// Stores step count `t` in `s`, or `Clock::settled` when no part reads it any more.
+fn settle(k: &Clock, t: u64, s: &mut [u64]) {
+    let read = k.parts.iter().any(|p| match &p.deadline {
+        Deadline::Within { held, .. } => !bit(s, *held as usize),
+        Deadline::HoldDuring { to, .. } => t < *to,
+        Deadline::HoldAfter { k, .. } => t <= *k,
+        Deadline::AlwaysWithin { .. } => false,
+    });
+    set_count(s, k.at, k.width, if read { t } else { k.settled });
+}
+
+/// Whether a plan may end in `s`: its final state persists, so it must also keep the
+/// intervals not yet begun (`hold-during` before its start, `hold-after` by its start).
+fn may_end(k: &Clock, s: &[u64]) -> bool {
+    let t = steps(k, s);
+    k.parts.iter().all(|p| match &p.deadline {
+        Deadline::HoldDuring { from, phi, .. } => t >= *from || holds(phi, s),
+        Deadline::HoldAfter { k, phi } => t > *k || holds(phi, s),
+        Deadline::Within { .. } | Deadline::AlwaysWithin { .. } => true,
+    })
+}
+
+/// The state after `a` in `s`, without the clock (see [`step`]).
+fn apply(a: &Action, s: &[u64], out: &mut Vec<u64>) {
     out.clear();
     out.extend_from_slice(s);
     // Conditions read `s`, never `out`: deletes first, then adds.
@@ -110,6 +231,8 @@ pub const NONE: u32 = u32::MAX;
 #[derive(Debug, Default)]
 pub struct Space {
     pub words: usize,
+    /// The bits that are no part of a state's identity ([`Space::for_task`]; empty: none).
+    mask: Vec<u64>,
     arena: Vec<u64>,
     pub nodes: Vec<Node>,
     table: FxHashMap<u64, u32>,
@@ -142,22 +265,83 @@ impl Space {
         }
     }
 
+    /// A table for the states of `c`. When its step-counting constraints are all ones that
+    /// a smaller step count never makes harder to keep (`within`, `hold-after`), states
+    /// that differ in their step count alone are one state: the one reached in fewer steps
+    /// is as good in every way, and a search keeps only it (A* reopens a node reached more
+    /// cheaply; [`Space::reached_sooner`] says when). Otherwise every step count is a
+    /// state of its own, and so is every `always-within` age.
+    pub fn for_task(c: &Compiled) -> Space {
+        let mut space = Space::new(c.names.len());
+        if let Some(k) = c
+            .clock
+            .as_ref()
+            .filter(|k| k.width > 0 && k.fewer_steps_dominate())
+        {
+            space.mask = vec![0; space.words];
+            set_count(&mut space.mask, k.at, k.width, u64::MAX);
+        }
+        space
+    }
+
     pub fn state(&self, id: u32) -> &[u64] {
         let i = id as usize * self.words;
         &self.arena[i..i + self.words]
     }
 
+    /// The hash of `s` without the masked bits.
+    fn key(&self, s: &[u64]) -> Unseen {
+        if self.mask.is_empty() {
+            return Unseen::of(s);
+        }
+        let mut h = rustc_hash::FxHasher::default();
+        for (w, m) in s.iter().zip(&self.mask) {
+            (w & !m).hash(&mut h);
+        }
+        Unseen(h.finish())
+    }
+
+    fn same(&self, a: &[u64], b: &[u64]) -> bool {
+        self.mask.is_empty() && a == b
+            || !self.mask.is_empty()
+                && a.iter()
+                    .zip(b)
+                    .zip(&self.mask)
+                    .all(|((x, y), m)| (x ^ y) & !m == 0)
+    }
+
     /// The node holding state `s`, if it was seen; otherwise its hash, for [`Space::insert`].
     pub fn find(&self, s: &[u64]) -> Result<u32, Unseen> {
-        let h = state_hash(s);
-        let mut id = *self.table.get(&h).ok_or(Unseen(h))?;
+        let at = self.key(s);
+        let mut id = *self.table.get(&at.0).ok_or(at)?;
         while id != NONE {
-            if self.state(id) == s {
+            if self.same(self.state(id), s) {
                 return Ok(id);
             }
             id = self.nodes[id as usize].next;
         }
-        Err(Unseen(h))
+        Err(at)
+    }
+
+    /// The hash [`Space::insert`] takes for a state known not to be held (the first one).
+    pub fn unseen(&self, s: &[u64]) -> Unseen {
+        self.key(s)
+    }
+
+    /// Whether node `id`, found for `s` (`g` steps from the root), was reached in more
+    /// steps than `s`, where step counts are not a part of a state (then `s` should take
+    /// its place: [`Space::reopen`]).
+    pub fn reached_sooner(&self, id: u32, g: u32) -> bool {
+        !self.mask.is_empty() && g < self.nodes[id as usize].g
+    }
+
+    /// Node `id` now holds `s` (the same state but for the masked bits), reached from
+    /// `parent` by `action` in `g` steps.
+    pub fn reopen(&mut self, id: u32, s: &[u64], parent: u32, action: u32, g: u32) {
+        let i = id as usize * self.words;
+        self.arena[i..i + self.words].copy_from_slice(s);
+        let n = &mut self.nodes[id as usize];
+        (n.parent, n.action, n.g) = (parent, action, g);
     }
 
     /// Adds state `s`, which [`Space::find`] did not find (`at`).
@@ -200,13 +384,18 @@ pub fn words(n_fluents: usize) -> usize {
     n_fluents.div_ceil(64).max(1)
 }
 
-/// The initial state as bits.
+/// The initial state as bits (its step count 0, unless nothing reads it). Whether it
+/// keeps the step-counting constraints is the compilation's to say: its goal is false
+/// when it does not.
 pub fn initial(c: &Compiled, words: usize) -> Vec<u64> {
     let mut s = vec![0u64; words];
     for (f, &v) in c.init.iter().enumerate() {
         if v {
             s[f / 64] |= 1u64 << (f % 64);
         }
+    }
+    if let Some(k) = &c.clock {
+        settle(k, 0, &mut s);
     }
     s
 }

@@ -194,19 +194,6 @@ pub fn unsupported(spec: &Spec, g: &Grounded, opts: &Options) -> Vec<Diagnostic>
     )
 }
 
-/// The constraints the heuristic search cannot read (it plans on the task with the
-/// constraints compiled to monitors, and a monitor cannot count steps), as diagnostics for
-/// `--backend search`.
-pub fn unsupported_by_search(spec: &Spec, g: &Grounded) -> Vec<Diagnostic> {
-    step_counting(
-        spec,
-        g,
-        "unsupported with --backend search: a constraint that counts steps (`within`, `always-within`, `hold-during`, `hold-after`)",
-        "counts steps, which the compiled task has no counter for",
-        "use --backend sat (or the default portfolio, whose SAT side reads it)",
-    )
-}
-
 /// One diagnostic per step-counting constraint, for a way of searching that cannot read them.
 fn step_counting(spec: &Spec, g: &Grounded, msg: &str, label: &str, help: &str) -> Vec<Diagnostic> {
     g.constraints
@@ -640,9 +627,6 @@ pub enum Progress {
         by: Side,
         elapsed: Duration,
     },
-    /// The heuristic search cannot read these constraints (they count steps), so only the
-    /// horizon search runs.
-    HeuristicUnavailable,
 }
 
 /// What kind of plan [`run`] looks for.
@@ -687,19 +671,7 @@ pub fn run(
     // The compiled task: the heuristic side plans on it, and a satisficing run shortens
     // every plan on it (greedy action elimination), whoever found it.
     let wants_heuristic = !matches!(engine, Engine::Bounded(_)) && !optimal_parallel;
-    let compiled = if wants_heuristic || satisficing {
-        match back::classical::lower(g) {
-            Ok(c) => Some(c),
-            Err(_) => {
-                if wants_heuristic {
-                    progress(Progress::HeuristicUnavailable);
-                }
-                None
-            }
-        }
-    } else {
-        None
-    };
+    let compiled = (wants_heuristic || satisficing).then(|| back::classical::lower(g));
     let heuristic_side = wants_heuristic && compiled.is_some();
     let backend = match engine {
         Engine::Bounded(b) => Some(b),

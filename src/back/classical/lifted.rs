@@ -18,7 +18,8 @@
 //! preconditions or goals) are printed ground throughout ([`super::compile`]).
 
 use super::{
-    Action, Classical, Compiled, Eff, Options, Stats, Unsupported, lower, split_conditional,
+    Action, Classical, Compiled, Eff, Options, Stats, Unsupported, lower, printable,
+    split_conditional,
 };
 use crate::back::{ground_atom, ground_formula};
 use crate::ground::{Grounded, Prop};
@@ -40,7 +41,7 @@ pub fn compile_lifted(
     if ground_only {
         return super::compile(g, &d.name, &task.problem.name, opts);
     }
-    let c = lower(g)?;
+    let c = printable(lower(g))?;
     Ok(print_lifted(task, g, &c, opts))
 }
 

@@ -16,7 +16,9 @@
 //!   matching actions' preconditions, forbidden actions are dropped, latched ones read a
 //!   monitor "φ has held".
 //! - The step-counting operators (`within`, `always-within`, `hold-during`, `hold-after`)
-//!   need counters and are rejected (E0010). Preferences (soft) are left out, and said so.
+//!   need counters, which classical PDDL has not: printing rejects them (E0010). Held as
+//!   data ([`lower`]) they become a [`Clock`] that castl's own search reads. Preferences
+//!   (soft) are left out, and said so.
 //!
 //! An action whose new precondition is false is dropped. [`compile`] prints the result
 //! ground: names are the ground actions' (`stack_b_a`), lower case, so that a plan maps back
@@ -110,7 +112,104 @@ pub struct Compiled {
     /// The goal and what the constraints require at the end; `Prop::False` when a
     /// constraint is violated in the initial state.
     pub goal: Prop,
+    /// The constraints that count steps, which no monitor can hold (`None`: there are none).
+    pub clock: Option<Clock>,
     pub stats: Stats,
+}
+
+/// The constraints that count steps (`within`, `always-within`, `hold-during`,
+/// `hold-after`), for a searcher that counts: the state carries a step counter and one age
+/// per `always-within`, as bits after the monitors (named fluents that no action, precondition
+/// or goal names), and the searcher checks the deadlines as it steps (`search::space::step`).
+/// The monitors still hold what a relaxation can read: `within k φ` is `sometime φ` (its
+/// monitor in the goal) with a deadline, `always-within k φ ψ` is `sometime-after φ ψ`
+/// (its monitor false in the goal) with a deadline, so heuristics see both. The semantics
+/// are the validator's: states past the plan's end repeat its final state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Clock {
+    /// The step counter's first bit in the state, and its width (0: no part reads it).
+    pub at: usize,
+    pub width: u32,
+    /// The counter's value once every part that reads it is settled (`within` met,
+    /// `hold-during` over, `hold-after` begun): above every step count a part compares with,
+    /// so that states that differ only in a step count nobody reads any more are one state.
+    pub settled: u64,
+    pub parts: Vec<Timed>,
+}
+
+/// One step-counting part of a constraint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timed {
+    /// Index into `Grounded::constraints`.
+    pub constraint: usize,
+    pub deadline: Deadline,
+}
+
+/// What a step-counting part requires, over the step counter `t` (the state's index).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Deadline {
+    /// `within k φ`: the monitor `held` ("φ has held") is true by state k.
+    Within { k: u64, held: FluentId },
+    /// `always-within k φ ψ`: the monitor `waiting` ("φ has held, ψ not since") is true in
+    /// at most k states in a row (ψ holds within k states of every state where φ does);
+    /// the run so far, less one, is the counter at bit `age`, `width` bits wide.
+    AlwaysWithin {
+        k: u64,
+        waiting: FluentId,
+        age: usize,
+        width: u32,
+    },
+    /// `hold-during a b φ` (a < b): φ in states a to b − 1, and in the final state when the
+    /// plan ends before state a.
+    HoldDuring { from: u64, to: u64, phi: Prop },
+    /// `hold-after k φ`: φ in every state after state k, and in the final state when the
+    /// plan ends by state k.
+    HoldAfter { k: u64, phi: Prop },
+}
+
+impl Deadline {
+    fn what(&self) -> &'static str {
+        match self {
+            Deadline::Within { .. } => "within",
+            Deadline::AlwaysWithin { .. } => "always-within",
+            Deadline::HoldDuring { .. } => "hold-during",
+            Deadline::HoldAfter { .. } => "hold-after",
+        }
+    }
+}
+
+impl Clock {
+    /// Whether a state reached in fewer steps keeps every part whenever the same state
+    /// reached in more does: true of `within` (more time left), `hold-after` (its interval
+    /// begins later) and `always-within` (it reads no step count), not of `hold-during`.
+    /// Then a search may hold the state reached in fewest steps for all the others.
+    pub fn fewer_steps_dominate(&self) -> bool {
+        self.parts
+            .iter()
+            .all(|p| !matches!(p.deadline, Deadline::HoldDuring { .. }))
+    }
+}
+
+/// The bits that hold the numbers 0 to `max`.
+fn bits_for(max: u64) -> u32 {
+    u64::BITS - max.leading_zeros()
+}
+
+impl Compiled {
+    /// What classical PDDL cannot print: one entry per constraint that counts steps.
+    pub fn unprintable(&self) -> Vec<Unsupported> {
+        let mut bad: Vec<Unsupported> = self
+            .clock
+            .iter()
+            .flat_map(|k| &k.parts)
+            .map(|p| Unsupported {
+                constraint: p.constraint,
+                what: p.deadline.what(),
+            })
+            .collect();
+        bad.dedup_by(|a, b| a.constraint == b.constraint);
+        bad
+    }
 }
 
 impl Compiled {
@@ -121,6 +220,10 @@ impl Compiled {
     /// one on `--target pddl`'s output; object symmetry is not read from it (the monitors
     /// name objects the atoms do not show).
     pub fn as_task(&self, g: &Grounded) -> Grounded {
+        debug_assert!(
+            self.clock.is_none(),
+            "a task with a clock has no classical form"
+        );
         let mut fluents = g.fluents[..self.fluents].to_vec();
         fluents.resize(
             self.names.len(),
@@ -226,6 +329,21 @@ fn regress(g: &Prop, effects: &[Eff]) -> Prop {
     }
 }
 
+/// Whether every conjunct of `phi` is one of `goal`'s (nested conjunctions read flat).
+fn implies(goal: &Prop, phi: &Prop) -> bool {
+    fn conjuncts<'p>(p: &'p Prop, out: &mut Vec<&'p Prop>) {
+        match p {
+            Prop::And(xs) => xs.iter().for_each(|x| conjuncts(x, out)),
+            Prop::True => {}
+            x => out.push(x),
+        }
+    }
+    let (mut have, mut need) = (Vec::new(), Vec::new());
+    conjuncts(goal, &mut have);
+    conjuncts(phi, &mut need);
+    need.iter().all(|x| have.contains(x))
+}
+
 fn touches(effects: &[Eff], fl: &[FluentId]) -> bool {
     effects.iter().any(|e| fl.contains(&e.fluent))
 }
@@ -237,7 +355,7 @@ pub fn compile(
     problem_name: &str,
     opts: Options,
 ) -> Result<Classical, Vec<Unsupported>> {
-    let c = lower(g)?;
+    let c = printable(lower(g))?;
     let kept = if opts.no_conditional_effects {
         split_conditional(c.actions)
     } else {
@@ -256,8 +374,15 @@ pub fn compile(
     ))
 }
 
-/// Compiles the constraints of a ground task away, into a classical task held as data.
-pub fn lower(g: &Grounded) -> Result<Compiled, Vec<Unsupported>> {
+/// `c`, unless it has a clock, which classical PDDL cannot print.
+fn printable(c: Compiled) -> Result<Compiled, Vec<Unsupported>> {
+    let bad = c.unprintable();
+    if bad.is_empty() { Ok(c) } else { Err(bad) }
+}
+
+/// Compiles the constraints of a ground task away, into a classical task held as data; the
+/// constraints that count steps go into its [`Clock`].
+pub fn lower(g: &Grounded) -> Compiled {
     let nf = g.fluents.len();
     let mut names: Vec<String> = g.fluent_names.clone();
     let mut init: Vec<bool> = g.init.clone();
@@ -283,8 +408,9 @@ pub fn lower(g: &Grounded) -> Result<Compiled, Vec<Unsupported>> {
         .collect();
     let mut goal = vec![g.goal.clone()];
     let mut impossible = false;
-    let mut bad = Vec::new();
     let mut stats = Stats::default();
+    // The step-counting parts, their counters placed after every monitor (the tag names them).
+    let mut timed: Vec<(Timed, String)> = Vec::new();
     let mut latched: BTreeMap<Prop, FluentId> = BTreeMap::new();
     // Monitor effects are computed from the original effects of each action, and added after
     // every constraint has been read (so one constraint's monitor never reads another's).
@@ -298,7 +424,7 @@ pub fn lower(g: &Grounded) -> Result<Compiled, Vec<Unsupported>> {
         init.push(v);
         (names.len() - 1) as FluentId
     };
-    for (k, c) in g.constraints.iter().enumerate() {
+    for (ci, c) in g.constraints.iter().enumerate() {
         if c.soft {
             stats.soft_left_out += 1;
             continue;
@@ -331,8 +457,20 @@ pub fn lower(g: &Grounded) -> Result<Compiled, Vec<Unsupported>> {
                     }
                 }
                 ConstraintPart::AtEnd(phi) => goal.push(phi.clone()),
-                ConstraintPart::Sometime(phi) => {
-                    if eval(phi, &g.init) {
+                ConstraintPart::Sometime(phi) | ConstraintPart::Within(_, phi) => {
+                    // The goal's final state keeps `sometime φ` when the goal implies φ; a
+                    // monitor for it in the goal would only blur the heuristics (LM-cut and
+                    // the state equation read its setting as one more conditional goal).
+                    let implied = implies(&g.goal, phi);
+                    let n = match part {
+                        ConstraintPart::Within(n, _) => Some(*n as u64),
+                        _ => None,
+                    };
+                    if eval(phi, &g.init) || n.is_none() && implied {
+                        continue;
+                    }
+                    if n == Some(0) {
+                        impossible = true;
                         continue;
                     }
                     let m = new_monitor(&mut names, &mut init, format!("{tag}-sometime"), false);
@@ -348,7 +486,21 @@ pub fn lower(g: &Grounded) -> Result<Compiled, Vec<Unsupported>> {
                             });
                         }
                     }
-                    goal.push(Prop::Lit(m, true));
+                    // A `within` needs its monitor for the deadline; in the goal only when
+                    // the goal does not imply φ (the step into a goal state sets it).
+                    if !implied {
+                        goal.push(Prop::Lit(m, true));
+                    }
+                    if let Some(k) = n {
+                        let deadline = Deadline::Within { k, held: m };
+                        timed.push((
+                            Timed {
+                                constraint: ci,
+                                deadline,
+                            },
+                            tag,
+                        ));
+                    }
                 }
                 ConstraintPart::AtMostOnce(phi) => {
                     let held = new_monitor(
@@ -409,9 +561,27 @@ pub fn lower(g: &Grounded) -> Result<Compiled, Vec<Unsupported>> {
                         }
                     }
                 }
-                ConstraintPart::SometimeAfter(phi, psi) => {
+                ConstraintPart::SometimeAfter(phi, psi)
+                | ConstraintPart::AlwaysWithin(_, phi, psi) => {
                     let waiting = eval(phi, &g.init) && !eval(psi, &g.init);
                     let p = new_monitor(&mut names, &mut init, format!("{tag}-waiting"), waiting);
+                    if let ConstraintPart::AlwaysWithin(n, ..) = part {
+                        let k = *n as u64;
+                        impossible |= k == 0 && waiting;
+                        let deadline = Deadline::AlwaysWithin {
+                            k,
+                            waiting: p,
+                            age: 0,
+                            width: bits_for(k.saturating_sub(1)),
+                        };
+                        timed.push((
+                            Timed {
+                                constraint: ci,
+                                deadline,
+                            },
+                            tag.clone(),
+                        ));
+                    }
                     stats.monitors += 1;
                     let mut fl = Vec::new();
                     fluents_of(phi, &mut fl);
@@ -480,29 +650,39 @@ pub fn lower(g: &Grounded) -> Result<Compiled, Vec<Unsupported>> {
                         }
                     }
                 }
-                ConstraintPart::Within(..) => bad.push(Unsupported {
-                    constraint: k,
-                    what: "within",
-                }),
-                ConstraintPart::AlwaysWithin(..) => bad.push(Unsupported {
-                    constraint: k,
-                    what: "always-within",
-                }),
-                ConstraintPart::HoldDuring(..) => bad.push(Unsupported {
-                    constraint: k,
-                    what: "hold-during",
-                }),
-                ConstraintPart::HoldAfter(..) => bad.push(Unsupported {
-                    constraint: k,
-                    what: "hold-after",
-                }),
+                ConstraintPart::HoldDuring(a, b, phi) => {
+                    let (from, to) = (*a as u64, *b as u64);
+                    if from >= to {
+                        continue; // an empty interval
+                    }
+                    impossible |= from == 0 && !eval(phi, &g.init);
+                    let phi = phi.clone();
+                    let deadline = Deadline::HoldDuring { from, to, phi };
+                    timed.push((
+                        Timed {
+                            constraint: ci,
+                            deadline,
+                        },
+                        tag,
+                    ));
+                }
+                ConstraintPart::HoldAfter(n, phi) => {
+                    let deadline = Deadline::HoldAfter {
+                        k: *n as u64,
+                        phi: phi.clone(),
+                    };
+                    timed.push((
+                        Timed {
+                            constraint: ci,
+                            deadline,
+                        },
+                        tag,
+                    ));
+                }
             }
         }
     }
-    if !bad.is_empty() {
-        bad.dedup_by(|a, b| a.constraint == b.constraint);
-        return Err(bad);
-    }
+    let clock = (!timed.is_empty()).then(|| place_counters(timed, &mut names, &mut init));
     for (i, m) in monitor_effects.into_iter().enumerate() {
         if let Some(a) = &mut acts[i] {
             a.effects.extend(m);
@@ -529,14 +709,61 @@ pub fn lower(g: &Grounded) -> Result<Compiled, Vec<Unsupported>> {
     }
     let goal = Prop::and(goal);
     let goal = if impossible { Prop::False } else { goal };
-    Ok(Compiled {
+    Compiled {
         names,
         fluents: nf,
         init,
         actions: kept,
         goal,
+        clock,
         stats,
-    })
+    }
+}
+
+/// The clock of the step-counting parts: the step counter's bits, then each
+/// `always-within`'s age, as fluents after the monitors (all false: every count starts at 0).
+fn place_counters(
+    timed: Vec<(Timed, String)>,
+    names: &mut Vec<String>,
+    init: &mut Vec<bool>,
+) -> Clock {
+    // A part that reads the step counter is settled once the counter passes what it compares
+    // with (a `within` also once it is met, which its monitor shows).
+    let settled = timed
+        .iter()
+        .map(|(t, _)| match t.deadline {
+            Deadline::Within { k, .. } => k,
+            Deadline::HoldDuring { to, .. } => to,
+            Deadline::HoldAfter { k, .. } => k.saturating_add(1),
+            Deadline::AlwaysWithin { .. } => 0,
+        })
+        .max()
+        .unwrap_or(0);
+    let bits = |name: &str, width: u32, names: &mut Vec<String>, init: &mut Vec<bool>| {
+        let at = names.len();
+        for i in 0..width {
+            names.push(format!("{name}-{i}"));
+            init.push(false);
+        }
+        at
+    };
+    let width = bits_for(settled);
+    let at = bits("castl-clock", width, names, init);
+    let parts = timed
+        .into_iter()
+        .map(|(mut t, tag)| {
+            if let Deadline::AlwaysWithin { age, width, .. } = &mut t.deadline {
+                *age = bits(&format!("{tag}-age"), *width, names, init);
+            }
+            t
+        })
+        .collect();
+    Clock {
+        at,
+        width,
+        settled,
+        parts,
+    }
 }
 
 /// Conditional effects compiled out: one action per combination of its distinct effect

@@ -90,10 +90,9 @@ fn anytime_run(
     };
     let plans = std::sync::Mutex::new(Vec::new());
     let progress = |p: Progress| {
-        if let Progress::Plan { steps, .. } = p {
-            let mut v = plans.lock().unwrap_or_else(|e| e.into_inner());
-            v.push((t0.elapsed().as_secs_f64(), steps));
-        }
+        let Progress::Plan { steps, .. } = p;
+        let mut v = plans.lock().unwrap_or_else(|e| e.into_inner());
+        v.push((t0.elapsed().as_secs_f64(), steps));
     };
     let answered = run(
         g,
