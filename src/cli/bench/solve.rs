@@ -260,6 +260,19 @@ fn bench_tasks(corpus: &Path, repo: &Path) -> Vec<BenchTask> {
             satisficing: true,
         });
     }
+    // The paper's Impl Glob Attr kind, whose `within 40` counts steps: classical PDDL has no
+    // counter for it (`--target pddl` refuses it), so the peers get no task and castl runs
+    // alone, both its sides reading the deadline.
+    tasks.push(BenchTask {
+        name: "kitchen p01 impl-glob-attr".into(),
+        domain: k.join("domain.pddl"),
+        problem: k.join("p01.pddl"),
+        scene: Some(k.join("scene-p01.json")),
+        spec: Some(k.join("specs/p01-impl-glob-attr.spec")),
+        constrained: true,
+        optimal: true,
+        satisficing: true,
+    });
     tasks
 }
 
