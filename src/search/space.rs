@@ -105,9 +105,9 @@ fn keeps(d: &Deadline, t: u64, s: &[u64], run: u64) -> bool {
     }
 }
 
-/// At most how many steps from the initial state `s` can be: its step count while a part
-/// reads it, else the longest run an `always-within` has waited (one state a step), else 0.
-/// A state the clock reached in `n` steps is on no plan shorter than `n`.
+/// How many steps `s` is from the initial state at least: its step count while a part reads
+/// it, else the longest run an `always-within` has waited (one state a step), else 0. A
+/// state at least `n` steps in is on no plan shorter than `n`.
 pub fn steps_taken(c: &Compiled, s: &[u64]) -> u64 {
     let Some(k) = &c.clock else { return 0 };
     let t = steps(k, s);
@@ -266,11 +266,11 @@ impl Space {
     }
 
     /// A table for the states of `c`. When its step-counting constraints are all ones that
-    /// a smaller step count never makes harder to keep (`within`, `hold-after`), states
-    /// that differ in their step count alone are one state: the one reached in fewer steps
-    /// is as good in every way, and a search keeps only it (A* reopens a node reached more
-    /// cheaply; [`Space::reached_sooner`] says when). Otherwise every step count is a
-    /// state of its own, and so is every `always-within` age.
+    /// a smaller step count never makes harder to keep (`Clock::fewer_steps_dominate`),
+    /// states that differ in their step count alone are one state: the one reached in fewer
+    /// steps is as good in every way, and a search keeps only it (A* reopens a node reached
+    /// in fewer steps; [`Space::reached_sooner`] tells the lazy search, which does not).
+    /// Otherwise every step count is a state of its own. An `always-within` age always is.
     pub fn for_task(c: &Compiled) -> Space {
         let mut space = Space::new(c.names.len());
         if let Some(k) = c
@@ -301,13 +301,13 @@ impl Space {
         Unseen(h.finish())
     }
 
+    /// Whether `a` and `b` are one state (equal but for the masked bits).
     fn same(&self, a: &[u64], b: &[u64]) -> bool {
-        self.mask.is_empty() && a == b
-            || !self.mask.is_empty()
-                && a.iter()
-                    .zip(b)
-                    .zip(&self.mask)
-                    .all(|((x, y), m)| (x ^ y) & !m == 0)
+        if self.mask.is_empty() {
+            return a == b;
+        }
+        let masked = a.iter().zip(b).zip(&self.mask);
+        masked.into_iter().all(|((x, y), m)| (x ^ y) & !m == 0)
     }
 
     /// The node holding state `s`, if it was seen; otherwise its hash, for [`Space::insert`].
@@ -328,9 +328,9 @@ impl Space {
         self.key(s)
     }
 
-    /// Whether node `id`, found for `s` (`g` steps from the root), was reached in more
-    /// steps than `s`, where step counts are not a part of a state (then `s` should take
-    /// its place: [`Space::reopen`]).
+    /// Whether node `id`, found for a state `g` steps from the root, was reached in more
+    /// steps than that, where step counts are no part of a state: then a search that keeps
+    /// the node as it is has left a better way to it aside.
     pub fn reached_sooner(&self, id: u32, g: u32) -> bool {
         !self.mask.is_empty() && g < self.nodes[id as usize].g
     }

@@ -196,23 +196,6 @@ fn bits_for(max: u64) -> u32 {
 }
 
 impl Compiled {
-    /// What classical PDDL cannot print: one entry per constraint that counts steps.
-    pub fn unprintable(&self) -> Vec<Unsupported> {
-        let mut bad: Vec<Unsupported> = self
-            .clock
-            .iter()
-            .flat_map(|k| &k.parts)
-            .map(|p| Unsupported {
-                constraint: p.constraint,
-                what: p.deadline.what(),
-            })
-            .collect();
-        bad.dedup_by(|a, b| a.constraint == b.constraint);
-        bad
-    }
-}
-
-impl Compiled {
     /// The compiled task as a ground task of its own, without constraints: the monitors
     /// are fluents (with no atom: `args` empty, `pred` `u32::MAX`), and action i is compiled
     /// action i (`self.actions[i].ground` is its action in `g`, the task it was compiled
@@ -374,10 +357,20 @@ pub fn compile(
     ))
 }
 
-/// `c`, unless it has a clock, which classical PDDL cannot print.
+/// `c`, unless it has a clock, which classical PDDL cannot print: then one entry per
+/// constraint that counts steps.
 fn printable(c: Compiled) -> Result<Compiled, Vec<Unsupported>> {
-    let bad = c.unprintable();
-    if bad.is_empty() { Ok(c) } else { Err(bad) }
+    let Some(k) = &c.clock else { return Ok(c) };
+    let mut bad: Vec<Unsupported> = k
+        .parts
+        .iter()
+        .map(|p| Unsupported {
+            constraint: p.constraint,
+            what: p.deadline.what(),
+        })
+        .collect();
+    bad.dedup_by(|a, b| a.constraint == b.constraint);
+    Err(bad)
 }
 
 /// Compiles the constraints of a ground task away, into a classical task held as data; the
