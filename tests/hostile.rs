@@ -462,24 +462,10 @@ fn step_counting_operators_agree_with_a_brute_force_reading() {
                     },
                     &mut |_| {},
                 );
-                match out {
-                    castl::solve::Outcome::Plan { actions, .. } => {
-                        let v = validate(
-                            &c.task,
-                            Some(&c.spec),
-                            &c.scene,
-                            &g.plan(&c.task, &actions),
-                            Options::default(),
-                        );
-                        assert!(
-                            v.valid,
-                            "{text} on t{task}: solve's plan {actions:?} fails: {:?}",
-                            v.failures
-                        );
-                        assert_eq!(Some(actions.len()), shortest, "{text} on t{task}");
-                    }
-                    other => assert_eq!(shortest, None, "{text} on t{task}: {other:?}"),
-                }
+                let sat = match out {
+                    castl::solve::Outcome::Plan { actions, .. } => Ok(actions),
+                    other => Err(format!("{other:?}")),
+                };
                 // castl's heuristic search reads the same operators from the compiled
                 // task's clock: A* and the satisficing search, run to their end, agree.
                 let compiled = castl::back::classical::lower(&g);
@@ -487,11 +473,15 @@ fn step_counting_operators_agree_with_a_brute_force_reading() {
                     max_len: Some(5),
                     ..Default::default()
                 };
-                let (a_star, _) = castl::search::optimal(&compiled, &ctl);
-                let (any, _) = castl::search::satisficing(&compiled, &ctl, &mut |_, _| {});
-                for (who, found) in [("A*", a_star), ("satisficing", any)] {
+                let searched = |found: castl::search::Found| match found {
+                    castl::search::Found::Plan(actions) => Ok(actions),
+                    other => Err(format!("{other:?}")),
+                };
+                let a_star = searched(castl::search::optimal(&compiled, &ctl).0);
+                let any = searched(castl::search::satisficing(&compiled, &ctl, &mut |_, _| {}).0);
+                for (who, found) in [("solve", sat), ("A*", a_star), ("satisficing", any)] {
                     match found {
-                        castl::search::Found::Plan(actions) => {
+                        Ok(actions) => {
                             let v = validate(
                                 &c.task,
                                 Some(&c.spec),
@@ -506,7 +496,9 @@ fn step_counting_operators_agree_with_a_brute_force_reading() {
                             );
                             assert_eq!(Some(actions.len()), shortest, "{who}: {text} on t{task}");
                         }
-                        other => assert_eq!(shortest, None, "{who}: {text} on t{task}: {other:?}"),
+                        Err(other) => {
+                            assert_eq!(shortest, None, "{who}: {text} on t{task}: {other}")
+                        }
                     }
                 }
             }
