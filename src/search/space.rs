@@ -338,8 +338,11 @@ impl Space {
     /// Node `id` now holds `s` (the same state but for the masked bits), reached from
     /// `parent` by `action` in `g` steps.
     pub fn reopen(&mut self, id: u32, s: &[u64], parent: u32, action: u32, g: u32) {
-        let i = id as usize * self.words;
-        self.arena[i..i + self.words].copy_from_slice(s);
+        // Unmasked, the state held is `s` already.
+        if !self.mask.is_empty() {
+            let i = id as usize * self.words;
+            self.arena[i..i + self.words].copy_from_slice(s);
+        }
         let n = &mut self.nodes[id as usize];
         (n.parent, n.action, n.g) = (parent, action, g);
     }

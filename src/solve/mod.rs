@@ -670,9 +670,8 @@ pub fn run(
     let optimal_parallel = opts.semantics.parallel() && !satisficing;
     // The compiled task: the heuristic side plans on it, and a satisficing run shortens
     // every plan on it (greedy action elimination), whoever found it.
-    let wants_heuristic = !matches!(engine, Engine::Bounded(_)) && !optimal_parallel;
-    let compiled = (wants_heuristic || satisficing).then(|| back::classical::lower(g));
-    let heuristic_side = wants_heuristic && compiled.is_some();
+    let heuristic_side = !matches!(engine, Engine::Bounded(_)) && !optimal_parallel;
+    let compiled = (heuristic_side || satisficing).then(|| back::classical::lower(g));
     let backend = match engine {
         Engine::Bounded(b) => Some(b),
         Engine::Portfolio => Some(Backend::Sat),

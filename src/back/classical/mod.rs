@@ -402,8 +402,9 @@ pub fn lower(g: &Grounded) -> Compiled {
     let mut goal = vec![g.goal.clone()];
     let mut impossible = false;
     let mut stats = Stats::default();
-    // The step-counting parts, their counters placed after every monitor (the tag names them).
-    let mut timed: Vec<(Timed, String)> = Vec::new();
+    // The step-counting parts (constraint, deadline, tag), their counters placed after every
+    // monitor (the tag names an age's bits).
+    let mut timed: Vec<(usize, Deadline, String)> = Vec::new();
     let mut latched: BTreeMap<Prop, FluentId> = BTreeMap::new();
     // Monitor effects are computed from the original effects of each action, and added after
     // every constraint has been read (so one constraint's monitor never reads another's).
@@ -486,13 +487,7 @@ pub fn lower(g: &Grounded) -> Compiled {
                     }
                     if let Some(k) = n {
                         let deadline = Deadline::Within { k, held: m };
-                        timed.push((
-                            Timed {
-                                constraint: ci,
-                                deadline,
-                            },
-                            tag,
-                        ));
+                        timed.push((ci, deadline, tag));
                     }
                 }
                 ConstraintPart::AtMostOnce(phi) => {
@@ -567,13 +562,7 @@ pub fn lower(g: &Grounded) -> Compiled {
                             age: 0,
                             width: bits_for(k.saturating_sub(1)),
                         };
-                        timed.push((
-                            Timed {
-                                constraint: ci,
-                                deadline,
-                            },
-                            tag.clone(),
-                        ));
+                        timed.push((ci, deadline, tag.clone()));
                     }
                     stats.monitors += 1;
                     let mut fl = Vec::new();
@@ -651,26 +640,14 @@ pub fn lower(g: &Grounded) -> Compiled {
                     impossible |= from == 0 && !eval(phi, &g.init);
                     let phi = phi.clone();
                     let deadline = Deadline::HoldDuring { from, to, phi };
-                    timed.push((
-                        Timed {
-                            constraint: ci,
-                            deadline,
-                        },
-                        tag,
-                    ));
+                    timed.push((ci, deadline, tag));
                 }
                 ConstraintPart::HoldAfter(n, phi) => {
                     let deadline = Deadline::HoldAfter {
                         k: *n as u64,
                         phi: phi.clone(),
                     };
-                    timed.push((
-                        Timed {
-                            constraint: ci,
-                            deadline,
-                        },
-                        tag,
-                    ));
+                    timed.push((ci, deadline, tag));
                 }
             }
         }
@@ -716,7 +693,7 @@ pub fn lower(g: &Grounded) -> Compiled {
 /// The clock of the step-counting parts: the step counter's bits, then each
 /// `always-within`'s age, as fluents after the monitors (all false: every count starts at 0).
 fn place_counters(
-    timed: Vec<(Timed, String)>,
+    timed: Vec<(usize, Deadline, String)>,
     names: &mut Vec<String>,
     init: &mut Vec<bool>,
 ) -> Clock {
@@ -724,7 +701,7 @@ fn place_counters(
     // with (a `within` also once it is met, which its monitor shows).
     let settled = timed
         .iter()
-        .map(|(t, _)| match t.deadline {
+        .map(|(_, d, _)| match *d {
             Deadline::Within { k, .. } => k,
             Deadline::HoldDuring { to, .. } => to,
             Deadline::HoldAfter { k, .. } => k.saturating_add(1),
@@ -744,11 +721,14 @@ fn place_counters(
     let at = bits("castl-clock", width, names, init);
     let parts = timed
         .into_iter()
-        .map(|(mut t, tag)| {
-            if let Deadline::AlwaysWithin { age, width, .. } = &mut t.deadline {
+        .map(|(constraint, mut deadline, tag)| {
+            if let Deadline::AlwaysWithin { age, width, .. } = &mut deadline {
                 *age = bits(&format!("{tag}-age"), *width, names, init);
             }
-            t
+            Timed {
+                constraint,
+                deadline,
+            }
         })
         .collect();
     Clock {
