@@ -114,8 +114,10 @@ fn a_star_plans_satisfy_the_icaps_2021_hard_constraints() {
 #[test]
 fn a_star_with_operator_counting_reaches_the_kitchen_and_childsnack_optima() {
     // LM-cut says 11 or 12 here; operator counting (the state equation with LM-cut's
-    // landmarks) says the optimum, and A* with it (lazily, one LP per expanded state) finds
-    // a plan that long, constraints and all. Without it this search ran out of 60 s.
+    // landmarks) says the optimum, and A* with it finds a plan that long, constraints and
+    // all. Without it this search ran out of 60 s. States are estimated lazily, as they come
+    // off the open list: a few of those generated (IPC-2014 satisficing childsnack
+    // instance-2: 52 of 5,419; estimated as they were generated, 1.3 s instead of 0.1 s).
     let mut cases: Vec<(String, Case, usize)> = vec![(
         "kitchen p01".into(),
         bundled("kitchen", "p01.pddl", None, None),
@@ -145,6 +147,7 @@ fn a_star_with_operator_counting_reaches_the_kitchen_and_childsnack_optima() {
             panic!("{name}: A* found {found:?} ({stats:?})")
         };
         assert!(stats.counted, "{name}: no operator counting");
+        assert!(stats.evaluated * 4 < stats.generated, "{name}: {stats:?}");
         assert_eq!(a.len(), *optimum, "{name}");
         check_plan(name, c, &g, &a);
     }
@@ -441,8 +444,10 @@ fn a_small_step_optimal_task_gets_the_same_plan_on_every_run() {
         ..Control::default()
     };
     let (found, stats) = optimal(&compiled, &ctl);
+    // States are estimated as they come off the open list, one at a time, each before it
+    // is expanded (the root's at the start): the third is never estimated.
     assert_eq!(found, Found::Stopped);
-    assert!(stats.evaluated >= 2 && stats.expanded <= 1, "{stats:?}");
+    assert!(stats.evaluated == 2 && stats.expanded <= 2, "{stats:?}");
 }
 
 #[test]
