@@ -167,156 +167,230 @@ impl<'c> Problem<'c> {
 
 /// A* with LM-cut: a plan with the fewest actions.
 pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
-    let mut stats = Stats::default();
-    if c.goal == Prop::False {
-        return (Found::Unsolvable, stats);
-    }
-    // Stopped already: the setup below (the relaxation, LM-cut and the LP at the root) can
-    // take a tenth of a second on a large task.
+    // Stopped already: the setup (the successor index and the relaxation) and the estimate
+    // at the root (LM-cut and the LP) can take a tenth of a second on a large task.
     if ctl.halted() {
-        return (Found::Stopped, stats);
+        return (Found::Stopped, Stats::default());
     }
-    let p = Problem::new(c);
-    let mut space = Space::for_task(c);
-    let root = space::initial(c, space.words);
-    // Operator counting (the state equation with LM-cut's landmarks as constraints, one LP
-    // per state) replaces plain LM-cut where it says clearly more at the start (childsnack:
-    // 21 against 11); elsewhere its LP per state costs more than it prunes.
-    let counting = counting(c);
-    let with_lp = |s: &[u64], lm: u32, landmarks: &[Vec<u32>]| -> Option<u32> {
-        match counting.bound(|f| space::bit(s, f), landmarks, per_state_time(ctl)) {
+    let mut a = Optimal::new(c);
+    let found = a.run(ctl);
+    (found, a.stats)
+}
+
+/// A* with LM-cut, or operator counting where the LP says clearly more at the start, that
+/// can be stopped and resumed: [`Optimal::run`] goes on where the last call stopped, so the
+/// satisficing search gives it its share of the time in turns.
+struct Optimal<'c> {
+    p: Problem<'c>,
+    counting: StateEquation,
+    /// Whether states are estimated by the LP (set at the root).
+    lp: bool,
+    space: Space,
+    h_of: Vec<u32>,
+    /// How far each node's estimate has been taken.
+    stage: Vec<Stage>,
+    /// (f, h, g, node): lowest f first, then lowest h (deepest), then first in.
+    open: BinaryHeap<Reverse<(u32, u32, u32, u32)>>,
+    /// Whether a state was dropped for `Control::max_len`.
+    pruned: bool,
+    /// The answer, once there is one: the search is over (every later call gives it again).
+    settled: Option<Found>,
+    started: bool,
+    /// Counts so far, over every call.
+    stats: Stats,
+}
+
+impl<'c> Optimal<'c> {
+    fn new(c: &'c Compiled) -> Self {
+        Optimal {
+            p: Problem::new(c),
+            counting: counting(c),
+            lp: false,
+            space: Space::for_task(c),
+            h_of: Vec::new(),
+            stage: Vec::new(),
+            open: BinaryHeap::new(),
+            pruned: false,
+            settled: None,
+            started: false,
+            stats: Stats::default(),
+        }
+    }
+
+    /// The LP's estimate of `s`, given LM-cut's and its landmarks (`None`: a dead end).
+    fn count(&self, s: &[u64], lm: u32, landmarks: &[Vec<u32>], ctl: &Control) -> Option<u32> {
+        match self
+            .counting
+            .bound(|f| space::bit(s, f), landmarks, per_state_time(ctl))
+        {
             Counted::Infeasible => None,
             Counted::Bound(n) => Some(lm.max(u32::try_from(n).unwrap_or(relaxed::INF - 1))),
             Counted::Unknown => Some(lm),
         }
-    };
-    let Some((lm0, landmarks)) = p.relax.lmcut_landmarks(&root) else {
-        return (Found::Unsolvable, stats);
-    };
-    let Some(h0) = with_lp(&root, lm0, &landmarks) else {
-        return (Found::Unsolvable, stats);
-    };
-    let lp = h0 >= lm0 + (lm0 / 8).max(2);
-    stats.counted = lp;
-    // Lazy evaluation (Tolpin et al. 2013): a generated state's estimate is its parent's
-    // minus one (pathmax: admissible, since an action brings the goal at most one action
-    // closer), and it is estimated only when it comes off the open list with that: LM-cut,
-    // then, if that leaves its f where it was, the LP. Most generated states never come off
-    // the list (IPC-2014 satisficing childsnack instance-2: 33 expansions, 5,419 states
-    // generated, 52 estimated; its 5,325 LM-cuts at generation, 1,985 actions each, had
-    // been nearly all of the search's 1.3 s, now 0.1 s).
-    stats.evaluated += 1;
-    let id = space.insert(&root, space.unseen(&root), NONE, NONE, 0);
-    let mut h_of: Vec<u32> = vec![h0];
-    // How far each node's estimate has been taken.
-    let mut stage: Vec<Stage> = vec![Stage::Exact];
-    // (f, h, g, node): lowest f first, then lowest h (deepest), then first in.
-    let mut open: BinaryHeap<Reverse<(u32, u32, u32, u32)>> = BinaryHeap::new();
-    open.push(Reverse((h0, h0, 0, id)));
-    let max = ctl
-        .max_len
-        .map_or(u32::MAX, |m| u32::try_from(m).unwrap_or(u32::MAX));
-    let mut pruned = h0 > max;
-    if pruned {
-        return (Found::NoneWithin, stats);
     }
-    let mut apps = Vec::new();
-    let mut child = Vec::new();
-    // The state expanded, copied out of the arena, which its children are added to.
-    let mut s = Vec::new();
-    while let Some(Reverse((f, _, g, id))) = open.pop() {
-        if space.nodes[id as usize].g < g || h_of[id as usize] == relaxed::INF {
-            continue; // reached more cheaply since, or found a dead end
+
+    /// Search on, for a plan of at most `ctl.max_len` actions, until there is an answer or
+    /// `ctl` halts (then [`Found::Stopped`], and the next call goes on from there). A later
+    /// call's `max_len` may be smaller, never larger: what was dropped for it is gone.
+    fn run(&mut self, ctl: &Control) -> Found {
+        if let Some(found) = &self.settled {
+            return found.clone();
         }
-        stats.proved = stats.proved.max(f as usize);
-        // The clock is read at every expansion: one can take a second on a large task (an
-        // LM-cut of 10 ms for each of its children on blocksworld with 39 blocks), so that
-        // a check every 64 of them kept a one-second limit waiting for minutes.
-        if ctl.halted() || ctl.max_evaluated.is_some_and(|m| stats.evaluated >= m) {
-            stats.bytes = space.bytes();
-            return (Found::Stopped, stats);
+        let found = self.search(ctl);
+        self.stats.bytes = self.space.bytes();
+        if found != Found::Stopped {
+            self.settled = Some(found.clone());
         }
-        s.clear();
-        s.extend_from_slice(space.state(id));
-        if p.is_goal(&s) {
-            stats.bytes = space.bytes();
-            return (Found::Plan(p.ground_plan(&space, id)), stats);
+        found
+    }
+
+    fn search(&mut self, ctl: &Control) -> Found {
+        let c = self.p.c;
+        if c.goal == Prop::False {
+            return Found::Unsolvable;
         }
-        // Estimate it now: LM-cut, then the LP if LM-cut leaves its f the least on the list
-        // (or was what put it back on the list).
-        if stage[id as usize] != Stage::Exact {
-            let at_cut = stage[id as usize] == Stage::Cut;
-            stats.evaluated += 1;
-            let Some((lm, landmarks)) = p.relax.lmcut_landmarks(&s) else {
-                h_of[id as usize] = relaxed::INF; // a dead end
-                continue;
+        if ctl.halted() {
+            return Found::Stopped;
+        }
+        let max = ctl
+            .max_len
+            .map_or(u32::MAX, |m| u32::try_from(m).unwrap_or(u32::MAX));
+        if !self.started {
+            self.started = true;
+            let root = space::initial(c, self.space.words);
+            // Operator counting (the state equation with LM-cut's landmarks as constraints,
+            // one LP per state) replaces plain LM-cut where it says clearly more at the start
+            // (childsnack: 21 against 11); elsewhere its LP per state costs more than it
+            // prunes.
+            let Some((lm0, landmarks)) = self.p.relax.lmcut_landmarks(&root) else {
+                return Found::Unsolvable;
             };
-            let mut h = lm.max(h_of[id as usize]);
-            stage[id as usize] = if lp { Stage::Cut } else { Stage::Exact };
-            if lp && (at_cut || g + h <= f) {
-                stage[id as usize] = Stage::Exact;
-                let Some(n) = with_lp(&s, lm, &landmarks) else {
-                    h_of[id as usize] = relaxed::INF;
+            let Some(h0) = self.count(&root, lm0, &landmarks, ctl) else {
+                return Found::Unsolvable;
+            };
+            self.lp = h0 >= lm0 + (lm0 / 8).max(2);
+            self.stats.counted = self.lp;
+            self.stats.evaluated += 1;
+            let id = self
+                .space
+                .insert(&root, self.space.unseen(&root), NONE, NONE, 0);
+            self.h_of.push(h0);
+            self.stage.push(Stage::Exact);
+            self.open.push(Reverse((h0, h0, 0, id)));
+        }
+        // Lazy evaluation (Tolpin et al. 2013): a generated state's estimate is its parent's
+        // minus one (pathmax: admissible, since an action brings the goal at most one action
+        // closer), and it is estimated only when it comes off the open list with that: LM-cut,
+        // then, if that leaves its f where it was, the LP. Most generated states never come
+        // off the list (IPC-2014 satisficing childsnack instance-2: 33 expansions, 5,419
+        // states generated, 52 estimated; its 5,325 LM-cuts at generation, 1,985 actions
+        // each, had been nearly all of the search's 1.3 s, now 0.1 s).
+        let lp = self.lp;
+        let mut apps = Vec::new();
+        let mut child = Vec::new();
+        // The state expanded, copied out of the arena, which its children are added to.
+        let mut s = Vec::new();
+        while let Some(Reverse(entry)) = self.open.pop() {
+            let (f, _, g, id) = entry;
+            let i = id as usize;
+            if self.space.nodes[i].g < g || self.h_of[i] == relaxed::INF {
+                continue; // reached more cheaply since, or found a dead end
+            }
+            if f > max {
+                // The least f is above the bound (a smaller one than a call before had).
+                self.pruned = true;
+                self.open.clear();
+                break;
+            }
+            // The clock is read at every expansion: one can take a second on a large task
+            // (an LM-cut of 10 ms for each of its children on blocksworld with 39 blocks), so
+            // that a check every 64 of them kept a one-second limit waiting for minutes.
+            if ctl.halted() || ctl.max_evaluated.is_some_and(|m| self.stats.evaluated >= m) {
+                self.open.push(Reverse(entry)); // for the next call
+                return Found::Stopped;
+            }
+            self.stats.proved = self.stats.proved.max(f as usize);
+            s.clear();
+            s.extend_from_slice(self.space.state(id));
+            if self.p.is_goal(&s) {
+                return Found::Plan(self.p.ground_plan(&self.space, id));
+            }
+            // Estimate it now: LM-cut, then the LP if LM-cut leaves its f the least on the
+            // list (or was what put it back on the list).
+            if self.stage[i] != Stage::Exact {
+                let at_cut = self.stage[i] == Stage::Cut;
+                self.stats.evaluated += 1;
+                let Some((lm, landmarks)) = self.p.relax.lmcut_landmarks(&s) else {
+                    self.h_of[i] = relaxed::INF; // a dead end
                     continue;
                 };
-                h = h.max(n);
+                let mut h = lm.max(self.h_of[i]);
+                self.stage[i] = if lp { Stage::Cut } else { Stage::Exact };
+                if lp && (at_cut || g + h <= f) {
+                    self.stage[i] = Stage::Exact;
+                    let Some(n) = self.count(&s, lm, &landmarks, ctl) else {
+                        self.h_of[i] = relaxed::INF;
+                        continue;
+                    };
+                    h = h.max(n);
+                }
+                self.h_of[i] = h;
+                if g + h > f {
+                    if g.saturating_add(h) > max {
+                        self.pruned = true;
+                    } else {
+                        self.open.push(Reverse((g + h, h, g, id)));
+                    }
+                    continue;
+                }
             }
-            h_of[id as usize] = h;
-            if g + h > f {
-                if g.saturating_add(h) > max {
-                    pruned = true;
+            self.stats.expanded += 1;
+            // Pathmax: a child is at most one action closer to the goal than its parent, so
+            // `h(parent) − 1` bounds it too; f then never falls along a path, and a plateau
+            // the parent's estimate has already ruled out is not searched again under its
+            // children.
+            let floor = self.h_of[i].saturating_sub(1);
+            self.p.succ.applicable(c, &s, &mut apps);
+            for &a in &apps {
+                self.stats.generated += 1;
+                if !space::step(c, &c.actions[a as usize], &s, &mut child) {
+                    continue; // it breaks a constraint that counts steps
+                }
+                let g2 = g + 1;
+                let cid = match self.space.find(&child) {
+                    Ok(cid) => {
+                        let hc = &mut self.h_of[cid as usize];
+                        if *hc == relaxed::INF {
+                            continue;
+                        }
+                        *hc = (*hc).max(floor);
+                        if g2 >= self.space.nodes[cid as usize].g {
+                            continue;
+                        }
+                        // The state as reached now: with its step count, if that is not a
+                        // part of its identity (`Space::for_task`).
+                        self.space.reopen(cid, &child, id, a, g2);
+                        cid
+                    }
+                    Err(at) => {
+                        self.h_of.push(floor);
+                        self.stage.push(Stage::Floor);
+                        self.space.insert(&child, at, id, a, g2)
+                    }
+                };
+                let hc = self.h_of[cid as usize];
+                if g2.saturating_add(hc) > max {
+                    self.pruned = true;
                 } else {
-                    open.push(Reverse((g + h, h, g, id)));
+                    self.open.push(Reverse((g2 + hc, hc, g2, cid)));
                 }
-                continue;
             }
         }
-        stats.expanded += 1;
-        // Pathmax: a child is at most one action closer to the goal than its parent, so
-        // `h(parent) − 1` bounds it too; f then never falls along a path, and a plateau the
-        // parent's estimate has already ruled out is not searched again under its children.
-        let floor = h_of[id as usize].saturating_sub(1);
-        p.succ.applicable(c, &s, &mut apps);
-        for &a in &apps {
-            stats.generated += 1;
-            if !space::step(c, &c.actions[a as usize], &s, &mut child) {
-                continue; // it breaks a constraint that counts steps
-            }
-            let g2 = g + 1;
-            let cid = match space.find(&child) {
-                Ok(cid) => {
-                    let hc = &mut h_of[cid as usize];
-                    if *hc == relaxed::INF {
-                        continue;
-                    }
-                    *hc = (*hc).max(floor);
-                    if g2 >= space.nodes[cid as usize].g {
-                        continue;
-                    }
-                    // The state as reached now: with its step count, if that is not a part
-                    // of its identity (`Space::for_task`).
-                    space.reopen(cid, &child, id, a, g2);
-                    cid
-                }
-                Err(at) => {
-                    h_of.push(floor);
-                    stage.push(Stage::Floor);
-                    space.insert(&child, at, id, a, g2)
-                }
-            };
-            let hc = h_of[cid as usize];
-            if g2.saturating_add(hc) > max {
-                pruned = true;
-            } else {
-                open.push(Reverse((g2 + hc, hc, g2, cid)));
-            }
+        if self.pruned {
+            Found::NoneWithin
+        } else {
+            Found::Unsolvable
         }
-    }
-    stats.bytes = space.bytes();
-    if pruned {
-        (Found::NoneWithin, stats)
-    } else {
-        (Found::Unsolvable, stats)
     }
 }
 
@@ -536,6 +610,111 @@ pub fn shortest_below(c: &Compiled, ctl: &Control, len: usize, stats: &mut Stats
     found
 }
 
+/// The satisficing search's A* (the admissible estimate, bounded by the best plan), run in
+/// turns: one search, resumed where it stopped, whose time is kept to a share of the whole.
+struct Turns<'c> {
+    c: &'c Compiled,
+    a: Option<Optimal<'c>>,
+    /// The time its turns took.
+    spent: std::time::Duration,
+}
+
+impl<'c> Turns<'c> {
+    fn new(c: &'c Compiled) -> Self {
+        Turns {
+            c,
+            a: None,
+            spent: std::time::Duration::ZERO,
+        }
+    }
+
+    /// A* on, for a plan of fewer than `len` actions, until `until` (or `ctl` halts); its
+    /// counts added to `stats`, and `stats.proved` set when it decides, as
+    /// [`shortest_below`].
+    fn turn(
+        &mut self,
+        ctl: &Control,
+        len: usize,
+        until: Option<Instant>,
+        stats: &mut Stats,
+    ) -> Found {
+        let t = Instant::now();
+        let within = Control {
+            max_len: Some(len.saturating_sub(1)),
+            deadline: match (ctl.deadline, until) {
+                (Some(d), Some(u)) => Some(d.min(u)),
+                (d, u) => d.or(u),
+            },
+            ..ctl.clone()
+        };
+        let c = self.c;
+        let a = self.a.get_or_insert_with(|| Optimal::new(c));
+        let before = a.stats;
+        let found = a.run(&within);
+        self.spent += t.elapsed();
+        stats.expanded += a.stats.expanded - before.expanded;
+        stats.evaluated += a.stats.evaluated - before.evaluated;
+        stats.generated += a.stats.generated - before.generated;
+        stats.bytes = stats.bytes.max(a.stats.bytes);
+        match &found {
+            Found::Plan(q) => stats.proved = q.len(),
+            Found::NoneWithin | Found::Unsolvable => stats.proved = len,
+            Found::Stopped => {}
+        }
+        found
+    }
+
+    /// A* goes on for what it is owed at `started.elapsed()` ([`A_STAR_SHARE`] of it, less
+    /// what its turns took), if it has started (the probe, with a time limit), is owed at
+    /// least a tenth of [`PROBE`], and its bound is close to `best`: the shortest plan it
+    /// has not ruled out is at most a quarter shorter. The search's answer, when A* decided
+    /// it.
+    ///
+    /// A wider gap costs A* more to close, and its turns slow the rounds that shorten the
+    /// plan: on blocksworld 45 to 60 and IPC-2023 medium p01 its bound is 40 to 50 % below
+    /// the plans, and with turns there, instance-60 had 118 actions by 10 s instead of 114.
+    /// On IPC-2014 satisficing childsnack (operator counting) the gap is 10 to 15 %, and
+    /// the turns find the shortest plan: instance-6 42 actions at 2.6 s instead of 6.7 s,
+    /// instance-7 45 proved at 2.9 s instead of 50 by 10 s.
+    fn owed_turn(
+        &mut self,
+        ctl: &Control,
+        started: Instant,
+        best: &[usize],
+        on_plan: &mut dyn FnMut(&[usize], &Stats),
+        stats: &mut Stats,
+    ) -> Option<Found> {
+        let owed = (started.elapsed() / A_STAR_SHARE).saturating_sub(self.spent);
+        let bound = self.a.as_ref()?.stats.proved;
+        if owed < PROBE / 10 || best.len().saturating_sub(1 + bound) > best.len() / 4 {
+            return None;
+        }
+        let found = self.turn(ctl, best.len(), Some(Instant::now() + owed), stats);
+        settle(found, best, on_plan, stats)
+    }
+}
+
+/// What a turn of A* bounded by `best` says for the satisficing search: a shorter plan (the
+/// shortest, which `on_plan` hears), or `best` proved shortest; `None` when it stopped first.
+fn settle(
+    found: Found,
+    best: &[usize],
+    on_plan: &mut dyn FnMut(&[usize], &Stats),
+    stats: &Stats,
+) -> Option<Found> {
+    match found {
+        Found::Plan(q) => {
+            on_plan(&q, stats);
+            Some(Found::Plan(q))
+        }
+        Found::NoneWithin | Found::Unsolvable => Some(Found::Plan(best.to_vec())),
+        Found::Stopped => None,
+    }
+}
+
+/// A* gets a quarter of a satisficing search's time once there is a plan (1 / this).
+const A_STAR_SHARE: u32 = 4;
+
 /// The least time the A* probe after a satisficing search's first plan gets.
 pub const PROBE: std::time::Duration = std::time::Duration::from_millis(100);
 
@@ -548,7 +727,10 @@ pub const PROBE: std::time::Duration = std::time::Duration::from_millis(100);
 /// then by plan neighbourhood graph search ([`neighbourhood`]) with a neighbourhood that
 /// doubles each time it gives nothing shorter, up to [`NEIGHBOURHOOD_BYTES`]; then weighted
 /// A* (w = 5, 3, 2) looks for plans shorter than the best, each improved the same way; then
-/// A* with the optimal search's admissible estimate, bounded by the best plan. The search
+/// A* with the optimal search's admissible estimate, bounded by the best plan. With a
+/// deadline, the probe's A* goes on between these steps (after each neighbourhood, before
+/// each round), resumed where it stopped and bounded by the best plan so far, for a quarter
+/// of the time elapsed; the last round resumes it too. The search
 /// ends early, with [`Stats::proved`] the plan's length, when a plan is known to be
 /// shortest: the probe or the last round ended, or a neighbourhood closed (it held every
 /// reachable state).
@@ -583,9 +765,15 @@ pub fn satisficing(
         });
     let near = untimed.as_ref().unwrap_or(c);
     let started = Instant::now();
+    let mut turns = Turns::new(c);
     let rounds = [None, Some(5), Some(3), Some(2), Some(1)];
     let mut round = 0;
     while let Some(&weight) = rounds.get(round) {
+        if let Some(b) = &best
+            && let Some(found) = turns.owed_turn(ctl, started, b, on_plan, &mut stats)
+        {
+            return (found, stats);
+        }
         let bound = best.as_ref().map_or(limit, |b| b.len() as u32);
         // A plan on offer shorter than the best is taken up as this round's. The round runs
         // again, bounded by it, unless it was the greedy one (a first plan is what it is for).
@@ -602,7 +790,7 @@ pub fn satisficing(
                 // shortest. Its pruning on g + h ends where weighted A* with h_FF
                 // (inadmissible, so pruned on g alone) searches every state closer than the
                 // plan: on kitchen p03, 190 states against 500,000.
-                if let Found::Plan(plan) = shortest_below(c, ctl, b.len(), &mut stats) {
+                if let Found::Plan(plan) = turns.turn(ctl, b.len(), None, &mut stats) {
                     on_plan(&plan, &stats);
                     best = Some(plan);
                 }
@@ -627,27 +815,14 @@ pub fn satisficing(
                 // quarter of the time the plan took (at least PROBE). On a small task it
                 // proves the plan shortest or finds the shortest (openstacks p01: 30
                 // actions, proved at 0.01 s, where the rounds below took 9 s to reach that
-                // A*; childsnack instance-1: 21 actions at 0.05 s, search alone); on a large
-                // one it gives up, having delayed the improvements below by a quarter of
-                // what the first plan cost (blocksworld 60: 0.12 s).
-                if weight.is_none()
-                    && let Some(end) = ctl.deadline
-                {
-                    let probe = Control {
-                        deadline: Some(
-                            end.min(Instant::now() + (started.elapsed() / 4).max(PROBE)),
-                        ),
-                        ..ctl.clone()
-                    };
-                    match shortest_below(c, &probe, plan.len(), &mut stats) {
-                        Found::Plan(q) => {
-                            on_plan(&q, &stats);
-                            return (Found::Plan(q), stats);
-                        }
-                        Found::NoneWithin | Found::Unsolvable => {
-                            return (Found::Plan(plan), stats);
-                        }
-                        Found::Stopped => {}
+                // A*; childsnack instance-1: 21 actions at 0.05 s, search alone). Where it
+                // does not decide, the same A* goes on in turns between the steps below,
+                // kept to a quarter of the time (`Turns`).
+                if weight.is_none() && ctl.deadline.is_some() {
+                    let until = Instant::now() + (started.elapsed() / A_STAR_SHARE).max(PROBE);
+                    let found = turns.turn(ctl, plan.len(), Some(until), &mut stats);
+                    if let Some(found) = settle(found, &plan, on_plan, &stats) {
+                        return (found, stats);
                     }
                 }
                 let mut budget = 4096.min(max_states);
@@ -670,6 +845,9 @@ pub fn satisficing(
                         Some(_) if budget < max_states => budget = (budget * 2).min(max_states),
                         _ => break,
                     }
+                    if let Some(found) = turns.owed_turn(ctl, started, &plan, on_plan, &mut stats) {
+                        return (found, stats);
+                    }
                 }
                 best = Some(plan);
             }
@@ -686,5 +864,89 @@ pub fn satisficing(
     match best {
         Some(plan) => (Found::Plan(plan), stats),
         None => (Found::Stopped, stats),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn compiled(domain: &str, problem: &str) -> Compiled {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("domains");
+        let mut sources = crate::pipeline::Sources::default();
+        let inputs = crate::pipeline::TaskInputs::files(
+            &root.join(domain),
+            Some(&root.join(problem)),
+            None,
+            None,
+        );
+        let Some(p) = crate::pipeline::prepare(&mut sources, &inputs) else {
+            panic!("{problem} does not prepare")
+        };
+        crate::back::classical::lower(&p.grounded)
+    }
+
+    fn capped(evaluations: usize, max_len: Option<usize>) -> Control {
+        Control {
+            max_evaluated: Some(evaluations),
+            max_len,
+            ..Control::default()
+        }
+    }
+
+    /// A* stopped every three estimates and resumed takes the same steps as one run: the
+    /// same plan, the same counts. With operator counting (kitchen) and LM-cut alone
+    /// (blocksworld p10).
+    #[test]
+    fn a_star_resumed_in_turns_is_the_search_run_at_once() {
+        for (d, p, lp) in [
+            ("kitchen/domain.pddl", "kitchen/p01.pddl", true),
+            ("blocksworld/domain.pddl", "blocksworld/p10.pddl", false),
+        ] {
+            let c = compiled(d, p);
+            let (whole, stats) = optimal(&c, &Control::default());
+            assert!(matches!(whole, Found::Plan(_)), "{p}: {whole:?}");
+            assert_eq!(stats.counted, lp, "{p}");
+            let mut a = Optimal::new(&c);
+            let mut turns = 0;
+            let found = loop {
+                match a.run(&capped(a.stats.evaluated + 3, None)) {
+                    Found::Stopped => turns += 1,
+                    found => break found,
+                }
+            };
+            assert_eq!(found, whole, "{p}");
+            assert_eq!(a.stats, stats, "{p}");
+            assert!(
+                turns * 3 >= stats.evaluated - 3,
+                "{p}: {turns} turns, {stats:?}"
+            );
+            // Over, it gives its answer again.
+            assert_eq!(a.run(&Control::default()), whole, "{p}");
+        }
+    }
+
+    /// A later turn may bound plans more tightly than the one before (the satisficing
+    /// search's best plan only gets shorter): kitchen p01's 21 actions are found under a
+    /// bound of 21 after turns under 30, and ruled out under 20.
+    #[test]
+    fn a_later_turn_can_tighten_the_bound() {
+        let c = compiled("kitchen/domain.pddl", "kitchen/p01.pddl");
+        for (tight, expect) in [(21, Some(21)), (20, None)] {
+            let mut a = Optimal::new(&c);
+            for _ in 0..4 {
+                let cap = a.stats.evaluated + 3;
+                assert_eq!(a.run(&capped(cap, Some(30))), Found::Stopped);
+            }
+            let found = a.run(&Control {
+                max_len: Some(tight),
+                ..Control::default()
+            });
+            match (found, expect) {
+                (Found::Plan(plan), Some(n)) => assert_eq!(plan.len(), n),
+                (Found::NoneWithin, None) => {}
+                (found, _) => panic!("bound {tight}: {found:?}"),
+            }
+        }
     }
 }
