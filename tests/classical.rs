@@ -113,6 +113,22 @@ fn every_compilable_class_keeps_its_meaning() {
     }
 }
 
+/// "φ has held" is φ where φ cannot be undone: no action deletes `served`, so the latch of a
+/// `forbid ... until served(..)` is read as a precondition, with no monitor; on a fluent an
+/// action deletes (`at`), the monitor stays. Both keep their meaning.
+#[test]
+fn a_latch_on_what_no_action_undoes_needs_no_monitor() {
+    let k = repo().join("domains/kitchen");
+    let p03 = |s: &str| case(&k.join("domain.pddl"), &k.join("p03.pddl"), Some(s), None);
+    let forbid = "forbid serve_sandwich(?s, ?c, ?t, ?p) where ?c != child2 until";
+    for (until, monitors) in [("served(child2)", 0), ("at(tray1, table2)", 1)] {
+        let spec = format!("{forbid} {until}");
+        let out = compiles_faithfully(&spec, &p03(&spec), 14, Options::default());
+        assert_eq!(out.stats.monitors, monitors, "{spec}");
+        assert_eq!(out.domain.contains("castl-held"), monitors > 0, "{spec}");
+    }
+}
+
 #[test]
 fn requirements_are_what_the_output_uses() {
     let bw = repo().join("domains/blocksworld");

@@ -14,7 +14,8 @@
 //! - `sometime-after φ ψ`: a monitor "φ is waiting for ψ", which the goal requires false.
 //! - `at end φ`: a goal. Implications: state-conditioned ones add the condition to the
 //!   matching actions' preconditions, forbidden actions are dropped, latched ones read a
-//!   monitor "φ has held".
+//!   monitor "φ has held", or φ itself where no action can undo it (no negative literal, no
+//!   fluent of it that an action deletes: childsnack's `served`).
 //! - The step-counting operators (`within`, `always-within`, `hold-during`, `hold-after`)
 //!   need counters, which classical PDDL has not: printing rejects them (E0010). Held as
 //!   data ([`lower`]) they become a [`Clock`] that castl's own search reads. Preferences
@@ -413,6 +414,21 @@ pub fn lower(g: &Grounded) -> Compiled {
         .iter()
         .map(|a| a.as_ref().map(|a| a.effects.clone()).unwrap_or_default())
         .collect();
+    // "φ has held" is φ itself where φ cannot become false once true: it has no negative
+    // literal, and no action deletes one of its fluents (childsnack's `served`). Read as a
+    // precondition there, it needs no monitor, whose conditional setting LM-cut reads
+    // weakly: on kitchen p01, `forbid serve_sandwich ... until` the young are served joined
+    // their serves into one landmark (LM-cut 9 against 11, the LP 20 against the optimum
+    // 21), and A* ran out of 60 s.
+    let mut deleted = vec![false; g.fluents.len()];
+    for e in original.iter().flatten().filter(|e| !e.add) {
+        deleted[e.fluent as usize] = true;
+    }
+    let monotone = |phi: &Prop| {
+        let mut lits = Vec::new();
+        phi.literals(&mut lits);
+        lits.iter().all(|&(f, pos)| pos && !deleted[f as usize])
+    };
     let new_monitor = |names: &mut Vec<String>, init: &mut Vec<bool>, name: String, v: bool| {
         names.push(name);
         init.push(v);
@@ -595,6 +611,11 @@ pub fn lower(g: &Grounded) -> Compiled {
                                 }
                             }
                             Some((Reading::State, phi)) => {
+                                if let Some(a) = &mut acts[*ai] {
+                                    a.pre.push(phi.clone());
+                                }
+                            }
+                            Some((Reading::Latched, phi)) if monotone(phi) => {
                                 if let Some(a) = &mut acts[*ai] {
                                     a.pre.push(phi.clone());
                                 }
