@@ -593,21 +593,7 @@ fn lazy(
 /// to `stats`, and `stats.proved` set when it decides: the shortest plan's length, or `len`
 /// when there is none shorter.
 pub fn shortest_below(c: &Compiled, ctl: &Control, len: usize, stats: &mut Stats) -> Found {
-    let within = Control {
-        max_len: Some(len.saturating_sub(1)),
-        ..ctl.clone()
-    };
-    let (found, a) = optimal(c, &within);
-    stats.expanded += a.expanded;
-    stats.evaluated += a.evaluated;
-    stats.generated += a.generated;
-    stats.bytes = stats.bytes.max(a.bytes);
-    match &found {
-        Found::Plan(q) => stats.proved = q.len(),
-        Found::NoneWithin | Found::Unsolvable => stats.proved = len,
-        Found::Stopped => {}
-    }
-    found
+    Turns::new(c).turn(ctl, len, None, stats)
 }
 
 /// The satisficing search's A* (the admissible estimate, bounded by the best plan), run in
@@ -647,6 +633,10 @@ impl<'c> Turns<'c> {
             },
             ..ctl.clone()
         };
+        // Stopped already: the setup of a new search (`optimal`'s) is not worth making.
+        if within.halted() {
+            return Found::Stopped;
+        }
         let c = self.c;
         let a = self.a.get_or_insert_with(|| Optimal::new(c));
         let before = a.stats;
