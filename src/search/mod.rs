@@ -187,8 +187,9 @@ struct Optimal<'c> {
     lp: bool,
     space: Space,
     h_of: Vec<u32>,
-    /// How far each node's estimate has been taken.
-    stage: Vec<Stage>,
+    /// Whether a node's estimate is all there is (LM-cut, and the LP with `lp`); a node not
+    /// yet taken off the open list has its parent's, less one.
+    exact: Vec<bool>,
     /// (f, h, g, node): lowest f first, then lowest h (deepest), then first in.
     open: BinaryHeap<Reverse<(u32, u32, u32, u32)>>,
     /// Whether a state was dropped for `Control::max_len`.
@@ -208,7 +209,7 @@ impl<'c> Optimal<'c> {
             lp: false,
             space: Space::for_task(c),
             h_of: Vec::new(),
-            stage: Vec::new(),
+            exact: Vec::new(),
             open: BinaryHeap::new(),
             pruned: false,
             settled: None,
@@ -275,7 +276,7 @@ impl<'c> Optimal<'c> {
                 .space
                 .insert(&root, self.space.unseen(&root), NONE, NONE, 0);
             self.h_of.push(h0);
-            self.stage.push(Stage::Exact);
+            self.exact.push(true);
             self.open.push(Reverse((h0, h0, 0, id)));
         }
         // Lazy evaluation (Tolpin et al. 2013): a generated state's estimate is its parent's
@@ -316,18 +317,17 @@ impl<'c> Optimal<'c> {
                 return Found::Plan(self.p.ground_plan(&self.space, id));
             }
             // Estimate it now: LM-cut, then the LP if LM-cut leaves its f the least on the
-            // list (or was what put it back on the list).
-            if self.stage[i] != Stage::Exact {
-                let at_cut = self.stage[i] == Stage::Cut;
+            // list (when LM-cut put it back on the list, it does so when it comes off again).
+            if !self.exact[i] {
                 self.stats.evaluated += 1;
                 let Some((lm, landmarks)) = self.p.relax.lmcut_landmarks(&s) else {
                     self.h_of[i] = relaxed::INF; // a dead end
                     continue;
                 };
                 let mut h = lm.max(self.h_of[i]);
-                self.stage[i] = if lp { Stage::Cut } else { Stage::Exact };
-                if lp && (at_cut || g + h <= f) {
-                    self.stage[i] = Stage::Exact;
+                self.exact[i] = !lp;
+                if lp && g + h <= f {
+                    self.exact[i] = true;
                     let Some(n) = self.count(&s, lm, &landmarks, ctl) else {
                         self.h_of[i] = relaxed::INF;
                         continue;
@@ -374,7 +374,7 @@ impl<'c> Optimal<'c> {
                     }
                     Err(at) => {
                         self.h_of.push(floor);
-                        self.stage.push(Stage::Floor);
+                        self.exact.push(false);
                         self.space.insert(&child, at, id, a, g2)
                     }
                 };
@@ -392,17 +392,6 @@ impl<'c> Optimal<'c> {
             Found::Unsolvable
         }
     }
-}
-
-/// How far A* has taken a state's estimate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Stage {
-    /// Its parent's estimate minus one (pathmax), as generated.
-    Floor,
-    /// LM-cut's (with operator counting on: the LP still to solve).
-    Cut,
-    /// All of it.
-    Exact,
 }
 
 /// The state equation of the compiled task (its monitors included).
