@@ -897,7 +897,7 @@ mod tests {
             assert_eq!(found, whole, "{p}");
             assert_eq!(a.stats, stats, "{p}");
             assert!(
-                turns * 3 >= stats.evaluated - 3,
+                turns * 3 >= stats.evaluated.saturating_sub(3),
                 "{p}: {turns} turns, {stats:?}"
             );
             // Over, it gives its answer again.
