@@ -172,16 +172,17 @@ pub fn optimal(c: &Compiled, ctl: &Control) -> (Found, Stats) {
     if ctl.halted() {
         return (Found::Stopped, Stats::default());
     }
+    let p = Problem::new(c);
     let mut a = Optimal::new(c);
-    let found = a.run(ctl);
+    let found = a.run(&p, ctl);
     (found, a.stats)
 }
 
 /// A* with LM-cut, or operator counting where the LP says clearly more at the start, that
 /// can be stopped and resumed: [`Optimal::run`] goes on where the last call stopped, so the
-/// satisficing search gives it its share of the time in turns.
-struct Optimal<'c> {
-    p: Problem<'c>,
+/// satisficing search gives it its share of the time in turns. Each call borrows the task's
+/// successor index and relaxation (a [`Problem`]), which the satisficing search shares.
+struct Optimal {
     counting: StateEquation,
     /// Whether states are estimated by the LP (set at the root).
     lp: bool,
@@ -201,10 +202,9 @@ struct Optimal<'c> {
     stats: Stats,
 }
 
-impl<'c> Optimal<'c> {
-    fn new(c: &'c Compiled) -> Self {
+impl Optimal {
+    fn new(c: &Compiled) -> Self {
         Optimal {
-            p: Problem::new(c),
             counting: counting(c),
             lp: false,
             space: Space::for_task(c),
@@ -233,11 +233,11 @@ impl<'c> Optimal<'c> {
     /// Search on, for a plan of at most `ctl.max_len` actions, until there is an answer or
     /// `ctl` halts (then [`Found::Stopped`], and the next call goes on from there). A later
     /// call's `max_len` may be smaller, never larger: what was dropped for it is gone.
-    fn run(&mut self, ctl: &Control) -> Found {
+    fn run(&mut self, p: &Problem, ctl: &Control) -> Found {
         if let Some(found) = &self.settled {
             return found.clone();
         }
-        let found = self.search(ctl);
+        let found = self.search(p, ctl);
         self.stats.bytes = self.space.bytes();
         if found != Found::Stopped {
             self.settled = Some(found.clone());
@@ -245,8 +245,8 @@ impl<'c> Optimal<'c> {
         found
     }
 
-    fn search(&mut self, ctl: &Control) -> Found {
-        let c = self.p.c;
+    fn search(&mut self, p: &Problem, ctl: &Control) -> Found {
+        let c = p.c;
         if c.goal == Prop::False {
             return Found::Unsolvable;
         }
@@ -263,7 +263,7 @@ impl<'c> Optimal<'c> {
             // one LP per state) replaces plain LM-cut where it says clearly more at the start
             // (childsnack: 21 against 11); elsewhere its LP per state costs more than it
             // prunes.
-            let Some((lm0, landmarks)) = self.p.relax.lmcut_landmarks(&root) else {
+            let Some((lm0, landmarks)) = p.relax.lmcut_landmarks(&root) else {
                 return Found::Unsolvable;
             };
             let Some(h0) = self.count(&root, lm0, &landmarks, ctl) else {
@@ -313,14 +313,14 @@ impl<'c> Optimal<'c> {
             self.stats.proved = self.stats.proved.max(f as usize);
             s.clear();
             s.extend_from_slice(self.space.state(id));
-            if self.p.is_goal(&s) {
-                return Found::Plan(self.p.ground_plan(&self.space, id));
+            if p.is_goal(&s) {
+                return Found::Plan(p.ground_plan(&self.space, id));
             }
             // Estimate it now: LM-cut, then the LP if LM-cut leaves its f the least on the
             // list (when LM-cut put it back on the list, it does so when it comes off again).
             if !self.exact[i] {
                 self.stats.evaluated += 1;
-                let Some((lm, landmarks)) = self.p.relax.lmcut_landmarks(&s) else {
+                let Some((lm, landmarks)) = p.relax.lmcut_landmarks(&s) else {
                     self.h_of[i] = relaxed::INF; // a dead end
                     continue;
                 };
@@ -350,7 +350,7 @@ impl<'c> Optimal<'c> {
             // the parent's estimate has already ruled out is not searched again under its
             // children.
             let floor = self.h_of[i].saturating_sub(1);
-            self.p.succ.applicable(c, &s, &mut apps);
+            p.succ.applicable(c, &s, &mut apps);
             for &a in &apps {
                 self.stats.generated += 1;
                 if !space::step(c, &c.actions[a as usize], &s, &mut child) {
@@ -479,7 +479,7 @@ fn lazy(
             // A state was left as first reached when another way had fewer steps: A*, which
             // reopens it, says whether a plan shorter than the bound exists.
             (true, true) if skipped_sooner => {
-                return shortest_below(c, ctl, bound as usize, stats);
+                return Turns::default().turn(p, ctl, bound as usize, None, stats);
             }
             (true, true) if pruned => return Found::NoneWithin,
             (true, true) => return Found::Unsolvable,
@@ -582,32 +582,29 @@ fn lazy(
 /// to `stats`, and `stats.proved` set when it decides: the shortest plan's length, or `len`
 /// when there is none shorter.
 pub fn shortest_below(c: &Compiled, ctl: &Control, len: usize, stats: &mut Stats) -> Found {
-    Turns::new(c).turn(ctl, len, None, stats)
+    // Stopped already: no successor index and relaxation to build (as `optimal`).
+    if ctl.halted() {
+        return Found::Stopped;
+    }
+    Turns::default().turn(&Problem::new(c), ctl, len, None, stats)
 }
 
 /// The satisficing search's A* (the admissible estimate, bounded by the best plan), run in
 /// turns: one search, resumed where it stopped, whose time is kept to a share of the whole.
-struct Turns<'c> {
-    c: &'c Compiled,
-    a: Option<Optimal<'c>>,
+#[derive(Default)]
+struct Turns {
+    a: Option<Optimal>,
     /// The time its turns took.
     spent: std::time::Duration,
 }
 
-impl<'c> Turns<'c> {
-    fn new(c: &'c Compiled) -> Self {
-        Turns {
-            c,
-            a: None,
-            spent: std::time::Duration::ZERO,
-        }
-    }
-
+impl Turns {
     /// A* on, for a plan of fewer than `len` actions, until `until` (or `ctl` halts); its
     /// counts added to `stats`, and `stats.proved` set when it decides, as
     /// [`shortest_below`].
     fn turn(
         &mut self,
+        p: &Problem,
         ctl: &Control,
         len: usize,
         until: Option<Instant>,
@@ -622,14 +619,14 @@ impl<'c> Turns<'c> {
             },
             ..ctl.clone()
         };
-        // Stopped already: the setup of a new search (`optimal`'s) is not worth making.
+        // Stopped already: a new search's setup (its LP and its estimate at the root) is not
+        // worth making.
         if within.halted() {
             return Found::Stopped;
         }
-        let c = self.c;
-        let a = self.a.get_or_insert_with(|| Optimal::new(c));
+        let a = self.a.get_or_insert_with(|| Optimal::new(p.c));
         let before = a.stats;
-        let found = a.run(&within);
+        let found = a.run(p, &within);
         self.spent += t.elapsed();
         stats.expanded += a.stats.expanded - before.expanded;
         stats.evaluated += a.stats.evaluated - before.evaluated;
@@ -657,6 +654,7 @@ impl<'c> Turns<'c> {
     /// instance-7 45 proved at 2.9 s instead of 50 by 10 s.
     fn owed_turn(
         &mut self,
+        p: &Problem,
         ctl: &Control,
         started: Instant,
         best: &[usize],
@@ -668,7 +666,7 @@ impl<'c> Turns<'c> {
         if owed < PROBE / 10 || best.len().saturating_sub(1 + bound) > best.len() / 4 {
             return None;
         }
-        let found = self.turn(ctl, best.len(), Some(Instant::now() + owed), stats);
+        let found = self.turn(p, ctl, best.len(), Some(Instant::now() + owed), stats);
         settle(found, best, on_plan, stats)
     }
 }
@@ -744,12 +742,12 @@ pub fn satisficing(
         });
     let near = untimed.as_ref().unwrap_or(c);
     let started = Instant::now();
-    let mut turns = Turns::new(c);
+    let mut turns = Turns::default();
     let rounds = [None, Some(5), Some(3), Some(2), Some(1)];
     let mut round = 0;
     while let Some(&weight) = rounds.get(round) {
         if let Some(b) = &best
-            && let Some(found) = turns.owed_turn(ctl, started, b, on_plan, &mut stats)
+            && let Some(found) = turns.owed_turn(&p, ctl, started, b, on_plan, &mut stats)
         {
             return (found, stats);
         }
@@ -769,7 +767,7 @@ pub fn satisficing(
                 // shortest. Its pruning on g + h ends where weighted A* with h_FF
                 // (inadmissible, so pruned on g alone) searches every state closer than the
                 // plan: on kitchen p03, 190 states against 500,000.
-                if let Found::Plan(plan) = turns.turn(ctl, b.len(), None, &mut stats) {
+                if let Found::Plan(plan) = turns.turn(&p, ctl, b.len(), None, &mut stats) {
                     on_plan(&plan, &stats);
                     best = Some(plan);
                 }
@@ -799,7 +797,7 @@ pub fn satisficing(
                 // kept to a quarter of the time (`Turns`).
                 if weight.is_none() && ctl.deadline.is_some() {
                     let until = Instant::now() + (started.elapsed() / A_STAR_SHARE).max(PROBE);
-                    let found = turns.turn(ctl, plan.len(), Some(until), &mut stats);
+                    let found = turns.turn(&p, ctl, plan.len(), Some(until), &mut stats);
                     if let Some(found) = settle(found, &plan, on_plan, &stats) {
                         return (found, stats);
                     }
@@ -824,7 +822,9 @@ pub fn satisficing(
                         Some(_) if budget < max_states => budget = (budget * 2).min(max_states),
                         _ => break,
                     }
-                    if let Some(found) = turns.owed_turn(ctl, started, &plan, on_plan, &mut stats) {
+                    if let Some(found) =
+                        turns.owed_turn(&p, ctl, started, &plan, on_plan, &mut stats)
+                    {
                         return (found, stats);
                     }
                 }
@@ -886,10 +886,11 @@ mod tests {
             let (whole, stats) = optimal(&c, &Control::default());
             assert!(matches!(whole, Found::Plan(_)), "{p}: {whole:?}");
             assert_eq!(stats.counted, lp, "{p}");
+            let problem = Problem::new(&c);
             let mut a = Optimal::new(&c);
             let mut turns = 0;
             let found = loop {
-                match a.run(&capped(a.stats.evaluated + 3, None)) {
+                match a.run(&problem, &capped(a.stats.evaluated + 3, None)) {
                     Found::Stopped => turns += 1,
                     found => break found,
                 }
@@ -901,7 +902,7 @@ mod tests {
                 "{p}: {turns} turns, {stats:?}"
             );
             // Over, it gives its answer again.
-            assert_eq!(a.run(&Control::default()), whole, "{p}");
+            assert_eq!(a.run(&problem, &Control::default()), whole, "{p}");
         }
     }
 
@@ -911,16 +912,20 @@ mod tests {
     #[test]
     fn a_later_turn_can_tighten_the_bound() {
         let c = compiled("kitchen/domain.pddl", "kitchen/p01.pddl");
+        let problem = Problem::new(&c);
         for (tight, expect) in [(21, Some(21)), (20, None)] {
             let mut a = Optimal::new(&c);
             for _ in 0..4 {
                 let cap = a.stats.evaluated + 3;
-                assert_eq!(a.run(&capped(cap, Some(30))), Found::Stopped);
+                assert_eq!(a.run(&problem, &capped(cap, Some(30))), Found::Stopped);
             }
-            let found = a.run(&Control {
-                max_len: Some(tight),
-                ..Control::default()
-            });
+            let found = a.run(
+                &problem,
+                &Control {
+                    max_len: Some(tight),
+                    ..Control::default()
+                },
+            );
             match (found, expect) {
                 (Found::Plan(plan), Some(n)) => assert_eq!(plan.len(), n),
                 (Found::NoneWithin, None) => {}
