@@ -185,26 +185,17 @@ pub fn unsupported(spec: &Spec, g: &Grounded, opts: &Options) -> Vec<Diagnostic>
     if !opts.semantics.parallel() {
         return Vec::new();
     }
-    step_counting(
-        spec,
-        g,
-        "unsupported with --parallel: a constraint that counts steps (`within`, `always-within`, `hold-during`, `hold-after`)",
-        "counts steps, and a parallel step holds several actions",
-        "solve without --parallel for step-counting constraints",
-    )
-}
-
-/// One diagnostic per step-counting constraint, for a way of searching that cannot read them.
-fn step_counting(spec: &Spec, g: &Grounded, msg: &str, label: &str, help: &str) -> Vec<Diagnostic> {
+    let msg = "unsupported with --parallel: a constraint that counts steps (`within`, `always-within`, `hold-during`, `hold-after`)";
     g.constraints
         .iter()
         .filter(|c| c.counts_steps())
         .map(|c| {
             let d = match spec.constraints[c.index].loc.0 {
-                Some(sp) => Diagnostic::error(codes::UNSUPPORTED, sp, msg).with_label(label),
+                Some(sp) => Diagnostic::error(codes::UNSUPPORTED, sp, msg)
+                    .with_label("counts steps, and a parallel step holds several actions"),
                 None => Diagnostic::error_nowhere(codes::UNSUPPORTED, msg),
             };
-            d.with_help(help)
+            d.with_help("solve without --parallel for step-counting constraints")
         })
         .collect()
 }
