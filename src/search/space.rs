@@ -75,9 +75,8 @@ fn tick(k: &Clock, before: &[u64], after: &mut [u64]) -> bool {
             ..
         } = p.deadline
         {
-            let run = if !bit(after, waiting as usize) {
-                0
-            } else if bit(before, waiting as usize) {
+            // The states before this one in a row where it has waited.
+            let run = if bit(after, waiting as usize) && bit(before, waiting as usize) {
                 count(before, age, width) + 1
             } else {
                 0
@@ -289,8 +288,9 @@ impl Space {
         &self.arena[i..i + self.words]
     }
 
-    /// The hash of `s` without the masked bits.
-    fn key(&self, s: &[u64]) -> Unseen {
+    /// The hash of `s` without the masked bits: what [`Space::insert`] takes for a state
+    /// known not to be held (the first one).
+    pub fn unseen(&self, s: &[u64]) -> Unseen {
         if self.mask.is_empty() {
             return Unseen::of(s);
         }
@@ -312,7 +312,7 @@ impl Space {
 
     /// The node holding state `s`, if it was seen; otherwise its hash, for [`Space::insert`].
     pub fn find(&self, s: &[u64]) -> Result<u32, Unseen> {
-        let at = self.key(s);
+        let at = self.unseen(s);
         let mut id = *self.table.get(&at.0).ok_or(at)?;
         while id != NONE {
             if self.same(self.state(id), s) {
@@ -321,11 +321,6 @@ impl Space {
             id = self.nodes[id as usize].next;
         }
         Err(at)
-    }
-
-    /// The hash [`Space::insert`] takes for a state known not to be held (the first one).
-    pub fn unseen(&self, s: &[u64]) -> Unseen {
-        self.key(s)
     }
 
     /// Whether node `id`, found for a state `g` steps from the root, was reached in more
