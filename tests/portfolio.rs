@@ -130,6 +130,30 @@ fn a_star_with_operator_counting_reaches_the_kitchen_and_childsnack_optima() {
             21,
         ));
     }
+    // No, where the trays go back to the kitchen: the state equation let a tray go from
+    // table to table and back without ever leaving the kitchen, until a move out of the
+    // kitchen counted as a landmark (first achievers). This search then ran out of 60 s on
+    // both; the step-optimal SAT search proves medium's 16 in 37 s, and p01's 22 in ...
+    cases.push((
+        "kitchen medium small-no".into(),
+        bundled(
+            "kitchen",
+            "medium.pddl",
+            Some("small-no"),
+            Some("scene-medium.json"),
+        ),
+        16,
+    ));
+    cases.push((
+        "kitchen p01-no".into(),
+        bundled(
+            "kitchen",
+            "p01.pddl",
+            Some("p01-no"),
+            Some("scene-p01.json"),
+        ),
+        22,
+    ));
     if let Some(root) = corpus() {
         for (i, n) in [(2, 20), (4, 23)] {
             cases.push((format!("childsnack instance-{i}"), childsnack(&root, i), n));

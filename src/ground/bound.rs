@@ -129,6 +129,16 @@ pub struct StateEquation {
     /// The actions that produce something some row counts. An action that only consumes is
     /// 0 at every optimum unless a landmark names it, so it gets a column only then.
     producer: Vec<bool>,
+    /// What first-achiever landmarks read ([`StateEquation::first_achievers`]): each action's
+    /// required fluents, its unconditional adds and the required fluents it deletes
+    /// unconditionally (the values it moves a fluent away from), and each fluent's adders
+    /// (conditional or not).
+    pre: Flat,
+    sure_adds: Flat,
+    moves_from: Flat,
+    adders: Flat,
+    /// Whether [`StateEquation::bound`] adds first-achiever landmarks (by default it does).
+    firsts: bool,
 }
 
 /// A kept fluent's row: the fluent, whether the goal wants it, and its terms (action,
@@ -150,8 +160,22 @@ impl StateEquation {
         let mut rows: Vec<Vec<(u32, f64)>> = vec![Vec::new(); n];
         let mut consumed = vec![false; n];
         let mut count = 0;
+        let (mut pres, mut sure_adds, mut moves_from) =
+            (Flat::default(), Flat::default(), Flat::default());
+        let mut adders: Vec<Vec<u32>> = vec![Vec::new(); n];
         for (i, (pre, effects)) in actions.into_iter().enumerate() {
             count = i + 1;
+            let mut add: Vec<FluentId> = effects.iter().filter(|e| e.1).map(|e| e.0).collect();
+            add.sort_unstable();
+            add.dedup();
+            for &f in &add {
+                adders[f as usize].push(i as u32);
+            }
+            sure_adds.push(effects.iter().filter(|e| e.1 && e.2).map(|e| e.0));
+            moves_from.push(pre.iter().copied().filter(|&f| {
+                effects.iter().any(|&(x, a, u)| x == f && !a && u)
+                    && !effects.iter().any(|&(x, a, _)| a && x == f)
+            }));
             let mut touched: Vec<(FluentId, f64)> = Vec::new();
             for &(f, add, unconditional) in &effects {
                 if add {
@@ -170,6 +194,7 @@ impl StateEquation {
             for (f, c) in touched {
                 rows[f as usize].push((i as u32, c));
             }
+            pres.push(pre);
         }
         let mut wanted = vec![false; n];
         for &f in goal {
@@ -185,7 +210,81 @@ impl StateEquation {
                 (f, wanted[f], std::mem::take(&mut rows[f]))
             })
             .collect();
-        StateEquation { rows, producer }
+        StateEquation {
+            rows,
+            producer,
+            pre: pres,
+            sure_adds,
+            moves_from,
+            adders: Flat::from_lists(&adders),
+            firsts: true,
+        }
+    }
+
+    /// Whether `bound` adds first-achiever landmarks to the ones it is given: A* turns them
+    /// off where they say nothing more at the start, since finding them costs time at every
+    /// state (IPC-2014 childsnack: a fifth more per LP).
+    pub fn set_first_achievers(&mut self, on: bool) {
+        self.firsts = on;
+    }
+
+    /// The first-achiever landmark of a landmark `l` from the state where `holds` says which
+    /// fluents are true, when it says more than `l` (LAMA's landmarks are read for their
+    /// first achievers the same way; Richter and Westphal 2010):
+    ///
+    /// - F₀ is the fluents that `l`'s actions add unconditionally and that are false now.
+    ///   Every action of `l` must add one (else `None`), so some fluent of F₀ becomes true
+    ///   in every plan.
+    /// - F grows from F₀ by the fluents, false now, that an adder of one of F's fluents
+    ///   moves away from (requires and deletes: the values a fluent comes from).
+    /// - F is false now and some fluent of it becomes true in every plan, so the action that
+    ///   first makes one true requires none of F: every plan runs one of the actions that
+    ///   add a fluent of F and require none.
+    ///
+    /// This is what sees a round trip: serving at table 1 needs a tray there, a tray gets to
+    /// a table first from the kitchen (F is the tray at any table), and the state equation
+    /// alone lets a tray go table 1 → 2 → 1 without ever leaving the kitchen.
+    fn first_achievers(&self, holds: &dyn Fn(usize) -> bool, l: &[u32]) -> Option<Vec<u32>> {
+        let mut in_f = vec![false; self.adders.len()];
+        let mut queue: Vec<FluentId> = Vec::new();
+        for &a in l {
+            let mut any = false;
+            for &f in self.sure_adds.get(a as usize) {
+                if !holds(f as usize) {
+                    any = true;
+                    if !in_f[f as usize] {
+                        in_f[f as usize] = true;
+                        queue.push(f);
+                    }
+                }
+            }
+            if !any {
+                return None; // an action of l may add nothing new: no fluent landmark
+            }
+        }
+        while let Some(f) = queue.pop() {
+            for &a in self.adders.get(f as usize) {
+                for &p in self.moves_from.get(a as usize) {
+                    if !in_f[p as usize] && !holds(p as usize) {
+                        in_f[p as usize] = true;
+                        queue.push(p);
+                    }
+                }
+            }
+        }
+        let mut first: Vec<u32> = Vec::new();
+        for (f, _) in in_f.iter().enumerate().filter(|&(_, &x)| x) {
+            for &a in self.adders.get(f) {
+                if !self.pre.get(a as usize).iter().any(|&p| in_f[p as usize]) {
+                    first.push(a);
+                }
+            }
+        }
+        first.sort_unstable();
+        first.dedup();
+        let mut sorted = l.to_vec();
+        sorted.sort_unstable();
+        (first != sorted).then_some(first)
     }
 
     /// The bound from the state where `holds(f)` says which fluents are true, with
@@ -204,7 +303,23 @@ impl StateEquation {
             .iter()
             .map(|&p| p.then(|| lp.add_var(1.0, (0.0, f64::INFINITY))))
             .collect();
-        for l in landmarks {
+        let mut firsts: Vec<Vec<u32>> = if self.firsts {
+            landmarks
+                .iter()
+                .filter_map(|l| self.first_achievers(&holds, l))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        firsts.sort_unstable();
+        firsts.dedup();
+        // One that holds a landmark's every action says nothing that landmark does not.
+        firsts.retain(|f| {
+            !landmarks
+                .iter()
+                .any(|l| l.iter().all(|a| f.binary_search(a).is_ok()))
+        });
+        for l in landmarks.iter().chain(&firsts) {
             for &a in l {
                 let v = &mut var[a as usize];
                 if v.is_none() {
@@ -230,7 +345,7 @@ impl StateEquation {
             lp.add_constraint(terms.as_slice(), ComparisonOp::Ge, need);
             any = true;
         }
-        for l in landmarks {
+        for l in landmarks.iter().chain(&firsts) {
             terms.clear();
             terms.extend(l.iter().filter_map(|&a| var[a as usize].map(|v| (v, 1.0))));
             lp.add_constraint(terms.as_slice(), ComparisonOp::Ge, 1.0);
@@ -250,6 +365,44 @@ impl StateEquation {
             Err(microlp::Error::Infeasible) => Counted::Infeasible,
             _ => Counted::Unknown,
         }
+    }
+}
+
+/// Lists of ids in one buffer: list i is `items[start[i]..start[i + 1]]`.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct Flat {
+    start: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl Flat {
+    pub(crate) fn from_lists(lists: &[Vec<u32>]) -> Flat {
+        let mut f = Flat {
+            start: Vec::with_capacity(lists.len() + 1),
+            items: Vec::with_capacity(lists.iter().map(Vec::len).sum()),
+        };
+        for l in lists {
+            f.push(l.iter().copied());
+        }
+        f
+    }
+
+    /// Appends a list.
+    pub(crate) fn push(&mut self, items: impl IntoIterator<Item = u32>) {
+        if self.start.is_empty() {
+            self.start.push(0);
+        }
+        self.items.extend(items);
+        self.start.push(self.items.len() as u32);
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.start.len().saturating_sub(1)
+    }
+
+    #[inline]
+    pub(crate) fn get(&self, i: usize) -> &[u32] {
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
     }
 }
 
@@ -577,6 +730,101 @@ mod tests {
         };
         assert_eq!(state_equation(&g, None), Counted::Bound(4));
         assert_eq!(lower_bound(&g), Some(5));
+    }
+
+    #[test]
+    fn a_round_trip_is_counted_from_where_it_starts() {
+        // A tray at the kitchen (fluent 0) serves at tables 1 and 2 (fluents 1, 2; `serve`
+        // needs the tray there and keeps it) and must end at the kitchen: 5 actions (out,
+        // serve, across, serve, back). LM-cut sees 4 (in the relaxation the tray never
+        // leaves). The state equation with its landmarks lets the tray go 1 → 2 → 1 and
+        // never leave the kitchen (4 as well); a tray at a table got there first from the
+        // kitchen, so a move out of the kitchen is a landmark, and a way back follows.
+        let eff = |fluent: u32, add: bool| GroundEffect {
+            cond: Prop::True,
+            fluent,
+            add,
+        };
+        let act = |name: String, pre: u32, effects: Vec<GroundEffect>| GroundAction {
+            schema: ActionId(0),
+            args: vec![],
+            name,
+            pre: Prop::Lit(pre, true),
+            effects,
+            cost: 1.0,
+        };
+        let mut actions = Vec::new();
+        for p in 0..3u32 {
+            for q in (0..3u32).filter(|&q| q != p) {
+                actions.push(act(
+                    format!("move{p}{q}"),
+                    p,
+                    vec![eff(p, false), eff(q, true)],
+                ));
+            }
+        }
+        actions.push(act("serve1".into(), 1, vec![eff(3, true)]));
+        actions.push(act("serve2".into(), 2, vec![eff(4, true)]));
+        let mut init = vec![false; 5];
+        init[0] = true;
+        let g = Grounded {
+            fluent_names: (0..5).map(|i| format!("f{i}")).collect(),
+            fluents: (0..5)
+                .map(|i| GroundAtom {
+                    pred: PredId(i),
+                    args: vec![],
+                })
+                .collect(),
+            init,
+            action_names: actions.iter().map(|x| x.name.clone()).collect(),
+            actions,
+            goal: Prop::And(vec![
+                Prop::Lit(0, true),
+                Prop::Lit(3, true),
+                Prop::Lit(4, true),
+            ]),
+            constraints: vec![],
+            stats: Default::default(),
+        };
+        assert_eq!(lower_bound(&g), Some(5));
+        // Actions: move01 move02 move10 move12 move20 move21 serve1 serve2.
+        let se = StateEquation::new(
+            5,
+            g.actions.iter().map(|a| {
+                (
+                    a.pre.required(),
+                    a.effects.iter().map(|e| (e.fluent, e.add, true)).collect(),
+                )
+            }),
+            &g.goal.required(),
+        );
+        let at = |s: &'static [usize]| move |f: usize| s.contains(&f);
+        // The moves into table 1 (move01, move21): first from the kitchen.
+        assert_eq!(se.first_achievers(&at(&[0]), &[0, 5]), Some(vec![0, 1]));
+        // With the tray at table 2, the first move into table 1 or the kitchen leaves it.
+        assert_eq!(se.first_achievers(&at(&[2]), &[0, 5]), Some(vec![4, 5]));
+        // A landmark whose actions may add nothing new has no first achievers.
+        assert_eq!(se.first_achievers(&at(&[0, 3]), &[6]), None);
+        // LM-cut's landmarks, and what the LP makes of them with and without.
+        let ops = g
+            .actions
+            .iter()
+            .map(|a| {
+                let pre = a.pre.required().into_iter().map(|f| f as usize).collect();
+                (pre, a.adds().into_iter().map(|f| f as usize).collect())
+            })
+            .collect();
+        let mut landmarks: Vec<Vec<u32>> = Vec::new();
+        let lm = Relaxed::new(5, ops, vec![0, 3, 4]).lmcut_cuts(&[0], None, &mut |cut| {
+            landmarks.push(cut.iter().filter(|&&o| o < 8).map(|&o| o as u32).collect())
+        });
+        assert_eq!(lm, Some(4));
+        let time = std::time::Duration::from_secs(5);
+        let mut se = se;
+        se.set_first_achievers(false);
+        assert_eq!(se.bound(at(&[0]), &landmarks, time), Counted::Bound(4));
+        se.set_first_achievers(true);
+        assert_eq!(se.bound(at(&[0]), &landmarks, time), Counted::Bound(5));
     }
 
     #[test]

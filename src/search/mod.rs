@@ -269,6 +269,11 @@ impl Optimal {
             let Some(h0) = self.count(&root, lm0, &landmarks, ctl) else {
                 return Found::Unsolvable;
             };
+            // First-achiever landmarks (kitchen with the trays sent back: 22 against 21) are
+            // kept where they say more at the start.
+            self.counting.set_first_achievers(false);
+            let plain = self.count(&root, lm0, &landmarks, ctl);
+            self.counting.set_first_achievers(plain != Some(h0));
             self.lp = h0 >= lm0 + (lm0 / 8).max(2);
             self.stats.counted = self.lp;
             self.stats.evaluated += 1;

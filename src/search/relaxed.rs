@@ -14,6 +14,7 @@
 use crate::back::classical::Compiled;
 use crate::ground::Prop;
 use crate::ground::bound;
+use crate::ground::bound::Flat;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -201,35 +202,6 @@ impl Queue {
             self.cur = usize::MAX;
             return Some((c, f));
         }
-    }
-}
-
-/// Lists of facts or operators in one buffer: list i is `items[start[i]..start[i + 1]]`.
-#[derive(Debug, Clone, Default)]
-struct Flat {
-    start: Vec<u32>,
-    items: Vec<u32>,
-}
-
-impl Flat {
-    fn from_lists(lists: &[Vec<u32>]) -> Flat {
-        let mut start = Vec::with_capacity(lists.len() + 1);
-        let mut items = Vec::with_capacity(lists.iter().map(Vec::len).sum());
-        start.push(0);
-        for l in lists {
-            items.extend_from_slice(l);
-            start.push(items.len() as u32);
-        }
-        Flat { start, items }
-    }
-
-    fn len(&self) -> usize {
-        self.start.len() - 1
-    }
-
-    #[inline]
-    fn get(&self, i: usize) -> &[u32] {
-        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
     }
 }
 
