@@ -133,7 +133,8 @@ fn a_star_with_operator_counting_reaches_the_kitchen_and_childsnack_optima() {
     // No, where the trays go back to the kitchen: the state equation let a tray go from
     // table to table and back without ever leaving the kitchen, until a move out of the
     // kitchen counted as a landmark (first achievers). This search then ran out of 60 s on
-    // both; the step-optimal SAT search proves medium's 16 in 37 s, and p01's 22 in ...
+    // both. The step-optimal SAT search proves medium's 16 in 37 s; on p01 it refutes only
+    // up to 20 in 40 minutes, and Fast Downward's seq-opt-lmcut has nothing in 300 s.
     cases.push((
         "kitchen medium small-no".into(),
         bundled(
@@ -570,6 +571,39 @@ fn a_time_limited_satisficing_search_probes_its_first_plan_with_a_star() {
         (30, 30),
         "proved shortest by the probe"
     );
+}
+
+#[test]
+fn where_greedy_search_finds_nothing_a_star_takes_turns_before_a_first_plan() {
+    // IPC-2014 satisficing childsnack instance-6: greedy search with h_FF took 58 s for its
+    // first plan (67 actions), so the search alone (no SAT side to offer one) had nothing
+    // by this limit.
+    // Operator counting says 42 at the start, far above LM-cut, and 42 is the optimum: A*
+    // takes turns beside the greedy round's slices and finds it, proved, long before the
+    // limit (about 0.5 s).
+    let Some(root) = corpus() else { return };
+    let cs = root.join("02-childsnack/ipc2014-satisficing");
+    let c = case(
+        &cs.join("domain.pddl"),
+        &cs.join("instances/instance-6.pddl"),
+        None,
+        None,
+    );
+    let g = grounded(&c);
+    let compiled = lower(&g);
+    let ctl = Control {
+        deadline: Some(std::time::Instant::now() + std::time::Duration::from_secs(30)),
+        ..Control::default()
+    };
+    let mut heard = Vec::new();
+    let (found, st) = satisficing(&compiled, &ctl, &mut |p, _| heard.push(p.len()));
+    let Found::Plan(p) = found else {
+        panic!("{found:?} ({st:?})")
+    };
+    check_plan("childsnack instance-6", &c, &g, &p);
+    assert_eq!((p.len(), st.proved), (42, 42), "{st:?}");
+    // The shortest plan is the first one: A* found it, not the greedy round.
+    assert_eq!(heard, [42]);
 }
 
 /// A plan another searcher offers (the SAT side, in the portfolio) is taken up in place of

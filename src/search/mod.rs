@@ -186,6 +186,8 @@ struct Optimal {
     counting: StateEquation,
     /// Whether states are estimated by the LP (set at the root).
     lp: bool,
+    /// Whether the LP says at least a quarter more than LM-cut at the root.
+    far_above: bool,
     space: Space,
     h_of: Vec<u32>,
     /// Whether a node's estimate is all there is (LM-cut, and the LP with `lp`); a node not
@@ -207,6 +209,7 @@ impl Optimal {
         Optimal {
             counting: counting(c),
             lp: false,
+            far_above: false,
             space: Space::for_task(c),
             h_of: Vec::new(),
             exact: Vec::new(),
@@ -228,6 +231,44 @@ impl Optimal {
             Counted::Bound(n) => Some(lm.max(u32::try_from(n).unwrap_or(relaxed::INF - 1))),
             Counted::Unknown => Some(lm),
         }
+    }
+
+    /// Estimates the root, once (later calls do nothing): whether the LP estimates states
+    /// (`lp`), and the open list's first entry. `Some` when the search is over before it
+    /// starts (a dead root).
+    fn start(&mut self, p: &Problem, ctl: &Control) -> Option<Found> {
+        if self.started {
+            return None;
+        }
+        self.started = true;
+        let c = p.c;
+        let root = space::initial(c, self.space.words);
+        // Operator counting (the state equation with LM-cut's landmarks as constraints,
+        // one LP per state) replaces plain LM-cut where it says clearly more at the start
+        // (childsnack: 21 against 11); elsewhere its LP per state costs more than it
+        // prunes.
+        let Some((lm0, landmarks)) = p.relax.lmcut_landmarks(&root) else {
+            return Some(Found::Unsolvable);
+        };
+        let Some(h0) = self.count(&root, lm0, &landmarks, ctl) else {
+            return Some(Found::Unsolvable);
+        };
+        // First-achiever landmarks (kitchen with the trays sent back: 22 against 21) are
+        // kept where they say more at the start.
+        self.counting.set_first_achievers(false);
+        let plain = self.count(&root, lm0, &landmarks, ctl);
+        self.counting.set_first_achievers(plain != Some(h0));
+        self.lp = h0 >= lm0 + (lm0 / 8).max(2);
+        self.far_above = 4 * u64::from(h0) >= 5 * u64::from(lm0);
+        self.stats.counted = self.lp;
+        self.stats.evaluated += 1;
+        let id = self
+            .space
+            .insert(&root, self.space.unseen(&root), NONE, NONE, 0);
+        self.h_of.push(h0);
+        self.exact.push(true);
+        self.open.push(Reverse((h0, h0, 0, id)));
+        None
     }
 
     /// Search on, for a plan of at most `ctl.max_len` actions, until there is an answer or
@@ -256,33 +297,8 @@ impl Optimal {
         let max = ctl
             .max_len
             .map_or(u32::MAX, |m| u32::try_from(m).unwrap_or(u32::MAX));
-        if !self.started {
-            self.started = true;
-            let root = space::initial(c, self.space.words);
-            // Operator counting (the state equation with LM-cut's landmarks as constraints,
-            // one LP per state) replaces plain LM-cut where it says clearly more at the start
-            // (childsnack: 21 against 11); elsewhere its LP per state costs more than it
-            // prunes.
-            let Some((lm0, landmarks)) = p.relax.lmcut_landmarks(&root) else {
-                return Found::Unsolvable;
-            };
-            let Some(h0) = self.count(&root, lm0, &landmarks, ctl) else {
-                return Found::Unsolvable;
-            };
-            // First-achiever landmarks (kitchen with the trays sent back: 22 against 21) are
-            // kept where they say more at the start.
-            self.counting.set_first_achievers(false);
-            let plain = self.count(&root, lm0, &landmarks, ctl);
-            self.counting.set_first_achievers(plain != Some(h0));
-            self.lp = h0 >= lm0 + (lm0 / 8).max(2);
-            self.stats.counted = self.lp;
-            self.stats.evaluated += 1;
-            let id = self
-                .space
-                .insert(&root, self.space.unseen(&root), NONE, NONE, 0);
-            self.h_of.push(h0);
-            self.exact.push(true);
-            self.open.push(Reverse((h0, h0, 0, id)));
+        if let Some(found) = self.start(p, ctl) {
+            return found;
         }
         // Lazy evaluation (Tolpin et al. 2013): a generated state's estimate is its parent's
         // minus one (pathmax: admissible, since an action brings the goal at most one action
@@ -451,134 +467,183 @@ struct Pending {
 }
 
 /// One lazy best-first search: GBFS (`weight` `None`) or weighted A*, only for plans of fewer
-/// than `bound` actions.
+/// than `bound` actions. `progress` is set to the time of each new best estimate.
 fn lazy(
     p: &mut Problem,
     weight: Option<u32>,
     bound: u32,
     ctl: &Control,
     stats: &mut Stats,
+    progress: &mut Instant,
 ) -> Found {
-    let c = p.c;
-    let mut space = Space::for_task(c);
-    let root = space::initial(c, space.words);
-    // Queues of (key, pending entry); the root is evaluated first.
-    let mut pending = vec![Pending {
-        parent: NONE,
-        acts: vec![NONE],
-        next: 0,
-    }];
-    let mut queues: [BinaryHeap<Reverse<(u32, u32)>>; 2] = [BinaryHeap::new(), BinaryHeap::new()];
-    queues[0].push(Reverse((0, 0)));
-    // Preferred successors' queue first; each pick lowers the picked queue's priority, and
-    // progress (a new best h) raises the preferred one by 1000, as in LAMA.
-    let mut priority = [0i64, 0i64];
-    let mut best_h = u32::MAX;
-    let mut apps = Vec::new();
-    let mut state = Vec::new();
-    let mut tick = 0u32;
-    let mut pruned = false;
-    let mut skipped_sooner = false;
-    loop {
-        let q = match (queues[0].is_empty(), queues[1].is_empty()) {
-            // A state was left as first reached when another way had fewer steps: A*, which
-            // reopens it, says whether a plan shorter than the bound exists.
-            (true, true) if skipped_sooner => {
-                return Turns::default().turn(p, ctl, bound as usize, None, stats);
-            }
-            (true, true) if pruned => return Found::NoneWithin,
-            (true, true) => return Found::Unsolvable,
-            (false, true) => 0,
-            (true, false) => 1,
-            (false, false) => {
-                if priority[1] >= priority[0] {
-                    1
-                } else {
-                    0
-                }
-            }
-        };
-        priority[q] -= 1;
-        let Some(&Reverse((_, e))) = queues[q].peek() else {
-            continue;
-        };
-        let entry = &mut pending[e as usize];
-        let (parent, action) = (entry.parent, entry.acts[entry.next]);
-        entry.next += 1;
-        if entry.next == entry.acts.len() {
-            entry.acts = Vec::new();
-            queues[q].pop();
-        }
-        tick = tick.wrapping_add(1);
-        if tick.is_multiple_of(64) && (ctl.halted() || ctl.offered_below(bound as usize)) {
-            stats.bytes = stats.bytes.max(space.bytes());
-            return Found::Stopped;
-        }
-        let g = if parent == NONE {
-            state.clear();
-            state.extend_from_slice(&root);
-            0
-        } else {
-            let a = &c.actions[action as usize];
-            if !space::step(c, a, space.state(parent), &mut state) {
-                continue; // it breaks a constraint that counts steps
-            }
-            space.nodes[parent as usize].g + 1
-        };
-        if g >= bound {
-            pruned = true;
-            continue;
-        }
-        let id = match space.find(&state) {
-            Err(at) => space.insert(&state, at, parent, action, g),
-            // Seen, but in more steps, where step counts are not a part of a state: this way
-            // keeps more deadlines. Not searched again (reopening slows the greedy search
-            // down: kitchen p01 with `within 40`, 27 actions at 6.5 s against 22 at 8 s), so
-            // running out of states no longer proves anything (see below).
-            Ok(id) => {
-                skipped_sooner |= space.reached_sooner(id, g);
-                continue;
-            }
-        };
-        if p.is_goal(&state) {
-            stats.bytes = stats.bytes.max(space.bytes());
-            return Found::Plan(p.ground_plan(&space, id));
-        }
-        let est = p.relax.ff(&state);
-        stats.evaluated += 1;
-        let Some(h) = est.h else {
-            continue; // a dead end
-        };
-        if h < best_h {
-            best_h = h;
-            priority[1] += 1000;
-        }
-        stats.expanded += 1;
-        p.succ.applicable(c, &state, &mut apps);
-        if apps.is_empty() {
-            continue;
-        }
-        stats.generated += apps.len();
-        let key = match weight {
-            None => h,
-            Some(w) => (g + 1).saturating_add(w.saturating_mul(h)),
-        };
-        let preferred: Vec<u32> = apps
-            .iter()
-            .copied()
-            .filter(|a| est.preferred.contains(a))
-            .collect();
-        for (k, acts) in [(0, apps.clone()), (1, preferred)] {
-            if acts.is_empty() {
-                continue;
-            }
-            let e = pending.len() as u32;
-            pending.push(Pending {
-                parent: id,
-                acts,
+    Lazy::new(p.c, weight, bound).run(p, ctl, stats, progress)
+}
+
+/// A lazy best-first search that can be stopped and resumed: [`Lazy::run`] goes on where the
+/// last call stopped (the satisficing search's greedy round, in slices while A* takes turns
+/// beside it).
+struct Lazy {
+    weight: Option<u32>,
+    bound: u32,
+    space: Space,
+    root: Vec<u64>,
+    /// Queues of (key, pending entry); the root is evaluated first.
+    pending: Vec<Pending>,
+    queues: [BinaryHeap<Reverse<(u32, u32)>>; 2],
+    /// Preferred successors' queue first; each pick lowers the picked queue's priority, and
+    /// progress (a new best h) raises the preferred one by 1000, as in LAMA.
+    priority: [i64; 2],
+    best_h: u32,
+    tick: u32,
+    pruned: bool,
+    skipped_sooner: bool,
+}
+
+impl Lazy {
+    fn new(c: &Compiled, weight: Option<u32>, bound: u32) -> Lazy {
+        let space = Space::for_task(c);
+        let root = space::initial(c, space.words);
+        let mut queues: [BinaryHeap<Reverse<(u32, u32)>>; 2] =
+            [BinaryHeap::new(), BinaryHeap::new()];
+        queues[0].push(Reverse((0, 0)));
+        Lazy {
+            weight,
+            bound,
+            space,
+            root,
+            pending: vec![Pending {
+                parent: NONE,
+                acts: vec![NONE],
                 next: 0,
-            });
-            queues[k].push(Reverse((key, e)));
+            }],
+            queues,
+            priority: [0, 0],
+            best_h: u32::MAX,
+            tick: 0,
+            pruned: false,
+            skipped_sooner: false,
+        }
+    }
+
+    /// Search on until a plan, the end of the search, or `ctl` halts or offers a plan shorter
+    /// than the bound (then [`Found::Stopped`], and the next call goes on from there).
+    fn run(
+        &mut self,
+        p: &mut Problem,
+        ctl: &Control,
+        stats: &mut Stats,
+        progress: &mut Instant,
+    ) -> Found {
+        let c = p.c;
+        let bound = self.bound;
+        let mut apps = Vec::new();
+        let mut state = Vec::new();
+        loop {
+            // Checked before an entry is taken, so that a search stopped here resumes with
+            // nothing lost.
+            self.tick = self.tick.wrapping_add(1);
+            if self.tick.is_multiple_of(64) && (ctl.halted() || ctl.offered_below(bound as usize)) {
+                stats.bytes = stats.bytes.max(self.space.bytes());
+                return Found::Stopped;
+            }
+            let queues = &mut self.queues;
+            let q = match (queues[0].is_empty(), queues[1].is_empty()) {
+                // A state was left as first reached when another way had fewer steps: A*,
+                // which reopens it, says whether a plan shorter than the bound exists.
+                (true, true) if self.skipped_sooner => {
+                    return Turns::default().turn(p, ctl, bound as usize, None, stats);
+                }
+                (true, true) if self.pruned => return Found::NoneWithin,
+                (true, true) => return Found::Unsolvable,
+                (false, true) => 0,
+                (true, false) => 1,
+                (false, false) => {
+                    if self.priority[1] >= self.priority[0] {
+                        1
+                    } else {
+                        0
+                    }
+                }
+            };
+            self.priority[q] -= 1;
+            let Some(&Reverse((_, e))) = queues[q].peek() else {
+                continue;
+            };
+            let entry = &mut self.pending[e as usize];
+            let (parent, action) = (entry.parent, entry.acts[entry.next]);
+            entry.next += 1;
+            if entry.next == entry.acts.len() {
+                entry.acts = Vec::new();
+                queues[q].pop();
+            }
+            let space = &mut self.space;
+            let g = if parent == NONE {
+                state.clear();
+                state.extend_from_slice(&self.root);
+                0
+            } else {
+                let a = &c.actions[action as usize];
+                if !space::step(c, a, space.state(parent), &mut state) {
+                    continue; // it breaks a constraint that counts steps
+                }
+                space.nodes[parent as usize].g + 1
+            };
+            if g >= bound {
+                self.pruned = true;
+                continue;
+            }
+            let id = match space.find(&state) {
+                Err(at) => space.insert(&state, at, parent, action, g),
+                // Seen, but in more steps, where step counts are not a part of a state: this
+                // way keeps more deadlines. Not searched again (reopening slows the greedy
+                // search down: kitchen p01 with `within 40`, 27 actions at 6.5 s against 22 at
+                // 8 s), so running out of states no longer proves anything (see above).
+                Ok(id) => {
+                    self.skipped_sooner |= space.reached_sooner(id, g);
+                    continue;
+                }
+            };
+            if p.is_goal(&state) {
+                stats.bytes = stats.bytes.max(space.bytes());
+                return Found::Plan(p.ground_plan(space, id));
+            }
+            let est = p.relax.ff(&state);
+            stats.evaluated += 1;
+            let Some(h) = est.h else {
+                continue; // a dead end
+            };
+            if h < self.best_h {
+                self.best_h = h;
+                self.priority[1] += 1000;
+                *progress = Instant::now();
+            }
+            stats.expanded += 1;
+            p.succ.applicable(c, &state, &mut apps);
+            if apps.is_empty() {
+                continue;
+            }
+            stats.generated += apps.len();
+            let key = match self.weight {
+                None => h,
+                Some(w) => (g + 1).saturating_add(w.saturating_mul(h)),
+            };
+            let preferred: Vec<u32> = apps
+                .iter()
+                .copied()
+                .filter(|a| est.preferred.contains(a))
+                .collect();
+            for (k, acts) in [(0, apps.clone()), (1, preferred)] {
+                if acts.is_empty() {
+                    continue;
+                }
+                let e = self.pending.len() as u32;
+                self.pending.push(Pending {
+                    parent: id,
+                    acts,
+                    next: 0,
+                });
+                self.queues[k].push(Reverse((key, e)));
+            }
         }
     }
 }
@@ -645,7 +710,42 @@ impl Turns {
         found
     }
 
-    /// A* goes on for what it is owed at `started.elapsed()` ([`A_STAR_SHARE`] of it, less
+    /// Whether A* estimates states with the LP, which says at least a quarter more than
+    /// LM-cut at the start (IPC-2014 childsnack and kitchen: about twice as much; blocksworld
+    /// 45: 42 against 40); the root is estimated now, once.
+    fn counts_far_above(&mut self, p: &Problem, ctl: &Control) -> bool {
+        let t = Instant::now();
+        let a = self.a.get_or_insert_with(|| Optimal::new(p.c));
+        // A dead root is the answer of A*'s first turn.
+        let _ = a.start(p, ctl);
+        self.spent += t.elapsed();
+        a.lp && a.far_above
+    }
+
+    /// Whether A* has ruled out no plan as short as its estimate at the start. Where that
+    /// estimate is the optimum (IPC-2014 childsnack, kitchen), A* finds the plan without
+    /// going past it; where it has to, each bound more costs it more.
+    fn at_root_estimate(&self) -> bool {
+        self.a.as_ref().is_some_and(|a| {
+            a.h_of
+                .first()
+                .is_none_or(|&h0| a.stats.proved <= h0 as usize)
+        })
+    }
+
+    /// What A* is owed of `elapsed`: three quarters while the LP says a quarter more than
+    /// LM-cut at the start and A* has not gone past that estimate, else a quarter
+    /// ([`A_STAR_SHARE`]).
+    fn share(&self, elapsed: std::time::Duration) -> std::time::Duration {
+        let promising = self.a.as_ref().is_some_and(|a| a.lp && a.far_above);
+        if promising && self.at_root_estimate() {
+            elapsed * 3 / 4
+        } else {
+            elapsed / A_STAR_SHARE
+        }
+    }
+
+    /// A* goes on for what it is owed at `started.elapsed()` ([`Turns::share`] of it, less
     /// what its turns took), if it has started (the probe, with a time limit), is owed at
     /// least a tenth of [`PROBE`], and its bound is close to `best`: the shortest plan it
     /// has not ruled out is at most a quarter shorter. The search's answer, when A* decided
@@ -666,7 +766,7 @@ impl Turns {
         on_plan: &mut dyn FnMut(&[usize], &Stats),
         stats: &mut Stats,
     ) -> Option<Found> {
-        let owed = (started.elapsed() / A_STAR_SHARE).saturating_sub(self.spent);
+        let owed = self.share(started.elapsed()).saturating_sub(self.spent);
         let bound = self.a.as_ref()?.stats.proved;
         if owed < PROBE / 10 || best.len().saturating_sub(1 + bound) > best.len() / 4 {
             return None;
@@ -700,18 +800,24 @@ const A_STAR_SHARE: u32 = 4;
 /// The least time the A* probe after a satisficing search's first plan gets.
 pub const PROBE: std::time::Duration = std::time::Duration::from_millis(100);
 
+/// The greedy round's first slice of time, when A* may take turns before a first plan
+/// ([`satisficing`]).
+const FIRST_SLICE: std::time::Duration = std::time::Duration::from_millis(20);
+
 /// A plan quickly, then shorter ones while time remains: `on_plan` hears each better plan
 /// (ground action indices). Returns the best plan (or why there is none).
 ///
-/// Greedy search finds the first plan. With a deadline, that plan gets a probe: A* bounded
-/// by it looks for a shorter one or a proof, for a quarter of the time the plan took (at
-/// least [`PROBE`]). Every plan found is shortened by action elimination ([`shorten`]),
+/// Greedy search finds the first plan; with a deadline it runs in slices, and where it
+/// stalls A* may take turns beside it (see below), whose plan is then the answer. With a
+/// deadline, the first plan gets a probe: A* bounded by it looks for a shorter one or a
+/// proof, for its share of the time the plan took (at least [`PROBE`]; a quarter, or three
+/// quarters while A* looks promising: `Turns::share`). Every plan found is shortened by action elimination ([`shorten`]),
 /// then by plan neighbourhood graph search ([`neighbourhood`]) with a neighbourhood that
 /// doubles each time it gives nothing shorter, up to [`NEIGHBOURHOOD_BYTES`]; then weighted
 /// A* (w = 5, 3, 2) looks for plans shorter than the best, each improved the same way; then
 /// A* with the optimal search's admissible estimate, bounded by the best plan. With a
 /// deadline, the probe's A* goes on between these steps (after each neighbourhood, before
-/// each round), resumed where it stopped and bounded by the best plan so far, for a quarter
+/// each round), resumed where it stopped and bounded by the best plan so far, for its share
 /// of the time elapsed; the last round resumes it too. The search
 /// ends early, with [`Stats::proved`] the plan's length, when a plan is known to be
 /// shortest: the probe or the last round ended, or a neighbourhood closed (it held every
@@ -748,6 +854,17 @@ pub fn satisficing(
     let near = untimed.as_ref().unwrap_or(c);
     let started = Instant::now();
     let mut turns = Turns::default();
+    // With a time limit, the greedy round runs in slices of time, each twice as long as the
+    // one before, until it has a plan. After a slice in which its estimate did not get
+    // better, A* takes a turn three times as long, where it estimates with the LP (operator
+    // counting says a quarter more than LM-cut) and until its bound passes its estimate at
+    // the start; otherwise the greedy round goes on unsliced. There, greedy search with h_FF
+    // often finds nothing at all (IPC-2014 satisficing childsnack from instance 6 on),
+    // where A* alone finds the shortest plan in under a second. The greedy round resumes
+    // where it stopped.
+    let mut slice = ctl.deadline.is_some().then_some(FIRST_SLICE);
+    let mut greedy: Option<Lazy> = None;
+    let mut progress = started;
     let rounds = [None, Some(5), Some(3), Some(2), Some(1)];
     let mut round = 0;
     while let Some(&weight) = rounds.get(round) {
@@ -778,14 +895,49 @@ pub fn satisficing(
                 }
                 break;
             }
-            _ => lazy(&mut p, weight, bound, ctl, &mut stats),
+            (None, None, None) => {
+                let g = greedy.get_or_insert_with(|| Lazy::new(c, None, bound));
+                let sliced = slice.map(|t| Control {
+                    deadline: ctl.deadline.map(|d| d.min(Instant::now() + t)),
+                    ..ctl.clone()
+                });
+                g.run(
+                    &mut p,
+                    sliced.as_ref().unwrap_or(ctl),
+                    &mut stats,
+                    &mut progress,
+                )
+            }
+            _ => lazy(&mut p, weight, bound, ctl, &mut stats, &mut progress),
         };
-        // Stopped by a plan on offer (the only other reason a round stops early): taken up
-        // above, and the round runs again.
+        // Stopped by a plan on offer (taken up above, and the round runs again), or at the
+        // end of the greedy round's slice (it goes on).
         if found == Found::Stopped && !ctl.halted() && adopted.is_none() {
+            if let Some(t) = slice.filter(|_| best.is_none() && !ctl.offered_below(bound as usize))
+            {
+                slice = Some(t * 2);
+                if progress.elapsed() > t {
+                    if !turns.counts_far_above(&p, ctl) {
+                        slice = None;
+                    } else {
+                        let until = Some(Instant::now() + t * 3);
+                        match turns.turn(&p, ctl, bound as usize, until, &mut stats) {
+                            Found::Plan(plan) => {
+                                on_plan(&plan, &stats);
+                                return (Found::Plan(plan), stats);
+                            }
+                            Found::Stopped if !turns.at_root_estimate() => slice = None,
+                            Found::Stopped => {}
+                            found => return (found, stats),
+                        }
+                    }
+                }
+            }
             round -= 1;
             continue;
         }
+        slice = None;
+        greedy = None;
         match found {
             Found::Plan(plan) => {
                 let mut plan = shorten(c, &plan, ctl).unwrap_or(plan);
@@ -801,7 +953,8 @@ pub fn satisficing(
                 // does not decide, the same A* goes on in turns between the steps below,
                 // kept to a quarter of the time (`Turns`).
                 if weight.is_none() && ctl.deadline.is_some() {
-                    let until = Instant::now() + (started.elapsed() / A_STAR_SHARE).max(PROBE);
+                    let owed = turns.share(started.elapsed()).saturating_sub(turns.spent);
+                    let until = Instant::now() + owed.max(PROBE);
                     let found = turns.turn(&p, ctl, plan.len(), Some(until), &mut stats);
                     if let Some(found) = settle(found, &plan, on_plan, &stats) {
                         return (found, stats);
