@@ -807,21 +807,25 @@ const FIRST_SLICE: std::time::Duration = std::time::Duration::from_millis(20);
 /// A plan quickly, then shorter ones while time remains: `on_plan` hears each better plan
 /// (ground action indices). Returns the best plan (or why there is none).
 ///
-/// Greedy search finds the first plan; with a deadline it runs in slices, and where it
-/// stalls A* may take turns beside it (see below), whose plan is then the answer. With a
-/// deadline, the first plan gets a probe: A* bounded by it looks for a shorter one or a
-/// proof, for its share of the time the plan took (at least [`PROBE`]; a quarter, or three
-/// quarters while A* looks promising: `Turns::share`). Every plan found is shortened by action elimination ([`shorten`]),
-/// then by plan neighbourhood graph search ([`neighbourhood`]) with a neighbourhood that
-/// doubles each time it gives nothing shorter, up to [`NEIGHBOURHOOD_BYTES`]; then weighted
-/// A* (w = 5, 3, 2) looks for plans shorter than the best, each improved the same way; then
-/// A* with the optimal search's admissible estimate, bounded by the best plan. With a
-/// deadline, the probe's A* goes on between these steps (after each neighbourhood, before
-/// each round), resumed where it stopped and bounded by the best plan so far, for its share
-/// of the time elapsed; the last round resumes it too. The search
-/// ends early, with [`Stats::proved`] the plan's length, when a plan is known to be
-/// shortest: the probe or the last round ended, or a neighbourhood closed (it held every
-/// reachable state).
+/// - Greedy search finds the first plan. With a deadline it runs in slices; after a slice
+///   without progress, A* takes a turn where operator counting says a quarter more than
+///   LM-cut at the start, and a plan A* finds is the answer (the shortest).
+/// - With a deadline, the first plan gets a probe: A* bounded by it looks for a shorter one
+///   or a proof, for its share of the time the plan took (at least [`PROBE`]; a quarter, or
+///   three quarters while A*'s bound is its estimate at the start: `Turns::share`).
+/// - Every plan found is shortened by action elimination ([`shorten`]), then by plan
+///   neighbourhood graph search ([`neighbourhood`]) with a neighbourhood that doubles each
+///   time it gives nothing shorter, up to [`NEIGHBOURHOOD_BYTES`].
+/// - Then weighted A* (w = 5, 3, 2) looks for plans shorter than the best, each improved the
+///   same way; then A* with the optimal search's admissible estimate, bounded by the best
+///   plan.
+/// - With a deadline, the probe's A* goes on between these steps (after each neighbourhood,
+///   before each round), resumed where it stopped and bounded by the best plan so far, for
+///   its share of the time elapsed; the last round resumes it too.
+///
+/// The search ends early, with [`Stats::proved`] the plan's length, when a plan is known to
+/// be shortest: an A* turn, the probe or the last round ended, or a neighbourhood closed (it
+/// held every reachable state).
 pub fn satisficing(
     c: &Compiled,
     ctl: &Control,
