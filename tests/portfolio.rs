@@ -132,9 +132,10 @@ fn a_star_with_operator_counting_reaches_the_kitchen_and_childsnack_optima() {
     }
     // No, where the trays go back to the kitchen: the state equation let a tray go from
     // table to table and back without ever leaving the kitchen, until a move out of the
-    // kitchen counted as a landmark (first achievers). This search then ran out of 60 s on
-    // both. The step-optimal SAT search proves medium's 16 in 37 s; on p01 it refutes only
-    // up to 20 in 40 minutes, and Fast Downward's seq-opt-lmcut has nothing in 300 s.
+    // kitchen counted as a landmark (first achievers). This search then took 53 s on medium
+    // and ran out of 60 s on p01. The step-optimal SAT search proves medium's 16 in 37 s; on
+    // p01 it refutes only up to 20 in 40 minutes, and Fast Downward's seq-opt-lmcut has
+    // nothing in 300 s.
     cases.push((
         "kitchen medium small-no".into(),
         bundled(
