@@ -712,7 +712,7 @@ impl Turns {
 
     /// Whether A* estimates states with the LP, which says at least a quarter more than
     /// LM-cut at the start (IPC-2014 childsnack and kitchen: about twice as much; blocksworld
-    /// 45: 42 against 40); the root is estimated now, once.
+    /// 45: 42, less than a quarter more); the root is estimated now, once.
     fn counts_far_above(&mut self, p: &Problem, ctl: &Control) -> bool {
         let t = Instant::now();
         let a = self.a.get_or_insert_with(|| Optimal::new(p.c));
