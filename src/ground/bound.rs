@@ -287,6 +287,29 @@ impl StateEquation {
         (first != sorted).then_some(first)
     }
 
+    /// The first-achiever landmarks that `bound` adds to `landmarks` from the state where
+    /// `holds` says which fluents are true: each landmark's ([`StateEquation::first_achievers`]),
+    /// once each, without those that hold all of some landmark's actions (such a one says
+    /// nothing that landmark does not).
+    pub fn first_achiever_landmarks(
+        &self,
+        holds: &dyn Fn(usize) -> bool,
+        landmarks: &[Vec<u32>],
+    ) -> Vec<Vec<u32>> {
+        let mut firsts: Vec<Vec<u32>> = landmarks
+            .iter()
+            .filter_map(|l| self.first_achievers(holds, l))
+            .collect();
+        firsts.sort_unstable();
+        firsts.dedup();
+        firsts.retain(|f| {
+            !landmarks
+                .iter()
+                .any(|l| l.iter().all(|a| f.binary_search(a).is_ok()))
+        });
+        firsts
+    }
+
     /// The bound from the state where `holds(f)` says which fluents are true, with
     /// `landmarks` (sets of actions of which every plan from there uses one), solved within
     /// `time`.
@@ -303,22 +326,11 @@ impl StateEquation {
             .iter()
             .map(|&p| p.then(|| lp.add_var(1.0, (0.0, f64::INFINITY))))
             .collect();
-        let mut firsts: Vec<Vec<u32>> = if self.firsts {
-            landmarks
-                .iter()
-                .filter_map(|l| self.first_achievers(&holds, l))
-                .collect()
+        let firsts = if self.firsts {
+            self.first_achiever_landmarks(&holds, landmarks)
         } else {
             Vec::new()
         };
-        firsts.sort_unstable();
-        firsts.dedup();
-        // One that holds a landmark's every action says nothing that landmark does not.
-        firsts.retain(|f| {
-            !landmarks
-                .iter()
-                .any(|l| l.iter().all(|a| f.binary_search(a).is_ok()))
-        });
         for l in landmarks.iter().chain(&firsts) {
             for &a in l {
                 let v = &mut var[a as usize];

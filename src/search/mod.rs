@@ -255,9 +255,16 @@ impl Optimal {
         };
         // First-achiever landmarks (kitchen with the trays sent back: 22 against 21) are
         // kept where they say more at the start.
+        // (Where they add no landmark there, no second LP is needed to say so.)
+        let holds = |f| space::bit(&root, f);
+        let more = !self
+            .counting
+            .first_achiever_landmarks(&holds, &landmarks)
+            .is_empty();
         self.counting.set_first_achievers(false);
-        let plain = self.count(&root, lm0, &landmarks, ctl);
-        self.counting.set_first_achievers(plain != Some(h0));
+        let plain = more.then(|| self.count(&root, lm0, &landmarks, ctl));
+        self.counting
+            .set_first_achievers(plain.is_some_and(|plain| plain != Some(h0)));
         self.lp = h0 >= lm0 + (lm0 / 8).max(2);
         self.far_above = 4 * u64::from(h0) >= 5 * u64::from(lm0);
         self.stats.counted = self.lp;
