@@ -473,22 +473,9 @@ struct Pending {
     next: usize,
 }
 
-/// One lazy best-first search: GBFS (`weight` `None`) or weighted A*, only for plans of fewer
-/// than `bound` actions. `progress` is set to the time of each new best estimate.
-fn lazy(
-    p: &mut Problem,
-    weight: Option<u32>,
-    bound: u32,
-    ctl: &Control,
-    stats: &mut Stats,
-    progress: &mut Instant,
-) -> Found {
-    Lazy::new(p.c, weight, bound).run(p, ctl, stats, progress)
-}
-
-/// A lazy best-first search that can be stopped and resumed: [`Lazy::run`] goes on where the
-/// last call stopped (the satisficing search's greedy round, in slices while A* takes turns
-/// beside it).
+/// A lazy best-first search, GBFS (`weight` `None`) or weighted A*, only for plans of fewer
+/// than `bound` actions, that can be stopped and resumed: [`Lazy::run`] goes on where the
+/// last call stopped (the satisficing search's rounds, while A* takes turns beside them).
 struct Lazy {
     weight: Option<u32>,
     bound: u32,
@@ -740,12 +727,16 @@ impl Turns {
         })
     }
 
-    /// What A* is owed of `elapsed`: three quarters while the LP says a quarter more than
-    /// LM-cut at the start and A* has not gone past that estimate, else a quarter
-    /// ([`A_STAR_SHARE`]).
+    /// Whether the LP says a quarter more than LM-cut at the start and A* has not gone past
+    /// that estimate: then A* is owed three quarters of the time ([`Turns::share`]).
+    fn promising(&self) -> bool {
+        self.a.as_ref().is_some_and(|a| a.lp && a.far_above) && self.at_root_estimate()
+    }
+
+    /// What A* is owed of `elapsed`: three quarters while [`Turns::promising`], else a
+    /// quarter ([`A_STAR_SHARE`]).
     fn share(&self, elapsed: std::time::Duration) -> std::time::Duration {
-        let promising = self.a.as_ref().is_some_and(|a| a.lp && a.far_above);
-        if promising && self.at_root_estimate() {
+        if self.promising() {
             elapsed * 3 / 4
         } else {
             elapsed / A_STAR_SHARE
@@ -774,12 +765,40 @@ impl Turns {
         stats: &mut Stats,
     ) -> Option<Found> {
         let owed = self.share(started.elapsed()).saturating_sub(self.spent);
-        let bound = self.a.as_ref()?.stats.proved;
-        if owed < PROBE / 10 || best.len().saturating_sub(1 + bound) > best.len() / 4 {
+        if owed < PROBE / 10 || !self.close_to(best) {
             return None;
         }
         let found = self.turn(p, ctl, best.len(), Some(Instant::now() + owed), stats);
         settle(found, best, on_plan, stats)
+    }
+
+    /// Whether A* has started and its bound is close to `best`: the shortest plan it has not
+    /// ruled out is at most a quarter shorter ([`Turns::owed_turn`] says why).
+    fn close_to(&self, best: &[usize]) -> bool {
+        self.a
+            .as_ref()
+            .is_some_and(|a| best.len().saturating_sub(1 + a.stats.proved) <= best.len() / 4)
+    }
+
+    /// When A* is owed a turn of [`PROBE`], while it takes turns between the steps that
+    /// shorten `best` ([`Turns::owed_turn`]); `None` when it takes none. A plan neighbourhood
+    /// is stopped then: otherwise one neighbourhood holds A* off for as long as it takes,
+    /// whatever A*'s share. On IPC-2014 satisficing childsnack, where every state has
+    /// hundreds of successors, a neighbourhood of 4,096 states took 351 ms on instance-6 and
+    /// 876 ms on instance-13, while A* was owed three quarters of the time and found the
+    /// shortest plan in its next turn.
+    fn due(&self, started: Instant, best: &[usize]) -> Option<Instant> {
+        if !self.close_to(best) {
+            return None;
+        }
+        // The time e from the start where share(e) - spent = PROBE.
+        let owed_at = self.spent + PROBE;
+        let e = if self.promising() {
+            owed_at * 4 / 3
+        } else {
+            owed_at * A_STAR_SHARE
+        };
+        Some(started + e)
     }
 }
 
@@ -828,7 +847,9 @@ const FIRST_SLICE: std::time::Duration = std::time::Duration::from_millis(20);
 ///   plan.
 /// - With a deadline, the probe's A* goes on between these steps (after each neighbourhood,
 ///   before each round), resumed where it stopped and bounded by the best plan so far, for
-///   its share of the time elapsed; the last round resumes it too.
+///   its share of the time elapsed; the last round resumes it too. While it does, those
+///   steps are stopped when it is owed a turn ([`Turns::due`]): a neighbourhood is
+///   dropped, a weighted round resumes after the turn.
 ///
 /// The search ends early, with [`Stats::proved`] the plan's length, when a plan is known to
 /// be shortest: an A* turn, the probe or the last round ended, or a neighbourhood closed (it
@@ -874,7 +895,8 @@ pub fn satisficing(
     // where A* alone finds the shortest plan in under a second. The greedy round resumes
     // where it stopped.
     let mut slice = ctl.deadline.is_some().then_some(FIRST_SLICE);
-    let mut greedy: Option<Lazy> = None;
+    // The round's search, kept while A* takes turns (it resumes where it stopped).
+    let mut running: Option<Lazy> = None;
     let mut progress = started;
     let rounds = [None, Some(5), Some(3), Some(2), Some(1)];
     let mut round = 0;
@@ -907,7 +929,7 @@ pub fn satisficing(
                 break;
             }
             (None, None, None) => {
-                let g = greedy.get_or_insert_with(|| Lazy::new(c, None, bound));
+                let g = running.get_or_insert_with(|| Lazy::new(c, None, bound));
                 let sliced = slice.map(|t| Control {
                     deadline: ctl.deadline.map(|d| d.min(Instant::now() + t)),
                     ..ctl.clone()
@@ -919,7 +941,23 @@ pub fn satisficing(
                     &mut progress,
                 )
             }
-            _ => lazy(&mut p, weight, bound, ctl, &mut stats, &mut progress),
+            (None, _, b) => {
+                // Stopped when A* is owed a turn, as a plan neighbourhood is.
+                let until = b
+                    .as_ref()
+                    .and_then(|b| turns.due(started, b))
+                    .map(|d| Control {
+                        deadline: Some(ctl.deadline.map_or(d, |x| x.min(d))),
+                        ..ctl.clone()
+                    });
+                let w = running.get_or_insert_with(|| Lazy::new(c, weight, bound));
+                w.run(
+                    &mut p,
+                    until.as_ref().unwrap_or(ctl),
+                    &mut stats,
+                    &mut progress,
+                )
+            }
         };
         // Stopped by a plan on offer (taken up above, and the round runs again), or at the
         // end of the greedy round's slice (it goes on).
@@ -948,7 +986,7 @@ pub fn satisficing(
             continue;
         }
         slice = None;
-        greedy = None;
+        running = None;
         match found {
             Found::Plan(plan) => {
                 let mut plan = shorten(c, &plan, ctl).unwrap_or(plan);
@@ -973,7 +1011,14 @@ pub fn satisficing(
                 }
                 let mut budget = 4096.min(max_states);
                 while !ctl.halted() {
-                    match shorten::neighbourhood_with(near, &p.succ, &plan, budget, ctl) {
+                    // Stopped when A* is owed a turn (`Turns::due`): it takes the turn, and the
+                    // rounds go on (a neighbourhood cut short says nothing).
+                    let until = turns.due(started, &plan).map(|d| Control {
+                        deadline: Some(ctl.deadline.map_or(d, |x| x.min(d))),
+                        ..ctl.clone()
+                    });
+                    let ctl_n = until.as_ref().unwrap_or(ctl);
+                    match shorten::neighbourhood_with(near, &p.succ, &plan, budget, ctl_n) {
                         Some(n) if untimed.is_some() && !shorten::runs(c, &n.plan) => break,
                         // The neighbourhood closed: it is every reachable state, and its
                         // plan a shortest one. Nothing is left to improve.
@@ -1072,6 +1117,82 @@ mod tests {
             );
             // Over, it gives its answer again.
             assert_eq!(a.run(&problem, &Control::default()), whole, "{p}");
+        }
+    }
+
+    /// A round stopped (at a deadline already past, so at every 64th entry) and resumed takes
+    /// the same steps as one run, greedy or weighted: the satisficing search's rounds stop
+    /// when A* is owed a turn and go on after it. On kitchen medium (two trays sent back).
+    #[test]
+    fn a_round_resumed_is_the_round_run_at_once() {
+        let c = compiled("kitchen/domain.pddl", "kitchen/medium.pddl");
+        let mut problem = Problem::new(&c);
+        let mut progress = Instant::now();
+        let counts = |s: &Stats| (s.expanded, s.evaluated, s.generated);
+        for weight in [None, Some(5), Some(2)] {
+            let mut once = Stats::default();
+            let whole = Lazy::new(&c, weight, u32::MAX).run(
+                &mut problem,
+                &Control::default(),
+                &mut once,
+                &mut progress,
+            );
+            assert!(matches!(whole, Found::Plan(_)), "{weight:?}: {whole:?}");
+            let past = Control {
+                deadline: Some(Instant::now()),
+                ..Control::default()
+            };
+            let mut round = Lazy::new(&c, weight, u32::MAX);
+            let mut sliced = Stats::default();
+            let mut stops = 0;
+            let found = loop {
+                match round.run(&mut problem, &past, &mut sliced, &mut progress) {
+                    Found::Stopped => stops += 1,
+                    found => break found,
+                }
+            };
+            assert_eq!(found, whole, "{weight:?}");
+            assert!(stops > 0, "{weight:?}: never stopped, {once:?}");
+            assert_eq!(counts(&sliced), counts(&once), "{weight:?}");
+        }
+    }
+
+    /// While A* takes turns beside the steps that shorten a plan, those steps stop when it is
+    /// owed a turn of PROBE: when its share (three quarters where operator counting is
+    /// promising, kitchen p01; a quarter with LM-cut, blocksworld p10) less what its turns
+    /// took reaches PROBE. None while its bound is more than a quarter below the plan.
+    #[test]
+    fn a_star_is_due_a_turn_by_its_share() {
+        use std::time::Duration;
+        for (d, p, promising) in [
+            ("kitchen/domain.pddl", "kitchen/p01.pddl", true),
+            ("blocksworld/domain.pddl", "blocksworld/p10.pddl", false),
+        ] {
+            let c = compiled(d, p);
+            let problem = Problem::new(&c);
+            let mut turns = Turns::default();
+            assert_eq!(
+                turns.counts_far_above(&problem, &Control::default()),
+                promising,
+                "{p}"
+            );
+            let mut stats = Stats::default();
+            let _ = turns.turn(&problem, &capped(2, None), 1000, None, &mut stats);
+            let bound = turns.a.as_ref().map_or(0, |a| a.stats.proved);
+            assert!(bound > 0, "{p}: no bound after a turn");
+            assert_eq!(turns.promising(), promising, "{p}");
+            turns.spent = Duration::from_millis(300);
+            let started = Instant::now();
+            let close = vec![0; bound + 2];
+            let owed_at = Duration::from_millis(400);
+            let share = if promising {
+                owed_at * 4 / 3
+            } else {
+                owed_at * 4
+            };
+            assert_eq!(turns.due(started, &close), Some(started + share), "{p}");
+            let far = vec![0; bound * 2 + 2];
+            assert_eq!(turns.due(started, &far), None, "{p}");
         }
     }
 
