@@ -114,29 +114,29 @@ fn run(inputs: TaskInputs, plan: Option<String>, what: &str) {
         .spawn(move || {
             let mut src = Sources::new();
             let checked = castl::pipeline::check(&mut src, &inputs);
-            if !src.diags.has_errors() {
-                if let Some(task) = checked.task() {
-                    let spec = checked.spec.clone().unwrap_or(castl::ir::spec::Spec {
-                        constraints: vec![],
-                    });
-                    // The mutant plan when there is one, else the empty plan.
-                    let parsed = match plan {
-                        Some(text) => {
-                            let f = src.map.add("fuzz.plan", text);
-                            let t = src.map.text(f).to_string();
-                            castl::front::plan::parse(f, &t, &task, &mut src.diags)
-                        }
-                        None => Some(Plan::default()),
-                    };
-                    if let Some(p) = parsed {
-                        let _ = castl::validate::validate(
-                            &task,
-                            Some(&spec),
-                            &checked.scene,
-                            &p,
-                            castl::validate::Options { all: true },
-                        );
+            if !src.diags.has_errors()
+                && let Some(task) = checked.task()
+            {
+                let spec = checked.spec.clone().unwrap_or(castl::ir::spec::Spec {
+                    constraints: vec![],
+                });
+                // The mutant plan when there is one, else the empty plan.
+                let parsed = match plan {
+                    Some(text) => {
+                        let f = src.map.add("fuzz.plan", text);
+                        let t = src.map.text(f).to_string();
+                        castl::front::plan::parse(f, &t, &task, &mut src.diags)
                     }
+                    None => Some(Plan::default()),
+                };
+                if let Some(p) = parsed {
+                    let _ = castl::validate::validate(
+                        &task,
+                        Some(&spec),
+                        &checked.scene,
+                        &p,
+                        castl::validate::Options { all: true },
+                    );
                 }
             }
             let _ = castl::diag::render_text(&src.map, &src.diags, false);

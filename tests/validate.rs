@@ -100,14 +100,13 @@ fn corpus_reference_plans_are_valid_at_their_costs() {
             .lines()
             .find_map(|l| l.strip_prefix(";; Optimal cost:"))
             .and_then(|c| c.trim().parse::<f64>().ok())
+            && (c - v.cost).abs() > 1e-9
         {
-            if (c - v.cost).abs() > 1e-9 {
-                failures.push(format!(
-                    "{}: cost {} but the file says {c}",
-                    rel(&root, &plan_path),
-                    v.cost
-                ));
-            }
+            failures.push(format!(
+                "{}: cost {} but the file says {c}",
+                rel(&root, &plan_path),
+                v.cost
+            ));
         }
         valid += 1;
     }

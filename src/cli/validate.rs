@@ -107,15 +107,16 @@ pub fn verdict_text(
     for f in &v.failures {
         failure_text(&mut out, s, task, spec, f);
     }
-    if let Some(c) = claimed {
-        if v.valid && (c - v.cost).abs() > 1e-9 {
-            let _ = writeln!(
-                out,
-                "note: the plan file claims cost {}, castl computes {}",
-                fmt_number(c),
-                fmt_number(v.cost)
-            );
-        }
+    if let Some(c) = claimed
+        && v.valid
+        && (c - v.cost).abs() > 1e-9
+    {
+        let _ = writeln!(
+            out,
+            "note: the plan file claims cost {}, castl computes {}",
+            fmt_number(c),
+            fmt_number(v.cost)
+        );
     }
     for p in &v.preferences {
         let verdict = if p.violations == 0 {

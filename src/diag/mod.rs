@@ -710,12 +710,11 @@ fn by_form<'a>(wanted: &str, all: &[&'a str]) -> Option<&'a str> {
             return Some(c);
         }
     }
-    if let Some((_, tail)) = w.rsplit_once(['_', '-']) {
-        if !tail.is_empty() {
-            if let Some(c) = unique(&|c: &str| c == tail) {
-                return Some(c);
-            }
-        }
+    if let Some((_, tail)) = w.rsplit_once(['_', '-'])
+        && !tail.is_empty()
+        && let Some(c) = unique(&|c: &str| c == tail)
+    {
+        return Some(c);
     }
     None
 }

@@ -101,12 +101,12 @@ fn statements(spec: &str) -> Vec<String> {
         if l.trim().is_empty() || l.trim_start().starts_with('#') {
             continue;
         }
-        if l.starts_with(' ') || l.starts_with('\t') {
-            if let Some(last) = out.last_mut() {
-                last.push('\n');
-                last.push_str(l);
-                continue;
-            }
+        if (l.starts_with(' ') || l.starts_with('\t'))
+            && let Some(last) = out.last_mut()
+        {
+            last.push('\n');
+            last.push_str(l);
+            continue;
         }
         out.push(l.to_string());
     }

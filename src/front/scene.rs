@@ -34,11 +34,11 @@ pub fn parse(file: FileId, text: &str, task: &Task, diags: &mut Diagnostics) -> 
         let (a, b) = locate(text, ptr).unwrap_or((0, 0));
         Span::new(file, a, b)
     };
-    if serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok() {
-        if let Some(d) = crate::front::spec::json::duplicate_key_error(file, text, codes::SCENE) {
-            diags.push(d);
-            return None;
-        }
+    if serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok()
+        && let Some(d) = crate::front::spec::json::duplicate_key_error(file, text, codes::SCENE)
+    {
+        diags.push(d);
+        return None;
     }
     let value: Value = match serde_json::from_str(text) {
         Ok(v) => v,
@@ -810,17 +810,18 @@ fn map_stands(task: &Task, scene: &Scene, diags: &mut Diagnostics) {
             _ => {}
         }
     }
-    if let Some(m) = &scene.map {
-        if !rooms.is_empty() && inside(m.start[0], m.start[1]).is_none() {
-            diags.push(geometry_error(
-                m.span,
-                format!(
-                    "the robot's start ({}, {}) is inside a wall or outside every room",
-                    m.start[0], m.start[1]
-                ),
-                "not in a room",
-                "put the start inside the first room, away from its walls",
-            ));
-        }
+    if let Some(m) = &scene.map
+        && !rooms.is_empty()
+        && inside(m.start[0], m.start[1]).is_none()
+    {
+        diags.push(geometry_error(
+            m.span,
+            format!(
+                "the robot's start ({}, {}) is inside a wall or outside every room",
+                m.start[0], m.start[1]
+            ),
+            "not in a room",
+            "put the start inside the first room, away from its walls",
+        ));
     }
 }

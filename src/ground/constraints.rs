@@ -151,10 +151,10 @@ impl<'a> Grounder<'a> {
                     if !ok {
                         continue;
                     }
-                    if let Some(fl) = filter {
-                        if self.sformula(fl, &e) != Prop::True {
-                            continue;
-                        }
+                    if let Some(fl) = filter
+                        && self.sformula(fl, &e) != Prop::True
+                    {
+                        continue;
                     }
                     let cond = condition.as_ref().map(|(r, f)| (*r, self.sformula(f, &e)));
                     out.push((i, cond));

@@ -134,10 +134,10 @@ impl GroundAction {
         let fire: Vec<bool> = self.effects.iter().map(|e| e.cond.holds(s)).collect();
         for add in [false, true] {
             for (e, &f) in self.effects.iter().zip(&fire) {
-                if f && e.add == add {
-                    if let Some(x) = s.get_mut(e.fluent as usize) {
-                        *x = add;
-                    }
+                if f && e.add == add
+                    && let Some(x) = s.get_mut(e.fluent as usize)
+                {
+                    *x = add;
                 }
             }
         }

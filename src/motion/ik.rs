@@ -73,10 +73,10 @@ pub fn solve(
                 *s = rng.range(panda::LOWER[i], panda::UPPER[i]);
             }
         }
-        if let Some(q) = descend(base, &start, target, 200) {
-            if ok(&q) {
-                return Some(q);
-            }
+        if let Some(q) = descend(base, &start, target, 200)
+            && ok(&q)
+        {
+            return Some(q);
         }
     }
     None

@@ -156,10 +156,10 @@ impl World {
         if hand.iter().any(|b| b.overlaps(&fl, 0.0)) {
             return Some(Hit::Floor);
         }
-        if let Some((_, hb)) = &held {
-            if hb.overlaps(&fl, CONTACT) {
-                return Some(Hit::Floor);
-            }
+        if let Some((_, hb)) = &held
+            && hb.overlaps(&fl, CONTACT)
+        {
+            return Some(Hit::Floor);
         }
         // The arm against itself: capsule pairs by their axes' distance (the covers' radii,
         // so at least as strict as the spheres), and the hand and the held block against the
@@ -182,15 +182,14 @@ impl World {
                     }
                 }
             }
-            if let Some((_, hb)) = &held {
-                if !panda::adjacent(a.0, HELD)
-                    && near(hb)
-                    && scratch[a.4..a.5]
-                        .iter()
-                        .any(|(_, s)| hb.sphere_depth(&s.centre, s.radius) > 0.0)
-                {
-                    return Some(Hit::Itself);
-                }
+            if let Some((_, hb)) = &held
+                && !panda::adjacent(a.0, HELD)
+                && near(hb)
+                && scratch[a.4..a.5]
+                    .iter()
+                    .any(|(_, s)| hb.sphere_depth(&s.centre, s.radius) > 0.0)
+            {
+                return Some(Hit::Itself);
             }
         }
         None

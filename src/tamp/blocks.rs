@@ -61,24 +61,22 @@ pub fn check_blocks(task: &Task, scene: &Scene, scene_file: Span, diags: &mut Di
     let mut g = Grounder::new(world, home_of(scene), Budget::default());
     // The arm must start free.
     let robot_span = scene.robot.as_ref().map_or(scene_file, |r| r.span);
-    if let Some(h) = scene.robot.as_ref().and_then(|r| r.home.as_ref()) {
-        if h.len() != motion::panda::DOF {
-            diags.push(
-                Diagnostic::error(
-                    codes::GEOMETRY,
-                    robot_span,
-                    format!(
-                        "the robot's home configuration has {} joint angles; the Panda has 7",
-                        h.len()
-                    ),
-                )
-                .with_label("wrong length")
-                .with_help(
-                    "give seven angles in radians, or leave `home` out for Franka's ready pose",
+    if let Some(h) = scene.robot.as_ref().and_then(|r| r.home.as_ref())
+        && h.len() != motion::panda::DOF
+    {
+        diags.push(
+            Diagnostic::error(
+                codes::GEOMETRY,
+                robot_span,
+                format!(
+                    "the robot's home configuration has {} joint angles; the Panda has 7",
+                    h.len()
                 ),
-            );
-            return false;
-        }
+            )
+            .with_label("wrong length")
+            .with_help("give seven angles in radians, or leave `home` out for Franka's ready pose"),
+        );
+        return false;
     }
     if let Some(hit) = g.hit(&home_of(scene)) {
         let what = match hit {

@@ -189,17 +189,17 @@ fn draw(
     }
     let radius = map.map_or(5.0, |m| m.visit_radius);
     for r in routes {
-        if let Errand::Visit { room } = r.errand {
-            if let Some(q) = scene.regions.get(&room) {
-                let (cx, cy) = q.centre();
-                let _ = writeln!(
-                    s,
-                    r##"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="none" stroke="#06c" stroke-dasharray="3,3"/>"##,
-                    px(cx),
-                    py(cy),
-                    radius * k
-                );
-            }
+        if let Errand::Visit { room } = r.errand
+            && let Some(q) = scene.regions.get(&room)
+        {
+            let (cx, cy) = q.centre();
+            let _ = writeln!(
+                s,
+                r##"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="none" stroke="#06c" stroke-dasharray="3,3"/>"##,
+                px(cx),
+                py(cy),
+                radius * k
+            );
         }
     }
     for (i, r) in routes.iter().enumerate() {

@@ -453,22 +453,22 @@ fn draw(
             );
         }
     }
-    if let Some((t, by)) = mark {
-        if let Some(p) = poses.get(t) {
-            let (x, y) = (tx(p.x), ty(p.y));
-            let _ = writeln!(
-                s,
-                r##"<path d="M{:.1},{:.1} l12,12 m-12,0 l12,-12" stroke="#000" stroke-width="2.5" transform="translate(-6,-6)"/>"##,
-                x, y
-            );
-            let names: Vec<&str> = by.iter().map(|&o| task.object(o).name.as_str()).collect();
-            let _ = writeln!(
-                s,
-                r##"<text x="10" y="{:.0}" fill="#c0c">blocked by (magenta): {}</text>"##,
-                h - 12.0,
-                esc(&names.join(", "))
-            );
-        }
+    if let Some((t, by)) = mark
+        && let Some(p) = poses.get(t)
+    {
+        let (x, y) = (tx(p.x), ty(p.y));
+        let _ = writeln!(
+            s,
+            r##"<path d="M{:.1},{:.1} l12,12 m-12,0 l12,-12" stroke="#000" stroke-width="2.5" transform="translate(-6,-6)"/>"##,
+            x, y
+        );
+        let names: Vec<&str> = by.iter().map(|&o| task.object(o).name.as_str()).collect();
+        let _ = writeln!(
+            s,
+            r##"<text x="10" y="{:.0}" fill="#c0c">blocked by (magenta): {}</text>"##,
+            h - 12.0,
+            esc(&names.join(", "))
+        );
     }
     if path.len() > 1 {
         let top: Vec<String> = path

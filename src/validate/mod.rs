@@ -285,10 +285,10 @@ pub fn validate(
     }
     // Implication violations were recorded as they happened.
     for inst in &mut instances {
-        if let Some(f) = inst.violation.take() {
-            if !spec.constraints[inst.index].soft {
-                failures.push(f);
-            }
+        if let Some(f) = inst.violation.take()
+            && !spec.constraints[inst.index].soft
+        {
+            failures.push(f);
         }
     }
     // Constraints over the whole sequence (only if the plan ran to its end).

@@ -326,11 +326,11 @@ pub fn run(a: &TableArgs) -> u8 {
     let mut done: Vec<Record> = Vec::new();
     let results = a.out.as_ref().map(|d| d.join("results.jsonl"));
     if let Some(f) = &results {
-        if let Some(d) = f.parent() {
-            if let Err(e) = std::fs::create_dir_all(d) {
-                errln!("error[E0901]: cannot create {}: {e}", display_path(d));
-                return super::super::EXIT_BAD_INPUT;
-            }
+        if let Some(d) = f.parent()
+            && let Err(e) = std::fs::create_dir_all(d)
+        {
+            errln!("error[E0901]: cannot create {}: {e}", display_path(d));
+            return super::super::EXIT_BAD_INPUT;
         }
         if let Ok(t) = std::fs::read_to_string(f) {
             match table::read_records(&t, &display_path(f)) {
@@ -343,13 +343,13 @@ pub fn run(a: &TableArgs) -> u8 {
         }
     }
     // The trials to run: a case per method (oracle: one method).
-    if let Some(e) = &a.examples_from {
-        if !FOLDERS.iter().any(|(k, _)| k == e) {
-            errln!(
-                "error: unknown domain `{e}` for --examples-from\n  = help: the domains are hc, kt and bw"
-            );
-            return super::super::EXIT_BAD_INPUT;
-        }
+    if let Some(e) = &a.examples_from
+        && !FOLDERS.iter().any(|(k, _)| k == e)
+    {
+        errln!(
+            "error: unknown domain `{e}` for --examples-from\n  = help: the domains are hc, kt and bw"
+        );
+        return super::super::EXIT_BAD_INPUT;
     }
     let methods: Vec<String> = match a.mode {
         Mode::Live | Mode::Replay => a
@@ -421,11 +421,11 @@ pub fn run(a: &TableArgs) -> u8 {
                         Mode::Live | Mode::Replay => trial_live(a, c, m),
                         _ => table::oracle(c, a.seed, a.timeout),
                     };
-                    if let Ok(mut f) = file.lock() {
-                        if let Some(f) = f.as_mut() {
-                            use std::io::Write;
-                            let _ = writeln!(f, "{}", table::record_line(&r));
-                        }
+                    if let Ok(mut f) = file.lock()
+                        && let Some(f) = f.as_mut()
+                    {
+                        use std::io::Write;
+                        let _ = writeln!(f, "{}", table::record_line(&r));
                     }
                     if let Ok(mut o) = out.lock() {
                         o.push(r);

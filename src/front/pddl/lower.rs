@@ -331,17 +331,17 @@ pub fn lower_domain(define: &Sexp, diags: &mut Diagnostics) -> Option<Domain> {
                 }
                 ":constraints" => {
                     let items = s.as_list().unwrap_or(&[]);
-                    if let Some(c) = items.get(1) {
-                        if let Some(con) = r.constraint(c, false) {
-                            constraint_spans = con.conjuncts().iter().map(|_| c.span).collect();
-                            if let (Some(l), Constraint::And(_)) = (c.as_list(), &con) {
-                                let spans: Vec<Span> = l[1..].iter().map(|x| x.span).collect();
-                                if spans.len() == constraint_spans.len() {
-                                    constraint_spans = spans;
-                                }
+                    if let Some(c) = items.get(1)
+                        && let Some(con) = r.constraint(c, false)
+                    {
+                        constraint_spans = con.conjuncts().iter().map(|_| c.span).collect();
+                        if let (Some(l), Constraint::And(_)) = (c.as_list(), &con) {
+                            let spans: Vec<Span> = l[1..].iter().map(|x| x.span).collect();
+                            if spans.len() == constraint_spans.len() {
+                                constraint_spans = spans;
                             }
-                            constraints = Some(con);
                         }
+                        constraints = Some(con);
                     }
                 }
                 _ => {}
@@ -966,12 +966,12 @@ pub fn lower_problem(define: &Sexp, dom: &Domain, diags: &mut Diagnostics) -> Op
         }
         if let Some(c) = unique(&secs, ":constraints", r.diags) {
             let l = c.as_list().unwrap_or(&[]);
-            if let Some(body) = l.get(1) {
-                if let Some(con) = r.constraint(body, false) {
-                    let n = con.conjuncts().len();
-                    spans.constraints = conjunct_spans(body, n);
-                    constraints = Some(con);
-                }
+            if let Some(body) = l.get(1)
+                && let Some(con) = r.constraint(body, false)
+            {
+                let n = con.conjuncts().len();
+                spans.constraints = conjunct_spans(body, n);
+                constraints = Some(con);
             }
         }
         if let Some(m) = unique(&secs, ":metric", r.diags) {

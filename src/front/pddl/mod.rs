@@ -80,13 +80,13 @@ pub fn parse(map: &SourceMap, files: &[FileId], diags: &mut Diagnostics) -> Pars
                 }
             }
         }
-        if stray > 1 {
-            if let Some(d) = diags.iter_mut().rev().find(|d| d.code == codes::NO_DEFINE) {
-                d.notes.push(format!(
-                    "{} more items of this file are not definitions either; is it a PDDL file?",
-                    stray - 1
-                ));
-            }
+        if stray > 1
+            && let Some(d) = diags.iter_mut().rev().find(|d| d.code == codes::NO_DEFINE)
+        {
+            d.notes.push(format!(
+                "{} more items of this file are not definitions either; is it a PDDL file?",
+                stray - 1
+            ));
         }
     }
     let mut out = Parsed::default();

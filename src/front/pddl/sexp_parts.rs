@@ -109,24 +109,25 @@ pub fn type_ref(s: &Sexp, diags: &mut Diagnostics) -> Option<TypeRef> {
     if let Some(n) = s.name() {
         return Some(TypeRef::Name(n.to_string(), s.span));
     }
-    if let Some(xs) = s.as_list() {
-        if xs.first().and_then(Sexp::name) == Some("either") && xs.len() >= 2 {
-            let mut names = Vec::new();
-            for x in &xs[1..] {
-                match x.name() {
-                    Some(n) => names.push((n.to_string(), x.span)),
-                    None => diags.push(
-                        Diagnostic::error(
-                            codes::MALFORMED,
-                            x.span,
-                            format!("expected a type name, found {}", x.describe()),
-                        )
-                        .with_label("expected a type name"),
-                    ),
-                }
+    if let Some(xs) = s.as_list()
+        && xs.first().and_then(Sexp::name) == Some("either")
+        && xs.len() >= 2
+    {
+        let mut names = Vec::new();
+        for x in &xs[1..] {
+            match x.name() {
+                Some(n) => names.push((n.to_string(), x.span)),
+                None => diags.push(
+                    Diagnostic::error(
+                        codes::MALFORMED,
+                        x.span,
+                        format!("expected a type name, found {}", x.describe()),
+                    )
+                    .with_label("expected a type name"),
+                ),
             }
-            return Some(TypeRef::Either(names, s.span));
         }
+        return Some(TypeRef::Either(names, s.span));
     }
     diags.push(
         Diagnostic::error(

@@ -228,12 +228,13 @@ fn check_brackets(file: FileId, text: &str) -> Option<Diagnostic> {
                 continue;
             }
             '(' => {
-                if line_start_seen {
-                    if let Some(parent) = stack.last() {
-                        if parent.line < line && col <= parent.col && suspicious.is_none() {
-                            suspicious = Some((parent.at, i));
-                        }
-                    }
+                if line_start_seen
+                    && let Some(parent) = stack.last()
+                    && parent.line < line
+                    && col <= parent.col
+                    && suspicious.is_none()
+                {
+                    suspicious = Some((parent.at, i));
                 }
                 stack.push(Open { at: i, line, col });
                 if stack.len() > MAX_DEPTH {
@@ -397,11 +398,11 @@ mod tests {
                 } else if path.extension().is_some_and(|x| x == "pddl") {
                     // The largest generated files take pest seconds each; the scanner's rules
                     // do not depend on size.
-                    if e.metadata().is_ok_and(|m| m.len() < 400_000) {
-                        if let Ok(text) = std::fs::read_to_string(&path) {
-                            agree(&text);
-                            files += 1;
-                        }
+                    if e.metadata().is_ok_and(|m| m.len() < 400_000)
+                        && let Ok(text) = std::fs::read_to_string(&path)
+                    {
+                        agree(&text);
+                        files += 1;
                     }
                 }
             }

@@ -37,11 +37,11 @@ pub const FORMULA_KEYS: &[&str] = &[
 
 /// Parses the JSON form.
 pub fn parse(file: FileId, text: &str, diags: &mut Diagnostics) -> Option<SpecAst> {
-    if serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok() {
-        if let Some(d) = duplicate_key_error(file, text, codes::SPEC_JSON) {
-            diags.push(d);
-            return None;
-        }
+    if serde_json::from_str::<serde::de::IgnoredAny>(text).is_ok()
+        && let Some(d) = duplicate_key_error(file, text, codes::SPEC_JSON)
+    {
+        diags.push(d);
+        return None;
     }
     let value: Value = match serde_json::from_str(text) {
         Ok(v) => v,
@@ -864,19 +864,19 @@ pub fn duplicate_key(text: &str) -> Option<DuplicateKey> {
                     i += 1;
                 }
                 let end = (i + 1).min(bytes.len());
-                if let Some(Frame::Object { keys, want_key }) = stack.last_mut() {
-                    if *want_key {
-                        *want_key = false;
-                        let key = text.get(start + 1..end.saturating_sub(1)).unwrap_or("");
-                        if let Some(&first) = keys.get(key) {
-                            return Some(DuplicateKey {
-                                first,
-                                again: (start, end),
-                                key: key.to_string(),
-                            });
-                        }
-                        keys.insert(key, (start, end));
+                if let Some(Frame::Object { keys, want_key }) = stack.last_mut()
+                    && *want_key
+                {
+                    *want_key = false;
+                    let key = text.get(start + 1..end.saturating_sub(1)).unwrap_or("");
+                    if let Some(&first) = keys.get(key) {
+                        return Some(DuplicateKey {
+                            first,
+                            again: (start, end),
+                            key: key.to_string(),
+                        });
                     }
+                    keys.insert(key, (start, end));
                 }
             }
             _ => {}
