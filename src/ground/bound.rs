@@ -321,10 +321,19 @@ impl StateEquation {
     ) -> Counted {
         use microlp::{ComparisonOp, OptimizationDirection, Problem};
         let mut lp = Problem::new(OptimizationDirection::Minimize);
+        // An action that requires a fluent false now which no action adds can never run
+        // from here: it gets no column (the bound can only rise, and stays admissible).
+        let dead = |a: usize| {
+            self.pre
+                .get(a)
+                .iter()
+                .any(|&f| self.adders.get(f as usize).is_empty() && !holds(f as usize))
+        };
         let mut var: Vec<Option<microlp::Variable>> = self
             .producer
             .iter()
-            .map(|&p| p.then(|| lp.add_var(1.0, (0.0, f64::INFINITY))))
+            .enumerate()
+            .map(|(a, &p)| (p && !dead(a)).then(|| lp.add_var(1.0, (0.0, f64::INFINITY))))
             .collect();
         let firsts = if self.firsts {
             self.first_achiever_landmarks(&holds, landmarks)
@@ -333,9 +342,8 @@ impl StateEquation {
         };
         for l in landmarks.iter().chain(&firsts) {
             for &a in l {
-                let v = &mut var[a as usize];
-                if v.is_none() {
-                    *v = Some(lp.add_var(1.0, (0.0, f64::INFINITY)));
+                if var[a as usize].is_none() && !dead(a as usize) {
+                    var[a as usize] = Some(lp.add_var(1.0, (0.0, f64::INFINITY)));
                 }
             }
         }
@@ -360,6 +368,9 @@ impl StateEquation {
         for l in landmarks.iter().chain(&firsts) {
             terms.clear();
             terms.extend(l.iter().filter_map(|&a| var[a as usize].map(|v| (v, 1.0))));
+            if terms.is_empty() {
+                return Counted::Infeasible; // every action of the landmark can never run
+            }
             lp.add_constraint(terms.as_slice(), ComparisonOp::Ge, 1.0);
             any = true;
         }
@@ -690,6 +701,31 @@ mod tests {
         let mut g = chains(2, 2);
         g.actions.truncate(1);
         assert_eq!(state_equation(&g, None), Counted::Infeasible);
+    }
+
+    #[test]
+    fn an_action_that_needs_what_nothing_adds_counts_only_where_that_holds() {
+        // Fluents: goal 0, key 1 (no action adds it), m 2. `open` needs the key (and keeps it)
+        // and reaches the goal; `make` gives m, which `use` spends for the goal. Without the
+        // key, `open` can never run: 2 actions, where its column alone would say 1.
+        let (goal, key, m) = (0u32, 1u32, 2u32);
+        let se = StateEquation::new(
+            3,
+            vec![
+                (vec![key], vec![(goal, true, true)]),
+                (vec![], vec![(m, true, true)]),
+                (vec![m], vec![(goal, true, true), (m, false, true)]),
+            ],
+            &[goal],
+        );
+        let second = std::time::Duration::from_secs(1);
+        assert_eq!(se.bound(|_| false, &[], second), Counted::Bound(2));
+        assert_eq!(
+            se.bound(|f| f == key as usize, &[], second),
+            Counted::Bound(1)
+        );
+        // A landmark of actions that can never run leaves no plan.
+        assert_eq!(se.bound(|_| false, &[vec![0]], second), Counted::Infeasible);
     }
 
     #[test]
