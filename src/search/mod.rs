@@ -56,6 +56,14 @@ impl Control {
                 .is_some_and(|s| s.load(Ordering::Relaxed))
     }
 
+    /// The same, stopping at `at` too (or at its own deadline, if sooner).
+    fn stopping_at(&self, at: Instant) -> Control {
+        Control {
+            deadline: Some(self.deadline.map_or(at, |d| d.min(at))),
+            ..self.clone()
+        }
+    }
+
     /// Whether a plan of fewer than `len` actions is on offer.
     fn offered_below(&self, len: usize) -> bool {
         self.offer.as_ref().is_some_and(|o| o.len() < len)
@@ -677,11 +685,7 @@ impl Turns {
         let t = Instant::now();
         let within = Control {
             max_len: Some(len.saturating_sub(1)),
-            deadline: match (ctl.deadline, until) {
-                (Some(d), Some(u)) => Some(d.min(u)),
-                (d, u) => d.or(u),
-            },
-            ..ctl.clone()
+            ..until.map_or_else(|| ctl.clone(), |u| ctl.stopping_at(u))
         };
         // Stopped already: a new search's setup (its LP and its estimate at the root) is not
         // worth making.
@@ -930,10 +934,8 @@ pub fn satisficing(
             }
             (None, None, None) => {
                 let g = running.get_or_insert_with(|| Lazy::new(c, None, bound));
-                let sliced = slice.map(|t| Control {
-                    deadline: ctl.deadline.map(|d| d.min(Instant::now() + t)),
-                    ..ctl.clone()
-                });
+                // (A slice is there only with a deadline.)
+                let sliced = slice.map(|t| ctl.stopping_at(Instant::now() + t));
                 g.run(
                     &mut p,
                     sliced.as_ref().unwrap_or(ctl),
@@ -946,10 +948,7 @@ pub fn satisficing(
                 let until = b
                     .as_ref()
                     .and_then(|b| turns.due(started, b))
-                    .map(|d| Control {
-                        deadline: Some(ctl.deadline.map_or(d, |x| x.min(d))),
-                        ..ctl.clone()
-                    });
+                    .map(|d| ctl.stopping_at(d));
                 let w = running.get_or_insert_with(|| Lazy::new(c, weight, bound));
                 w.run(
                     &mut p,
@@ -1013,10 +1012,7 @@ pub fn satisficing(
                 while !ctl.halted() {
                     // Stopped when A* is owed a turn (`Turns::due`): it takes the turn, and the
                     // rounds go on (a neighbourhood cut short says nothing).
-                    let until = turns.due(started, &plan).map(|d| Control {
-                        deadline: Some(ctl.deadline.map_or(d, |x| x.min(d))),
-                        ..ctl.clone()
-                    });
+                    let until = turns.due(started, &plan).map(|d| ctl.stopping_at(d));
                     let ctl_n = until.as_ref().unwrap_or(ctl);
                     match shorten::neighbourhood_with(near, &p.succ, &plan, budget, ctl_n) {
                         Some(n) if untimed.is_some() && !shorten::runs(c, &n.plan) => break,
