@@ -749,14 +749,16 @@ fn a_signal_stops_the_planner_and_removes_the_directory() {
 #[test]
 fn grounding_keeps_the_deadline_and_a_budget() {
     let d = scratch("work");
-    // Ten nested `exists` over five blocks, as in the reproducer.
+    // Eleven nested `exists` over five blocks (48.8 million expansions), one more than the
+    // reproducer: ten took 1.8 to 2.1 s to ground on this kind of machine, and a run that
+    // ground them before the 2 s limit went on to find a plan.
     let mut goal = "(on a e)".to_string();
-    for i in 0..10 {
+    for i in 0..11 {
         goal = format!("(exists (?v{i} - block) {goal})");
     }
     let p = write(
         &d,
-        "ex10.pddl",
+        "ex11.pddl",
         &format!(
             "(define (problem deep) (:domain blocks) (:objects b e a c d - block)\n(:init (clear d) (clear c) (ontable d) (ontable a) (on c e) (on e b) (on b a) (handempty))\n(:goal (and {goal} (on a e))))\n"
         ),
