@@ -137,6 +137,10 @@ pub struct StateEquation {
     sure_adds: Flat,
     moves_from: Flat,
     adders: Flat,
+    /// For reachability from a state ([`StateEquation::reachable`]): each action's adds
+    /// (conditional or not), and each fluent's requirers.
+    adds: Flat,
+    requirers: Flat,
     /// Whether [`StateEquation::bound`] adds first-achiever landmarks (by default it does).
     firsts: bool,
 }
@@ -163,6 +167,8 @@ impl StateEquation {
         let (mut pres, mut sure_adds, mut moves_from) =
             (Flat::default(), Flat::default(), Flat::default());
         let mut adders: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut requirers: Vec<Vec<u32>> = vec![Vec::new(); n];
+        let mut adds = Flat::default();
         for (i, (pre, effects)) in actions.into_iter().enumerate() {
             count = i + 1;
             let mut add: Vec<FluentId> = effects.iter().filter(|e| e.1).map(|e| e.0).collect();
@@ -170,6 +176,10 @@ impl StateEquation {
             add.dedup();
             for &f in &add {
                 adders[f as usize].push(i as u32);
+            }
+            adds.push(add.iter().copied());
+            for &f in &pre {
+                requirers[f as usize].push(i as u32);
             }
             sure_adds.push(effects.iter().filter(|e| e.1 && e.2).map(|e| e.0));
             moves_from.push(pre.iter().copied().filter(|&f| {
@@ -217,6 +227,8 @@ impl StateEquation {
             sure_adds,
             moves_from,
             adders: Flat::from_lists(&adders),
+            adds,
+            requirers: Flat::from_lists(&requirers),
             firsts: true,
         }
     }
@@ -310,6 +322,40 @@ impl StateEquation {
         firsts
     }
 
+    /// The actions that may run from the state where `holds` says which fluents are true, by
+    /// relaxed reachability (every add counts, no delete does: an over-approximation, so an
+    /// action left out can never run from there).
+    fn reachable(&self, holds: &dyn Fn(usize) -> bool) -> Vec<bool> {
+        let mut reached: Vec<bool> = (0..self.adders.len()).map(holds).collect();
+        let mut queue: Vec<usize> = (0..reached.len()).filter(|&f| reached[f]).collect();
+        let mut missing: Vec<u32> = (0..self.pre.len())
+            .map(|a| self.pre.get(a).len() as u32)
+            .collect();
+        let mut on = vec![false; missing.len()];
+        // The actions with every required fluent reached, their adds reached in turn.
+        let mut ready: Vec<usize> = (0..missing.len()).filter(|&a| missing[a] == 0).collect();
+        loop {
+            while let Some(a) = ready.pop() {
+                on[a] = true;
+                for &g in self.adds.get(a) {
+                    if !reached[g as usize] {
+                        reached[g as usize] = true;
+                        queue.push(g as usize);
+                    }
+                }
+            }
+            let Some(f) = queue.pop() else { break };
+            for &a in self.requirers.get(f) {
+                let m = &mut missing[a as usize];
+                *m -= 1;
+                if *m == 0 {
+                    ready.push(a as usize);
+                }
+            }
+        }
+        on
+    }
+
     /// The bound from the state where `holds(f)` says which fluents are true, with
     /// `landmarks` (sets of actions of which every plan from there uses one), solved within
     /// `time`.
@@ -321,14 +367,12 @@ impl StateEquation {
     ) -> Counted {
         use microlp::{ComparisonOp, OptimizationDirection, Problem};
         let mut lp = Problem::new(OptimizationDirection::Minimize);
-        // An action that requires a fluent false now which no action adds can never run
-        // from here: it gets no column (the bound can only rise, and stays admissible).
-        let dead = |a: usize| {
-            self.pre
-                .get(a)
-                .iter()
-                .any(|&f| self.adders.get(f as usize).is_empty() && !holds(f as usize))
-        };
+        // An action that can never run from here (relaxed reachability) gets no column: the
+        // bound can only rise, and stays admissible. On IPC-2014 childsnack most ground
+        // actions use a bread, a filling or a sandwich name already used up; their consumed
+        // rows forced them to 0, so the estimates are the same, and the LP is a third.
+        let reach = self.reachable(&holds);
+        let dead = |a: usize| !reach[a];
         let mut var: Vec<Option<microlp::Variable>> = self
             .producer
             .iter()
@@ -704,28 +748,34 @@ mod tests {
     }
 
     #[test]
-    fn an_action_that_needs_what_nothing_adds_counts_only_where_that_holds() {
-        // Fluents: goal 0, key 1 (no action adds it), m 2. `open` needs the key (and keeps it)
-        // and reaches the goal; `make` gives m, which `use` spends for the goal. Without the
-        // key, `open` can never run: 2 actions, where its column alone would say 1.
-        let (goal, key, m) = (0u32, 1u32, 2u32);
+    fn an_action_that_can_never_run_from_a_state_gets_no_column_there() {
+        // Fluents: goal 0, key 1 (no action adds it), m 2, pass 3. `open` needs the pass (and
+        // keeps it) and reaches the goal; `cut` needs the key and gives the pass; `make`
+        // gives m, which `use` spends for the goal. Without the key or the pass, `open` can
+        // never run: 2 actions, where its column alone would say 1 (the LP counts no pass).
+        let (goal, key, m, pass) = (0u32, 1u32, 2u32, 3u32);
         let se = StateEquation::new(
-            3,
+            4,
             vec![
-                (vec![key], vec![(goal, true, true)]),
+                (vec![pass], vec![(goal, true, true)]),
                 (vec![], vec![(m, true, true)]),
                 (vec![m], vec![(goal, true, true), (m, false, true)]),
+                (vec![key], vec![(pass, true, true)]),
             ],
             &[goal],
         );
         let second = std::time::Duration::from_secs(1);
         assert_eq!(se.bound(|_| false, &[], second), Counted::Bound(2));
-        assert_eq!(
-            se.bound(|f| f == key as usize, &[], second),
-            Counted::Bound(1)
-        );
+        for given in [key, pass] {
+            let holds = |f: usize| f == given as usize;
+            assert_eq!(se.bound(holds, &[], second), Counted::Bound(1), "{given}");
+        }
         // A landmark of actions that can never run leaves no plan.
         assert_eq!(se.bound(|_| false, &[vec![0]], second), Counted::Infeasible);
+        assert_eq!(
+            se.bound(|_| false, &[vec![0, 3]], second),
+            Counted::Infeasible
+        );
     }
 
     #[test]
