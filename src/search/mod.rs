@@ -737,14 +737,25 @@ impl Turns {
         self.a.as_ref().is_some_and(|a| a.lp && a.far_above) && self.at_root_estimate()
     }
 
-    /// What A* is owed of `elapsed`: three quarters while [`Turns::promising`], else a
-    /// quarter ([`A_STAR_SHARE`]).
-    fn share(&self, elapsed: std::time::Duration) -> std::time::Duration {
+    /// A*'s share of the time, as (numerator, denominator): three quarters while
+    /// [`Turns::promising`], else a quarter ([`A_STAR_SHARE`]).
+    fn fraction(&self) -> (u32, u32) {
         if self.promising() {
-            elapsed * 3 / 4
+            (3, 4)
         } else {
-            elapsed / A_STAR_SHARE
+            (1, A_STAR_SHARE)
         }
+    }
+
+    /// What A* is owed of `elapsed` ([`Turns::fraction`] of it).
+    fn share(&self, elapsed: std::time::Duration) -> std::time::Duration {
+        let (n, d) = self.fraction();
+        elapsed * n / d
+    }
+
+    /// What A* is owed at `started.elapsed()`, less what its turns took.
+    fn owed(&self, started: Instant) -> std::time::Duration {
+        self.share(started.elapsed()).saturating_sub(self.spent)
     }
 
     /// A* goes on for what it is owed at `started.elapsed()` ([`Turns::share`] of it, less
@@ -768,7 +779,7 @@ impl Turns {
         on_plan: &mut dyn FnMut(&[usize], &Stats),
         stats: &mut Stats,
     ) -> Option<Found> {
-        let owed = self.share(started.elapsed()).saturating_sub(self.spent);
+        let owed = self.owed(started);
         if owed < PROBE / 10 || !self.close_to(best) {
             return None;
         }
@@ -796,13 +807,8 @@ impl Turns {
             return None;
         }
         // The time e from the start where share(e) - spent = PROBE.
-        let owed_at = self.spent + PROBE;
-        let e = if self.promising() {
-            owed_at * 4 / 3
-        } else {
-            owed_at * A_STAR_SHARE
-        };
-        Some(started + e)
+        let (n, d) = self.fraction();
+        Some(started + (self.spent + PROBE) * d / n)
     }
 }
 
@@ -1001,8 +1007,7 @@ pub fn satisficing(
                 // does not decide, the same A* goes on in turns between the steps below,
                 // kept to a quarter of the time (`Turns`).
                 if weight.is_none() && ctl.deadline.is_some() {
-                    let owed = turns.share(started.elapsed()).saturating_sub(turns.spent);
-                    let until = Instant::now() + owed.max(PROBE);
+                    let until = Instant::now() + turns.owed(started).max(PROBE);
                     let found = turns.turn(&p, ctl, plan.len(), Some(until), &mut stats);
                     if let Some(found) = settle(found, &plan, on_plan, &stats) {
                         return (found, stats);
