@@ -749,10 +749,11 @@ fn a_signal_stops_the_planner_and_removes_the_directory() {
 #[test]
 fn grounding_keeps_the_deadline_and_a_budget() {
     let d = scratch("work");
-    // Eleven nested `exists` over five blocks (48.8 million expansions), one more than the
-    // reproducer: ten took 1.8 to 2.1 s to ground on this kind of machine, and a run that
-    // ground them before the 2 s limit went on to find a plan.
-    let mut goal = "(on a e)".to_string();
+    // Eleven nested `exists` over five blocks whose body reads every variable (a chain of
+    // equalities): 48.8 million expansions, each decided without a fluent, so the time goes
+    // and the memory stays small. (A body that reads none of them is ground once: below.)
+    let chain: Vec<String> = (1..=10).map(|i| format!("(= ?v{} ?v{i})", i - 1)).collect();
+    let mut goal = format!("(and {} (on a e))", chain.join(" "));
     for i in 0..11 {
         goal = format!("(exists (?v{i} - block) {goal})");
     }
@@ -804,6 +805,55 @@ fn grounding_keeps_the_deadline_and_a_budget() {
         e.contains("E0011") && e.contains("too large") && e.contains("d4.pddl:"),
         "{e}"
     );
+}
+
+#[test]
+fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
+    let d = scratch("vacuous");
+    // Twelve nested `exists` over five blocks around `(on a e)`: expanded, 244 million copies
+    // of one atom (the process aborted at a 6 GB allocation limit, and ten levels took 950
+    // MB); each one changes nothing, as the five blocks are there. Under a `forall` too, and
+    // beside one that reads its variable.
+    let mut goal = "(on a e)".to_string();
+    for i in 0..12 {
+        goal = format!("(exists (?v{i} - block) {goal})");
+    }
+    for i in 0..4 {
+        goal = format!("(forall (?w{i} - block) {goal})");
+    }
+    goal = format!("(exists (?x - block) (and (on ?x e) {goal}))");
+    let p = write(
+        &d,
+        "ex12.pddl",
+        &format!(
+            "(define (problem deep) (:domain blocks) (:objects b e a c d - block)\n(:init (clear d) (clear c) (ontable d) (ontable a) (on c e) (on e b) (on b a) (handempty))\n(:goal {goal}))\n"
+        ),
+    );
+    let o = castl(&["solve", BW, &p, "--timeout", "20"]);
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(out.contains("Plan valid"), "{out}");
+    // Over an empty type, a quantifier is vacuous whatever its body: `exists` is false (no
+    // plan reaches the goal), `forall` true.
+    let dom = write(
+        &d,
+        "typed.pddl",
+        "(define (domain t) (:requirements :strips :typing) (:types thing gadget)\n (:predicates (p ?x - thing) (done))\n (:action go :parameters (?x - thing) :precondition (p ?x) :effect (done)))\n",
+    );
+    for (goal, code) in [
+        ("(and (done) (exists (?g - gadget) (done)))", Some(1)),
+        ("(and (done) (forall (?g - gadget) (not (done))))", Some(0)),
+    ] {
+        let prob = write(
+            &d,
+            "t.pddl",
+            &format!(
+                "(define (problem q) (:domain t) (:objects a - thing) (:init (p a)) (:goal {goal}))\n"
+            ),
+        );
+        let o = castl(&["solve", &dom, &prob, "--timeout", "20"]);
+        assert_eq!(o.status.code(), code, "{goal}: {}", stderr(&o));
+    }
 }
 
 // 14-16. Diagnostics an LLM can act on.

@@ -2,7 +2,7 @@
 //! equality and static atoms decided, into [`Prop`]s over fluent ids.
 
 use super::{FluentId, GroundEffect, Grounder, Prop};
-use crate::ir::{Atom, Effect, Formula, NumExpr, ObjId};
+use crate::ir::{Atom, Effect, Formula, NumExpr, ObjId, Param, Term};
 
 impl Grounder<'_> {
     /// The fluent of an atom, filled into the scratch atom (no allocation); `Err` with the
@@ -50,15 +50,38 @@ impl Grounder<'_> {
                 let (a, b) = (self.formula(a, env), self.formula(b, env));
                 Prop::implies(a, b)
             }
-            Formula::Forall(ps, x) => {
-                let bs = self.bindings(ps, env);
-                Prop::and(bs.iter().map(|b| self.formula(x, b)).collect())
+            Formula::Forall(ps, x) => self.quantified(ps, x, env, true),
+            Formula::Exists(ps, x) => self.quantified(ps, x, env, false),
+        }
+    }
+
+    /// `forall` (`all`) or `exists` over `ps`, expanded over the parameters `x` reads. A
+    /// parameter it does not read changes nothing but for an empty type (then the whole is
+    /// vacuously true or false): expanding it anyway made nested quantifiers around a body
+    /// that reads none of them cost the product of their types (twelve `exists` over five
+    /// blocks: 244 million copies of one atom, gigabytes before the budget stopped them).
+    fn quantified(&mut self, ps: &[Param], x: &Formula, env: &[(&str, ObjId)], all: bool) -> Prop {
+        let join = |parts: Vec<Prop>| {
+            if all {
+                Prop::and(parts)
+            } else {
+                Prop::or(parts)
             }
-            Formula::Exists(ps, x) => {
-                let bs = self.bindings(ps, env);
-                Prop::or(bs.iter().map(|b| self.formula(x, b)).collect())
+        };
+        if ps.iter().all(|p| reads(x, &p.name)) {
+            let bs = self.bindings(ps, env);
+            return join(bs.iter().map(|b| self.formula(x, b)).collect());
+        }
+        let mut read = Vec::with_capacity(ps.len());
+        for p in ps {
+            if reads(x, &p.name) {
+                read.push(p.clone());
+            } else if self.objects(&p.ty).is_empty() {
+                return join(Vec::new());
             }
         }
+        let bs = self.bindings(&read, env);
+        join(bs.iter().map(|b| self.formula(x, b)).collect())
     }
 
     pub(super) fn effects(
@@ -115,6 +138,23 @@ impl Grounder<'_> {
             NumExpr::Div(a, b) => self.num(a, env) / self.num(b, env),
             NumExpr::Neg(a) => -self.num(a, env),
             NumExpr::IsViolated(_) | NumExpr::TotalTime => 0.0,
+        }
+    }
+}
+
+/// Whether `f` reads the variable `name` where it is free (a quantifier of its own that binds
+/// `name` again hides it).
+fn reads(f: &Formula, name: &str) -> bool {
+    let term = |t: &Term| matches!(t, Term::Var(v) if v == name);
+    match f {
+        Formula::True => false,
+        Formula::Atom(a) => a.args.iter().any(term),
+        Formula::Eq(a, b) => term(a) || term(b),
+        Formula::Not(x) | Formula::Preference(_, x) => reads(x, name),
+        Formula::And(xs) | Formula::Or(xs) => xs.iter().any(|x| reads(x, name)),
+        Formula::Imply(a, b) => reads(a, name) || reads(b, name),
+        Formula::Forall(ps, x) | Formula::Exists(ps, x) => {
+            !ps.iter().any(|p| p.name == name) && reads(x, name)
         }
     }
 }
