@@ -833,6 +833,39 @@ fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
     let out = String::from_utf8_lossy(&o.stdout).to_string();
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(out.contains("Plan valid"), "{out}");
+    // The validator binds what the body reads too: a plan that misses the goal is judged at
+    // once (it took minutes on the last state).
+    let bad = write(&d, "bad.plan", "(pick-up d)\n");
+    let o = castl(&["validate", BW, &p, &bad]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stdout(&o).contains("goal not satisfied"), "{}", stdout(&o));
+    // The same in a spec (an LLM may write it): `check` counts the bindings instead of
+    // listing them (it held every byte of the machine), grounding and the validator bind
+    // what the body reads.
+    let mut f = "holding(a)".to_string();
+    for i in 0..12 {
+        f = format!("exists ?v{i}: block . {f}");
+    }
+    let spec = write(&d, "deep.spec", &format!("never ({f})\n"));
+    let o = castl(&["check", BW, P04, "--spec", &spec]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("quantifier ?v0 - block: 244140625 bindings"),
+        "{}",
+        stdout(&o)
+    );
+    let o = castl(&["solve", BW, P04, "--spec", &spec, "--timeout", "20"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no plan"), "{}", stderr(&o));
+    let o = castl(&[
+        "validate",
+        BW,
+        P04,
+        "domains/blocksworld/p04.plan",
+        "--spec",
+        &spec,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     // Over an empty type, a quantifier is vacuous whatever its body: `exists` is false (no
     // plan reaches the goal), `forall` true.
     let dom = write(

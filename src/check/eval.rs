@@ -2,7 +2,7 @@
 //! (for the unsolvability check) the initial state. Kleene three-valued: what depends on a
 //! fluent is [`Tri::Unknown`] in static mode.
 
-use super::ConstraintReport;
+use super::{ConstraintReport, QuantReport};
 use crate::ir::scene::{AttrValue, Scene};
 use crate::ir::spec::{AttrTest, Body, CmpOp, Operand, Quant, SFormula, SpecConstraint};
 use crate::ir::{Effect, FormulaDisplay, GroundAtom, ObjId, Param, PredId, Task, Term};
@@ -454,15 +454,6 @@ pub fn count_bindings(task: &Task, scene: &Scene, q: &Quant, env: &Binding) -> u
     StaticEval::new(task, scene).bindings(q, env).len()
 }
 
-/// The bindings of a statement's prefix.
-pub fn prefix_bindings(ctx: &StaticEval<'_>, prefix: &[Quant]) -> Vec<Binding> {
-    let mut out = vec![Binding::new()];
-    for q in prefix {
-        out = out.iter().flat_map(|b| ctx.bindings(q, b)).collect();
-    }
-    out
-}
-
 /// The bindings of a statement's prefix, within the budget.
 pub fn prefix_bindings_capped(ctx: &StaticEval<'_>, prefix: &[Quant]) -> Option<Vec<Binding>> {
     let mut out = vec![Binding::new()];
@@ -490,25 +481,75 @@ pub fn ground_actions(
     ctx.bindings(&q, env)
 }
 
-fn quantifiers(
-    ctx: &StaticEval<'_>,
-    f: &SFormula,
-    envs: &[Binding],
-    out: &mut Vec<(String, usize)>,
-) {
+/// The bindings around a part of a statement: listed while there are at most [`BUDGET`],
+/// else only counted (an upper bound where a filter would have dropped some: `exact` false).
+/// Listing them all made a spec of twelve nested `exists` over five blocks take every byte of
+/// the machine before a single one was ground.
+enum Outer {
+    Listed(Vec<Binding>),
+    Counted { n: usize, exact: bool },
+}
+
+impl Outer {
+    fn count(&self) -> (usize, bool) {
+        match self {
+            Outer::Listed(v) => (v.len(), true),
+            Outer::Counted { n, exact } => (*n, *exact),
+        }
+    }
+
+    /// Within `q`: its bindings under each outer one.
+    fn within(&self, ctx: &StaticEval<'_>, q: &Quant) -> Outer {
+        let size = q
+            .params
+            .iter()
+            .map(|p| ctx.task.objects_of(&p.ty).count())
+            .fold(1usize, usize::saturating_mul);
+        let (n, exact) = self.count();
+        match self {
+            Outer::Listed(envs) if n.saturating_mul(size) <= BUDGET => {
+                Outer::Listed(envs.iter().flat_map(|e| ctx.bindings(q, e)).collect())
+            }
+            _ => Outer::Counted {
+                n: n.saturating_mul(size),
+                exact: exact && q.filter.is_none(),
+            },
+        }
+    }
+
+    /// One binding of the variables around (the first objects), for what does not depend on
+    /// which: `None` when there is none.
+    fn any(&self, ctx: &StaticEval<'_>, prefix: &[Quant]) -> Option<Binding> {
+        match self {
+            Outer::Listed(v) => v.first().cloned(),
+            Outer::Counted { .. } => prefix
+                .iter()
+                .flat_map(|q| &q.params)
+                .map(|p| Some((p.name.clone(), ctx.task.objects_of(&p.ty).next()?)))
+                .collect(),
+        }
+    }
+}
+
+fn quantifiers(ctx: &StaticEval<'_>, f: &SFormula, outer: &Outer, out: &mut Vec<QuantReport>) {
     match f {
-        SFormula::Not(x) => quantifiers(ctx, x, envs, out),
+        SFormula::Not(x) => quantifiers(ctx, x, outer, out),
         SFormula::And(xs) | SFormula::Or(xs) => {
-            xs.iter().for_each(|x| quantifiers(ctx, x, envs, out))
+            xs.iter().for_each(|x| quantifiers(ctx, x, outer, out))
         }
         SFormula::Imply(a, b) => {
-            quantifiers(ctx, a, envs, out);
-            quantifiers(ctx, b, envs, out);
+            quantifiers(ctx, a, outer, out);
+            quantifiers(ctx, b, outer, out);
         }
         SFormula::Forall(q, body) | SFormula::Exists(q, body) => {
-            let inner: Vec<Binding> = envs.iter().flat_map(|e| ctx.bindings(q, e)).collect();
+            let inner = outer.within(ctx, q);
             let fd = FormulaDisplay::for_task(ctx.task);
-            out.push((fd.params(&q.params), inner.len()));
+            let (bindings, exact) = inner.count();
+            out.push(QuantReport {
+                vars: fd.params(&q.params),
+                bindings,
+                exact,
+            });
             quantifiers(ctx, body, &inner, out);
         }
         _ => {}
@@ -517,22 +558,39 @@ fn quantifiers(
 
 pub(super) fn report_one(task: &Task, scene: &Scene, c: &SpecConstraint) -> ConstraintReport {
     let ctx = StaticEval::new(task, scene);
-    let envs = prefix_bindings(&ctx, &c.prefix);
-    let (groundings, reading, envs) = match &c.body {
-        Body::Implication {
-            params,
-            filter,
-            condition,
-            ..
-        } => {
-            let all: Vec<Binding> = envs
-                .iter()
-                .flat_map(|e| ground_actions(&ctx, params, filter.as_ref(), e))
-                .collect();
-            let reading = Some(condition.as_ref().map_or("never", |(r, _)| r.name()));
-            (all.len(), reading, all)
+    let envs = c
+        .prefix
+        .iter()
+        .fold(Outer::Listed(vec![Binding::new()]), |o, q| {
+            o.within(&ctx, q)
+        });
+    let envs = match &c.body {
+        Body::Implication { params, filter, .. } => match &envs {
+            Outer::Listed(v) => Outer::Listed(
+                v.iter()
+                    .flat_map(|e| ground_actions(&ctx, params, filter.as_ref(), e))
+                    .collect(),
+            ),
+            Outer::Counted { n, exact } => {
+                // The pattern's actions under one binding: as many under every other, before
+                // the filter.
+                let per = envs
+                    .any(&ctx, &c.prefix)
+                    .map_or(0, |e| ground_actions(&ctx, params, None, &e).len());
+                Outer::Counted {
+                    n: n.saturating_mul(per),
+                    exact: *exact && filter.is_none(),
+                }
+            }
+        },
+        _ => envs,
+    };
+    let (groundings, groundings_exact) = envs.count();
+    let reading = match &c.body {
+        Body::Implication { condition, .. } => {
+            Some(condition.as_ref().map_or("never", |(r, _)| r.name()))
         }
-        _ => (envs.len(), None, envs),
+        _ => None,
     };
     let mut qs = Vec::new();
     match &c.body {
@@ -553,6 +611,7 @@ pub(super) fn report_one(task: &Task, scene: &Scene, c: &SpecConstraint) -> Cons
         soft: c.soft,
         reading,
         groundings,
+        groundings_exact,
         quantifiers: qs,
     }
 }

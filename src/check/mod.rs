@@ -150,9 +150,23 @@ pub struct ConstraintReport {
     /// Ground instances: bindings of the statement's `forall` prefix that pass its filters,
     /// times, for an implication, the ground actions its pattern and filter match.
     pub groundings: usize,
+    /// False when `groundings` is an upper bound: past `eval::BUDGET` bindings they are
+    /// counted, not listed, and a filter's are not read.
+    pub groundings_exact: bool,
     /// For each quantifier inside the formulas, in order: the bindings it expands to, summed
     /// over the bindings of the variables around it.
-    pub quantifiers: Vec<(String, usize)>,
+    pub quantifiers: Vec<QuantReport>,
+}
+
+/// One quantifier of a constraint's formulas in a [`ConstraintReport`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct QuantReport {
+    /// Its variables as written (`?b - block`).
+    pub vars: String,
+    /// Its bindings, summed over those of the variables around it.
+    pub bindings: usize,
+    /// False when `bindings` is an upper bound (counted past the budget, filters not read).
+    pub exact: bool,
 }
 
 /// Counts what every constraint expands to.

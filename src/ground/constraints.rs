@@ -82,15 +82,41 @@ impl<'a> Grounder<'a> {
                 let (a, b) = (self.sformula(a, env), self.sformula(b, env));
                 Prop::implies(a, b)
             }
-            SFormula::Forall(q, x) => {
-                let bs = self.quant(q, env);
-                Prop::and(bs.iter().map(|b| self.sformula(x, b)).collect())
+            SFormula::Forall(q, x) => self.squantified(q, x, env, true),
+            SFormula::Exists(q, x) => self.squantified(q, x, env, false),
+        }
+    }
+
+    /// `forall` (`all`) or `exists` over the variables of `q` that its body or filter reads;
+    /// one neither reads needs an object of its type, nothing more (as in PDDL formulas:
+    /// `Grounder::quantified`).
+    fn squantified(&mut self, q: &Quant, x: &SFormula, env: &[(&str, ObjId)], all: bool) -> Prop {
+        let join = |parts: Vec<Prop>| {
+            if all {
+                Prop::and(parts)
+            } else {
+                Prop::or(parts)
             }
-            SFormula::Exists(q, x) => {
-                let bs = self.quant(q, env);
-                Prop::or(bs.iter().map(|b| self.sformula(x, b)).collect())
+        };
+        let read =
+            |name: &str| sreads(x, name) || q.filter.as_deref().is_some_and(|f| sreads(f, name));
+        if q.params.iter().all(|p| read(&p.name)) {
+            let bs = self.quant(q, env);
+            return join(bs.iter().map(|b| self.sformula(x, b)).collect());
+        }
+        let mut kept = Quant {
+            params: Vec::with_capacity(q.params.len()),
+            filter: q.filter.clone(),
+        };
+        for p in &q.params {
+            if read(&p.name) {
+                kept.params.push(p.clone());
+            } else if self.objects(&p.ty).is_empty() {
+                return join(Vec::new());
             }
         }
+        let bs = self.quant(&kept, env);
+        join(bs.iter().map(|b| self.sformula(x, b)).collect())
     }
 
     pub(super) fn kind(
@@ -161,6 +187,26 @@ impl<'a> Grounder<'a> {
                 }
                 ConstraintPart::Implication(out)
             }
+        }
+    }
+}
+
+/// Whether `f` reads the variable `name` where it is free.
+fn sreads(f: &SFormula, name: &str) -> bool {
+    let term = |t: &Term| matches!(t, Term::Var(v) if v == name);
+    let operand = |o: &Operand| matches!(o, Operand::Attr { of, .. } if term(of));
+    match f {
+        SFormula::True | SFormula::False => false,
+        SFormula::Atom(a) => a.args.iter().any(term),
+        SFormula::Eq(a, b) => term(a) || term(b),
+        SFormula::Attr(AttrTest::Flag { of, .. } | AttrTest::Has { of, .. }) => term(of),
+        SFormula::Attr(AttrTest::Compare { left, right, .. }) => operand(left) || operand(right),
+        SFormula::Not(x) => sreads(x, name),
+        SFormula::And(xs) | SFormula::Or(xs) => xs.iter().any(|x| sreads(x, name)),
+        SFormula::Imply(a, b) => sreads(a, name) || sreads(b, name),
+        SFormula::Forall(q, x) | SFormula::Exists(q, x) => {
+            !q.params.iter().any(|p| p.name == name)
+                && (sreads(x, name) || q.filter.as_deref().is_some_and(|f| sreads(f, name)))
         }
     }
 }

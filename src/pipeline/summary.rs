@@ -175,8 +175,9 @@ fn constraints_text(out: &mut String, d: &Domain, p: &Problem, checked: &Checked
         }
         let _ = writeln!(
             out,
-            "    {:<34} {} grounding{}",
+            "    {:<34} {}{} grounding{}",
             format!("[{}]", head),
+            if r.groundings_exact { "" } else { "at most " },
             r.groundings,
             if r.groundings == 1 { "" } else { "s" }
         );
@@ -185,11 +186,14 @@ fn constraints_text(out: &mut String, d: &Domain, p: &Problem, checked: &Checked
             "      {}",
             shorten(statement_dsl(&unlower_one(&task, c)), 110)
         );
-        for (vars, n) in &r.quantifiers {
+        for q in &r.quantifiers {
             let _ = writeln!(
                 out,
-                "      quantifier {vars}: {n} binding{}",
-                if *n == 1 { "" } else { "s" }
+                "      quantifier {}: {}{} binding{}",
+                q.vars,
+                if q.exact { "" } else { "at most " },
+                q.bindings,
+                if q.bindings == 1 { "" } else { "s" }
             );
         }
     }
@@ -204,16 +208,26 @@ pub fn report_json(
     c: &crate::ir::spec::SpecConstraint,
     r: &ConstraintReport,
 ) -> Value {
-    json!({
+    let mut j = json!({
         "label": r.label,
         "class": r.class,
         "source": r.source.name(),
         "soft": r.soft,
         "reading": r.reading,
         "groundings": r.groundings,
-        "quantifiers": r.quantifiers.iter().map(|(v, n)| json!({"vars": v, "bindings": n})).collect::<Vec<_>>(),
+        "quantifiers": r.quantifiers.iter().map(|q| {
+            let mut j = json!({"vars": q.vars, "bindings": q.bindings});
+            if !q.exact {
+                j["at_most"] = json!(true);
+            }
+            j
+        }).collect::<Vec<_>>(),
         "text": statement_dsl(&unlower_one(task, c)),
-    })
+    });
+    if !r.groundings_exact {
+        j["groundings_at_most"] = json!(true);
+    }
+    j
 }
 
 /// The JSON summary: the domain, the problems and the diagnostics in one object.

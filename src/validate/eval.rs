@@ -86,6 +86,21 @@ impl<'a> Evaluator<'a> {
         out
     }
 
+    /// The bindings that decide a spec quantifier over the body `x`: as
+    /// [`Evaluator::deciding`], a variable counted as read when the body or the filter reads
+    /// it, the filter applied.
+    fn squant(&self, q: &Quant, x: &SFormula, env: &Env, state: &State) -> Option<Vec<Env>> {
+        let read = |n: &str| sreads(x, n) || q.filter.as_deref().is_some_and(|f| sreads(f, n));
+        let all = self.deciding(&q.params, read, env)?;
+        Some(match &q.filter {
+            Some(f) => all
+                .into_iter()
+                .filter(|b| self.sholds(f, b, state))
+                .collect(),
+            None => all,
+        })
+    }
+
     fn quant_bindings(&self, q: &Quant, env: &Env, state: &State) -> Vec<Env> {
         let all = self.bindings(&q.params, env);
         match &q.filter {
@@ -139,9 +154,32 @@ impl<'a> Evaluator<'a> {
             Formula::And(xs) => xs.iter().all(|x| self.holds(x, env, s)),
             Formula::Or(xs) => xs.iter().any(|x| self.holds(x, env, s)),
             Formula::Imply(a, b) => !self.holds(a, env, s) || self.holds(b, env, s),
-            Formula::Forall(ps, x) => self.bindings(ps, env).iter().all(|b| self.holds(x, b, s)),
-            Formula::Exists(ps, x) => self.bindings(ps, env).iter().any(|b| self.holds(x, b, s)),
+            Formula::Forall(ps, x) => self
+                .deciding(ps, |n| reads(x, n), env)
+                .is_none_or(|bs| bs.iter().all(|b| self.holds(x, b, s))),
+            Formula::Exists(ps, x) => self
+                .deciding(ps, |n| reads(x, n), env)
+                .is_some_and(|bs| bs.iter().any(|b| self.holds(x, b, s))),
         }
+    }
+
+    /// The bindings that decide a quantifier over `ps`: those of the variables its body
+    /// `reads`, each with `env`. A variable it does not read changes nothing, but for a type
+    /// without objects, which makes the quantifier vacuous: `None`. (Twelve nested `exists`
+    /// around one atom took the validator minutes per state when it bound every variable.)
+    fn deciding(&self, ps: &[Param], reads: impl Fn(&str) -> bool, env: &Env) -> Option<Vec<Env>> {
+        if ps.iter().all(|p| reads(&p.name)) {
+            return Some(self.bindings(ps, env));
+        }
+        let mut kept = Vec::with_capacity(ps.len());
+        for p in ps {
+            if reads(&p.name) {
+                kept.push(p.clone());
+            } else if self.objects(&p.ty).is_empty() {
+                return None;
+            }
+        }
+        Some(self.bindings(&kept, env))
     }
 
     /// Whether a spec formula holds.
@@ -157,13 +195,11 @@ impl<'a> Evaluator<'a> {
             SFormula::Or(xs) => xs.iter().any(|x| self.sholds(x, env, s)),
             SFormula::Imply(a, b) => !self.sholds(a, env, s) || self.sholds(b, env, s),
             SFormula::Forall(q, x) => self
-                .quant_bindings(q, env, s)
-                .iter()
-                .all(|b| self.sholds(x, b, s)),
+                .squant(q, x, env, s)
+                .is_none_or(|bs| bs.iter().all(|b| self.sholds(x, b, s))),
             SFormula::Exists(q, x) => self
-                .quant_bindings(q, env, s)
-                .iter()
-                .any(|b| self.sholds(x, b, s)),
+                .squant(q, x, env, s)
+                .is_some_and(|bs| bs.iter().any(|b| self.sholds(x, b, s))),
         }
     }
 
@@ -453,4 +489,45 @@ fn stratify(task: &Task, derived: &HashSet<PredId>) -> Vec<Vec<usize>> {
                 .collect()
         })
         .collect()
+}
+
+/// Whether the PDDL formula `f` reads the variable `name` where it is free.
+fn reads(f: &Formula, name: &str) -> bool {
+    let var = |t: &Term| matches!(t, Term::Var(v) if v == name);
+    match f {
+        Formula::True => false,
+        Formula::Atom(a) => a.args.iter().any(var),
+        Formula::Eq(a, b) => var(a) || var(b),
+        Formula::Not(x) | Formula::Preference(_, x) => reads(x, name),
+        Formula::And(xs) | Formula::Or(xs) => xs.iter().any(|x| reads(x, name)),
+        Formula::Imply(a, b) => reads(a, name) || reads(b, name),
+        Formula::Forall(ps, x) | Formula::Exists(ps, x) => {
+            ps.iter().all(|p| p.name != name) && reads(x, name)
+        }
+    }
+}
+
+/// Whether the spec formula `f` reads the variable `name` where it is free.
+fn sreads(f: &SFormula, name: &str) -> bool {
+    let var = |t: &Term| matches!(t, Term::Var(v) if v == name);
+    let side = |o: &Operand| match o {
+        Operand::Attr { of, .. } => var(of),
+        Operand::Value(_) => false,
+    };
+    match f {
+        SFormula::True | SFormula::False => false,
+        SFormula::Atom(a) => a.args.iter().any(var),
+        SFormula::Eq(a, b) => var(a) || var(b),
+        SFormula::Attr(t) => match t {
+            AttrTest::Flag { of, .. } | AttrTest::Has { of, .. } => var(of),
+            AttrTest::Compare { left, right, .. } => side(left) || side(right),
+        },
+        SFormula::Not(x) => sreads(x, name),
+        SFormula::And(xs) | SFormula::Or(xs) => xs.iter().any(|x| sreads(x, name)),
+        SFormula::Imply(a, b) => sreads(a, name) || sreads(b, name),
+        SFormula::Forall(q, x) | SFormula::Exists(q, x) => {
+            q.params.iter().all(|p| p.name != name)
+                && (sreads(x, name) || q.filter.as_deref().is_some_and(|f| sreads(f, name)))
+        }
+    }
 }
