@@ -866,6 +866,31 @@ fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
         &spec,
     ]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    // Twelve prefix variables the constraint never reads (W0203 says so): one instance, not
+    // 244 million (solve and validate aborted at a 4 GB allocation limit).
+    let vars: Vec<String> = (0..12).map(|i| format!("?p{i}")).collect();
+    let spec = write(
+        &d,
+        "prefix.spec",
+        &format!("forall {}: block . never holding(a)\n", vars.join(", ")),
+    );
+    let o = castl(&["solve", BW, P04, "--spec", &spec, "--timeout", "20"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("W0203") && stderr(&o).contains("no plan"),
+        "{}",
+        stderr(&o)
+    );
+    let o = castl(&[
+        "validate",
+        BW,
+        P04,
+        "domains/blocksworld/p04.plan",
+        "--spec",
+        &spec,
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stdout(&o).contains("violated"), "{}", stdout(&o));
     // Over an empty type, a quantifier is vacuous whatever its body: `exists` is false (no
     // plan reaches the goal), `forall` true.
     let dom = write(

@@ -3,7 +3,7 @@
 
 use super::{ConstraintPart, GroundAction, Grounder, Prop};
 use crate::ir::scene::AttrValue;
-use crate::ir::spec::{AttrTest, Body, CmpOp, Operand, Quant, SFormula};
+use crate::ir::spec::{AttrTest, Body, CmpOp, Operand, Quant, SFormula, SpecConstraint};
 use crate::ir::{ObjId, Term};
 
 impl<'a> Grounder<'a> {
@@ -46,6 +46,40 @@ impl<'a> Grounder<'a> {
                 .collect(),
             None => all,
         }
+    }
+
+    /// A hard constraint's prefix without the variables nothing after them reads (its body,
+    /// its action pattern, a filter): each binding of those gives the same constraint again,
+    /// so one stands for all, unless their type has no object (`None`: no instance at all).
+    /// Twelve such variables over five blocks made 244 million copies. A soft constraint
+    /// keeps them: a preference is violated once per binding.
+    pub(super) fn read_prefix(&mut self, sc: &SpecConstraint) -> Option<Vec<Quant>> {
+        if sc.soft {
+            return Some(sc.prefix.clone());
+        }
+        let formulas = sc.body.formulas();
+        let body_reads = |n: &str| {
+            formulas.iter().any(|f| sreads(f, n))
+                || matches!(&sc.body, Body::Implication { args, .. }
+                    if args.iter().any(|t| matches!(t, Term::Var(v) if v == n)))
+        };
+        let mut out = Vec::with_capacity(sc.prefix.len());
+        for (i, q) in sc.prefix.iter().enumerate() {
+            let filters = || sc.prefix[i..].iter().filter_map(|l| l.filter.as_deref());
+            let mut kept = Quant {
+                params: Vec::with_capacity(q.params.len()),
+                filter: q.filter.clone(),
+            };
+            for p in &q.params {
+                if body_reads(&p.name) || filters().any(|f| sreads(f, &p.name)) {
+                    kept.params.push(p.clone());
+                } else if self.objects(&p.ty).is_empty() {
+                    return None;
+                }
+            }
+            out.push(kept);
+        }
+        Some(out)
     }
 
     pub(super) fn prefix<'s>(&mut self, prefix: &'s [Quant]) -> Vec<Vec<(&'s str, ObjId)>> {

@@ -391,7 +391,10 @@ pub fn ground_with(
                 .unwrap_or_else(|| format!("constraint-{}", i + 1));
             let mut parts = Vec::new();
             c.focus(sc.loc.0);
-            for env in c.prefix(&sc.prefix) {
+            let Some(prefix) = c.read_prefix(sc) else {
+                continue;
+            };
+            for env in c.prefix(&prefix) {
                 parts.push(c.kind(&sc.body, &env, &actions));
             }
             if !parts.is_empty() {

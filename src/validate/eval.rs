@@ -2,7 +2,7 @@
 //! (Written apart from `check`'s compile-time evaluator on purpose: see the module above.)
 
 use crate::ir::scene::{AttrValue, Scene};
-use crate::ir::spec::{AttrTest, CmpOp, Operand, Quant, SFormula};
+use crate::ir::spec::{AttrTest, Body, CmpOp, Operand, Quant, SFormula, SpecConstraint};
 use crate::ir::{
     Atom, Effect, Formula, FormulaDisplay, GroundAtom, NumExpr, ObjId, Param, PredId, Task, Term,
     TypeSpec,
@@ -110,6 +110,45 @@ impl<'a> Evaluator<'a> {
                 .collect(),
             None => all,
         }
+    }
+
+    /// A hard constraint's prefix, less the variables that nothing after them reads (its
+    /// formulas, its action pattern, the prefix's filters): every binding of one gives the
+    /// same instance, so one instance stands for them all, and none when its type has no
+    /// object (`None`). Soft constraints keep them (a preference counts every binding).
+    pub fn read_prefix(&self, c: &SpecConstraint) -> Option<Vec<Quant>> {
+        if c.soft {
+            return Some(c.prefix.clone());
+        }
+        let read = |n: &str, from: usize| {
+            c.body.formulas().into_iter().any(|f| sreads(f, n))
+                || match &c.body {
+                    Body::Implication { args, .. } => {
+                        args.iter().any(|t| matches!(t, Term::Var(v) if v == n))
+                    }
+                    _ => false,
+                }
+                || c.prefix[from..]
+                    .iter()
+                    .filter_map(|q| q.filter.as_deref())
+                    .any(|f| sreads(f, n))
+        };
+        let mut out = Vec::new();
+        for (i, q) in c.prefix.iter().enumerate() {
+            let mut params = Vec::new();
+            for p in &q.params {
+                if read(&p.name, i) {
+                    params.push(p.clone());
+                } else if self.objects(&p.ty).is_empty() {
+                    return None;
+                }
+            }
+            out.push(Quant {
+                params,
+                filter: q.filter.clone(),
+            });
+        }
+        Some(out)
     }
 
     /// The bindings of a constraint's `forall` prefix (filters are static: read in the initial state).

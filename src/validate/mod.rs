@@ -139,7 +139,10 @@ pub fn validate(
     let spec = spec.unwrap_or(&empty);
     let mut instances: Vec<Instance> = Vec::new();
     for (i, c) in spec.constraints.iter().enumerate() {
-        for env in ev.prefix_bindings(&c.prefix) {
+        let Some(prefix) = ev.read_prefix(c) else {
+            continue;
+        };
+        for env in ev.prefix_bindings(&prefix) {
             let (n, matches) = match &c.body {
                 Body::Implication { params, filter, .. } => {
                     let init = ev.initial_state();
