@@ -891,6 +891,63 @@ fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
     ]);
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stdout(&o).contains("violated"), "{}", stdout(&o));
+    // Ten prefix variables that the body reads: 9.8 million instances, more than any backend
+    // takes (solve ran out of memory). Grounding stops at two million, at the constraint.
+    let letters = ["?a", "?b", "?c", "?d", "?e", "?f", "?g", "?h", "?i", "?j"];
+    let ons: Vec<String> = letters
+        .chunks(2)
+        .map(|p| format!("on({}, {})", p[0], p[1]))
+        .collect();
+    let spec = write(
+        &d,
+        "wide.spec",
+        &format!(
+            "forall {}: block . never ({})\n",
+            letters.join(", "),
+            ons.join(" and ")
+        ),
+    );
+    let o = castl(&["solve", BW, P04, "--spec", &spec]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("E0011")
+            && e.contains("more than 2000000 instances")
+            && e.contains("wide.spec:1:1"),
+        "{e}"
+    );
+    // The same where a filter leaves them: two variables over 1,500 objects, all but 1,500
+    // pairs kept.
+    let objs: Vec<String> = (0..1500).map(|i| format!("o{i}")).collect();
+    let big_d = write(
+        &d,
+        "big-d.pddl",
+        "(define (domain big) (:requirements :strips) (:predicates (p ?x) (done))\n (:action go :parameters (?x) :precondition (p ?x) :effect (done)))\n",
+    );
+    let big_p = write(
+        &d,
+        "big-p.pddl",
+        &format!(
+            "(define (problem q) (:domain big) (:objects {}) (:init (p o0)) (:goal (done)))\n",
+            objs.join(" ")
+        ),
+    );
+    let spec = write(
+        &d,
+        "pairs.spec",
+        "forall ?x, ?y: object where ?x != ?y . never (p(?x) and p(?y))\n",
+    );
+    let o = castl(&["check", &big_d, &big_p, "--spec", &spec]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = castl(&["solve", &big_d, &big_p, "--spec", &spec]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("E0011")
+            && e.contains("more than 2000000 instances")
+            && e.contains("pairs.spec:1:1"),
+        "{e}"
+    );
     // Over an empty type, a quantifier is vacuous whatever its body: `exists` is false (no
     // plan reaches the goal), `forall` true.
     let dom = write(

@@ -44,7 +44,7 @@ codes! {
     DUPLICATE_SECTION = "E0007": "a section given twice";
     NO_DEFINE = "E0008": "a file without a domain or problem, or with one too many";
     UNSUPPORTED = "E0010": "a PDDL feature castl parses but does not support (durative actions, numeric conditions)";
-    TOO_LARGE = "E0011": "a task too large to ground within castl's work budget (too many objects, parameters or nested quantifiers)";
+    TOO_LARGE = "E0011": "a task too large to ground within castl's work budget (too many objects, parameters or nested quantifiers), or a hard constraint with more than two million instances";
     // Meaning.
     UNDEFINED_TYPE = "E0101": "a type that is not declared";
     UNDEFINED_PREDICATE = "E0102": "a predicate that is not declared";

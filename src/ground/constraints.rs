@@ -82,10 +82,34 @@ impl<'a> Grounder<'a> {
         Some(out)
     }
 
-    pub(super) fn prefix<'s>(&mut self, prefix: &'s [Quant]) -> Vec<Vec<(&'s str, ObjId)>> {
+    /// The bindings of a constraint's prefix; for a hard one, none and grounding stopped past
+    /// [`super::MAX_INSTANCES`] (told before they are made where no filter could drop some).
+    pub(super) fn prefix<'s>(
+        &mut self,
+        prefix: &'s [Quant],
+        hard: bool,
+    ) -> Vec<Vec<(&'s str, ObjId)>> {
+        let cap = if hard {
+            super::MAX_INSTANCES
+        } else {
+            usize::MAX
+        };
         let mut out = vec![Vec::new()];
         for q in prefix {
+            let size = q
+                .params
+                .iter()
+                .map(|p| self.objects(&p.ty).len())
+                .fold(1usize, usize::saturating_mul);
+            if q.filter.is_none() && out.len().saturating_mul(size) > cap {
+                self.stop(super::Stop::Instances);
+                return Vec::new();
+            }
             out = out.iter().flat_map(|e| self.quant(q, e)).collect();
+            if out.len() > cap {
+                self.stop(super::Stop::Instances);
+                return Vec::new();
+            }
         }
         out
     }

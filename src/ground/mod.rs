@@ -94,7 +94,16 @@ impl Default for Limits {
 enum Stop {
     Deadline,
     TooLarge,
+    /// A spec constraint's prefix has more than [`MAX_INSTANCES`] bindings.
+    Instances,
 }
+
+/// The most instances one hard spec constraint may ground to (the bindings of its `forall`
+/// prefix that it reads): each is a constraint of its own at every step, for every backend.
+/// Ten prefix variables over five blocks (9.8 million) took 5.3 GB to ground and encode one
+/// step, and `solve` ran out of memory. Soft constraints (PDDL3 preferences, reported, never
+/// enforced) have no cap: IPC-2006 storage has preferences of 1.3 and 2.3 million instances.
+pub const MAX_INSTANCES: usize = 2_000_000;
 
 fn stopped_diagnostic(stop: Stop, at: Option<crate::diag::Span>, work: u64) -> Diagnostic {
     let (code, msg, label, help) = match stop {
@@ -109,6 +118,13 @@ fn stopped_diagnostic(stop: Stop, at: Option<crate::diag::Span>, work: u64) -> D
             format!("this task is too large to ground: more than {work} bindings"),
             "expanding this",
             "fewer objects, fewer parameters per action, or fewer nested quantifiers".to_string(),
+        ),
+        Stop::Instances => (
+            codes::TOO_LARGE,
+            format!("this constraint expands to more than {MAX_INSTANCES} instances"),
+            "one instance per binding of these variables",
+            "quantify over fewer variables, or filter them (`forall ?x: block where heavy(?x) . ...`)"
+                .to_string(),
         ),
     };
     match at {
@@ -394,7 +410,7 @@ pub fn ground_with(
             let Some(prefix) = c.read_prefix(sc) else {
                 continue;
             };
-            for env in c.prefix(&prefix) {
+            for env in c.prefix(&prefix, !sc.soft) {
                 parts.push(c.kind(&sc.body, &env, &actions));
             }
             if !parts.is_empty() {
@@ -495,6 +511,13 @@ impl<'a> Grounder<'a> {
     fn focus(&self, at: Option<crate::diag::Span>) {
         if self.stopped.get().is_none() {
             self.at.set(at);
+        }
+    }
+
+    /// Stops grounding for `why`, unless it has stopped already.
+    fn stop(&self, why: Stop) {
+        if self.stopped.get().is_none() {
+            self.stopped.set(Some(why));
         }
     }
 
