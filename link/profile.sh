@@ -11,11 +11,27 @@
 # after a toolchain update (rustc's version is part of every Rust symbol's hash, so a new
 # toolchain's build matches only the C and C++ names until the file is written again).
 # Needs valgrind (callgrind, callgrind_annotate). Takes about two minutes.
+#
+# `link/profile.sh --check` writes nothing: it says how many of the file's functions the
+# release binary defines (code changes rename some: a closure renumbered, a function moved),
+# and fails when more than one in fifty is missing. (After one session's changes 92 % were
+# left, and blocksworld instance-10 kept 1.5 MiB more of the binary: profile again after
+# changing code on the hot paths, and before measuring.)
 set -eu
 
 cd "$(dirname "$0")/.."
 cargo build --release --quiet
 bin="${CARGO_TARGET_DIR:-target}/release/castl"
+if [ "${1:-}" = "--check" ]; then
+    syms="$(mktemp)"
+    nm "$bin" | awk '{ print $NF }' | LC_ALL=C sort -u > "$syms"
+    listed=$(grep -vc '^#' link/castl.order)
+    found=$(grep -v '^#' link/castl.order | LC_ALL=C sort -u | LC_ALL=C comm -12 - "$syms" | wc -l)
+    rm -f "$syms"
+    echo "link/castl.order: $found of $listed functions are in $bin" >&2
+    [ $((found * 50)) -ge $((listed * 49)) ]
+    exit
+fi
 corpus="${CASTL_CORPUS:-../shared/corpus}"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
