@@ -854,18 +854,22 @@ fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
         "{}",
         stdout(&o)
     );
-    let o = castl(&["solve", BW, P04, "--spec", &spec, "--timeout", "20"]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stderr(&o).contains("no plan"), "{}", stderr(&o));
-    let o = castl(&[
-        "validate",
-        BW,
-        P04,
-        "domains/blocksworld/p04.plan",
-        "--spec",
-        &spec,
-    ]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    // p04 under a spec that forbids holding a: no plan (exit 1), its plan rejected (1).
+    let judged = |spec: &str| {
+        let solved = castl(&["solve", BW, P04, "--spec", spec, "--timeout", "20"]);
+        assert_eq!(solved.status.code(), Some(1), "{}", stderr(&solved));
+        assert!(stderr(&solved).contains("no plan"), "{}", stderr(&solved));
+        let plan = "domains/blocksworld/p04.plan";
+        let checked = castl(&["validate", BW, P04, plan, "--spec", spec]);
+        assert_eq!(checked.status.code(), Some(1), "{}", stderr(&checked));
+        assert!(
+            stdout(&checked).contains("violated"),
+            "{}",
+            stdout(&checked)
+        );
+        solved
+    };
+    judged(&spec);
     // Twelve prefix variables the constraint never reads (W0203 says so): one instance, not
     // 244 million (solve and validate aborted at a 4 GB allocation limit).
     let vars: Vec<String> = (0..12).map(|i| format!("?p{i}")).collect();
@@ -874,23 +878,8 @@ fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
         "prefix.spec",
         &format!("forall {}: block . never holding(a)\n", vars.join(", ")),
     );
-    let o = castl(&["solve", BW, P04, "--spec", &spec, "--timeout", "20"]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(
-        stderr(&o).contains("W0203") && stderr(&o).contains("no plan"),
-        "{}",
-        stderr(&o)
-    );
-    let o = castl(&[
-        "validate",
-        BW,
-        P04,
-        "domains/blocksworld/p04.plan",
-        "--spec",
-        &spec,
-    ]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    assert!(stdout(&o).contains("violated"), "{}", stdout(&o));
+    let o = judged(&spec);
+    assert!(stderr(&o).contains("W0203"), "{}", stderr(&o));
     // Ten prefix variables that the body reads: 9.8 million instances, more than any backend
     // takes (solve ran out of memory). Grounding stops at two million, at the constraint.
     let letters = ["?a", "?b", "?c", "?d", "?e", "?f", "?g", "?h", "?i", "?j"];
@@ -907,14 +896,18 @@ fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
             ons.join(" and ")
         ),
     );
-    let o = castl(&["solve", BW, P04, "--spec", &spec]);
-    let e = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(
-        e.contains("E0011")
-            && e.contains("more than 2000000 instances")
-            && e.contains("wide.spec:1:1"),
-        "{e}"
+    // Exit 2, E0011 at the constraint.
+    let too_many = |o: &std::process::Output, at: &str| {
+        let e = stderr(o);
+        assert_eq!(o.status.code(), Some(2), "{e}");
+        assert!(
+            e.contains("E0011") && e.contains("more than 2000000 instances") && e.contains(at),
+            "{e}"
+        );
+    };
+    too_many(
+        &castl(&["solve", BW, P04, "--spec", &spec]),
+        "wide.spec:1:1",
     );
     // The same where a filter leaves them: two variables over 1,500 objects, all but 1,500
     // pairs kept.
@@ -939,14 +932,9 @@ fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
     );
     let o = castl(&["check", &big_d, &big_p, "--spec", &spec]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let o = castl(&["solve", &big_d, &big_p, "--spec", &spec]);
-    let e = stderr(&o);
-    assert_eq!(o.status.code(), Some(2), "{e}");
-    assert!(
-        e.contains("E0011")
-            && e.contains("more than 2000000 instances")
-            && e.contains("pairs.spec:1:1"),
-        "{e}"
+    too_many(
+        &castl(&["solve", &big_d, &big_p, "--spec", &spec]),
+        "pairs.spec:1:1",
     );
     // Over an empty type, a quantifier is vacuous whatever its body: `exists` is false (no
     // plan reaches the goal), `forall` true.
