@@ -854,6 +854,20 @@ fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
         "{}",
         stdout(&o)
     );
+    // Past the budget a filter is not read, so the count is an upper bound, and says so.
+    let mut g = "exists ?v0: block where ?v0 != a . holding(?v0)".to_string();
+    for i in 1..12 {
+        g = format!("exists ?v{i}: block . {g}");
+    }
+    let filtered = write(&d, "filtered.spec", &format!("never ({g})\n"));
+    let o = castl(&["check", BW, P04, "--spec", &filtered]);
+    assert!(
+        stdout(&o).contains("quantifier ?v0 - block: at most 244140625 bindings"),
+        "{}",
+        stdout(&o)
+    );
+    let o = castl(&["check", BW, P04, "--spec", &filtered, "--format", "json"]);
+    assert!(stdout(&o).contains("\"at_most\": true"), "{}", stdout(&o));
     // p04 under a spec that forbids holding a: no plan (exit 1), its plan rejected (1).
     let judged = |spec: &str| {
         let solved = castl(&["solve", BW, P04, "--spec", spec, "--timeout", "20"]);

@@ -565,24 +565,31 @@ pub(super) fn report_one(task: &Task, scene: &Scene, c: &SpecConstraint) -> Cons
             o.within(&ctx, q)
         });
     let envs = match &c.body {
-        Body::Implication { params, filter, .. } => match &envs {
-            Outer::Listed(v) => Outer::Listed(
-                v.iter()
-                    .flat_map(|e| ground_actions(&ctx, params, filter.as_ref(), e))
-                    .collect(),
-            ),
-            Outer::Counted { n, exact } => {
-                // The pattern's actions under one binding: as many under every other, before
-                // the filter.
-                let per = envs
-                    .any(&ctx, &c.prefix)
-                    .map_or(0, |e| ground_actions(&ctx, params, None, &e).len());
-                Outer::Counted {
-                    n: n.saturating_mul(per),
-                    exact: *exact && filter.is_none(),
+        Body::Implication { params, filter, .. } => {
+            let most = params
+                .iter()
+                .map(|p| ctx.task.objects_of(&p.ty).count())
+                .fold(1usize, usize::saturating_mul);
+            let (n, exact) = envs.count();
+            match &envs {
+                Outer::Listed(v) if n.saturating_mul(most) <= BUDGET => Outer::Listed(
+                    v.iter()
+                        .flat_map(|e| ground_actions(&ctx, params, filter.as_ref(), e))
+                        .collect(),
+                ),
+                _ => {
+                    // The pattern's actions under one binding: as many under every other,
+                    // before the filter.
+                    let per = envs
+                        .any(&ctx, &c.prefix)
+                        .map_or(0, |e| ground_actions(&ctx, params, None, &e).len());
+                    Outer::Counted {
+                        n: n.saturating_mul(per),
+                        exact: exact && filter.is_none(),
+                    }
                 }
             }
-        },
+        }
         _ => envs,
     };
     let (groundings, groundings_exact) = envs.count();
