@@ -989,6 +989,12 @@ fn lookalike_and_unused_variables_are_warned() {
             "W0203",
             "`?b` is bound but never used",
         ),
+        // Inside a formula too (its own filter does not count).
+        (
+            "never (exists ?z: block where ?z != a . holding(a))\n",
+            "W0203",
+            "`?z` is bound but never used",
+        ),
     ] {
         let s = write(&d, "v.spec", text);
         let o = castl(&["check", BW, P04, "--spec", &s]);

@@ -509,12 +509,38 @@ impl Resolver<'_, '_> {
                 SFormula::Imply(Box::new(self.formula(a)), Box::new(self.formula(b)))
             }
             FormulaKind::Forall(q, b) => {
+                self.unread_binders(q, b);
                 let (q, b) = self.scoped_quant(q, b);
                 SFormula::Forall(q, Box::new(b))
             }
             FormulaKind::Exists(q, b) => {
+                self.unread_binders(q, b);
                 let (q, b) = self.scoped_quant(q, b);
                 SFormula::Exists(q, Box::new(b))
+            }
+        }
+    }
+
+    /// W0203 for a variable of a quantifier inside a formula that its body never reads (its
+    /// own filter does not count, as for a statement's prefix): the formula does not depend on
+    /// it, and castl grounds it once (a slip, such as a misspelt use, is the likely cause).
+    fn unread_binders(&mut self, q: &ast::Quant, body: &ast::Formula) {
+        let mut used = std::collections::HashSet::new();
+        formula_vars(body, &mut used);
+        for b in &q.binders {
+            if !used.contains(b.var.name.as_str()) {
+                self.diags.push(
+                    Diagnostic::warning(
+                        codes::UNUSED_VARIABLE,
+                        b.var.span,
+                        format!("`{}` is bound but never used", b.var.name),
+                    )
+                    .with_label("not used in the formula it binds")
+                    .with_help(format!(
+                        "the formula does not depend on `{}`: use `{}` in it, or drop it",
+                        b.var.name, b.var.name
+                    )),
+                );
             }
         }
     }
