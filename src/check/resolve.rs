@@ -102,22 +102,9 @@ impl Resolver<'_, '_> {
                     formula_vars(f, &mut here);
                 }
             }
-            for b in &q.binders {
-                if !here.contains(b.var.name.as_str()) {
-                    self.diags.push(
-                        Diagnostic::warning(
-                            codes::UNUSED_VARIABLE,
-                            b.var.span,
-                            format!("`{}` is bound but never used", b.var.name),
-                        )
-                        .with_label("not used in the constraint")
-                        .with_help(format!(
-                            "the constraint repeats for every `{}` without depending on it: use `{}` in it, or drop it",
-                            b.var.name, b.var.name
-                        )),
-                    );
-                }
-            }
+            self.unread(&q.binders, &here, "not used in the constraint", |v| {
+                format!("the constraint repeats for every `{v}` without depending on it: use `{v}` in it, or drop it")
+            });
         }
         SpecConstraint {
             label: st.label.as_ref().map(|l| l.name.clone()),
@@ -527,7 +514,21 @@ impl Resolver<'_, '_> {
     fn unread_binders(&mut self, q: &ast::Quant, body: &ast::Formula) {
         let mut used = std::collections::HashSet::new();
         formula_vars(body, &mut used);
-        for b in &q.binders {
+        self.unread(&q.binders, &used, "not used in the formula it binds", |v| {
+            format!("the formula does not depend on `{v}`: use `{v}` in it, or drop it")
+        });
+    }
+
+    /// W0203 at each of `binders` that `used` does not name, with `label` and the help
+    /// `help(variable)`.
+    fn unread(
+        &mut self,
+        binders: &[ast::Binder],
+        used: &std::collections::HashSet<&str>,
+        label: &str,
+        help: impl Fn(&str) -> String,
+    ) {
+        for b in binders {
             if !used.contains(b.var.name.as_str()) {
                 self.diags.push(
                     Diagnostic::warning(
@@ -535,11 +536,8 @@ impl Resolver<'_, '_> {
                         b.var.span,
                         format!("`{}` is bound but never used", b.var.name),
                     )
-                    .with_label("not used in the formula it binds")
-                    .with_help(format!(
-                        "the formula does not depend on `{}`: use `{}` in it, or drop it",
-                        b.var.name, b.var.name
-                    )),
+                    .with_label(label)
+                    .with_help(help(&b.var.name)),
                 );
             }
         }

@@ -66,18 +66,13 @@ impl<'a> Grounder<'a> {
         let mut out = Vec::with_capacity(sc.prefix.len());
         for (i, q) in sc.prefix.iter().enumerate() {
             let filters = || sc.prefix[i..].iter().filter_map(|l| l.filter.as_deref());
-            let mut kept = Quant {
-                params: Vec::with_capacity(q.params.len()),
+            let params = self.read_params(&q.params, |n| {
+                body_reads(n) || filters().any(|f| sreads(f, n))
+            })?;
+            out.push(Quant {
+                params: params.into_owned(),
                 filter: q.filter.clone(),
-            };
-            for p in &q.params {
-                if body_reads(&p.name) || filters().any(|f| sreads(f, &p.name)) {
-                    kept.params.push(p.clone());
-                } else if self.objects(&p.ty).is_empty() {
-                    return None;
-                }
-            }
-            out.push(kept);
+            });
         }
         Some(out)
     }
@@ -158,22 +153,21 @@ impl<'a> Grounder<'a> {
         };
         let read =
             |name: &str| sreads(x, name) || q.filter.as_deref().is_some_and(|f| sreads(f, name));
-        if q.params.iter().all(|p| read(&p.name)) {
-            let bs = self.quant(q, env);
-            return join(bs.iter().map(|b| self.sformula(x, b)).collect());
-        }
-        let mut kept = Quant {
-            params: Vec::with_capacity(q.params.len()),
-            filter: q.filter.clone(),
+        let Some(params) = self.read_params(&q.params, read) else {
+            return join(Vec::new());
         };
-        for p in &q.params {
-            if read(&p.name) {
-                kept.params.push(p.clone());
-            } else if self.objects(&p.ty).is_empty() {
-                return join(Vec::new());
+        let kept;
+        let q = match params {
+            std::borrow::Cow::Borrowed(_) => q,
+            std::borrow::Cow::Owned(params) => {
+                kept = Quant {
+                    params,
+                    filter: q.filter.clone(),
+                };
+                &kept
             }
-        }
-        let bs = self.quant(&kept, env);
+        };
+        let bs = self.quant(q, env);
         join(bs.iter().map(|b| self.sformula(x, b)).collect())
     }
 

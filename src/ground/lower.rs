@@ -68,20 +68,34 @@ impl Grounder<'_> {
                 Prop::or(parts)
             }
         };
-        if ps.iter().all(|p| reads(x, &p.name)) {
-            let bs = self.bindings(ps, env);
-            return join(bs.iter().map(|b| self.formula(x, b)).collect());
+        let Some(ps) = self.read_params(ps, |n| reads(x, n)) else {
+            return join(Vec::new());
+        };
+        let bs = self.bindings(&ps, env);
+        join(bs.iter().map(|b| self.formula(x, b)).collect())
+    }
+
+    /// The parameters of `ps` that `read` says are read, for a quantifier (or a constraint's
+    /// prefix) to bind: one not read changes nothing, so it is left out, unless its type has
+    /// no object, which makes the whole vacuous (`None`). All of `ps`, borrowed, when every
+    /// one is read.
+    pub(super) fn read_params<'p>(
+        &mut self,
+        ps: &'p [Param],
+        read: impl Fn(&str) -> bool,
+    ) -> Option<std::borrow::Cow<'p, [Param]>> {
+        if ps.iter().all(|p| read(&p.name)) {
+            return Some(std::borrow::Cow::Borrowed(ps));
         }
-        let mut read = Vec::with_capacity(ps.len());
+        let mut kept = Vec::with_capacity(ps.len());
         for p in ps {
-            if reads(x, &p.name) {
-                read.push(p.clone());
+            if read(&p.name) {
+                kept.push(p.clone());
             } else if self.objects(&p.ty).is_empty() {
-                return join(Vec::new());
+                return None;
             }
         }
-        let bs = self.bindings(&read, env);
-        join(bs.iter().map(|b| self.formula(x, b)).collect())
+        Some(std::borrow::Cow::Owned(kept))
     }
 
     pub(super) fn effects(

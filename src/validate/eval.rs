@@ -135,16 +135,9 @@ impl<'a> Evaluator<'a> {
         };
         let mut out = Vec::new();
         for (i, q) in c.prefix.iter().enumerate() {
-            let mut params = Vec::new();
-            for p in &q.params {
-                if read(&p.name, i) {
-                    params.push(p.clone());
-                } else if self.objects(&p.ty).is_empty() {
-                    return None;
-                }
-            }
+            let params = self.read_params(&q.params, |n| read(n, i))?;
             out.push(Quant {
-                params,
+                params: params.into_owned(),
                 filter: q.filter.clone(),
             });
         }
@@ -207,18 +200,29 @@ impl<'a> Evaluator<'a> {
     /// without objects, which makes the quantifier vacuous: `None`. (Twelve nested `exists`
     /// around one atom took the validator minutes per state when it bound every variable.)
     fn deciding(&self, ps: &[Param], reads: impl Fn(&str) -> bool, env: &Env) -> Option<Vec<Env>> {
-        if ps.iter().all(|p| reads(&p.name)) {
-            return Some(self.bindings(ps, env));
+        self.read_params(ps, reads)
+            .map(|ps| self.bindings(&ps, env))
+    }
+
+    /// The parameters of `ps` that `read` says are read (all of `ps`, borrowed, when every one
+    /// is); `None` when one not read has a type without objects.
+    fn read_params<'p>(
+        &self,
+        ps: &'p [Param],
+        read: impl Fn(&str) -> bool,
+    ) -> Option<std::borrow::Cow<'p, [Param]>> {
+        if ps.iter().all(|p| read(&p.name)) {
+            return Some(std::borrow::Cow::Borrowed(ps));
         }
         let mut kept = Vec::with_capacity(ps.len());
         for p in ps {
-            if reads(&p.name) {
+            if read(&p.name) {
                 kept.push(p.clone());
             } else if self.objects(&p.ty).is_empty() {
                 return None;
             }
         }
-        Some(self.bindings(&kept, env))
+        Some(std::borrow::Cow::Owned(kept))
     }
 
     /// Whether a spec formula holds.
