@@ -5,7 +5,7 @@
 //! kept).
 
 mod common;
-use castl::back::sat::SatOutlet;
+use castl::back::sat::{Profile, SatOutlet};
 use castl::encode::{Answer, Encoder, Semantics};
 use castl::ground::Index;
 use castl::solve::{Options, Outcome, Schedule, Search};
@@ -582,35 +582,52 @@ fn satisficing_sat_side_goes_without_symmetry_breaking() {
     assert_eq!(classes_of(Want::AnyPlan, 120.0), 0);
 }
 
-/// Why: on childsnack instance-5, the ∃-step horizon 4 (the fewest parallel steps) is found
-/// in the interleaved schedule's first turn (1,000 conflicts) without symmetry breaking,
-/// and not with it.
+/// Why: symmetry breaking slows finding a plan at a satisfiable horizon. On childsnack 1 to
+/// 5 at the ∃-step horizons 4 and 5 (the fewest parallel steps, both satisfiable), checked
+/// as the interleaved schedule checks them (its CaDiCaL profile, turns of 250 conflicts
+/// over one session, after horizon 0), the turns until a plan, up to 64 each, sum to 35
+/// without lex-leader clauses and 289 with them (19 and 231 before 2026-12-24, when an
+/// action's precondition became one clause per literal instead of a Tseitin variable; the
+/// conflicts one task needs moved by up to four times with it, the sums far less).
 #[test]
 fn symmetry_breaking_slows_finding_a_plan_at_a_satisfiable_horizon() {
     let Some(root) = corpus() else { return };
-    let c = childsnack(&root, 5);
-    let g = grounded(&c);
-    let within_one_turn = |symmetric: bool| {
-        let mut e = Encoder::new(&g, SatOutlet::new(None));
-        e.set_semantics(Semantics::ExistsStep);
-        if symmetric {
-            let classes = castl::ground::symmetry::classes(&g);
-            assert!(!classes.is_empty());
-            e.set_symmetry(&classes);
+    let mut turns = [0u32; 2];
+    for instance in 1..=5 {
+        let c = childsnack(&root, instance);
+        let g = grounded(&c);
+        let classes = castl::ground::symmetry::classes(&g);
+        assert!(!classes.is_empty(), "childsnack {instance}");
+        for h in [4, 5] {
+            for symmetric in [false, true] {
+                let out = SatOutlet::with_profile(None, None, Profile::Interleaved);
+                let mut e = Encoder::new(&g, out);
+                e.set_semantics(Semantics::ExistsStep);
+                if symmetric {
+                    e.set_symmetry(&classes);
+                }
+                assert_eq!(e.check(0), Answer::Unsat);
+                let mut n = 1;
+                while e.check_within(h, 250) == Answer::Unknown && n < 64 {
+                    n += 1;
+                }
+                turns[usize::from(symmetric)] += n;
+            }
         }
-        // As the interleaved schedule goes: horizon 0, then a first turn at 4.
-        assert_eq!(e.check(0), Answer::Unsat);
-        e.check_within(4, 1000)
-    };
-    assert_eq!(within_one_turn(false), Answer::Sat);
-    assert_eq!(within_one_turn(true), Answer::Unknown);
+    }
+    let [plain, symmetric] = turns;
+    assert!(
+        symmetric >= 4 * plain,
+        "turns without symmetry breaking {plain}, with it {symmetric}"
+    );
 }
 
 /// Pairs of actions that the mutex invariants keep out of one step need no interference
 /// clause: on blocksworld (every pick-up and unstack needs `handempty` and adds a `holding`
 /// the others' exclude) no chain is left, so a step adds one variable per action and per
 /// fluent and no more, in both semantics, as in Madagascar (castl had 1,170 chain
-/// variables per step on instance-35 before). Plans stay valid (the tests above).
+/// variables per step on instance-35 before, and until 2026-12-24 a solver variable for
+/// each action's precondition). Plans stay valid (the tests above).
 #[test]
 fn blocksworld_steps_need_no_interference_chain_where_mutexes_exclude_the_pair() {
     let c = bundled("blocksworld", "p10.pddl", None, None);
@@ -620,9 +637,11 @@ fn blocksworld_steps_need_no_interference_chain_where_mutexes_exclude_the_pair()
         let mut e = Encoder::new(&g, SatOutlet::new(None));
         e.set_semantics(sem);
         e.add_step();
-        let before = e.size.vars;
+        let (before, solver_before) = (e.size.vars, e.out.stats.vars);
         e.add_step();
         assert_eq!(e.size.vars - before, per_step, "{sem:?}");
+        // And the solver holds no more than these: no Tseitin variable for a precondition.
+        assert_eq!(e.out.stats.vars - solver_before, per_step, "{sem:?}");
     }
 }
 

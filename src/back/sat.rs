@@ -280,6 +280,23 @@ impl SatOutlet {
                     self.add(&[-la, -lb]);
                 }
             }
+            // a ⇒ (b1 ∧ … ∧ bk), an action's precondition or a goal under its horizon: k
+            // clauses ¬a ∨ bi, ¬a's literals made once, instead of a Tseitin variable for
+            // the conjunction and k + 1 clauses (one variable fewer per action and step, and
+            // the action implies each precondition directly, in binary clauses).
+            (Expr::Implies(a, b), true) if conjuncts(b).is_some() => {
+                let (xs, s) = conjuncts(b).unwrap_or((&[], true));
+                let mut head = Vec::new();
+                self.disjuncts(a, false, &mut head);
+                let mut c = std::mem::take(&mut self.clause);
+                for x in xs {
+                    c.clear();
+                    c.extend_from_slice(&head);
+                    self.disjuncts(x, s, &mut c);
+                    self.add(&c);
+                }
+                self.clause = c;
+            }
             _ => {
                 let mut c = std::mem::take(&mut self.clause);
                 c.clear();
@@ -288,6 +305,19 @@ impl SatOutlet {
                 self.clause = c;
             }
         }
+    }
+}
+
+/// `e` read as a conjunction: its conjuncts and the sign each is asserted with (`b1 ∧ … ∧
+/// bk`, or `¬(b1 ∨ … ∨ bk)` as `¬b1 ∧ … ∧ ¬bk`); `None` for anything else.
+fn conjuncts(e: &Expr) -> Option<(&[Expr], bool)> {
+    match e {
+        Expr::And(xs) => Some((xs, true)),
+        Expr::Not(x) => match &**x {
+            Expr::Or(xs) => Some((xs, false)),
+            _ => None,
+        },
+        _ => None,
     }
 }
 
@@ -381,6 +411,11 @@ mod tests {
                 Expr::Not(Box::new(Expr::or(vec![v(1), v(2)]))),
             ]),
             Expr::iff(Expr::iff(v(0), v(1)), Expr::Not(Box::new(v(2)))),
+            Expr::implies(v(0), Expr::and(vec![v(1), Expr::negate(v(2))])),
+            Expr::implies(
+                Expr::or(vec![v(0), Expr::and(vec![v(1), v(2)])]),
+                Expr::negate(Expr::or(vec![v(1), Expr::negate(v(2))])),
+            ),
         ];
         let eval = |e: &Expr, m: &[bool]| -> bool {
             fn go(e: &Expr, m: &[bool]) -> bool {
@@ -419,6 +454,51 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// `a ⇒ (b1 ∧ … ∧ bk)` (and `a ⇒ ¬(b1 ∨ … ∨ bk)`) becomes k clauses, with no Tseitin
+    /// variable for the conjunction; what `a` needs defined is defined once, not once per
+    /// conjunct. (The truth tables above cover its meaning.)
+    #[test]
+    fn an_implied_conjunction_is_one_clause_per_conjunct() {
+        let cases = [
+            (
+                Expr::implies(v(0), Expr::and(vec![v(1), Expr::negate(v(2)), v(3)])),
+                3,
+                0,
+            ),
+            (
+                Expr::implies(v(0), Expr::negate(Expr::or(vec![v(1), v(2)]))),
+                2,
+                0,
+            ),
+            // x0 ∧ (x1 ∨ x2) ⇒ x3 ∧ x4: one variable d for x1 ∨ x2 (x1 ⇒ d, x2 ⇒ d) serves
+            // both clauses ¬x0 ∨ ¬d ∨ x3 and ¬x0 ∨ ¬d ∨ x4.
+            (
+                Expr::implies(
+                    Expr::and(vec![v(0), Expr::or(vec![v(1), v(2)])]),
+                    Expr::and(vec![v(3), v(4)]),
+                ),
+                4,
+                1,
+            ),
+        ];
+        for (f, clauses, fresh) in &cases {
+            let mut o = outlet_with(5, Profile::Default);
+            let before = o.stats;
+            o.assert(f);
+            assert_eq!(o.stats.vars - before.vars, *fresh, "{f:?}");
+            assert_eq!(o.stats.clauses - before.clauses, *clauses, "{f:?}");
+        }
+        // x0 ⇒ x1 ∧ ¬x2 ∧ x3: x0 forces all three, and ¬x0 leaves them free.
+        let mut o = outlet_with(4, Profile::Interleaved);
+        o.assert(&cases[0].0);
+        assert_eq!(o.check(&[Var(0)]), Answer::Sat);
+        assert!(o.value(Var(1)) && !o.value(Var(2)) && o.value(Var(3)));
+        o.assert(&Expr::negate(v(1)));
+        assert_eq!(o.check(&[Var(0)]), Answer::Unsat);
+        assert_eq!(o.check(&[]), Answer::Sat);
+        assert!(!o.value(Var(0)));
     }
 
     #[test]
