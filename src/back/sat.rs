@@ -74,6 +74,13 @@ pub enum Profile {
     /// own solvers: the steps past the horizon checked, and the actions a plan does not
     /// need, then cost no conflicts. On 16 blocksworld and childsnack tasks, SAT side alone
     /// (docs/performance.md), the first plan came sooner on 12 and as soon on the others.
+    ///
+    /// Clauses stay where they were allocated (`--arena=0`): CaDiCaL's default moves every
+    /// clause kept into a new arena at each collection of learned clauses, and holds both
+    /// copies for a while, besides the freed clauses its allocator keeps. The SAT side
+    /// alone on blocksworld instance-30 peaks at 44 MiB instead of 57, childsnack
+    /// satisficing 10 at 154 MiB instead of 215, with the same plans at about the same
+    /// times (docs/performance.md, 2026-12-24).
     Interleaved,
 }
 
@@ -130,6 +137,10 @@ impl SatOutlet {
                 cadical::Solver::with_config("plain").unwrap_or_else(|_| cadical::Solver::new())
             }
         };
+        if profile == Profile::Interleaved {
+            // Without it the session only holds more memory.
+            let _ = set_options(&mut solver, &["arena=0"]);
+        }
         solver.set_callbacks(Some(Deadline(deadline, stop)));
         SatOutlet {
             solver,
@@ -305,6 +316,42 @@ impl SatOutlet {
                 self.clause = c;
             }
         }
+    }
+}
+
+/// Sets CaDiCaL options that the `cadical` crate has no call for (`name=value`, CaDiCaL's
+/// long option names), the way CaDiCaL's DIMACS reader takes them: as `c --name=value`
+/// comment lines before the header of an empty formula, read here through a pipe
+/// (`/dev/fd/N`), before the first clause. False where that cannot be done (no pipe, no
+/// `/dev/fd`); the session then keeps CaDiCaL's defaults. CaDiCaL ignores an unknown name
+/// without a word: a test checks that an option read this way acts.
+fn set_options<C: cadical::Callbacks>(solver: &mut cadical::Solver<C>, options: &[&str]) -> bool {
+    #[cfg(unix)]
+    {
+        use std::io::Write;
+        use std::os::fd::AsRawFd;
+        let Ok((reader, mut writer)) = std::io::pipe() else {
+            return false;
+        };
+        let mut text = String::new();
+        for o in options {
+            text.push_str("c --");
+            text.push_str(o);
+            text.push('\n');
+        }
+        text.push_str("p cnf 0 0\n");
+        // A few bytes: the pipe's buffer holds them, and closing the writer ends the file.
+        if writer.write_all(text.as_bytes()).is_err() {
+            return false;
+        }
+        drop(writer);
+        let path = format!("/dev/fd/{}", reader.as_raw_fd());
+        solver.read_dimacs(std::path::Path::new(&path)).is_ok()
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (solver, options);
+        false
     }
 }
 
@@ -499,6 +546,29 @@ mod tests {
         assert_eq!(o.check(&[Var(0)]), Answer::Unsat);
         assert_eq!(o.check(&[]), Answer::Sat);
         assert!(!o.value(Var(0)));
+    }
+
+    /// Options reach CaDiCaL through the empty formula `set_options` makes. Without its
+    /// "lucky" assignments tried first, `x1 ∨ x2` is decided all true by default, and with
+    /// `--phase=0` x2 (the newer variable, decided first) false, so x1 true; with them,
+    /// all true either way.
+    #[test]
+    fn options_read_as_a_dimacs_header_act() {
+        let first_model = |options: &[&str]| {
+            let mut s: cadical::Solver = cadical::Solver::new();
+            assert!(set_options(&mut s, options), "{options:?}");
+            s.add_clause([1, 2]);
+            assert_eq!(s.solve(), Some(true));
+            (s.value(1), s.value(2))
+        };
+        assert_eq!(first_model(&["lucky=0"]), (Some(true), Some(true)));
+        assert_eq!(
+            first_model(&["lucky=0", "phase=0"]),
+            (Some(true), Some(false))
+        );
+        assert_eq!(first_model(&["phase=0"]), (Some(true), Some(true)));
+        // The one the interleaved profile sets is read the same way, and the session works.
+        assert_eq!(first_model(&["arena=0"]), (Some(true), Some(true)));
     }
 
     #[test]
