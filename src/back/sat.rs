@@ -78,8 +78,8 @@ pub enum Profile {
     /// Clauses stay where they were allocated (`--arena=0`): CaDiCaL's default moves every
     /// clause kept into a new arena at each collection of learned clauses, and holds both
     /// copies for a while, besides the freed clauses its allocator keeps. The SAT side
-    /// alone on blocksworld instance-30 peaks at 44 MiB instead of 57, childsnack
-    /// satisficing 10 at 154 MiB instead of 215, with the same plans at about the same
+    /// alone on blocksworld instance-30 peaks at 43 MiB instead of 56, childsnack
+    /// satisficing 10 at 151 MiB instead of 210, with the same plans at about the same
     /// times (docs/performance.md, 2026-12-24).
     Interleaved,
 }
