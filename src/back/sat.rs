@@ -537,7 +537,7 @@ mod tests {
             assert_eq!(o.stats.vars - before.vars, *fresh, "{f:?}");
             assert_eq!(o.stats.clauses - before.clauses, *clauses, "{f:?}");
         }
-        // x0 ⇒ x1 ∧ ¬x2 ∧ x3: x0 forces all three, and ¬x0 leaves them free.
+        // x0 ⇒ x1 ∧ ¬x2 ∧ x3: x0 forces all three; once x1 is false, so is x0.
         let mut o = outlet_with(4, Profile::Interleaved);
         o.assert(&cases[0].0);
         assert_eq!(o.check(&[Var(0)]), Answer::Sat);
