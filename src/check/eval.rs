@@ -500,11 +500,7 @@ impl Outer {
 
     /// Within `q`: its bindings under each outer one.
     fn within(&self, ctx: &StaticEval<'_>, q: &Quant) -> Outer {
-        let size = q
-            .params
-            .iter()
-            .map(|p| ctx.task.objects_of(&p.ty).count())
-            .fold(1usize, usize::saturating_mul);
+        let size = combinations(ctx, &q.params);
         let (n, exact) = self.count();
         match self {
             Outer::Listed(envs) if n.saturating_mul(size) <= BUDGET => {
@@ -529,6 +525,14 @@ impl Outer {
                 .collect(),
         }
     }
+}
+
+/// How many bindings `params` have before any filter: the product of their types' sizes.
+fn combinations(ctx: &StaticEval<'_>, params: &[Param]) -> usize {
+    params
+        .iter()
+        .map(|p| ctx.task.objects_of(&p.ty).count())
+        .fold(1, usize::saturating_mul)
 }
 
 fn quantifiers(ctx: &StaticEval<'_>, f: &SFormula, outer: &Outer, out: &mut Vec<QuantReport>) {
@@ -566,10 +570,7 @@ pub(super) fn report_one(task: &Task, scene: &Scene, c: &SpecConstraint) -> Cons
         });
     let envs = match &c.body {
         Body::Implication { params, filter, .. } => {
-            let most = params
-                .iter()
-                .map(|p| ctx.task.objects_of(&p.ty).count())
-                .fold(1usize, usize::saturating_mul);
+            let most = combinations(&ctx, params);
             let (n, exact) = envs.count();
             match &envs {
                 Outer::Listed(v) if n.saturating_mul(most) <= BUDGET => Outer::Listed(

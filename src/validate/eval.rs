@@ -92,17 +92,15 @@ impl<'a> Evaluator<'a> {
     fn squant(&self, q: &Quant, x: &SFormula, env: &Env, state: &State) -> Option<Vec<Env>> {
         let read = |n: &str| sreads(x, n) || q.filter.as_deref().is_some_and(|f| sreads(f, n));
         let all = self.deciding(&q.params, read, env)?;
-        Some(match &q.filter {
-            Some(f) => all
-                .into_iter()
-                .filter(|b| self.sholds(f, b, state))
-                .collect(),
-            None => all,
-        })
+        Some(self.filtered(q, all, state))
     }
 
     fn quant_bindings(&self, q: &Quant, env: &Env, state: &State) -> Vec<Env> {
-        let all = self.bindings(&q.params, env);
+        self.filtered(q, self.bindings(&q.params, env), state)
+    }
+
+    /// The bindings of `all` that pass `q`'s filter in `state`.
+    fn filtered(&self, q: &Quant, all: Vec<Env>, state: &State) -> Vec<Env> {
         match &q.filter {
             Some(f) => all
                 .into_iter()
@@ -120,8 +118,9 @@ impl<'a> Evaluator<'a> {
         if c.soft {
             return Some(c.prefix.clone());
         }
+        let formulas = c.body.formulas();
         let read = |n: &str, from: usize| {
-            c.body.formulas().into_iter().any(|f| sreads(f, n))
+            formulas.iter().any(|f| sreads(f, n))
                 || match &c.body {
                     Body::Implication { args, .. } => {
                         args.iter().any(|t| matches!(t, Term::Var(v) if v == n))
