@@ -973,6 +973,71 @@ fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
     }
 }
 
+#[test]
+fn forall_effects_bind_only_what_their_body_reads() {
+    let d = scratch("forall-effects");
+    // Nine nested `forall`s over ten objects around one add: bound, a billion copies of it
+    // (grounding stopped at its budget with E0011, and the validator would have made every
+    // binding). A cost under a variable its body does not read is paid once per object; a
+    // `forall` over a type without objects has no effect.
+    let mut done = "(done)".to_string();
+    for i in 0..9 {
+        done = format!("(forall (?v{i} - obj) {done})");
+    }
+    let dom = write(
+        &d,
+        "fx.pddl",
+        &format!(
+            "(define (domain fx) (:requirements :strips :typing :action-costs)\n (:types obj gadget)\n (:predicates (ready) (done) (flag) (mark ?x - obj))\n (:functions (total-cost) - number)\n (:action go :parameters () :precondition (ready)\n  :effect (and {done} (forall (?c - obj) (increase (total-cost) 2)) (forall (?g - gadget) (flag)) (forall (?x - obj) (mark ?x)))))\n"
+        ),
+    );
+    let objs: Vec<String> = (0..10).map(|i| format!("o{i}")).collect();
+    let problem = |name: &str, goal: &str| {
+        write(
+            &d,
+            name,
+            &format!(
+                "(define (problem q) (:domain fx) (:objects {} - obj) (:init (ready) (= (total-cost) 0)) (:goal {goal}) (:metric minimize (total-cost)))\n",
+                objs.join(" ")
+            ),
+        )
+    };
+    let p = problem("p.pddl", "(and (done) (mark o3))");
+    let o = castl(&["solve", &dom, &p, "--timeout", "20"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(out.contains("(go)") && out.contains("; cost = 20"), "{out}");
+    // The ground action adds `done` once, marks every object, and costs 20.
+    let out_dir = d.join("ground");
+    let out_s = out_dir.to_string_lossy().to_string();
+    let o = castl(&[
+        "compile", "--target", "pddl", "--ground", &dom, &p, "-o", &out_s,
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = std::fs::read_to_string(out_dir.join("domain.pddl")).expect("domain.pddl");
+    let go = &out[out.find("(:action go").expect("the ground action")..];
+    assert_eq!(go.matches("(done)").count(), 1, "{go}");
+    assert_eq!(go.matches("(mark_o").count(), 10, "{go}");
+    assert!(go.contains("(increase (total-cost) 20)"), "{go}");
+    assert!(!go.contains("(flag)"), "{go}");
+    // Nothing adds `flag`: no plan, and the plan `(go)` misses it.
+    let q = problem("q.pddl", "(flag)");
+    let o = castl(&["solve", &dom, &q, "--timeout", "20"]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let plan = write(&d, "go.plan", "(go)\n");
+    let o = castl(&["validate", &dom, &q, &plan]);
+    assert_eq!(o.status.code(), Some(1), "{}", stdout(&o));
+    assert!(stdout(&o).contains("goal not satisfied"), "{}", stdout(&o));
+    // The validator, on its own reading, pays the cost per object too.
+    let o = castl(&["validate", &dom, &p, &plan]);
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+    assert!(
+        stdout(&o).contains("Plan valid: 1 step, cost 20\n"),
+        "{}",
+        stdout(&o)
+    );
+}
+
 // 14-16. Diagnostics an LLM can act on.
 
 #[test]

@@ -120,9 +120,23 @@ impl Grounder<'_> {
                 .iter()
                 .for_each(|x| self.effects(x, env, cond.clone(), out, cost)),
             Effect::Forall(ps, x) => {
-                for b in self.bindings(ps, env) {
-                    self.effects(x, &b, cond.clone(), out, cost);
+                // A variable the body never reads changes none of its effects, only how often
+                // they apply: bound, twelve of them over five blocks made 244 million copies
+                // of each. They are left out, and a cost in the body counts once per binding
+                // of them, as every copy would have paid it. Over an empty type, nothing.
+                let Some(kept) = self.read_params(ps, |n| effect_reads(x, n)) else {
+                    return;
+                };
+                let copies: f64 = ps
+                    .iter()
+                    .filter(|p| !kept.iter().any(|k| k.name == p.name))
+                    .map(|p| self.objects(&p.ty).len() as f64)
+                    .product();
+                let mut each = 0.0;
+                for b in self.bindings(&kept, env) {
+                    self.effects(x, &b, cond.clone(), out, &mut each);
                 }
+                *cost += each * copies;
             }
             Effect::When(c, x) => {
                 let g = Prop::and(vec![cond, self.formula(c, env)]);
@@ -153,6 +167,30 @@ impl Grounder<'_> {
             NumExpr::Neg(a) => -self.num(a, env),
             NumExpr::IsViolated(_) | NumExpr::TotalTime => 0.0,
         }
+    }
+}
+
+/// Whether effect `e` reads the variable `name` where it is free: in an atom it adds or
+/// deletes, a condition, or a cost.
+pub(super) fn effect_reads(e: &Effect, name: &str) -> bool {
+    let term = |t: &Term| matches!(t, Term::Var(v) if v == name);
+    match e {
+        Effect::Add(a) | Effect::Del(a) => a.args.iter().any(term),
+        Effect::And(es) => es.iter().any(|x| effect_reads(x, name)),
+        Effect::Forall(ps, x) => !ps.iter().any(|p| p.name == name) && effect_reads(x, name),
+        Effect::When(c, x) => reads(c, name) || effect_reads(x, name),
+        Effect::IncreaseCost(n) => num_reads(n, name),
+    }
+}
+
+/// Whether numeric expression `n` reads the variable `name`.
+fn num_reads(n: &NumExpr, name: &str) -> bool {
+    match n {
+        NumExpr::Fluent(_, args) => args.iter().any(|t| matches!(t, Term::Var(v) if v == name)),
+        NumExpr::Add(xs) | NumExpr::Mul(xs) => xs.iter().any(|x| num_reads(x, name)),
+        NumExpr::Sub(a, b) | NumExpr::Div(a, b) => num_reads(a, name) || num_reads(b, name),
+        NumExpr::Neg(a) => num_reads(a, name),
+        NumExpr::Number(_) | NumExpr::IsViolated(_) | NumExpr::TotalTime => false,
     }
 }
 

@@ -341,7 +341,11 @@ impl Grounder<'_> {
                 .iter()
                 .for_each(|x| self.relaxed_adds(x, env, reach, queue)),
             Effect::Forall(ps, x) => {
-                for b in self.bindings(ps, env) {
+                // A variable the body does not read adds nothing new (as in `effects`).
+                let Some(kept) = self.read_params(ps, |n| super::lower::effect_reads(x, n)) else {
+                    return;
+                };
+                for b in self.bindings(&kept, env) {
                     self.relaxed_adds(x, &b, reach, queue);
                 }
             }

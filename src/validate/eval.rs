@@ -314,9 +314,28 @@ impl<'a> Evaluator<'a> {
                 .iter()
                 .for_each(|x| self.effects(x, env, s, adds, dels, costs)),
             Effect::Forall(ps, x) => {
-                for b in self.bindings(ps, env) {
-                    self.effects(x, &b, s, adds, dels, costs);
+                // Bound only where the body reads a variable: every binding of one it does not
+                // read adds and deletes the same atoms, and pays its costs once more. Over a
+                // type without objects, no effect.
+                let Some(kept) = self.read_params(ps, |n| effect_reads(x, n)) else {
+                    return;
+                };
+                let copies: f64 = ps
+                    .iter()
+                    .filter(|p| kept.iter().all(|k| k.name != p.name))
+                    .map(|p| self.objects(&p.ty).len() as f64)
+                    .product();
+                let mut paid = Vec::new();
+                for b in self.bindings(&kept, env) {
+                    self.effects(x, &b, s, adds, dels, &mut paid);
                 }
+                costs.extend(paid.into_iter().map(|c| {
+                    if copies == 1.0 {
+                        c
+                    } else {
+                        NumExpr::Mul(vec![NumExpr::Number(copies), c])
+                    }
+                }));
             }
             Effect::When(c, x) => {
                 if self.holds(c, env, s) {
@@ -546,6 +565,28 @@ fn reads(f: &Formula, name: &str) -> bool {
         Formula::Forall(ps, x) | Formula::Exists(ps, x) => {
             ps.iter().all(|p| p.name != name) && reads(x, name)
         }
+    }
+}
+
+/// Whether the effect `e` reads the variable `name` where it is free (an atom, a `when`
+/// condition, a cost).
+fn effect_reads(e: &Effect, name: &str) -> bool {
+    let var = |t: &Term| matches!(t, Term::Var(v) if v == name);
+    fn num(n: &NumExpr, var: &dyn Fn(&Term) -> bool) -> bool {
+        match n {
+            NumExpr::Fluent(_, args) => args.iter().any(var),
+            NumExpr::Add(xs) | NumExpr::Mul(xs) => xs.iter().any(|x| num(x, var)),
+            NumExpr::Sub(a, b) | NumExpr::Div(a, b) => num(a, var) || num(b, var),
+            NumExpr::Neg(a) => num(a, var),
+            NumExpr::Number(_) | NumExpr::IsViolated(_) | NumExpr::TotalTime => false,
+        }
+    }
+    match e {
+        Effect::Add(a) | Effect::Del(a) => a.args.iter().any(var),
+        Effect::And(es) => es.iter().any(|x| effect_reads(x, name)),
+        Effect::Forall(ps, x) => ps.iter().all(|p| p.name != name) && effect_reads(x, name),
+        Effect::When(c, x) => reads(c, name) || effect_reads(x, name),
+        Effect::IncreaseCost(n) => num(n, &var),
     }
 }
 
