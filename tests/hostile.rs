@@ -805,6 +805,41 @@ fn grounding_keeps_the_deadline_and_a_budget() {
         e.contains("E0011") && e.contains("too large") && e.contains("d4.pddl:"),
         "{e}"
     );
+    // Six parameters the precondition leaves free over 30 objects: 729 million bindings,
+    // each found before any becomes an action. Held, they filled 24 GB and the process was
+    // killed; each now costs its bytes, so the budget stops it (at about 0.8 GB). Run under a
+    // 4 GB address-space limit, so that a regression fails here instead of taking the machine.
+    let dom = write(
+        &d,
+        "d6.pddl",
+        "(define (domain six) (:requirements :strips)\n (:predicates (p ?a ?b ?c ?d ?e ?f) (q ?a))\n (:action go :parameters (?a ?b ?c ?d ?e ?f) :precondition (q ?a) :effect (p ?a ?b ?c ?d ?e ?f)))\n",
+    );
+    let objs: Vec<String> = (0..30).map(|i| format!("o{i}")).collect();
+    let prob = write(
+        &d,
+        "p6.pddl",
+        &format!(
+            "(define (problem p) (:domain six) (:objects {}) (:init {}) (:goal (p o1 o2 o3 o4 o5 o6)))\n",
+            objs.join(" "),
+            objs.iter()
+                .map(|o| format!("(q {o})"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        ),
+    );
+    let o = std::process::Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 4000000 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_castl"))
+        .args(["solve", &dom, &prob])
+        .output()
+        .expect("run castl under sh");
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{e}");
+    assert!(
+        e.contains("E0011") && e.contains("grounding budget") && e.contains("d6.pddl:3:"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -71,8 +71,8 @@ fn mark_changed(e: &Effect, s: &mut [bool]) {
 
 /// Grounds a task and its spec. Features the encoders cannot express are errors here.
 /// What grounding may spend: a deadline, and a budget of work (bindings tried, bindings
-/// and actions made), beyond which the task is "too large" (a located error, never an
-/// out-of-memory abort).
+/// held by their bytes, actions made), beyond which the task is "too large" (a located
+/// error, never an out-of-memory abort).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Limits {
     pub deadline: Option<std::time::Instant>,
@@ -81,7 +81,8 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        // About a minute of grounding and a few GB at most; the 500-block task takes 2% of it.
+        // About a minute of grounding and a few GB at most; the 500-block task takes a
+        // quarter of it (100 M units, 501,000 actions).
         Limits {
             deadline: None,
             max_work: 400_000_000,
@@ -105,7 +106,7 @@ enum Stop {
 /// enforced) have no cap: IPC-2006 storage has preferences of 1.3 and 2.3 million instances.
 pub const MAX_INSTANCES: usize = 2_000_000;
 
-fn stopped_diagnostic(stop: Stop, at: Option<crate::diag::Span>, work: u64) -> Diagnostic {
+fn stopped_diagnostic(stop: Stop, at: Option<crate::diag::Span>, budget: u64) -> Diagnostic {
     let (code, msg, label, help) = match stop {
         Stop::Deadline => (
             codes::TIME_LIMIT,
@@ -115,7 +116,11 @@ fn stopped_diagnostic(stop: Stop, at: Option<crate::diag::Span>, work: u64) -> D
         ),
         Stop::TooLarge => (
             codes::TOO_LARGE,
-            format!("this task is too large to ground: more than {work} bindings"),
+            format!(
+                "this task is too large to ground: past the grounding budget of {budget} units \
+                 (a unit per binding tried, a byte per binding held, {} per ground action)",
+                reach::ACTION_COST
+            ),
             "expanding this",
             "fewer objects, fewer parameters per action, or fewer nested quantifiers".to_string(),
         ),
@@ -424,7 +429,7 @@ pub fn ground_with(
         }
     }
     if let Some(stop) = c.stopped.get() {
-        diags.push(stopped_diagnostic(stop, c.at.get(), c.work.get()));
+        diags.push(stopped_diagnostic(stop, c.at.get(), c.limits.max_work));
         return None;
     }
     let stats = Stats {

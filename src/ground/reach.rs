@@ -172,7 +172,14 @@ pub(super) struct Reach {
 
 /// The work a ground action is charged (see `Limits`): with the default budget, at most
 /// two million ground actions.
-const ACTION_COST: u64 = 200;
+pub(super) const ACTION_COST: u64 = 200;
+
+/// The work a binding found by [`Grounder::enumerate`] is charged per object in it, its
+/// size in bytes: with the default budget the table of bindings found holds at most 400 MB.
+/// Reachability finds each ground action about once (when its last precondition atom
+/// arrives), so on real tasks this is a few percent of what their actions cost (the
+/// 500-block blocksworld: 4 MB of bindings against 100 M units in all).
+const BINDING_BYTES: u64 = std::mem::size_of::<ObjId>() as u64;
 
 impl Grounder<'_> {
     /// The bindings of schema `ai` with `fixed` fixed (found into `out`, a scratch of the
@@ -190,6 +197,10 @@ impl Grounder<'_> {
         self.focus(self.task.domain.spans.actions.get(ai).copied());
         self.enumerate(sc, fixed, &r.atoms, out);
         for i in 0..out.len {
+            // Past the budget, the rest would only fill the set of bindings found.
+            if self.stopped.get().is_some() {
+                break;
+            }
             self.discover(ai, out.get(i), tpl, r);
         }
     }
@@ -299,6 +310,12 @@ impl Grounder<'_> {
                 .all(|a| self.holds_pattern(a, cur, reach, probe));
             if ok {
                 if i + 1 == sc.types.len() {
+                    // A binding held costs its bytes: the budget bounds what the table of
+                    // bindings found holds (a schema whose precondition leaves six
+                    // parameters free over 30 objects filled 24 GB before it stopped).
+                    if !self.tick(BINDING_BYTES * sc.types.len() as u64) {
+                        return;
+                    }
                     out.push(cur);
                 } else {
                     self.search(i + 1, sc, fixed, reach, cur, probe, out);
