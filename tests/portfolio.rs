@@ -429,6 +429,56 @@ fn successors_are_exactly_the_applicable_actions_along_random_walks() {
     }
 }
 
+/// A* holds every state it generates, each as large as the task's fluents, and one state
+/// may have tens of thousands of children. Past `Control::max_bytes` (by default
+/// `search::A_STAR_BYTES`) it stops as at a deadline, within an expansion too, and says so in
+/// its counts: on 1.5 million fluents it had filled a 24 GB machine in a minute under
+/// `--timeout 20`, and the kernel killed the whole portfolio.
+#[test]
+fn a_star_stops_at_its_memory_cap_even_within_an_expansion() {
+    // Three parameters the precondition leaves free over 16 objects: 4,096 actions and as
+    // many fluents (512 bytes a state), every one a child of the initial state (2.3 MB of
+    // them with their nodes).
+    let d = tempdir("a-star-cap");
+    let dom = d.join("d.pddl");
+    std::fs::write(
+        &dom,
+        "(define (domain w3) (:requirements :strips)\n (:predicates (p ?a ?b ?c) (q ?a) (done))\n (:action go :parameters (?a ?b ?c) :precondition (q ?a) :effect (p ?a ?b ?c))\n (:action fin :parameters (?x) :precondition (p ?x ?x ?x) :effect (done)))\n",
+    )
+    .expect("write");
+    let objs: Vec<String> = (0..16).map(|i| format!("o{i}")).collect();
+    let qs: Vec<String> = objs.iter().map(|o| format!("(q {o})")).collect();
+    let prob = d.join("p.pddl");
+    std::fs::write(
+        &prob,
+        format!(
+            "(define (problem w) (:domain w3) (:objects {}) (:init {}) (:goal (done)))\n",
+            objs.join(" "),
+            qs.join(" ")
+        ),
+    )
+    .expect("write");
+    let c = case(&dom, &prob, None, None);
+    let compiled = lower(&grounded(&c));
+    let capped = Control {
+        max_bytes: Some(256 << 10),
+        ..Control::default()
+    };
+    let (found, stats) = optimal(&compiled, &capped);
+    assert_eq!(found, Found::Stopped, "{stats:?}");
+    assert!(stats.full, "{stats:?}");
+    // Stopped within the first expansion, after its first 1,024 children.
+    assert!(stats.bytes < 1 << 20, "{stats:?}");
+    assert_eq!(stats.expanded, 1, "{stats:?}");
+    // Within the default cap, the plan of two actions.
+    let (found, stats) = optimal(&compiled, &Control::default());
+    assert!(
+        matches!(&found, Found::Plan(p) if p.len() == 2),
+        "{found:?}"
+    );
+    assert!(!stats.full, "{stats:?}");
+}
+
 /// A step-optimal portfolio gives A* a head start of a fixed number of evaluations: a small
 /// task (the README's example) is answered by A* alone, before the SAT side starts, so the
 /// plan is the same on every run however loaded the machine is, and it is A*'s own plan.

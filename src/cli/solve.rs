@@ -154,6 +154,14 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
     let outcome = answered.outcome;
     let by = answered.by;
     s.print_diagnostics();
+    if let (Outcome::Timeout { .. }, Some(st)) = (&outcome, answered.search)
+        && st.full
+    {
+        errln!(
+            "note: A* stopped when its states filled {} GiB, before the time limit",
+            crate::search::A_STAR_BYTES >> 30
+        );
+    }
     let code = report(&mut s, &p, &opts, outcome, by, answered.shortest, output);
     std::mem::forget(p);
     code

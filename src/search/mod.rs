@@ -45,6 +45,8 @@ pub struct Control {
     /// [`satisficing`] only: plans another searcher found, taken up when shorter than the
     /// search's own best.
     pub offer: Option<Arc<Offer>>,
+    /// A* only: the bytes its states and nodes may take (`None`: [`A_STAR_BYTES`]).
+    pub max_bytes: Option<usize>,
 }
 
 impl Control {
@@ -142,7 +144,16 @@ pub struct Stats {
     /// A* only: whether it estimated by operator counting (an LP per state) rather than
     /// LM-cut alone.
     pub counted: bool,
+    /// A* only: it stopped because its states filled `Control::max_bytes`.
+    pub full: bool,
 }
+
+/// The most memory A*'s states and nodes may take, 4 GiB: past it, A* stops as at its
+/// deadline, and a portfolio's SAT side goes on alone. A* holds every state it generates,
+/// each as large as the task's fluents; on a task of 1.5 million fluents (190 KB a state) and
+/// a million successors a state it filled the machine's 24 GB in a minute, under
+/// `--timeout 20`, and the kernel killed castl before the SAT side's plan came.
+pub const A_STAR_BYTES: usize = 4 << 30;
 
 /// What both searches share: the task, its successor index and its relaxation.
 struct Problem<'c> {
@@ -301,6 +312,12 @@ impl Optimal {
         found
     }
 
+    /// Whether the states held have reached `ctl.max_bytes` (noted in the counts).
+    fn full(&mut self, ctl: &Control) -> bool {
+        self.stats.full = self.space.bytes() >= ctl.max_bytes.unwrap_or(A_STAR_BYTES);
+        self.stats.full
+    }
+
     fn search(&mut self, p: &Problem, ctl: &Control) -> Found {
         let c = p.c;
         if c.goal == Prop::False {
@@ -342,7 +359,10 @@ impl Optimal {
             // The clock is read at every expansion: one can take a second on a large task
             // (an LM-cut of 10 ms for each of its children on blocksworld with 39 blocks), so
             // that a check every 64 of them kept a one-second limit waiting for minutes.
-            if ctl.halted() || ctl.max_evaluated.is_some_and(|m| self.stats.evaluated >= m) {
+            if ctl.halted()
+                || ctl.max_evaluated.is_some_and(|m| self.stats.evaluated >= m)
+                || self.full(ctl)
+            {
                 self.open.push(Reverse(entry)); // for the next call
                 return Found::Stopped;
             }
@@ -387,7 +407,15 @@ impl Optimal {
             // children.
             let floor = self.h_of[i].saturating_sub(1);
             p.succ.applicable(c, &s, &mut apps);
-            for &a in &apps {
+            for (k, &a) in apps.iter().enumerate() {
+                // A state can have a million children (a schema with three free parameters
+                // over 115 objects), each as large as the task's fluents: the clock and the
+                // memory are read within an expansion too. Stopped in one, the node goes
+                // back on the list and is expanded again (its children held are found again).
+                if k % 1024 == 1023 && (ctl.halted() || self.full(ctl)) {
+                    self.open.push(Reverse(entry));
+                    return Found::Stopped;
+                }
                 self.stats.generated += 1;
                 if !space::step(c, &c.actions[a as usize], &s, &mut child) {
                     continue; // it breaks a constraint that counts steps
@@ -700,6 +728,7 @@ impl Turns {
         stats.evaluated += a.stats.evaluated - before.evaluated;
         stats.generated += a.stats.generated - before.generated;
         stats.bytes = stats.bytes.max(a.stats.bytes);
+        stats.full |= a.stats.full;
         match &found {
             Found::Plan(q) => stats.proved = q.len(),
             Found::NoneWithin | Found::Unsolvable => stats.proved = len,

@@ -575,6 +575,13 @@ pub fn solve<O: Outlet>(
 /// about 15 ms of LM-cut.
 pub const HEAD_START_EVALUATIONS: usize = 256;
 
+/// The largest compiled task (in actions) that gets the head start. A* sets up per task (its
+/// relaxation, the LP of the state equation) and an LM-cut walks every action, so on a large
+/// task the head start is long and holds its SAT side back: one of 1.5 million actions spent
+/// 17 s in it, and its SAT side, which alone finds the plan in 9 s, answered at 28 s. Every
+/// task of the corpus's benchmarks is far below (blocksworld 45: 1,012 actions).
+pub const HEAD_START_ACTIONS: usize = 32_768;
+
 /// A `max_horizon` that bounds nothing: the deadline (or a plan) ends the search.
 pub const UNBOUNDED: usize = usize::MAX / 2;
 
@@ -700,6 +707,7 @@ pub fn run(
         max_len: (opts.max_horizon < UNBOUNDED).then_some(opts.max_horizon),
         max_evaluated: None,
         offer: offer.clone(),
+        max_bytes: None,
     };
     let outlet = match backend {
         Some(Backend::Sat) => Some(Box::new(back::sat::SatOutlet::with_profile(
@@ -767,9 +775,12 @@ pub fn run(
     // A step-optimal portfolio gives A* a head start, alone, of a fixed number of state
     // evaluations: a task it solves within them (every small one, the README's example
     // among them) gets the same plan on every run and machine, with no race between the
-    // sides. The SAT side then starts with A* anew beside it.
+    // sides. The SAT side then starts with A* anew beside it. A large task goes without
+    // (`HEAD_START_ACTIONS`).
     let head_start = match (&compiled, satisficing) {
-        (Some(c), false) if heuristic_side && has_bounded => {
+        (Some(c), false)
+            if heuristic_side && has_bounded && c.actions.len() <= HEAD_START_ACTIONS =>
+        {
             let head = crate::search::Control {
                 max_evaluated: Some(HEAD_START_EVALUATIONS),
                 ..ctl.clone()
