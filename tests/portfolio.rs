@@ -433,9 +433,10 @@ fn successors_are_exactly_the_applicable_actions_along_random_walks() {
 /// may have tens of thousands of children. Past `Control::max_bytes` (by default
 /// `search::A_STAR_BYTES`) it stops as at a deadline, within an expansion too, and says so in
 /// its counts: on 1.5 million fluents it had filled a 24 GB machine in a minute under
-/// `--timeout 20`, and the kernel killed the whole portfolio.
+/// `--timeout 20`, and the kernel killed the whole portfolio. The greedy search stops as
+/// promptly.
 #[test]
-fn a_star_stops_at_its_memory_cap_even_within_an_expansion() {
+fn the_searches_stop_at_their_limits_even_on_a_million_successors() {
     // Three parameters the precondition leaves free over 16 objects: 4,096 actions and as
     // many fluents (512 bytes a state), every one a child of the initial state (2.3 MB of
     // them with their nodes).
@@ -477,6 +478,17 @@ fn a_star_stops_at_its_memory_cap_even_within_an_expansion() {
         "{found:?}"
     );
     assert!(!stats.full, "{stats:?}");
+    // The greedy search reads the clock after every estimate, not every 64 entries: an
+    // estimate took a tenth of a second on 1.5 million actions, and a five-second limit
+    // waited minutes. Told to stop, it stops after the one estimate it is making.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let told = Control {
+        stop: Some(stop),
+        ..Control::default()
+    };
+    let (found, stats) = satisficing(&compiled, &told, &mut |_, _| {});
+    assert_eq!(found, Found::Stopped, "{stats:?}");
+    assert_eq!(stats.evaluated, 1, "{stats:?}");
 }
 
 /// A step-optimal portfolio gives A* a head start of a fixed number of evaluations: a small

@@ -639,6 +639,9 @@ impl Lazy {
             }
             let est = p.relax.ff(&state);
             stats.evaluated += 1;
+            // An estimate can take a tenth of a second on a task of a million actions: the
+            // clock is read before the next entry, not 64 entries on.
+            self.tick |= 63;
             let Some(h) = est.h else {
                 continue; // a dead end
             };

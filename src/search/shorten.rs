@@ -122,7 +122,12 @@ pub(super) fn neighbourhood_with(
         }
         v.expand(id, &mut s);
         succ.applicable(c, &s, &mut apps);
-        for &a in &apps {
+        for (k, &a) in apps.iter().enumerate() {
+            // A state may have a million successors (a schema with three free parameters
+            // over 115 objects): the clock is read within an expansion too.
+            if k % 1024 == 1023 && ctl.halted() {
+                return None;
+            }
             // A state the clock shows to be as many steps in as the plan is on no shorter
             // plan: without this, a clock that counts up to a large deadline (or an
             // `always-within` run) makes every step count a state of its own.
@@ -169,7 +174,10 @@ pub(super) fn neighbourhood_with(
             });
         }
         succ.applicable(c, &s, &mut apps);
-        for &a in &apps {
+        for (k, &a) in apps.iter().enumerate() {
+            if k % 1024 == 1023 && ctl.halted() {
+                return None;
+            }
             if !step(c, &c.actions[a as usize], &s, &mut next) {
                 continue;
             }
