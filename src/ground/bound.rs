@@ -50,7 +50,7 @@ pub fn lower_bound_until(g: &Grounded, deadline: Option<std::time::Instant>) -> 
     let init: Vec<usize> = (0..nf).filter(|&f| g.init[f]).collect();
     let n = g.actions.len();
     let mut landmarks: Vec<Vec<u32>> = Vec::new();
-    let lm = Relaxed::new(nf, ops, goal).lmcut_cuts(&init, deadline, &mut |cut| {
+    let lm = Relaxed::new(nf, ops, goal).lmcut_cuts(&init, &until(deadline), &mut |cut| {
         // Operator i is action i; the last one, the goal's, costs nothing and is never cut.
         landmarks.push(cut.iter().filter(|&&o| o < n).map(|&o| o as u32).collect());
     })?;
@@ -570,16 +570,19 @@ impl Relaxed {
     /// LM-cut from the facts `init` (true), stopping at the deadline with what the rounds
     /// so far found: `None` when the goal is unreachable even ignoring deletes.
     pub fn lmcut(&self, init: &[usize], deadline: Option<std::time::Instant>) -> Option<usize> {
-        self.lmcut_cuts(init, deadline, &mut |_| {})
+        self.lmcut_cuts(init, &until(deadline), &mut |_| {})
     }
 
     /// LM-cut, telling `cut` each landmark it finds: a set of operators of which every
     /// relaxed plan, and so every plan, uses one (the operator-counting constraint
-    /// `Σ count ≥ 1` of Pommerening et al. 2014).
+    /// `Σ count ≥ 1` of Pommerening et al. 2014). `halted` is asked before each round (one
+    /// h_max over every operator; the 500-block blocksworld's initial state takes hundreds,
+    /// tens of seconds in all): once it says so, the rounds so far are the answer, still a
+    /// lower bound.
     pub fn lmcut_cuts(
         &self,
         init: &[usize],
-        deadline: Option<std::time::Instant>,
+        halted: &dyn Fn() -> bool,
         on_cut: &mut dyn FnMut(&[usize]),
     ) -> Option<usize> {
         let n_ops = self.pre.len();
@@ -594,7 +597,7 @@ impl Relaxed {
         let mut in_cut = vec![false; n_ops];
         let mut by_pcf: Vec<Vec<usize>> = vec![Vec::new(); self.n_facts];
         loop {
-            if total > 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            if total > 0 && halted() {
                 return Some(total);
             }
             self.hmax(&init, &cost, &mut h, &mut pcf);
@@ -662,6 +665,11 @@ impl Relaxed {
             }
         }
     }
+}
+
+/// Whether `deadline` has passed, as a question LM-cut can ask (never, without one).
+pub fn until(deadline: Option<std::time::Instant>) -> impl Fn() -> bool {
+    move || deadline.is_some_and(|d| std::time::Instant::now() >= d)
 }
 
 #[cfg(test)]
@@ -913,10 +921,29 @@ mod tests {
             })
             .collect();
         let mut landmarks: Vec<Vec<u32>> = Vec::new();
-        let lm = Relaxed::new(5, ops, vec![0, 3, 4]).lmcut_cuts(&[0], None, &mut |cut| {
+        let lm = Relaxed::new(5, ops, vec![0, 3, 4]).lmcut_cuts(&[0], &|| false, &mut |cut| {
             landmarks.push(cut.iter().filter(|&&o| o < 8).map(|&o| o as u32).collect())
         });
         assert_eq!(lm, Some(4));
+        // Asked to stop after its first round, LM-cut answers with that round's cut: less,
+        // and still a lower bound.
+        let asked = std::cell::Cell::new(0);
+        let halted = || {
+            asked.set(asked.get() + 1);
+            true
+        };
+        let mut cuts = 0;
+        let ops: Vec<(Vec<usize>, Vec<usize>)> = g
+            .actions
+            .iter()
+            .map(|a| {
+                let pre = a.pre.required().into_iter().map(|f| f as usize).collect();
+                (pre, a.adds().into_iter().map(|f| f as usize).collect())
+            })
+            .collect();
+        let cut_short =
+            Relaxed::new(5, ops, vec![0, 3, 4]).lmcut_cuts(&[0], &halted, &mut |_| cuts += 1);
+        assert_eq!((cut_short, cuts, asked.get()), (Some(1), 1, 1));
         let time = std::time::Duration::from_secs(5);
         let mut se = se;
         se.set_first_achievers(false);

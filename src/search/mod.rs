@@ -266,9 +266,15 @@ impl Optimal {
         // one LP per state) replaces plain LM-cut where it says clearly more at the start
         // (childsnack: 21 against 11); elsewhere its LP per state costs more than it
         // prunes.
-        let Some((lm0, landmarks)) = p.relax.lmcut_landmarks(&root) else {
+        let Some((lm0, landmarks)) = p.relax.lmcut_landmarks(&root, &|| ctl.halted()) else {
             return Some(Found::Unsolvable);
         };
+        // Cut short (LM-cut of the 500-block blocksworld's root takes tens of seconds): the
+        // next call starts again.
+        if ctl.halted() {
+            self.started = false;
+            return Some(Found::Stopped);
+        }
         let Some(h0) = self.count(&root, lm0, &landmarks, ctl) else {
             return Some(Found::Unsolvable);
         };
@@ -376,10 +382,16 @@ impl Optimal {
             // list (when LM-cut put it back on the list, it does so when it comes off again).
             if !self.exact[i] {
                 self.stats.evaluated += 1;
-                let Some((lm, landmarks)) = p.relax.lmcut_landmarks(&s) else {
+                let Some((lm, landmarks)) = p.relax.lmcut_landmarks(&s, &|| ctl.halted()) else {
                     self.h_of[i] = relaxed::INF; // a dead end
                     continue;
                 };
+                if ctl.halted() {
+                    // Cut short: estimated again on the next call.
+                    self.stats.evaluated -= 1;
+                    self.open.push(Reverse(entry));
+                    return Found::Stopped;
+                }
                 let mut h = lm.max(self.h_of[i]);
                 self.exact[i] = !lp;
                 if lp && g + h <= f {

@@ -482,13 +482,18 @@ impl Relaxation {
     }
 
     /// LM-cut of a state with its landmarks, each a sorted set of compiled actions of which
-    /// every plan from the state runs one (`None`: a dead end).
-    pub fn lmcut_landmarks(&self, state: &[u64]) -> Option<(u32, Vec<Vec<u32>>)> {
+    /// every plan from the state runs one (`None`: a dead end). Once `halted` says so, the
+    /// landmarks so far (a weaker bound: the caller stops instead of using it).
+    pub fn lmcut_landmarks(
+        &self,
+        state: &[u64],
+        halted: &dyn Fn() -> bool,
+    ) -> Option<(u32, Vec<Vec<u32>>)> {
         let mut init = Vec::new();
         self.true_facts(state, &mut init);
         let init: Vec<usize> = init.into_iter().map(|f| f as usize).collect();
         let mut landmarks = Vec::new();
-        let h = self.lmcut.lmcut_cuts(&init, None, &mut |cut| {
+        let h = self.lmcut.lmcut_cuts(&init, halted, &mut |cut| {
             let mut l: Vec<u32> = cut
                 .iter()
                 .filter_map(|&o| self.lm_action.get(o).copied())
