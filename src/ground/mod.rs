@@ -118,7 +118,7 @@ fn stopped_diagnostic(stop: Stop, at: Option<crate::diag::Span>, budget: u64) ->
             codes::TOO_LARGE,
             format!(
                 "this task is too large to ground: past the grounding budget of {budget} units \
-                 (a unit per binding tried, a byte per binding held, {} per ground action)",
+                 (one per binding tried and per byte of the bindings held, {} per ground action)",
                 reach::ACTION_COST
             ),
             "expanding this",
