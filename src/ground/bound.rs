@@ -912,7 +912,7 @@ mod tests {
         // A landmark whose actions may add nothing new has no first achievers.
         assert_eq!(se.first_achievers(&at(&[0, 3]), &[6]), None);
         // LM-cut's landmarks, and what the LP makes of them with and without.
-        let ops = g
+        let ops: Vec<(Vec<usize>, Vec<usize>)> = g
             .actions
             .iter()
             .map(|a| {
@@ -920,8 +920,9 @@ mod tests {
                 (pre, a.adds().into_iter().map(|f| f as usize).collect())
             })
             .collect();
+        let relaxed = Relaxed::new(5, ops, vec![0, 3, 4]);
         let mut landmarks: Vec<Vec<u32>> = Vec::new();
-        let lm = Relaxed::new(5, ops, vec![0, 3, 4]).lmcut_cuts(&[0], &|| false, &mut |cut| {
+        let lm = relaxed.lmcut_cuts(&[0], &|| false, &mut |cut| {
             landmarks.push(cut.iter().filter(|&&o| o < 8).map(|&o| o as u32).collect())
         });
         assert_eq!(lm, Some(4));
@@ -933,16 +934,7 @@ mod tests {
             true
         };
         let mut cuts = 0;
-        let ops: Vec<(Vec<usize>, Vec<usize>)> = g
-            .actions
-            .iter()
-            .map(|a| {
-                let pre = a.pre.required().into_iter().map(|f| f as usize).collect();
-                (pre, a.adds().into_iter().map(|f| f as usize).collect())
-            })
-            .collect();
-        let cut_short =
-            Relaxed::new(5, ops, vec![0, 3, 4]).lmcut_cuts(&[0], &halted, &mut |_| cuts += 1);
+        let cut_short = relaxed.lmcut_cuts(&[0], &halted, &mut |_| cuts += 1);
         assert_eq!((cut_short, cuts, asked.get()), (Some(1), 1, 1));
         let time = std::time::Duration::from_secs(5);
         let mut se = se;
