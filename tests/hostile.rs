@@ -808,7 +808,8 @@ fn grounding_keeps_the_deadline_and_a_budget() {
     // Six parameters the precondition leaves free over 30 objects: 729 million bindings,
     // each found before any becomes an action. Held, they filled 24 GB and the process was
     // killed; each now costs its bytes, so the budget stops it (at about 0.8 GB). Run under a
-    // 4 GB address-space limit, so that a regression fails here instead of taking the machine.
+    // 4 GB address-space limit where the shell can set one, so that a regression fails here
+    // instead of taking the machine.
     let dom = write(
         &d,
         "d6.pddl",
@@ -829,7 +830,7 @@ fn grounding_keeps_the_deadline_and_a_budget() {
     );
     let o = std::process::Command::new("sh")
         .arg("-c")
-        .arg("ulimit -v 4000000 && exec \"$0\" \"$@\"")
+        .arg("ulimit -v 4000000 2>/dev/null; exec \"$0\" \"$@\"")
         .arg(env!("CARGO_BIN_EXE_castl"))
         .args(["solve", &dom, &prob])
         .output()
