@@ -668,7 +668,7 @@ impl Relaxed {
 }
 
 /// Whether `deadline` has passed, as a question LM-cut can ask (never, without one).
-pub fn until(deadline: Option<std::time::Instant>) -> impl Fn() -> bool {
+fn until(deadline: Option<std::time::Instant>) -> impl Fn() -> bool {
     move || deadline.is_some_and(|d| std::time::Instant::now() >= d)
 }
 
