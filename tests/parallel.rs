@@ -676,3 +676,48 @@ fn parallel_steps_plan_a_task_without_mutexes() {
         );
     }
 }
+
+/// The interleaved schedule tells an offer the lowest horizon it checks, and nothing once it
+/// returns: the heuristic side of the portfolio leaves a shorter plan to it while that is
+/// just below the best plan (`Offer::set_checking`). Blocksworld p10, ∃-step, another side's
+/// plan of 20 actions (the shortest) as the limit: the schedule checks from its lower bound
+/// up (0, 5, 10, ...), ends checking 19 alone, and refutes it. (With one hand no two
+/// blocksworld actions share a step, so no horizon below 20 has a plan.)
+#[test]
+fn the_interleaved_schedule_tells_the_offer_the_lowest_horizon_it_checks() {
+    use castl::search::Offer;
+    use std::sync::Arc;
+    let c = bundled("blocksworld", "p10.pddl", None, None);
+    let g = grounded(&c);
+    let opts = Options {
+        semantics: Semantics::ExistsStep,
+        schedule: Some(Schedule::Interleaved),
+        ..Options::default()
+    };
+    let offer = Arc::new(Offer::default());
+    let mut s = Search::new(&g, SatOutlet::new(None), &opts, &mut |_| {});
+    s.set_offer(offer.clone());
+    let from = s.first_horizon();
+    let seen = std::cell::RefCell::new(Vec::new());
+    // `limit` is read at the top of every turn: what the offer was told by the turn before.
+    let limit = || {
+        let mut seen = seen.borrow_mut();
+        let now = offer.checking();
+        if seen.last() != Some(&now) {
+            seen.push(now);
+        }
+        20
+    };
+    let out = s.run_scheduled(from, true, &limit, &mut |_| {}, &mut |p| {
+        panic!("a plan of {} actions under a limit of 20", p.len())
+    });
+    assert!(matches!(out, Outcome::Timeout { reached: 19 }), "{out:?}");
+    let seen = seen.into_inner();
+    assert_eq!(seen.first(), Some(&None), "{seen:?}");
+    assert_eq!(seen.last(), Some(&Some(19)), "{seen:?}");
+    assert!(
+        seen[1..].windows(2).all(|w| w[0] < w[1]),
+        "lowest horizons rise as they are refuted: {seen:?}"
+    );
+    assert_eq!(offer.checking(), None, "told nothing once it returned");
+}

@@ -746,3 +746,69 @@ fn the_satisficing_search_takes_up_a_plan_offered_in_place_of_its_own_first() {
         check_plan(name, c, &g, &end);
     }
 }
+
+/// While another searcher checks only the horizon just below the search's best plan
+/// (`Offer::set_checking`), deciding whether a shorter plan exists, the satisficing search
+/// looks for none by plan neighbourhoods or weighted rounds: A* bounded by the plan takes the
+/// time. On blocksworld p10 the greedy search's first plan has 22 actions and the shortest
+/// 20.
+/// - Told that the other side checks 21 (and A* kept out by a memory cap of nothing), the
+///   search keeps its 22 to the deadline; checking 20 and up, or once the other side says it
+///   is done, it finds the 20.
+/// - With A* let in, A* finds the 20 itself, proved shortest.
+#[test]
+fn the_satisficing_search_leaves_a_shorter_plan_to_a_side_deciding_it() {
+    use castl::search::Offer;
+    use std::sync::Arc;
+    use std::time::{Duration, Instant};
+    let c = bundled("blocksworld", "p10.pddl", None, None);
+    let g = grounded(&c);
+    let compiled = lower(&g);
+    let run = |checking: Option<usize>, max_bytes: Option<usize>, done_after: Option<Duration>| {
+        let offer = Arc::new(Offer::default());
+        offer.set_checking(checking);
+        let started = Instant::now();
+        let ctl = Control {
+            deadline: Some(started + Duration::from_secs(1)),
+            offer: Some(offer.clone()),
+            max_bytes,
+            ..Control::default()
+        };
+        let mut heard = Vec::new();
+        let (found, stats) = std::thread::scope(|sc| {
+            if let Some(d) = done_after {
+                let o = offer.clone();
+                sc.spawn(move || {
+                    std::thread::sleep(d);
+                    o.set_checking(None);
+                });
+            }
+            satisficing(&compiled, &ctl, &mut |p, _| {
+                heard.push((p.len(), started.elapsed()))
+            })
+        });
+        let Found::Plan(p) = found else {
+            panic!("{checking:?}: {found:?}")
+        };
+        check_plan("blocksworld p10", &c, &g, &p);
+        (p.len(), stats.proved, heard)
+    };
+    let lens = |h: &[(usize, Duration)]| h.iter().map(|x| x.0).collect::<Vec<_>>();
+    // Nobody deciding: 22, then 20 (the control: the search does improve it).
+    let (len, _, heard) = run(None, Some(0), None);
+    assert_eq!((len, lens(&heard)), (20, vec![22, 20]));
+    // The other side decides whether a plan of fewer than 22 exists: the search waits.
+    let (len, proved, heard) = run(Some(21), Some(0), None);
+    assert_eq!((len, proved, lens(&heard)), (22, 0, vec![22]));
+    // It checks horizons 20 and up: it does not decide that alone, the search improves.
+    let (len, _, heard) = run(Some(20), Some(0), None);
+    assert_eq!((len, lens(&heard)), (20, vec![22, 20]));
+    // Done deciding (it found a plan of 21 steps with more actions, say): the search goes on.
+    let wait = Duration::from_millis(300);
+    let (len, _, heard) = run(Some(21), Some(0), Some(wait));
+    assert_eq!((len, lens(&heard)), (20, vec![22, 20]));
+    assert!(heard[1].1 >= wait, "improved while told to wait: {heard:?}");
+    // A* takes the time: it finds the shortest plan, proved.
+    let (len, proved, heard) = run(Some(21), None, None);
+    assert_eq!((len, proved, lens(&heard)), (20, 20, vec![22, 20]));
+}

@@ -70,6 +70,14 @@ impl Control {
     fn offered_below(&self, len: usize) -> bool {
         self.offer.as_ref().is_some_and(|o| o.len() < len)
     }
+
+    /// Whether another searcher is deciding whether a plan of fewer than `len` actions
+    /// exists: the only horizon below `len` it checks is `len - 1` ([`Offer::set_checking`]).
+    fn decided_elsewhere(&self, len: usize) -> bool {
+        self.offer
+            .as_ref()
+            .is_some_and(|o| o.checking().is_some_and(|h| h.checked_add(1) == Some(len)))
+    }
 }
 
 /// The best plan another searcher found (ground action indices), offered to the
@@ -78,10 +86,17 @@ impl Control {
 /// neighbourhoods, and the bound of the weighted A* rounds after it. In the portfolio the
 /// SAT side offers its plans, so the heuristic side stops looking for a first plan it may
 /// never find (IPC-2014 childsnack from instance-6 on) and works on the SAT side's.
+///
+/// The other searcher also says which horizons it checks ([`Offer::set_checking`]). When the
+/// lowest is one below the search's best plan, it decides the question the search's
+/// improvements ask; the search then spends its time on A* bounded by the plan, which asks
+/// the same, instead of on plan neighbourhoods and weighted rounds ([`satisficing`]).
 #[derive(Debug)]
 pub struct Offer {
     len: AtomicUsize,
     plan: Mutex<Option<Vec<usize>>>,
+    /// See [`Offer::set_checking`]; `usize::MAX`: nothing.
+    checking: AtomicUsize,
 }
 
 impl Default for Offer {
@@ -89,6 +104,7 @@ impl Default for Offer {
         Offer {
             len: AtomicUsize::new(usize::MAX),
             plan: Mutex::new(None),
+            checking: AtomicUsize::new(usize::MAX),
         }
     }
 }
@@ -101,6 +117,20 @@ impl Offer {
             *held = Some(plan.to_vec());
             self.len.store(plan.len(), Ordering::Relaxed);
         }
+    }
+
+    /// Says that the offering searcher checks horizons from `lowest` on (`None`: none, or it
+    /// stopped). The portfolio's SAT side: a horizon it refutes bounds every plan (no plan
+    /// has that many actions or fewer), and one that holds has a plan of that many steps
+    /// (with several actions in a step it may have more actions).
+    pub fn set_checking(&self, lowest: Option<usize>) {
+        self.checking
+            .store(lowest.unwrap_or(usize::MAX), Ordering::Relaxed);
+    }
+
+    /// What [`Offer::set_checking`] last said.
+    pub fn checking(&self) -> Option<usize> {
+        Some(self.checking.load(Ordering::Relaxed)).filter(|&h| h != usize::MAX)
     }
 
     /// The length of the plan on offer (`usize::MAX`: none).
@@ -831,6 +861,35 @@ impl Turns {
         settle(found, best, on_plan, stats)
     }
 
+    /// While another searcher decides whether a plan shorter than `best` exists
+    /// ([`Control::decided_elsewhere`]), A* bounded by `best` takes every turn, in slices of
+    /// [`DECIDED_SLICE`] (until its states fill their memory; then it waits): it decides the
+    /// same, where plan neighbourhoods and weighted rounds could only find a plan that
+    /// decision holds too, and they hold the most memory (a neighbourhood doubles each time
+    /// it finds nothing). Ends, as [`Turns::owed_turn`] does, on a plan or a proof; `None`
+    /// when the other searcher is done deciding, offers a shorter plan or the search halts.
+    fn while_decided_elsewhere(
+        &mut self,
+        p: &Problem,
+        ctl: &Control,
+        best: &[usize],
+        on_plan: &mut dyn FnMut(&[usize], &Stats),
+        stats: &mut Stats,
+    ) -> Option<Found> {
+        let n = best.len();
+        while ctl.decided_elsewhere(n) && !ctl.offered_below(n) && !ctl.halted() {
+            if self.a.as_ref().is_some_and(|a| a.stats.full) {
+                std::thread::sleep(std::time::Duration::from_millis(1));
+                continue;
+            }
+            let found = self.turn(p, ctl, n, Some(Instant::now() + DECIDED_SLICE), stats);
+            if found != Found::Stopped {
+                return settle(found, best, on_plan, stats);
+            }
+        }
+        None
+    }
+
     /// Whether A* has started and its bound is close to `best`: the shortest plan it has not
     /// ruled out is at most a quarter shorter ([`Turns::owed_turn`] says why).
     fn close_to(&self, best: &[usize]) -> bool {
@@ -884,6 +943,10 @@ pub const PROBE: std::time::Duration = std::time::Duration::from_millis(100);
 /// ([`satisficing`]).
 const FIRST_SLICE: std::time::Duration = std::time::Duration::from_millis(20);
 
+/// A*'s turns while another searcher decides whether a shorter plan exists
+/// ([`Turns::while_decided_elsewhere`]): each ends to see whether it still does.
+const DECIDED_SLICE: std::time::Duration = std::time::Duration::from_millis(20);
+
 /// A plan quickly, then shorter ones while time remains: `on_plan` hears each better plan
 /// (ground action indices). Returns the best plan (or why there is none).
 ///
@@ -904,6 +967,12 @@ const FIRST_SLICE: std::time::Duration = std::time::Duration::from_millis(20);
 ///   its share of the time elapsed; the last round resumes it too. While it does, those
 ///   steps are stopped when it is owed a turn ([`Turns::due`]): a neighbourhood is
 ///   dropped, a weighted round resumes after the turn.
+/// - While another searcher decides whether a plan shorter than the best exists (the
+///   portfolio's SAT side, the lowest horizon it checks just below it: [`Offer::set_checking`]),
+///   A* bounded by the best plan takes all the time instead of the steps above: they could
+///   only find a plan that check finds too, and a neighbourhood that doubles while it finds
+///   nothing held most of the search's memory (blocksworld instance-30, while the SAT side
+///   refuted 35 steps under a plan of 36: the portfolio peaked at 52 MiB instead of 42).
 ///
 /// The search ends early, with [`Stats::proved`] the plan's length, when a plan is known to
 /// be shortest: an A* turn, the probe or the last round ended, or a neighbourhood closed (it
@@ -956,7 +1025,9 @@ pub fn satisficing(
     let mut round = 0;
     while let Some(&weight) = rounds.get(round) {
         if let Some(b) = &best
-            && let Some(found) = turns.owed_turn(&p, ctl, started, b, on_plan, &mut stats)
+            && let Some(found) = turns
+                .while_decided_elsewhere(&p, ctl, b, on_plan, &mut stats)
+                .or_else(|| turns.owed_turn(&p, ctl, started, b, on_plan, &mut stats))
         {
             return (found, stats);
         }
@@ -1059,6 +1130,11 @@ pub fn satisficing(
                 }
                 let mut budget = 4096.min(max_states);
                 while !ctl.halted() {
+                    if let Some(found) =
+                        turns.while_decided_elsewhere(&p, ctl, &plan, on_plan, &mut stats)
+                    {
+                        return (found, stats);
+                    }
                     // Stopped when A* is owed a turn (`Turns::due`): it takes the turn, and the
                     // rounds go on (a neighbourhood cut short says nothing).
                     let until = turns.due(started, &plan).map(|d| ctl.stopping_at(d));

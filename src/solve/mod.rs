@@ -213,6 +213,8 @@ pub struct Search<'g, O: Outlet> {
     stop: Option<Arc<AtomicBool>>,
     /// No horizon up to this one has a plan (see [`Search::refuted`]).
     refuted: Option<usize>,
+    /// Told the lowest horizon the interleaved schedule checks ([`Search::set_offer`]).
+    offer: Option<Arc<crate::search::Offer>>,
 }
 
 impl<O: Outlet> std::fmt::Debug for Search<'_, O> {
@@ -254,6 +256,7 @@ impl<'g, O: Outlet> Search<'g, O> {
             start,
             stop: None,
             refuted: None,
+            offer: None,
         }
     }
 
@@ -280,6 +283,13 @@ impl<'g, O: Outlet> Search<'g, O> {
     /// watch the same flag (`SatOutlet::with_stop`) to stop inside a check.
     pub fn set_stop(&mut self, stop: Arc<AtomicBool>) {
         self.stop = Some(stop);
+    }
+
+    /// Tells `offer` the lowest horizon the interleaved schedule checks
+    /// ([`crate::search::Offer::set_checking`]): when that is one below the limit, it
+    /// decides whether a plan of fewer actions than the limit exists.
+    pub fn set_offer(&mut self, offer: Arc<crate::search::Offer>) {
+        self.offer = Some(offer);
     }
 
     /// The first horizon worth checking: the lower bound (past the maximum when there is
@@ -417,6 +427,22 @@ impl<O: Outlet> Search<'_, O> {
         on: &mut dyn FnMut(Event),
         on_plan: &mut dyn FnMut(&[usize]),
     ) -> Outcome {
+        let out = self.schedule(from, improving, limit, on, on_plan);
+        if let Some(o) = &self.offer {
+            o.set_checking(None);
+        }
+        out
+    }
+
+    /// [`Search::run_scheduled`], without clearing what it told the offer.
+    fn schedule(
+        &mut self,
+        from: usize,
+        improving: bool,
+        limit: &dyn Fn() -> usize,
+        on: &mut dyn FnMut(Event),
+        on_plan: &mut dyn FnMut(&[usize]),
+    ) -> Outcome {
         if self.opts.schedule != Some(Schedule::Interleaved) || !self.encoder.budgets() {
             let out = self.run(from, on);
             if let Outcome::Plan { ref actions, .. } = out {
@@ -502,6 +528,11 @@ impl<O: Outlet> Search<'_, O> {
                 weight *= SHARE;
             }
             let h = active[k].0;
+            // The heuristic side leaves shorter plans to this side while the lowest horizon
+            // checked is one below its best plan (`search::Offer::set_checking`).
+            if let Some(o) = &self.offer {
+                o.set_checking(active.iter().map(|a| a.0).min());
+            }
             let steps = self.encoder.steps();
             if h > steps && steps > 0 {
                 let per_step = self.encoder.size.assertions / steps;
@@ -838,6 +869,9 @@ pub fn run(
             let mut on = |e: Event| on(e);
             let mut s = Search::new(bounded_task, o, &bounded_opts, &mut on);
             s.set_stop(stop.clone());
+            if let Some(o) = &offer {
+                s.set_offer(o.clone());
+            }
             let from = s.first_horizon();
             // Horizons a plan found elsewhere already matches are not worth a check.
             let limit = || {
