@@ -32,6 +32,7 @@ fn main() {
     println!("cargo:rerun-if-changed=link/castl.order");
     println!("cargo:rerun-if-changed=Cargo.lock");
     println!("cargo:rerun-if-env-changed=CASTL_LINK_LAYOUT");
+    cxx_runtime();
     if env::var("PROFILE").as_deref() != Ok("release")
         || env::var("CASTL_LINK_LAYOUT").as_deref() == Ok("off")
         || env::var("CARGO_CFG_TARGET_OS").as_deref() != Ok("linux")
@@ -69,6 +70,66 @@ fn main() {
     }
     for arg in chosen {
         println!("cargo:rustc-link-arg-bin=castl={arg}");
+    }
+}
+
+/// The C++ runtime CaDiCaL needs, when this build names it (docs/performance.md, "The C++
+/// runtime linked in").
+///
+/// The repository's `.cargo/config.toml` sets `CXXSTDLIB_<target>` empty for Linux targets,
+/// which tells the `cc` crate in the `cadical` crate's build to name no C++ library; castl
+/// names it here instead. A release build links `libstdc++.a` at the end of each link: in
+/// the `castl` binary after mimalloc's object, which already defines `operator new` and
+/// `delete` (so libstdc++'s are not taken). Starting castl then no longer loads and
+/// relocates the shared libstdc++, a large part of a short run's time (validating a 46-step
+/// plan). Debug builds, `--features z3` (whose libz3 brings the shared libstdc++ anyway) and
+/// toolchains without `libstdc++.a` (Fedora's without its static package) link the shared
+/// one. A Clang that the `cadical` build gives libc++ names that library
+/// itself, and a build without the variable (castl as another crate's dependency) is left
+/// to the `cc` crate's default. `CASTL_STATIC_CXX=off` links the shared one everywhere.
+fn cxx_runtime() {
+    println!("cargo:rerun-if-env-changed=CASTL_STATIC_CXX");
+    let Ok(target) = env::var("TARGET") else {
+        return;
+    };
+    let key = format!("CXXSTDLIB_{}", target.replace('-', "_"));
+    println!("cargo:rerun-if-env-changed={key}");
+    if env::var_os(&key).is_none_or(|v| !v.is_empty()) {
+        return;
+    }
+    let compiler = cc::Build::new()
+        .cpp(true)
+        .cargo_metadata(false)
+        .get_compiler();
+    if compiler.is_like_clang() {
+        return;
+    }
+    let shared = "-lstdc++".to_string();
+    let archive = Command::new(compiler.path())
+        .arg("-print-file-name=libstdc++.a")
+        .output()
+        .ok()
+        .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()));
+    let statically = [
+        "-Wl,-Bstatic".to_string(),
+        "-lstdc++".to_string(),
+        "-Wl,-Bdynamic".to_string(),
+    ];
+    let chosen = if env::var("PROFILE").as_deref() == Ok("release")
+        && env::var_os("CARGO_FEATURE_Z3").is_none()
+        && env::var("CASTL_STATIC_CXX").as_deref() != Ok("off")
+        && archive.is_some_and(|a| a.is_absolute() && a.is_file())
+        && env::var_os("OUT_DIR").is_some_and(|out| links(Path::new(&out), &statically))
+    {
+        statically.to_vec()
+    } else {
+        vec![shared]
+    };
+    // Every binary this package links, tests too (the library's own test binary and the
+    // doctests link CaDiCaL without the `castl` binary's mimalloc: there libstdc++'s
+    // `operator new` is the one taken).
+    for arg in chosen {
+        println!("cargo:rustc-link-arg={arg}");
     }
 }
 
