@@ -427,22 +427,8 @@ impl<O: Outlet> Search<'_, O> {
         on: &mut dyn FnMut(Event),
         on_plan: &mut dyn FnMut(&[usize]),
     ) -> Outcome {
-        let out = self.schedule(from, improving, limit, on, on_plan);
-        if let Some(o) = &self.offer {
-            o.set_checking(None);
-        }
-        out
-    }
-
-    /// [`Search::run_scheduled`], without clearing what it told the offer.
-    fn schedule(
-        &mut self,
-        from: usize,
-        improving: bool,
-        limit: &dyn Fn() -> usize,
-        on: &mut dyn FnMut(Event),
-        on_plan: &mut dyn FnMut(&[usize]),
-    ) -> Outcome {
+        // The offer hears that nothing is checked once this returns, whichever way.
+        let _checked = self.offer.clone().map(Checked);
         if self.opts.schedule != Some(Schedule::Interleaved) || !self.encoder.budgets() {
             let out = self.run(from, on);
             if let Outcome::Plan { ref actions, .. } = out {
@@ -585,6 +571,16 @@ impl<O: Outlet> Search<'_, O> {
                 }
             }
         }
+    }
+}
+
+/// Tells its offer, when dropped, that the interleaved schedule checks nothing
+/// ([`Search::run_scheduled`]).
+struct Checked(Arc<crate::search::Offer>);
+
+impl Drop for Checked {
+    fn drop(&mut self) {
+        self.0.set_checking(None);
     }
 }
 
