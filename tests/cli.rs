@@ -350,6 +350,40 @@ fn the_z3_backend_without_the_feature_is_a_clear_error() {
     assert!(stderr(&o).contains("--features z3"), "{}", stderr(&o));
 }
 
+/// With `--backend z3` the plan's trailer and progress lines name Z3, not the SAT solver.
+#[cfg(feature = "z3")]
+#[test]
+fn the_z3_backend_is_named_as_the_one_that_found_the_plan() {
+    let solve = |extra: &[&str]| {
+        let mut args = vec![
+            "solve",
+            "domains/blocksworld/domain.pddl",
+            "domains/blocksworld/p04.pddl",
+            "--backend",
+            "z3",
+        ];
+        args.extend_from_slice(extra);
+        let o = castl(&args);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        o
+    };
+    let o = solve(&[]);
+    assert!(
+        stdout(&o).contains("; castl: z3, horizon 12 (step-optimal)"),
+        "{}",
+        stdout(&o)
+    );
+    let o = solve(&["--satisficing", "--timeout", "20"]);
+    assert!(stdout(&o).contains("; castl: z3, "), "{}", stdout(&o));
+    assert!(
+        stderr(&o)
+            .lines()
+            .any(|l| l.starts_with("plan: ") && l.contains("(z3, ")),
+        "{}",
+        stderr(&o)
+    );
+}
+
 /// `castl plan` with a command template: castl itself as the external planner, and planners
 /// that fail in each way castl tells apart (its own exit code for each).
 #[test]
