@@ -84,9 +84,10 @@ fn main() {
 /// relocates the shared libstdc++, a large part of a short run's time (validating a 46-step
 /// plan). Debug builds, `--features z3` (whose libz3 brings the shared libstdc++ anyway) and
 /// toolchains without `libstdc++.a` (Fedora's without its static package) link the shared
-/// one. A Clang that the `cadical` build gives libc++ names that library
-/// itself, and a build without the variable (castl as another crate's dependency) is left
-/// to the `cc` crate's default. `CASTL_STATIC_CXX=off` links the shared one everywhere.
+/// one. A Clang, which the `cadical` build gives libc++, names that library itself; a build
+/// without the variable (castl as another crate's dependency) keeps the `cc` crate's
+/// default, and so does one where it is set to a library (`CXXSTDLIB_<target>=c++` in the
+/// environment wins over the file). `CASTL_STATIC_CXX=off` links the shared libstdc++.
 fn cxx_runtime() {
     println!("cargo:rerun-if-env-changed=CASTL_STATIC_CXX");
     let Ok(target) = env::var("TARGET") else {
