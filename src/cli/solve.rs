@@ -117,7 +117,7 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
     let progress = |pr: Progress| match pr {
         Progress::Plan { steps, by, elapsed } if opts.satisficing => errln!(
             "plan: {steps} steps ({}, {:.2}s)",
-            side_name(by, opts.engine),
+            by.name(opts.engine),
             elapsed.as_secs_f64()
         ),
         Progress::Plan { .. } => {}
@@ -167,15 +167,6 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
     code
 }
 
-/// Who found a plan, as `castl solve` says it: the horizon search by its backend (`sat`, or
-/// `z3` with `--backend z3`), or `search`.
-fn side_name(by: Side, engine: solve::Engine) -> &'static str {
-    match (by, engine) {
-        (Side::Bounded, solve::Engine::Bounded(solve::Backend::Z3)) => "z3",
-        (by, _) => by.name(),
-    }
-}
-
 /// Prints an outcome and gives the exit code.
 fn report(
     s: &mut Session,
@@ -188,7 +179,7 @@ fn report(
 ) -> u8 {
     match outcome {
         Outcome::Plan { horizon, actions } => {
-            let who = by.map_or("castl", |b| side_name(b, opts.engine));
+            let who = by.map_or("castl", |b| b.name(opts.engine));
             let how = if opts.satisficing {
                 let proof = if shortest { ", proved shortest" } else { "" };
                 format!("{who}, {} steps (satisficing{proof})", actions.len())

@@ -635,10 +635,13 @@ pub enum Side {
 }
 
 impl Side {
-    pub fn name(self) -> &'static str {
-        match self {
-            Side::Bounded => "sat",
-            Side::Heuristic => "search",
+    /// The side's name under `engine`: the horizon search by its backend (`sat`, or `z3`
+    /// when the engine is Z3's horizon search alone), or `search`.
+    pub fn name(self, engine: Engine) -> &'static str {
+        match (self, engine) {
+            (Side::Bounded, Engine::Bounded(Backend::Z3)) => "z3",
+            (Side::Bounded, _) => "sat",
+            (Side::Heuristic, _) => "search",
         }
     }
 }

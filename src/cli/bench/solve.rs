@@ -341,7 +341,8 @@ pub fn run_solve(
             (Some(_), None) => Run::Failed("no compile".into()),
             (Some((py, fd)), Some((cd, cp))) => fd_run(fd, py, alias, cd, cp, timeout),
         };
-        let who = |side: Option<crate::solve::Side>| side.map_or("-", |s| s.name());
+        let who =
+            |side: Option<crate::solve::Side>| side.map_or("-", |s| s.name(Engine::Portfolio));
         if t.optimal {
             let mut cells = Vec::new();
             let t0 = Instant::now();
