@@ -22,5 +22,6 @@ pub mod names;
 pub mod pipeline;
 pub mod search;
 pub mod solve;
+pub mod stop;
 pub mod tamp;
 pub mod validate;

@@ -453,7 +453,7 @@ fn step_counting_operators_agree_with_a_brute_force_reading() {
                     }
                     checked += 1;
                 }
-                let out = castl::solve::solve(
+                let out = castl::solve::shortest(
                     &g,
                     castl::back::sat::SatOutlet::new(None),
                     &castl::solve::Options {
@@ -1370,4 +1370,97 @@ fn the_smaller_reliability_fixes_hold() {
         "a long line echoed whole: {} bytes",
         e.len()
     );
+}
+
+/// Ten nested `exists` whose body reads a fluent of every variable: expanded, 98 million
+/// literals. Every command that grounds stops at the grounding budget with E0011 (or at its
+/// `--timeout` with the time limit), never aborting on memory: `compile`, `plan` (before
+/// any planner runs), `tamp`, and `solve`. Each runs under a 4 GB address-space limit where
+/// the shell can set one, so a regression fails here instead of taking the machine (these
+/// commands grew to 3.5–7.4 GB and aborted).
+#[test]
+fn every_command_that_grounds_keeps_the_budget_and_its_time_limit() {
+    let d = scratch("budget-all");
+    let goal = |ty: &str, pred: &str| {
+        let mut g = format!(
+            "(and {})",
+            (0..10)
+                .map(|i| format!("({pred} ?v{i})"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        );
+        for i in 0..10 {
+            g = format!("(exists (?v{i} - {ty}) {g})");
+        }
+        g
+    };
+    let bw = write(
+        &d,
+        "ex10.pddl",
+        &format!(
+            "(define (problem deep) (:domain blocks) (:objects b e a c d - block)\n(:init (clear d) (clear c) (ontable d) (ontable a) (on c e) (on e b) (on b a) (handempty))\n(:goal (and {} (on a e))))\n",
+            goal("block", "clear")
+        ),
+    );
+    let tables = "domains/blocksworld-tables";
+    let fig = write(
+        &d,
+        "fig1-ex10.pddl",
+        &format!(
+            "(define (problem fig1) (:domain blocksworld-tables)\n (:objects red orange1 orange2 green blue - block table0 table1 - table)\n (:init (hand-empty) (on-table red table0) (on-table orange1 table0) (on-table orange2 table0) (on-table green table0) (on-table blue table1) (clear red) (clear orange1) (clear orange2) (clear green) (clear blue))\n (:goal (and {} (on-table red table1))))\n",
+            goal("block", "clear")
+        ),
+    );
+    let out = d.0.join("out");
+    let out = out.to_string_lossy().into_owned();
+    let capped = |args: &[&str]| {
+        let t0 = std::time::Instant::now();
+        let o = std::process::Command::new("sh")
+            .arg("-c")
+            .arg("ulimit -v 4000000 2>/dev/null; exec \"$0\" \"$@\"")
+            .arg(env!("CARGO_BIN_EXE_castl"))
+            .args(args)
+            .current_dir(repo())
+            .output()
+            .expect("run castl under sh");
+        (o, t0.elapsed().as_secs_f64())
+    };
+    let budget = |o: &std::process::Output, what: &str| {
+        let e = stderr(o);
+        assert_eq!(o.status.code(), Some(2), "{what}: {e}");
+        assert!(
+            e.contains("E0011") && e.contains("grounding budget") && e.contains("ex10.pddl:3:"),
+            "{what}: {e}"
+        );
+    };
+    let (o, _) = capped(&["compile", BW, &bw, "--target", "smtlib", "--horizon", "2"]);
+    budget(&o, "compile smtlib");
+    let (o, _) = capped(&["compile", BW, &bw, "--target", "pddl", "-o", &out]);
+    budget(&o, "compile pddl");
+    assert!(!d.0.join("out").exists(), "nothing is written");
+    let (o, _) = capped(&["plan", BW, &bw, "--planner", "true {domain}"]);
+    budget(&o, "plan");
+    let (o, _) = capped(&["solve", BW, &bw]);
+    budget(&o, "solve");
+    let scene = format!("{tables}/fig1.json");
+    let dom = format!("{tables}/domain.pddl");
+    let (o, _) = capped(&["tamp", &dom, &fig, "--scene", &scene]);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "tamp: {e}");
+    assert!(
+        e.contains("E0011") && e.contains("fig1-ex10.pddl:4:"),
+        "tamp: {e}"
+    );
+    // With a time limit shorter than the budget takes, the limit: exit 1, within 10 % of it
+    // (and a second for the process, on a loaded machine).
+    for args in [
+        vec!["tamp", &dom, &fig, "--scene", &scene, "--timeout", "0.3"],
+        vec!["solve", BW, &bw, "--timeout", "0.3"],
+    ] {
+        let (o, secs) = capped(&args);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {e}");
+        assert!(e.contains("time limit"), "{args:?}: {e}");
+        assert!(secs < 0.3 * 1.1 + 1.0, "{args:?} took {secs:.2} s");
+    }
 }

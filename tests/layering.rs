@@ -12,21 +12,24 @@ use std::path::Path;
 const ALLOWED: &[(&str, &[&str])] = &[
     ("diag", &[]),
     ("names", &[]),
+    ("stop", &[]),
     ("ir", &["diag"]),
     ("front", &["ir", "diag"]),
     ("check", &["front", "ir", "diag"]),
     ("validate", &["ir", "diag"]),
     ("ground", &["ir", "diag", "names"]),
     ("encode", &["ground", "ir", "diag"]),
-    ("back", &["encode", "ground", "ir", "diag", "names"]),
+    ("back", &["encode", "ground", "ir", "diag", "names", "stop"]),
     (
         "pipeline",
-        &["front", "check", "ground", "validate", "ir", "diag"],
+        &["front", "check", "ground", "validate", "ir", "diag", "stop"],
     ),
-    ("search", &["back", "ground"]),
+    ("search", &["back", "ground", "stop"]),
     (
         "solve",
-        &["encode", "ground", "back", "search", "ir", "diag"],
+        &[
+            "pipeline", "validate", "encode", "ground", "back", "search", "ir", "diag", "stop",
+        ],
     ),
     ("external", &["back", "ir", "diag"]),
     ("motion", &["ir"]),
@@ -42,6 +45,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "motion_check",
             "ir",
             "diag",
+            "stop",
         ],
     ),
     ("generate", &["motion"]),
@@ -49,7 +53,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     (
         "evaluate",
         &[
-            "pipeline", "solve", "tamp", "back", "generate", "llm", "ir", "diag",
+            "pipeline", "solve", "tamp", "back", "generate", "llm", "ir", "diag", "stop",
         ],
     ),
     (
@@ -57,7 +61,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         &[
             "pipeline", "solve", "external", "front", "check", "ground", "encode", "back",
             "validate", "ir", "diag", "names", "tamp", "motion", "generate", "llm", "evaluate",
-            "search",
+            "search", "stop",
         ],
     ),
 ];

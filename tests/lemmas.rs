@@ -7,7 +7,7 @@
 mod common;
 use castl::encode::{Answer, Encoder};
 use castl::ground::{Fact, Index};
-use castl::solve::{self, Outcome, Search};
+use castl::solve::{self, HorizonSearch as Search, Outcome};
 use common::*;
 
 /// Blocksworld p01 (goal: b on a, c on d... a 6-step plan) with "never pick up b while it is

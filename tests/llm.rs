@@ -1055,3 +1055,51 @@ fn a_task_without_a_scene_translates_and_structured_output_needs_the_json_form()
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("add --form json"), "{}", stderr(&o));
 }
+
+/// `castl run` gives the same bytes on every replay, however loaded the machine: the
+/// bundled Kitchen transcript (whose plan once came as 11 or 14 steps, whichever side of the
+/// portfolio answered first) replayed five times, each beside a process that keeps a core
+/// busy. The report's times are left out: they are the only part that may differ.
+#[test]
+fn run_gives_the_same_plan_on_every_replay_beside_a_cpu_hog() {
+    let case: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(repo().join("tests/llm/kt-impl/case.json")).expect("case"),
+    )
+    .expect("case json");
+    let field = |k: &str| case[k].as_str().expect("a string").to_string();
+    let (domain, problem, scene, task) = (
+        field("domain"),
+        field("problem"),
+        field("scene"),
+        field("task"),
+    );
+    let mut hog = std::process::Command::new("sh")
+        .args(["-c", "while :; do :; done"])
+        .spawn()
+        .expect("a busy loop");
+    let mut outs = Vec::new();
+    for _ in 0..5 {
+        let o = castl(&[
+            "run",
+            &domain,
+            &problem,
+            "--scene",
+            &scene,
+            "--task",
+            &task,
+            "--replay",
+            "tests/llm/kt-impl",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let plan: Vec<String> = stdout(&o)
+            .lines()
+            .filter(|l| l.starts_with('('))
+            .map(str::to_string)
+            .collect();
+        assert!(!plan.is_empty(), "{}", stdout(&o));
+        outs.push(plan);
+    }
+    let _ = hog.kill();
+    let _ = hog.wait();
+    assert!(outs.windows(2).all(|w| w[0] == w[1]), "{outs:#?}");
+}

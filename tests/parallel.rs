@@ -8,7 +8,7 @@ mod common;
 use castl::back::sat::{Profile, SatOutlet};
 use castl::encode::{Answer, Encoder, Semantics};
 use castl::ground::Index;
-use castl::solve::{Options, Outcome, Schedule, Search};
+use castl::solve::{HorizonSearch as Search, Options, Outcome, Schedule};
 use castl::validate::{Options as VOptions, validate};
 use common::*;
 
@@ -437,15 +437,9 @@ fn castl_solve_takes_the_parallel_kind_and_the_schedule() {
     let d = "domains/blocksworld/domain.pddl";
     let p = "domains/blocksworld/p10.pddl";
     for args in [
-        vec!["--parallel", "exists"],
+        vec!["--parallel=exists"],
         vec!["--parallel"],
-        vec![
-            "--satisficing",
-            "--parallel",
-            "forall",
-            "--horizons",
-            "linear",
-        ],
+        vec!["--satisficing", "--parallel=forall", "--horizons", "linear"],
         vec!["--satisficing", "--backend", "sat"],
         vec!["--satisficing", "--backend", "sat", "--timeout", "5"],
     ] {
@@ -455,6 +449,11 @@ fn castl_solve_takes_the_parallel_kind_and_the_schedule() {
         assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
         assert!(stdout(&o).contains("validated: Plan valid"), "{args:?}");
     }
+    // The flag's value is optional, so it is given with `=` only: `--parallel` before the
+    // domain, as a user types it, is the flag alone, not a value read from the domain.
+    let o = castl(&["solve", "--parallel", d, p]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("parallel steps"), "{}", stdout(&o));
     // An interleaved schedule is for any plan, not the fewest steps.
     let o = castl(&["solve", d, p, "--horizons", "interleaved"]);
     assert_eq!(o.status.code(), Some(2));
@@ -466,23 +465,14 @@ fn castl_solve_takes_the_parallel_kind_and_the_schedule() {
 /// test would wait out the ten minutes.)
 #[test]
 fn an_improving_run_ends_once_its_plan_is_proved_shortest() {
-    use castl::solve::{Engine, Want, run};
+    use castl::solve::{Request, Want, run};
     let c = bundled("blocksworld", "p10.pddl", None, None);
     let g = grounded(&c);
-    let opts = Options {
-        max_horizon: castl::solve::UNBOUNDED,
-        deadline: Options::deadline_in(Some(600.0)),
-        ..Options::default()
+    let req = Request {
+        want: Want::Improving,
+        ..Request::default()
     };
-    let a = run(
-        &g,
-        Engine::Portfolio,
-        &opts,
-        Want::Improving,
-        &|_| {},
-        &|_| {},
-    )
-    .expect("sat");
+    let a = run(&g, &req, &castl::stop::Stop::within(Some(600.0))).expect("sat");
     assert!(a.shortest, "the run ended on a proof, and says so");
     match a.outcome {
         Outcome::Plan { actions, .. } => {
@@ -498,7 +488,7 @@ fn an_improving_run_ends_once_its_plan_is_proved_shortest() {
 /// serve) share ∃-step steps, where on the task itself they would go one per step.
 #[test]
 fn constrained_satisficing_steps_hold_several_constraint_touching_actions() {
-    use castl::solve::{Backend, Engine, Want, run};
+    use castl::solve::{Backend, Engine, Request, Want, run};
     let c = bundled(
         "kitchen",
         "p01.pddl",
@@ -507,11 +497,6 @@ fn constrained_satisficing_steps_hold_several_constraint_touching_actions() {
     );
     let g = grounded(&c);
     assert!(!g.constraints.is_empty());
-    let opts = Options {
-        max_horizon: castl::solve::UNBOUNDED,
-        deadline: Options::deadline_in(Some(120.0)),
-        ..Options::default()
-    };
     // The horizon the SAT side found its plan at: its number of parallel steps.
     let steps = std::sync::Mutex::new(None);
     let on = |e: castl::solve::Event| {
@@ -524,15 +509,13 @@ fn constrained_satisficing_steps_hold_several_constraint_touching_actions() {
             steps.lock().expect("lock").get_or_insert(horizon);
         }
     };
-    let a = run(
-        &g,
-        Engine::Bounded(Backend::Sat),
-        &opts,
-        Want::AnyPlan,
-        &on,
-        &|_| {},
-    )
-    .expect("sat");
+    let req = Request {
+        want: Want::AnyPlan,
+        engine: Engine::Bounded(Backend::Sat),
+        events: Some(&on),
+        ..Request::default()
+    };
+    let a = run(&g, &req, &castl::stop::Stop::within(Some(120.0))).expect("sat");
     let steps = steps
         .into_inner()
         .expect("lock")
@@ -553,7 +536,7 @@ fn constrained_satisficing_steps_hold_several_constraint_touching_actions() {
 /// refutations an optimum needs).
 #[test]
 fn satisficing_sat_side_goes_without_symmetry_breaking() {
-    use castl::solve::{Backend, Engine, Want, run};
+    use castl::solve::{Backend, Engine, Request, Want, run};
     let c = bundled("kitchen", "p01.pddl", None, None);
     let g = grounded(&c);
     // How many objects the SAT side's symmetry classes hold, for one kind of run.
@@ -564,11 +547,14 @@ fn satisficing_sat_side_goes_without_symmetry_breaking() {
                 *n.lock().expect("lock") = Some(cs.iter().map(Vec::len).sum::<usize>());
             }
         };
-        let opts = Options {
-            deadline: Options::deadline_in(Some(seconds)),
-            ..Options::default()
+        let req = Request {
+            want,
+            engine: Engine::Bounded(Backend::Sat),
+            max_horizon: Some(40),
+            events: Some(&on),
+            ..Request::default()
         };
-        let a = run(&g, Engine::Bounded(Backend::Sat), &opts, want, &on, &|_| {}).expect("sat");
+        let a = run(&g, &req, &castl::stop::Stop::within(Some(seconds))).expect("sat");
         if want == Want::AnyPlan {
             assert!(matches!(a.outcome, Outcome::Plan { .. }), "{:?}", a.outcome);
         }

@@ -481,7 +481,8 @@ fn the_searches_stop_at_their_limits_even_on_a_million_successors() {
     // The greedy search reads the clock after every estimate, not every 64 entries: an
     // estimate took a tenth of a second on 1.5 million actions, and a five-second limit
     // waited minutes. Told to stop, it stops after the one estimate it is making.
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let stop = castl::stop::Stop::never();
+    stop.cancel();
     let told = Control {
         stop: Some(stop),
         ..Control::default()
@@ -497,7 +498,7 @@ fn the_searches_stop_at_their_limits_even_on_a_million_successors() {
 /// Past the head start the two sides race as before.
 #[test]
 fn a_small_step_optimal_task_gets_the_same_plan_on_every_run() {
-    use castl::solve::{Engine, HEAD_START_EVALUATIONS, Side, Want, run};
+    use castl::solve::{Engine, HEAD_START_EVALUATIONS, Request, Side, run};
     let c = bundled(
         "blocksworld",
         "p04.pddl",
@@ -505,12 +506,13 @@ fn a_small_step_optimal_task_gets_the_same_plan_on_every_run() {
         Some("scene-p04.json"),
     );
     let g = grounded(&c);
-    let opts = castl::solve::Options {
-        deadline: castl::solve::Options::deadline_in(Some(120.0)),
-        ..castl::solve::Options::default()
-    };
+    let stop = castl::stop::Stop::within(Some(120.0));
     let plan_of = |engine| {
-        let a = run(&g, engine, &opts, Want::Optimal, &|_| {}, &|_| {}).expect("runs");
+        let req = Request {
+            engine,
+            ..Request::default()
+        };
+        let a = run(&g, &req, &stop).expect("runs");
         match a.outcome {
             castl::solve::Outcome::Plan { actions, .. } => (actions, a.by, a.search),
             o => panic!("{o:?}"),
@@ -811,4 +813,48 @@ fn the_satisficing_search_leaves_a_shorter_plan_to_a_side_deciding_it() {
     // A* takes the time: it finds the shortest plan, proved.
     let (len, proved, heard) = run(Some(21), None, None);
     assert_eq!((len, proved, lens(&heard)), (20, 20, vec![22, 20]));
+}
+
+/// The library frees what it allocates: many solves in one process (as `castl bench table`
+/// runs its trials) hold no more memory after thirty than after five. Each run's SAT session
+/// (CaDiCaL's clauses) used to be leaked on purpose, "freed at exit".
+#[test]
+fn many_solves_in_one_process_do_not_grow_its_memory() {
+    use castl::solve::{Backend, Engine, Request, run};
+    let rss = || -> u64 {
+        let s = std::fs::read_to_string("/proc/self/statm").unwrap_or_default();
+        s.split_whitespace()
+            .nth(1)
+            .and_then(|x| x.parse::<u64>().ok())
+            .unwrap_or(0)
+            * 4096
+    };
+    if rss() == 0 {
+        eprintln!("skipped: no /proc/self/statm");
+        return;
+    }
+    let c = bundled("blocksworld", "p10.pddl", None, None);
+    let g = grounded(&c);
+    let req = Request {
+        engine: Engine::Bounded(Backend::Sat),
+        ..Request::default()
+    };
+    let solve = || {
+        let a = run(&g, &req, &castl::stop::Stop::never()).expect("sat");
+        assert!(matches!(a.outcome, castl::solve::Outcome::Plan { .. }));
+    };
+    for _ in 0..5 {
+        solve();
+    }
+    let after5 = rss();
+    for _ in 0..25 {
+        solve();
+    }
+    let after30 = rss();
+    assert!(
+        after30 < after5 + (8 << 20),
+        "{} MiB after 5 solves, {} MiB after 30",
+        after5 >> 20,
+        after30 >> 20
+    );
 }

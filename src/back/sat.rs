@@ -9,19 +9,25 @@
 //! encoder, so every outlet gets the same clauses.
 
 use crate::encode::{Answer, Expr, Outlet, Var};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use crate::stop::{Lane, Stop};
 use std::time::Instant;
 
-/// Stops CaDiCaL at a deadline, or when someone else (the portfolio's other side) sets the
-/// flag.
+/// Stops CaDiCaL at a deadline, when its stop is cancelled (the portfolio's other side
+/// answered on the clock, or the caller cancelled), or once it has lost a race by work: each
+/// termination check (CaDiCaL asks every ten turns of its search loop, at the same points on
+/// every run) is a unit of the race's work.
 #[derive(Debug, Clone, Default)]
-struct Deadline(Option<Instant>, Option<Arc<AtomicBool>>);
+struct Deadline(Option<Instant>, Option<Stop>, Option<Lane>, u64);
 
 impl cadical::Callbacks for Deadline {
     fn terminate(&mut self) -> bool {
-        self.0.is_some_and(|d| Instant::now() >= d)
-            || self.1.as_ref().is_some_and(|s| s.load(Ordering::Relaxed))
+        if let Some(l) = &self.2 {
+            l.spend(self.3);
+            if l.over() {
+                return true;
+            }
+        }
+        self.0.is_some_and(|d| Instant::now() >= d) || self.1.as_ref().is_some_and(Stop::cancelled)
     }
 }
 
@@ -119,16 +125,22 @@ impl SatOutlet {
         Self::with_stop(deadline, None)
     }
 
-    /// A session whose checks also stop (answering `Unknown`) once `stop` is set.
-    pub fn with_stop(deadline: Option<Instant>, stop: Option<Arc<AtomicBool>>) -> Self {
+    /// A session whose checks also stop (answering `Unknown`) once `stop` is cancelled.
+    pub fn with_stop(deadline: Option<Instant>, stop: Option<Stop>) -> Self {
         Self::with_profile(deadline, stop, Profile::Default)
     }
 
     /// A session set up for the search `profile` names.
-    pub fn with_profile(
+    pub fn with_profile(deadline: Option<Instant>, stop: Option<Stop>, profile: Profile) -> Self {
+        Self::racing(deadline, stop, profile, None)
+    }
+
+    /// The same, counting its work in `lane` of a race by work and stopping once it lost.
+    pub fn racing(
         deadline: Option<Instant>,
-        stop: Option<Arc<AtomicBool>>,
+        stop: Option<Stop>,
         profile: Profile,
+        lane: Option<Lane>,
     ) -> Self {
         let mut solver = match profile {
             Profile::Default => cadical::Solver::new(),
@@ -141,7 +153,7 @@ impl SatOutlet {
             // Without it the session only holds more memory.
             let _ = set_options(&mut solver, &["arena=0"]);
         }
-        solver.set_callbacks(Some(Deadline(deadline, stop)));
+        solver.set_callbacks(Some(Deadline(deadline, stop, lane, 1)));
         SatOutlet {
             solver,
             negate: profile == Profile::Interleaved,
@@ -406,6 +418,12 @@ impl Outlet for SatOutlet {
 impl SatOutlet {
     fn solve(&mut self, assumptions: &[Var]) -> Answer {
         self.core.clear();
+        // A turn of CaDiCaL's loop propagates over watch lists that grow with the clauses:
+        // in a race by work, a termination check counts as more work on a larger formula.
+        let units = 1 + self.solver.num_clauses() as u64 / 4096;
+        if let Some(d) = self.solver.get_callbacks() {
+            d.3 = units;
+        }
         let lits: Vec<i32> = assumptions.iter().map(|&v| self.lit_of(v)).collect();
         match self.solver.solve_with(lits.iter().copied()) {
             Some(true) => Answer::Sat,

@@ -322,20 +322,24 @@ pub(crate) fn prepare_until(
         deadline,
         ..Default::default()
     };
-    crate::pipeline::prepare_with(s, &t.inputs(), limits).ok_or_else(|| {
-        let timed_out = s
-            .diags
-            .sorted()
-            .iter()
-            .any(|d| d.code == diag::codes::TIME_LIMIT);
-        if timed_out {
-            errln!("no plan found: the time limit ran out while grounding (before any horizon)");
-            EXIT_NEGATIVE
-        } else {
-            s.print_diagnostics();
-            EXIT_BAD_INPUT
-        }
-    })
+    crate::pipeline::prepare_with(s, &t.inputs(), limits).ok_or_else(|| grounding_failed(s))
+}
+
+/// Preparing a task failed: a time limit while grounding ("no plan found", exit 1), or
+/// errors in the input (printed, exit 2).
+pub(crate) fn grounding_failed(s: &mut Session) -> u8 {
+    let timed_out = s
+        .diags
+        .sorted()
+        .iter()
+        .any(|d| d.code == diag::codes::TIME_LIMIT);
+    if timed_out {
+        errln!("no plan found: the time limit ran out while grounding (before any horizon)");
+        EXIT_NEGATIVE
+    } else {
+        s.print_diagnostics();
+        EXIT_BAD_INPUT
+    }
 }
 
 /// Who found a plan: castl's own search (a rejection is a bug in castl) or an external
@@ -358,39 +362,51 @@ pub(crate) fn print_verified(
     from: PlanFrom,
 ) -> u8 {
     match crate::pipeline::verify(p, actions) {
-        Err(v) => {
-            let (rejected, headline) = match from {
-                PlanFrom::Castl => (
-                    solve::EXIT_INTERNAL,
-                    "internal error: castl found a plan that its own validator rejects; this is a bug in castl, please report it",
-                ),
-                PlanFrom::Planner => (
-                    plan::EXIT_INVALID_PLAN,
-                    "error: the planner's plan, mapped back, fails validation against the original task and constraints:",
-                ),
-            };
-            errln!("{headline}");
-            for f in &v.failures {
-                match (f.step, &f.action) {
-                    (Some(i), Some(a)) => errln!("  step {i}, {a}: {}", f.message),
-                    (Some(i), None) => errln!("  step {i}: {}", f.message),
-                    _ => errln!("  end of plan: {}", f.message),
-                }
-            }
-            rejected
+        Err(v) => print_rejected(&v, from),
+        Ok(vp) => print_plan(s, &vp, trailer, output),
+    }
+}
+
+/// Prints a plan the validator rejected, with every failure; the exit code is whose fault
+/// it is.
+pub(crate) fn print_rejected(v: &crate::validate::Verdict, from: PlanFrom) -> u8 {
+    let (rejected, headline) = match from {
+        PlanFrom::Castl => (
+            solve::EXIT_INTERNAL,
+            "internal error: castl found a plan that its own validator rejects; this is a bug in castl, please report it",
+        ),
+        PlanFrom::Planner => (
+            plan::EXIT_INVALID_PLAN,
+            "error: the planner's plan, mapped back, fails validation against the original task and constraints:",
+        ),
+    };
+    errln!("{headline}");
+    for f in &v.failures {
+        match (f.step, &f.action) {
+            (Some(i), Some(a)) => errln!("  step {i}, {a}: {}", f.message),
+            (Some(i), None) => errln!("  step {i}: {}", f.message),
+            _ => errln!("  end of plan: {}", f.message),
         }
-        Ok(vp) => {
-            let text = format!("{}{trailer}", vp.text);
-            if write_output(output, &text, s) {
-                if output.is_some() {
-                    errln!("Plan valid: {} steps, cost {}", vp.verdict.steps, vp.cost);
-                }
-                EXIT_OK
-            } else {
-                s.print_diagnostics();
-                EXIT_BAD_INPUT
-            }
+    }
+    rejected
+}
+
+/// Prints a validated plan with its trailer, to stdout or `output`.
+pub(crate) fn print_plan(
+    s: &mut Session,
+    vp: &crate::pipeline::VerifiedPlan,
+    trailer: &str,
+    output: Option<&Path>,
+) -> u8 {
+    let text = format!("{}{trailer}", vp.text);
+    if write_output(output, &text, s) {
+        if output.is_some() {
+            errln!("Plan valid: {} steps, cost {}", vp.verdict.steps, vp.cost);
         }
+        EXIT_OK
+    } else {
+        s.print_diagnostics();
+        EXIT_BAD_INPUT
     }
 }
 
@@ -522,7 +538,7 @@ Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
         /// Parallel plans: several actions per step, fewer horizons on long plans; printed
         /// as a sequential plan. Alone: the fewest parallel steps (not the fewest actions).
         /// With --satisficing: what the SAT side's steps may hold (default exists).
-        #[arg(long, value_enum, num_args = 0..=1, default_missing_value = "forall")]
+        #[arg(long, value_enum, num_args = 0..=1, require_equals = true, default_missing_value = "forall")]
         parallel: Option<Parallel>,
         /// How the SAT side visits horizons when any plan will do (default interleaved).
         #[arg(long, value_enum, requires = "satisficing")]
@@ -540,6 +556,12 @@ Exit codes: 0 plan, 1 no plan (or time out), 2 bad input, 3 an internal error."
         /// Give up after this many seconds.
         #[arg(long, value_parser = seconds)]
         timeout: Option<f64>,
+        /// The two sides of the portfolio race by work, not by the clock: the same input
+        /// gives the same plan whatever the machine's load (it may take longer: the faster
+        /// side waits for the slower to pass its work). Without it, past the head start the
+        /// first answer wins.
+        #[arg(long)]
+        deterministic: bool,
         /// Write the plan to this file instead of stdout.
         #[arg(short, long)]
         output: Option<PathBuf>,
@@ -886,6 +908,7 @@ pub fn run(cli: Cli) -> u8 {
             no_symmetry,
             max_horizon,
             timeout,
+            deterministic,
             output,
         } => solve::run(
             &task,
@@ -908,6 +931,7 @@ pub fn run(cli: Cli) -> u8 {
                 symmetry: !no_symmetry,
                 max_horizon,
                 timeout,
+                deterministic,
             },
             output.as_deref(),
         ),

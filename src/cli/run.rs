@@ -16,6 +16,8 @@ pub fn run(a: &TranslateArgs, seed: u64, timeout: f64) -> u8 {
     if !super::translate::write_translation(a, &t, &mut s) {
         return EXIT_BAD_INPUT;
     }
+    // The time limit bounds the solve from here on, grounding included.
+    let stop = crate::stop::Stop::within(Some(timeout));
     let domain = Input::path(&a.domain);
     let scene = a.scene.as_ref().map(Input::path);
     let result = if t.subproblems.is_empty() {
@@ -28,11 +30,10 @@ pub fn run(a: &TranslateArgs, seed: u64, timeout: f64) -> u8 {
             spec: Some(Input::text("translated.spec", t.spec.clone())),
             scene: scene.clone(),
         };
-        let Some(p) = crate::pipeline::prepare(&mut s, &inputs) else {
-            s.print_diagnostics();
-            return EXIT_BAD_INPUT;
+        let Some(p) = crate::pipeline::prepare_within(&mut s, &inputs, &stop) else {
+            return super::grounding_failed(&mut s);
         };
-        evaluate::execute(&p, seed, timeout, &mut s.diags)
+        evaluate::execute(&p, seed, &stop, &mut s.diags)
     } else {
         evaluate::execute_subtasks(
             &domain,
@@ -40,7 +41,7 @@ pub fn run(a: &TranslateArgs, seed: u64, timeout: f64) -> u8 {
             &t.subproblems,
             &t.problem,
             seed,
-            timeout,
+            &stop,
             &mut s.diags,
         )
     };

@@ -8,6 +8,7 @@ use crate::encode::Semantics;
 use crate::front::spec::print::{statement_dsl, unlower_one};
 use crate::pipeline::Prepared;
 use crate::solve::{self, Event, Outcome, Progress, Side};
+use crate::stop::Stop;
 use std::io::IsTerminal;
 use std::path::Path;
 
@@ -24,94 +25,25 @@ pub struct SolveOptions {
     pub horizons: Option<solve::Schedule>,
     /// Break the symmetry of interchangeable objects (`Encoder::set_symmetry`).
     pub symmetry: bool,
-    /// `None`: 40 without a timeout, unbounded with one (the time is the bound) or when
-    /// any plan will do.
+    /// `None`: the request's default ([`solve::Request::bound`]).
     pub max_horizon: Option<usize>,
     pub timeout: Option<f64>,
+    /// The sides race by work, not by the clock (`--deterministic`).
+    pub deterministic: bool,
 }
-
-/// The horizon bound without `--max-horizon` and without `--timeout`.
-pub const DEFAULT_MAX_HORIZON: usize = 40;
 
 pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
     let mut s = Session::new();
-    let deadline = solve::Options::deadline_in(opts.timeout);
-    let p = match super::prepare_until(&mut s, t, deadline) {
+    let stop = Stop::within(opts.timeout);
+    let p = match super::prepare_until(&mut s, t, stop.deadline()) {
         Ok(p) => p,
         Err(code) => return code,
     };
-    let search = solve::Options {
-        semantics: opts.parallel.unwrap_or(Semantics::Sequential),
-        symmetry: opts.symmetry,
-        max_horizon: match (opts.max_horizon, deadline) {
-            (Some(m), _) => m,
-            (None, Some(_)) => solve::UNBOUNDED,
-            (None, None) if opts.satisficing => solve::UNBOUNDED,
-            (None, None) => DEFAULT_MAX_HORIZON,
-        },
-        deadline,
-        schedule: opts.horizons,
-    };
-    let mut bad = solve::unsupported(&p.spec, &p.grounded, &search);
-    if opts.engine == solve::Engine::Heuristic && opts.parallel.is_some() && !opts.satisficing {
-        bad.push(
-            Diagnostic::error_nowhere(
-                codes::UNSUPPORTED,
-                "--backend search finds sequential plans: the fewest parallel steps are the SAT search's",
-            )
-            .with_help("drop --parallel, or use --backend sat"),
-        );
-    }
-    if !bad.is_empty() {
-        for d in bad {
-            s.diags.push(d);
-        }
-        s.print_diagnostics();
-        return EXIT_BAD_INPUT;
-    }
     let tty = std::io::stderr().is_terminal();
     let fd = crate::ir::FormulaDisplay::for_task(&p.task);
     let on = |ev: Event| {
-        if !tty {
-            return;
-        }
-        match ev {
-            Event::Classes(classes) if !classes.is_empty() => {
-                let names: Vec<String> = classes
-                    .iter()
-                    .map(|c| {
-                        let v: Vec<&str> = c.iter().map(|&o| fd.object_name(o)).collect();
-                        format!("{{{}}}", v.join(" "))
-                    })
-                    .collect();
-                errln!(
-                    "interchangeable objects, used in order: {}",
-                    names.join(" ")
-                );
-            }
-            Event::Classes(_) | Event::Bound(Some(0)) => {}
-            Event::Bound(Some(n)) => {
-                errln!(
-                    "lower bound (LM-cut, operator counting): {n} steps; shorter horizons are skipped"
-                )
-            }
-            Event::Bound(None) => {
-                errln!(
-                    "lower bound (LM-cut, operator counting): the goal is unreachable even ignoring deletes"
-                )
-            }
-            Event::Horizon {
-                horizon,
-                answer,
-                size,
-                elapsed,
-            } => errln!(
-                "horizon {horizon:>3}: {:<7} {} vars, {} assertions, {:.2}s",
-                format!("{answer:?}").to_lowercase(),
-                size.vars,
-                size.assertions,
-                elapsed.as_secs_f64()
-            ),
+        if tty {
+            print_event(&fd, ev);
         }
     };
     let progress = |pr: Progress| match pr {
@@ -122,28 +54,26 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
         ),
         Progress::Plan { .. } => {}
     };
-    let answered = match solve::run(
-        &p.grounded,
-        opts.engine,
-        &search,
-        match (opts.satisficing, deadline) {
+    let req = solve::Request {
+        want: match (opts.satisficing, stop.deadline()) {
             (false, _) => solve::Want::Optimal,
             (true, None) => solve::Want::AnyPlan,
             (true, Some(_)) => solve::Want::Improving,
         },
-        &on,
-        &progress,
-    ) {
-        Ok(a) => a,
-        Err(e) => {
-            s.diags.push(Diagnostic::error_nowhere(codes::NO_BACKEND, e.to_string()).with_help(
-                "rebuild with `cargo build --features z3` (needs the system libz3: `apt-get install libz3-dev`)",
-            ));
-            s.print_diagnostics();
-            return EXIT_BAD_INPUT;
-        }
+        engine: opts.engine,
+        semantics: opts.parallel.unwrap_or(Semantics::Sequential),
+        schedule: opts.horizons,
+        symmetry: opts.symmetry,
+        max_horizon: opts.max_horizon,
+        deterministic: opts.deterministic,
+        events: Some(&on),
+        progress: Some(&progress),
     };
-    if let (true, Some(st)) = (tty, answered.search) {
+    let answer = match solve::solve(&p, &req, &stop) {
+        Ok(a) => a,
+        Err(e) => return refused(&mut s, e),
+    };
+    if let (true, Some(st)) = (tty, answer.search) {
         errln!(
             "heuristic search: {} expanded, {} evaluated, {} generated",
             st.expanded,
@@ -151,10 +81,8 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
             st.generated
         );
     }
-    let outcome = answered.outcome;
-    let by = answered.by;
     s.print_diagnostics();
-    if let (Outcome::Timeout { .. }, Some(st)) = (&outcome, answered.search)
+    if let (Outcome::Timeout { .. }, Some(st)) = (&answer.outcome, answer.search)
         && st.full
     {
         errln!(
@@ -162,9 +90,76 @@ pub fn run(t: &TaskArgs, opts: SolveOptions, output: Option<&Path>) -> u8 {
             crate::search::A_STAR_BYTES >> 30
         );
     }
-    let code = report(&mut s, &p, &opts, outcome, by, answered.shortest, output);
+    let code = report(&mut s, &p, &opts, answer, output);
+    // The process ends here: its memory goes back at exit, without freeing it piece by piece.
     std::mem::forget(p);
     code
+}
+
+/// A request `solve` refused, or a plan castl's own validator rejected: the message, and
+/// the exit code.
+fn refused(s: &mut Session, e: solve::SolveError) -> u8 {
+    match e {
+        solve::SolveError::Unsupported(bad) => {
+            for d in bad {
+                s.diags.push(d);
+            }
+            s.print_diagnostics();
+            EXIT_BAD_INPUT
+        }
+        solve::SolveError::NoBackend(e) => {
+            s.diags.push(Diagnostic::error_nowhere(codes::NO_BACKEND, e.to_string()).with_help(
+                "rebuild with `cargo build --features z3` (needs the system libz3: `apt-get install libz3-dev`)",
+            ));
+            s.print_diagnostics();
+            EXIT_BAD_INPUT
+        }
+        solve::SolveError::Rejected { verdict, .. } => {
+            super::print_rejected(&verdict, super::PlanFrom::Castl)
+        }
+    }
+}
+
+/// A horizon search event, on a terminal.
+fn print_event(fd: &crate::ir::FormulaDisplay, ev: Event) {
+    match ev {
+        Event::Classes(classes) if !classes.is_empty() => {
+            let names: Vec<String> = classes
+                .iter()
+                .map(|c| {
+                    let v: Vec<&str> = c.iter().map(|&o| fd.object_name(o)).collect();
+                    format!("{{{}}}", v.join(" "))
+                })
+                .collect();
+            errln!(
+                "interchangeable objects, used in order: {}",
+                names.join(" ")
+            );
+        }
+        Event::Classes(_) | Event::Bound(Some(0)) => {}
+        Event::Bound(Some(n)) => {
+            errln!(
+                "lower bound (LM-cut, operator counting): {n} steps; shorter horizons are skipped"
+            )
+        }
+        Event::Bound(None) => {
+            errln!(
+                "lower bound (LM-cut, operator counting): the goal is unreachable even ignoring deletes"
+            )
+        }
+        Event::Horizon {
+            horizon,
+            answer,
+            size,
+            elapsed,
+        } => errln!(
+            "horizon {horizon:>3}: {:<7} {} vars, {} assertions, {:.2}s",
+            format!("{answer:?}").to_lowercase(),
+            size.vars,
+            size.assertions,
+            elapsed.as_secs_f64()
+        ),
+    }
 }
 
 /// Prints an outcome and gives the exit code.
@@ -172,12 +167,11 @@ fn report(
     s: &mut Session,
     p: &Prepared,
     opts: &SolveOptions,
-    outcome: Outcome,
-    by: Option<Side>,
-    shortest: bool,
+    answer: solve::Answer,
     output: Option<&Path>,
 ) -> u8 {
-    match outcome {
+    let (by, shortest) = (answer.by, answer.shortest);
+    match answer.outcome {
         Outcome::Plan { horizon, actions } => {
             let who = by.map_or("castl", |b| b.name(opts.engine));
             let how = if opts.satisficing {
@@ -195,7 +189,12 @@ fn report(
                 p.grounded.fluents.len(),
                 p.grounded.actions.len()
             );
-            super::print_verified(s, p, &actions, &trailer, output, super::PlanFrom::Castl)
+            match &answer.plan {
+                Some(vp) => super::print_plan(s, vp, &trailer, output),
+                None => {
+                    super::print_verified(s, p, &actions, &trailer, output, super::PlanFrom::Castl)
+                }
+            }
         }
         Outcome::Unsolvable => {
             errln!(

@@ -25,7 +25,8 @@ pub fn run(t: &TaskArgs, a: &TampArgs) -> u8 {
         );
         return EXIT_BAD_INPUT;
     };
-    let p = match super::prepare(&mut s, t) {
+    let stop = crate::stop::Stop::within(a.timeout);
+    let p = match super::prepare_until(&mut s, t, stop.deadline()) {
         Ok(p) => p,
         Err(code) => return code,
     };
@@ -45,7 +46,7 @@ pub fn run(t: &TaskArgs, a: &TampArgs) -> u8 {
         max_horizon: a.max_horizon,
         ..tamp::Options::default()
     };
-    let report = match tamp::tamp(&p, &opts) {
+    let report = match tamp::tamp_within(&p, &opts, &stop) {
         Ok(r) => r,
         Err(bug) => return internal(&bug),
     };

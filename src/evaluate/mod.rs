@@ -10,6 +10,7 @@ use crate::diag::{Diagnostics, FileId, Span};
 use crate::ir::GroundAtom;
 use crate::pipeline::{self, Input, Prepared, Sources, TaskInputs};
 use crate::solve::{self, Outcome};
+use crate::stop::Stop;
 use crate::tamp::{self, Verdict};
 use std::collections::HashSet;
 use std::time::Instant;
@@ -73,40 +74,42 @@ fn action_ids(p: &Prepared, plan: &[String]) -> Option<Vec<usize>> {
         .collect()
 }
 
-/// Solves `p` (with the TAMP loop when it has motion) within `timeout` seconds.
+/// Solves `p` (with the TAMP loop when it has motion) within `stop`.
 pub fn execute(
     p: &Prepared,
     seed: u64,
-    timeout: f64,
+    stop: &Stop,
     diags: &mut Diagnostics,
 ) -> Result<Run, RunError> {
     if has_motion(p) {
-        return ground(p, seed, timeout, None, diags);
+        return ground(p, seed, stop, None, diags);
     }
-    solve_task(p, timeout)
+    solve_task(p, stop)
 }
 
-/// The task alone (no motion, whatever the domain), within `timeout` seconds.
-pub fn solve_task(p: &Prepared, timeout: f64) -> Result<Run, RunError> {
+/// The task alone (no motion, whatever the domain), within `stop`.
+pub fn solve_task(p: &Prepared, stop: &Stop) -> Result<Run, RunError> {
     let t0 = Instant::now();
     // `castl solve --satisficing`'s portfolio, first plan only: greedy search with h_FF on
-    // the compiled task beside ∀-step parallel SAT (sequential SAT when a constraint counts
-    // steps). The time is the only bound.
-    let opts = solve::Options {
-        deadline: solve::Options::deadline_in(Some(timeout)),
-        max_horizon: solve::UNBOUNDED,
-        ..solve::Options::default()
+    // the compiled task beside ∃-step parallel SAT (sequential SAT when a constraint counts
+    // steps). The sides race by work, so that a trial's record does not depend on the
+    // machine's load. The time is the only bound.
+    let req = solve::Request {
+        want: solve::Want::AnyPlan,
+        deterministic: true,
+        ..solve::Request::default()
     };
-    let outcome = solve::run(
-        &p.grounded,
-        solve::Engine::Portfolio,
-        &opts,
-        solve::Want::AnyPlan,
-        &|_| {},
-        &|_| {},
-    )
-    .map_err(|_| RunError::Bug("the SAT back end is missing".into()))?
-    .outcome;
+    let answer = match solve::solve(p, &req, stop) {
+        Ok(a) => a,
+        Err(solve::SolveError::Rejected { .. }) => {
+            return Err(RunError::Bug(
+                "castl found a plan that its own validator rejects".into(),
+            ));
+        }
+        Err(e) => return Err(RunError::Bug(e.to_string())),
+    };
+    let outcome = answer.outcome;
+    let verified = answer.plan;
     let task_seconds = t0.elapsed().as_secs_f64();
     let none = |why: String| Run {
         solved: false,
@@ -121,9 +124,8 @@ pub fn solve_task(p: &Prepared, timeout: f64) -> Result<Run, RunError> {
     };
     Ok(match outcome {
         Outcome::Plan { actions, .. } => {
-            let v = pipeline::verify(p, &actions).map_err(|_| {
-                RunError::Bug("castl found a plan that its own validator rejects".into())
-            })?;
+            let v =
+                verified.ok_or_else(|| RunError::Bug("a plan without its validation".into()))?;
             Run {
                 solved: true,
                 logic: true,
@@ -155,7 +157,7 @@ fn steps(p: &Prepared, actions: &[usize]) -> Vec<String> {
 fn ground(
     p: &Prepared,
     seed: u64,
-    timeout: f64,
+    stop: &Stop,
     plan: Option<Vec<usize>>,
     diags: &mut Diagnostics,
 ) -> Result<Run, RunError> {
@@ -164,15 +166,14 @@ fn ground(
     }
     let opts = tamp::Options {
         seed,
-        timeout: Some(timeout),
         plan,
         ..tamp::Options::default()
     };
-    tamp_run(p, &opts)
+    tamp_run(p, &opts, stop)
 }
 
-fn tamp_run(p: &Prepared, opts: &tamp::Options) -> Result<Run, RunError> {
-    let r = tamp::tamp(p, opts).map_err(|b| RunError::Bug(b.to_string()))?;
+fn tamp_run(p: &Prepared, opts: &tamp::Options, stop: &Stop) -> Result<Run, RunError> {
+    let r = tamp::tamp_within(p, opts, stop).map_err(|b| RunError::Bug(b.to_string()))?;
     let summary = tamp::picture::summary(&r);
     let last: Vec<String> = r.steps.iter().map(|s| s.action.clone()).collect();
     let (solved, logic, plan, text, failure) = match &r.verdict {
@@ -219,11 +220,9 @@ pub fn execute_subtasks(
     subproblems: &[String],
     whole: &str,
     seed: u64,
-    timeout: f64,
+    stop: &Stop,
     diags: &mut Diagnostics,
 ) -> Result<Run, RunError> {
-    let start = Instant::now();
-    let left = |t: f64| (t - start.elapsed().as_secs_f64()).max(0.0);
     let mut state: Option<Vec<GroundAtom>> = None;
     let mut joined: Vec<String> = Vec::new();
     let mut task_seconds = 0.0;
@@ -257,13 +256,13 @@ pub fn execute_subtasks(
             scene: None,
         };
         let mut src = Sources::new();
-        let Some(p) = pipeline::prepare(&mut src, &inputs) else {
+        let Some(p) = pipeline::prepare_within(&mut src, &inputs, stop) else {
             return Err(RunError::Bug(format!(
                 "sub-problem {} does not prepare",
                 i + 1
             )));
         };
-        let r = execute(&p, seed, left(timeout), diags)?;
+        let r = execute(&p, seed, stop, diags)?;
         task_seconds += r.task_seconds;
         if !r.solved {
             let why = format!(
@@ -314,7 +313,7 @@ pub fn execute_subtasks(
         scene: scene.cloned(),
     };
     let mut src = Sources::new();
-    let Some(p) = pipeline::prepare(&mut src, &inputs) else {
+    let Some(p) = pipeline::prepare_within(&mut src, &inputs, stop) else {
         return Err(RunError::Bug("the whole task does not prepare".into()));
     };
     let Some(actions) = action_ids(&p, &joined) else {
@@ -351,7 +350,7 @@ pub fn execute_subtasks(
             motion_seconds: 0.0,
         });
     }
-    let r = ground(&p, seed, left(timeout), Some(actions), diags)?;
+    let r = ground(&p, seed, stop, Some(actions), diags)?;
     Ok(Run {
         task_seconds: task_seconds + r.task_seconds,
         plan: joined,

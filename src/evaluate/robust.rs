@@ -231,7 +231,7 @@ pub fn judge(case: &Case, m: &Mutant, timeout: f64) -> Caught {
     let Some(truth) = pipeline::prepare(&mut tsrc, &case.inputs()) else {
         return Caught::Harmless;
     };
-    match solve_task(&p, timeout) {
+    match solve_task(&p, &crate::stop::Stop::within(Some(timeout))) {
         Ok(r) if r.solved => {
             if meets(&truth, &r.plan) {
                 Caught::Harmless

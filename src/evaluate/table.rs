@@ -11,6 +11,7 @@ use super::{Run, execute};
 use crate::diag::Diagnostics;
 use crate::generate::{self, Class, HouseParams, Params};
 use crate::pipeline::{self, Input, Sources, TaskInputs};
+use crate::stop::Stop;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::fmt::Write;
@@ -252,14 +253,15 @@ fn micros(x: f64) -> f64 {
 pub fn oracle(case: &Case, seed: u64, timeout: f64) -> Record {
     let mut rec = Record::new(case, "oracle");
     let mut src = Sources::new();
-    let Some(p) = pipeline::prepare(&mut src, &case.inputs()) else {
+    let stop = Stop::within(Some(timeout));
+    let Some(p) = pipeline::prepare_within(&mut src, &case.inputs(), &stop) else {
         rec.stage = Some("check".into());
         rec.reason = Some(first_error(&src));
         return rec;
     };
     let mut diags = Diagnostics::default();
     let seed = seed ^ case.trial.wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    match execute(&p, seed, timeout, &mut diags) {
+    match execute(&p, seed, &stop, &mut diags) {
         Ok(r) => fill(&mut rec, &r),
         Err(e) => {
             rec.stage = Some("check".into());
@@ -447,6 +449,7 @@ pub fn live(case: &Case, how: &Live, record: Option<crate::llm::client::Recorder
     rec.completion_tokens = t.usage.completion_tokens;
     rec.llm_seconds = micros(t.usage.latency.as_secs_f64());
     rec.attempts = t.stages.iter().map(|s| s.calls).sum();
+    let stop = Stop::within(Some(timeout));
     let mut diags = Diagnostics::default();
     let seed = seed ^ case.trial.wrapping_mul(0x9e37_79b9_7f4a_7c15);
     let run = if t.subproblems.is_empty() {
@@ -458,8 +461,8 @@ pub fn live(case: &Case, how: &Live, record: Option<crate::llm::client::Recorder
             scene: Some(scene.clone()),
         };
         let mut src = Sources::new();
-        match pipeline::prepare(&mut src, &inputs) {
-            Some(p) => execute(&p, seed, timeout, &mut diags),
+        match pipeline::prepare_within(&mut src, &inputs, &stop) {
+            Some(p) => execute(&p, seed, &stop, &mut diags),
             None => {
                 rec.stage = Some("translate".into());
                 rec.reason = Some(first_error(&src));
@@ -473,7 +476,7 @@ pub fn live(case: &Case, how: &Live, record: Option<crate::llm::client::Recorder
             &t.subproblems,
             &t.problem,
             seed,
-            timeout,
+            &stop,
             &mut diags,
         )
     };

@@ -35,7 +35,17 @@ impl Grounder<'_> {
     pub(super) fn formula(&mut self, f: &Formula, env: &[(&str, ObjId)]) -> Prop {
         match f {
             Formula::True | Formula::Preference(..) => Prop::True,
-            Formula::Atom(a) => self.atom(a, env),
+            Formula::Atom(a) => {
+                // Each literal of the ground formula costs its bytes of the budget: a goal of
+                // nested quantifiers whose body reads fluents of every variable grows as the
+                // product of their types (ten `exists` over five blocks: 98 million literals,
+                // gigabytes). Constants fold away and cost nothing but their bindings.
+                let p = self.atom(a, env);
+                if matches!(p, Prop::Lit(..)) && !self.tick(std::mem::size_of::<Prop>() as u64) {
+                    return Prop::False;
+                }
+                p
+            }
             Formula::Eq(a, b) => {
                 if self.obj(a, env) == self.obj(b, env) {
                     Prop::True

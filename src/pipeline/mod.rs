@@ -279,6 +279,20 @@ pub fn prepare_with(src: &mut Sources, inputs: &TaskInputs, limits: Limits) -> O
     ground_task(src, task, spec, checked.scene, limits)
 }
 
+/// [`prepare`] within `stop`: its deadline bounds grounding (an E0903 when it passes), and
+/// the default work budget holds.
+pub fn prepare_within(
+    src: &mut Sources,
+    inputs: &TaskInputs,
+    stop: &crate::stop::Stop,
+) -> Option<Prepared> {
+    let limits = Limits {
+        deadline: stop.deadline(),
+        ..Limits::default()
+    };
+    prepare_with(src, inputs, limits)
+}
+
 /// The task of a check that read exactly one domain and one problem; otherwise an E0008
 /// at the second problem (or a note that there is none).
 pub fn one_task(src: &mut Sources, checked: &Checked) -> Option<Task> {

@@ -28,34 +28,43 @@ use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::sync::Arc;
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// When to stop.
 #[derive(Debug, Clone, Default)]
 pub struct Control {
     pub deadline: Option<Instant>,
-    /// Set by someone else: stop now.
-    pub stop: Option<Arc<AtomicBool>>,
+    /// Cancelled by someone else: stop now.
+    pub stop: Option<crate::stop::Stop>,
     /// Only plans of at most this many actions (`None`: any length).
     pub max_len: Option<usize>,
-    /// A* only: stop (as `Stopped`) once this many states are evaluated (`None`: no cap). A
-    /// cap in evaluations, unlike a deadline, stops at the same point on every machine.
+    /// Stop (as `Stopped`) once this many states are evaluated (`None`: no cap): A*, and the
+    /// greedy search's rounds. A cap in evaluations, unlike a deadline, stops at the same
+    /// point on every machine.
     pub max_evaluated: Option<usize>,
     /// [`satisficing`] only: plans another searcher found, taken up when shorter than the
     /// search's own best.
     pub offer: Option<Arc<Offer>>,
     /// A* only: the bytes its states and nodes may take (`None`: [`A_STAR_BYTES`]).
     pub max_bytes: Option<usize>,
+    /// The search's lane in a race by work ([`crate::stop::Race`]): each state evaluated is
+    /// a unit of work, and the search stops once it finished or lost.
+    pub lane: Option<crate::stop::Lane>,
 }
 
 impl Control {
     fn halted(&self) -> bool {
         self.deadline.is_some_and(|d| Instant::now() >= d)
-            || self
-                .stop
-                .as_ref()
-                .is_some_and(|s| s.load(Ordering::Relaxed))
+            || self.stop.as_ref().is_some_and(crate::stop::Stop::cancelled)
+            || self.lane.as_ref().is_some_and(crate::stop::Lane::over)
+    }
+
+    /// Counts a state evaluated, as `units` of work in a race by work ([`work`]).
+    fn evaluated(&self, units: u64) {
+        if let Some(l) = &self.lane {
+            l.spend(units);
+        }
     }
 
     /// The same, stopping at `at` too (or at its own deadline, if sooner).
@@ -184,6 +193,16 @@ pub struct Stats {
 /// a million successors a state it filled the machine's 24 GB in a minute, under
 /// `--timeout 20`, and the kernel killed castl before the SAT side's plan came.
 pub const A_STAR_BYTES: usize = 4 << 30;
+
+/// The work of one state's estimate in a race by work, in units of about a microsecond's
+/// work each: a pass over the relaxed task (h_FF, one LM-cut round) walks its actions, and
+/// LM-cut takes a round per cut (about its value); the LP of operator counting costs about
+/// eight LM-cuts more (docs/performance.md, "The race by work").
+pub fn work(c: &Compiled, lmcut: u32, lp: bool) -> u64 {
+    let pass = (c.actions.len() as u64).div_ceil(64).max(1);
+    let passes = u64::from(lmcut) + 1;
+    pass * passes * if lp { 9 } else { 1 }
+}
 
 /// What both searches share: the task, its successor index and its relaxation.
 struct Problem<'c> {
@@ -324,6 +343,7 @@ impl Optimal {
         self.far_above = 4 * u64::from(h0) >= 5 * u64::from(lm0);
         self.stats.counted = self.lp;
         self.stats.evaluated += 1;
+        ctl.evaluated(work(c, lm0, self.lp));
         let id = self
             .space
             .insert(&root, self.space.unseen(&root), NONE, NONE, 0);
@@ -413,9 +433,11 @@ impl Optimal {
             if !self.exact[i] {
                 self.stats.evaluated += 1;
                 let Some((lm, landmarks)) = p.relax.lmcut_landmarks(&s, &|| ctl.halted()) else {
+                    ctl.evaluated(work(p.c, 0, false));
                     self.h_of[i] = relaxed::INF; // a dead end
                     continue;
                 };
+                ctl.evaluated(work(p.c, lm, lp && g + lm.max(self.h_of[i]) <= f));
                 if ctl.halted() {
                     // Cut short: estimated again on the next call.
                     self.stats.evaluated -= 1;
@@ -614,7 +636,11 @@ impl Lazy {
             // Checked before an entry is taken, so that a search stopped here resumes with
             // nothing lost.
             self.tick = self.tick.wrapping_add(1);
-            if self.tick.is_multiple_of(64) && (ctl.halted() || ctl.offered_below(bound as usize)) {
+            if self.tick.is_multiple_of(64)
+                && (ctl.halted()
+                    || ctl.offered_below(bound as usize)
+                    || ctl.max_evaluated.is_some_and(|m| stats.evaluated >= m))
+            {
                 stats.bytes = stats.bytes.max(self.space.bytes());
                 return Found::Stopped;
             }
@@ -681,6 +707,7 @@ impl Lazy {
             }
             let est = p.relax.ff(&state);
             stats.evaluated += 1;
+            ctl.evaluated(work(p.c, 0, false));
             // An estimate can take a tenth of a second on a task of a million actions: the
             // clock is read before the next entry, not 64 entries on.
             self.tick |= 63;

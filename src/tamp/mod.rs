@@ -34,7 +34,8 @@ use crate::ir::{ObjId, Task};
 use crate::motion::rng::Rng;
 use crate::motion::{self, Budget};
 use crate::pipeline::{Prepared, verify};
-use crate::solve::{self, Backend, Outcome, Search};
+use crate::solve::{self, Backend, Outcome};
+use crate::stop::Stop;
 use std::time::{Duration, Instant};
 
 mod blocks;
@@ -383,11 +384,16 @@ impl Namer<'_> {
     }
 }
 
-/// Runs the loop on a prepared task (its spec and scene with geometry).
+/// Runs the loop on a prepared task (its spec and scene with geometry), within
+/// `opts.timeout` from now.
 pub fn tamp(p: &Prepared, opts: &Options) -> Result<Report, Bug> {
-    let deadline = opts
-        .timeout
-        .map(|s| Instant::now() + Duration::from_secs_f64(s.clamp(0.0, 1e7)));
+    tamp_within(p, opts, &Stop::within(opts.timeout))
+}
+
+/// Runs the loop within `stop` (whose deadline may have started before grounding);
+/// `opts.timeout` is not read.
+pub fn tamp_within(p: &Prepared, opts: &Options, stop: &Stop) -> Result<Report, Bug> {
+    let deadline = stop.deadline();
     let budget = Budget {
         deadline,
         ..opts.budget
@@ -416,11 +422,11 @@ fn run(
     let task = &p.task;
     let ix = Index::new(task, g);
     let names = Namer { task, g };
-    let search_opts = solve::Options {
-        max_horizon: opts.max_horizon,
-        deadline,
-        ..solve::Options::default()
+    let req = solve::Request {
+        max_horizon: Some(opts.max_horizon),
+        ..solve::Request::default()
     };
+    let stop = Stop::at(deadline);
     let mut report = Report {
         kind,
         verdict: Verdict::Timeout,
@@ -432,12 +438,11 @@ fn run(
         motion_time: Duration::ZERO,
         check_time: Duration::ZERO,
     };
-    let Ok(outlet) = solve::outlet(opts.backend, deadline) else {
-        return Ok(report);
-    };
     let expired = || deadline.is_some_and(|d| Instant::now() >= d);
     let t0 = Instant::now();
-    let mut search = Search::new(g, outlet, &search_opts, &mut |_| {});
+    let Ok(mut search) = solve::incremental(g, opts.backend, &req, &stop) else {
+        return Ok(report);
+    };
     let mut from = search.first_horizon();
     report.task_time += t0.elapsed();
     loop {
@@ -553,14 +558,15 @@ fn run(
         let literals = |fs: &[FluentId]| -> Vec<(Fact, bool)> {
             fs.iter().map(|&f| (Fact::Fluent(f), true)).collect()
         };
-        let exists = |l: &crate::ground::Lemma,
-                      search: &Search<'_, Box<dyn crate::encode::Outlet>>| {
-            search
-                .encoder
-                .lemmas_in_force()
-                .iter()
-                .any(|id| search.encoder.lemma(*id).is_some_and(|(x, _)| x == l))
-        };
+        let exists =
+            |l: &crate::ground::Lemma,
+             search: &solve::HorizonSearch<'_, Box<dyn crate::encode::Outlet>>| {
+                search
+                    .encoder
+                    .lemmas_in_force()
+                    .iter()
+                    .any(|id| search.encoder.lemma(*id).is_some_and(|(x, _)| x == l))
+            };
         let mut facts = grounding
             .facts(&cause, s)
             .unwrap_or_else(|| grounding.whole(s));

@@ -82,26 +82,20 @@ fn anytime_run(
     timeout: f64,
     t0: Instant,
 ) -> (Vec<(f64, usize)>, Option<f64>) {
-    use crate::solve::{Engine, Options, Progress, UNBOUNDED, Want, run};
-    let opts = Options {
-        max_horizon: UNBOUNDED,
-        deadline: Some(t0 + std::time::Duration::from_secs_f64(timeout)),
-        ..Options::default()
-    };
+    use crate::solve::{Progress, Request, Want, run};
+    let stop = crate::stop::Stop::at(Some(t0 + std::time::Duration::from_secs_f64(timeout)));
     let plans = std::sync::Mutex::new(Vec::new());
     let progress = |p: Progress| {
         let Progress::Plan { steps, .. } = p;
         let mut v = plans.lock().unwrap_or_else(|e| e.into_inner());
         v.push((t0.elapsed().as_secs_f64(), steps));
     };
-    let answered = run(
-        g,
-        Engine::Portfolio,
-        &opts,
-        Want::Improving,
-        &|_| {},
-        &progress,
-    );
+    let req = Request {
+        want: Want::Improving,
+        progress: Some(&progress),
+        ..Request::default()
+    };
+    let answered = run(g, &req, &stop);
     let proved = answered
         .is_ok_and(|a| a.shortest)
         .then(|| t0.elapsed().as_secs_f64());
@@ -142,15 +136,14 @@ fn engine_run(
     timeout: f64,
     t0: Instant,
 ) -> (Run, Option<crate::solve::Side>) {
-    use crate::solve::{Options, Outcome, Semantics, UNBOUNDED, run};
-    let opts = Options {
-        semantics: Semantics::Sequential,
-        symmetry: true,
-        max_horizon: UNBOUNDED,
-        deadline: Some(t0 + std::time::Duration::from_secs_f64(timeout)),
-        schedule: None,
+    use crate::solve::{Outcome, Request, run};
+    let stop = crate::stop::Stop::at(Some(t0 + std::time::Duration::from_secs_f64(timeout)));
+    let req = Request {
+        want,
+        engine,
+        ..Request::default()
     };
-    let Ok(a) = run(g, engine, &opts, want, &|_| {}, &|_| {}) else {
+    let Ok(a) = run(g, &req, &stop) else {
         return (Run::Failed("(no z3 build)".into()), None);
     };
     let r = match a.outcome {
