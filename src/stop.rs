@@ -1,4 +1,4 @@
-//! When to stop: one [`Stop`] (a deadline, a cancel flag, a memory budget) handed to every
+//! When to stop: one [`Stop`] (a deadline and a cancel flag) handed to every
 //! phase that can run long — grounding, encoding, both search sides, motion and grid search,
 //! LLM calls — the way OMPL hands one `PlannerTerminationCondition` to a planner.
 //!
@@ -19,12 +19,11 @@ pub enum Reason {
     Cancelled,
 }
 
-/// A deadline, a cancel flag (its own and its parents'), and a memory budget in bytes.
+/// A deadline and a cancel flag (its own and its parents').
 #[derive(Debug, Clone, Default)]
 pub struct Stop {
     deadline: Option<Instant>,
     flags: Vec<Arc<AtomicBool>>,
-    memory: Option<u64>,
 }
 
 impl Stop {
@@ -33,7 +32,6 @@ impl Stop {
         Stop {
             deadline: None,
             flags: vec![Arc::new(AtomicBool::new(false))],
-            memory: None,
         }
     }
 
@@ -54,30 +52,14 @@ impl Stop {
         }
     }
 
-    /// The same stop with a memory budget of `bytes` (what a phase may hold: the grounding
-    /// work budget, A*'s states, the encoding).
-    pub fn with_memory(mut self, bytes: Option<u64>) -> Stop {
-        self.memory = bytes;
-        self
-    }
-
     /// A stop of its own (cancelling it leaves this one running) that stops whenever this
-    /// one does, with the same deadline and budget.
+    /// one does, with the same deadline.
     pub fn child(&self) -> Stop {
         let mut flags = self.flags.clone();
         flags.push(Arc::new(AtomicBool::new(false)));
         Stop {
             deadline: self.deadline,
             flags,
-            memory: self.memory,
-        }
-    }
-
-    /// The same stop, due at `at` too if that is sooner.
-    pub fn sooner(&self, at: Instant) -> Stop {
-        Stop {
-            deadline: Some(self.deadline.map_or(at, |d| d.min(at))),
-            ..self.clone()
         }
     }
 
@@ -88,25 +70,9 @@ impl Stop {
         }
     }
 
-    /// The flag [`Stop::cancel`] sets, for code that polls one flag (a solver's callback).
-    pub fn flag(&self) -> Option<Arc<AtomicBool>> {
-        self.flags.last().cloned()
-    }
-
     /// The deadline, if any.
     pub fn deadline(&self) -> Option<Instant> {
         self.deadline
-    }
-
-    /// The memory budget, if any.
-    pub fn memory(&self) -> Option<u64> {
-        self.memory
-    }
-
-    /// Seconds left before the deadline (`None`: no deadline).
-    pub fn left(&self) -> Option<Duration> {
-        self.deadline
-            .map(|d| d.saturating_duration_since(Instant::now()))
     }
 
     /// Why to stop now, if so: cancelled (by this stop or a parent), or past the deadline.
@@ -117,11 +83,6 @@ impl Stop {
         self.deadline
             .is_some_and(|d| Instant::now() >= d)
             .then_some(Reason::Deadline)
-    }
-
-    /// Whether to stop now.
-    pub fn stopped(&self) -> bool {
-        self.reason().is_some()
     }
 
     /// Whether this stop or a parent was cancelled (no clock read).
@@ -245,8 +206,8 @@ mod tests {
         let parent = Stop::never();
         let child = parent.child();
         child.cancel();
-        assert!(child.stopped());
-        assert!(!parent.stopped());
+        assert_eq!(child.reason(), Some(Reason::Cancelled));
+        assert_eq!(parent.reason(), None);
         let other = parent.child();
         parent.cancel();
         assert_eq!(other.reason(), Some(Reason::Cancelled));
@@ -286,10 +247,12 @@ mod tests {
     #[test]
     fn a_deadline_in_the_past_has_passed_and_none_never_does() {
         assert_eq!(Stop::within(Some(0.0)).reason(), Some(Reason::Deadline));
-        assert!(!Stop::within(None).stopped());
-        assert!(!Stop::within(Some(f64::NAN)).stopped());
-        assert!(!Stop::within(Some(1e300)).stopped());
-        let soon = Stop::never().sooner(Instant::now());
-        assert!(soon.stopped());
+        assert_eq!(Stop::within(None).reason(), None);
+        assert_eq!(Stop::within(Some(f64::NAN)).reason(), None);
+        assert_eq!(Stop::within(Some(1e300)).reason(), None);
+        assert_eq!(
+            Stop::at(Some(Instant::now())).reason(),
+            Some(Reason::Deadline)
+        );
     }
 }

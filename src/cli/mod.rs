@@ -318,11 +318,8 @@ pub(crate) fn prepare_until(
     t: &TaskArgs,
     deadline: Option<std::time::Instant>,
 ) -> Result<crate::pipeline::Prepared, u8> {
-    let limits = crate::pipeline::Limits {
-        deadline,
-        ..Default::default()
-    };
-    crate::pipeline::prepare_with(s, &t.inputs(), limits).ok_or_else(|| grounding_failed(s))
+    let stop = crate::stop::Stop::at(deadline);
+    crate::pipeline::prepare_within(s, &t.inputs(), &stop).ok_or_else(|| grounding_failed(s))
 }
 
 /// Preparing a task failed: a time limit while grounding ("no plan found", exit 1), or

@@ -99,15 +99,7 @@ pub fn solve_task(p: &Prepared, stop: &Stop) -> Result<Run, RunError> {
         deterministic: true,
         ..solve::Request::default()
     };
-    let answer = match solve::solve(p, &req, stop) {
-        Ok(a) => a,
-        Err(solve::SolveError::Rejected { .. }) => {
-            return Err(RunError::Bug(
-                "castl found a plan that its own validator rejects".into(),
-            ));
-        }
-        Err(e) => return Err(RunError::Bug(e.to_string())),
-    };
+    let answer = solve::solve(p, &req, stop).map_err(|e| RunError::Bug(e.to_string()))?;
     let outcome = answer.outcome;
     let verified = answer.plan;
     let task_seconds = t0.elapsed().as_secs_f64();

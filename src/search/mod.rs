@@ -39,9 +39,8 @@ pub struct Control {
     pub stop: Option<crate::stop::Stop>,
     /// Only plans of at most this many actions (`None`: any length).
     pub max_len: Option<usize>,
-    /// Stop (as `Stopped`) once this many states are evaluated (`None`: no cap): A*, and the
-    /// greedy search's rounds. A cap in evaluations, unlike a deadline, stops at the same
-    /// point on every machine.
+    /// A* only: stop (as `Stopped`) once this many states are evaluated (`None`: no cap). A
+    /// cap in evaluations, unlike a deadline, stops at the same point on every machine.
     pub max_evaluated: Option<usize>,
     /// [`satisficing`] only: plans another searcher found, taken up when shorter than the
     /// search's own best.
@@ -636,11 +635,7 @@ impl Lazy {
             // Checked before an entry is taken, so that a search stopped here resumes with
             // nothing lost.
             self.tick = self.tick.wrapping_add(1);
-            if self.tick.is_multiple_of(64)
-                && (ctl.halted()
-                    || ctl.offered_below(bound as usize)
-                    || ctl.max_evaluated.is_some_and(|m| stats.evaluated >= m))
-            {
+            if self.tick.is_multiple_of(64) && (ctl.halted() || ctl.offered_below(bound as usize)) {
                 stats.bytes = stats.bytes.max(self.space.bytes());
                 return Found::Stopped;
             }

@@ -124,19 +124,10 @@ impl Default for Options {
         Options {
             semantics: Semantics::Sequential,
             symmetry: true,
-            max_horizon: 40,
+            max_horizon: super::DEFAULT_MAX_HORIZON,
             deadline: None,
             schedule: None,
         }
-    }
-}
-
-impl Options {
-    /// A deadline `secs` from now (`None`: no limit).
-    /// A limit too large to represent (or not a number) means no limit.
-    pub fn deadline_in(secs: Option<f64>) -> Option<Instant> {
-        let d = Duration::try_from_secs_f64(secs?).ok()?;
-        Instant::now().checked_add(d)
     }
 }
 
@@ -344,20 +335,7 @@ impl<'g, O: Outlet> HorizonSearch<'g, O> {
         for h in from..=max {
             // Steps are added one by one so that a deadline also stops a long first
             // encoding (the search may start at a large bound).
-            while self.encoder.steps() < h {
-                if self.expired() {
-                    return Outcome::Timeout {
-                        reached: h.saturating_sub(1),
-                    };
-                }
-                self.add_step();
-                if self.encoder.expired() {
-                    return Outcome::Timeout {
-                        reached: h.saturating_sub(1),
-                    };
-                }
-            }
-            if self.expired() || self.encoder.expired() {
+            if !self.encode_to(h) {
                 return Outcome::Timeout {
                     reached: h.saturating_sub(1),
                 };

@@ -134,8 +134,6 @@ pub struct Answer {
     pub search: Option<crate::search::Stats>,
     /// A satisficing plan is proved shortest in actions (the run ended on that proof).
     pub shortest: bool,
-    /// Why the run stopped short, when it did.
-    pub stopped: Option<crate::stop::Reason>,
 }
 
 /// Why [`solve`] could not answer.
@@ -148,7 +146,7 @@ pub enum SolveError {
     #[error(transparent)]
     NoBackend(#[from] NoBackend),
     /// castl found a plan its own validator rejects: a bug in castl.
-    #[error("castl found a plan its own validator rejects")]
+    #[error("castl found a plan that its own validator rejects")]
     Rejected {
         actions: Vec<usize>,
         verdict: Box<crate::validate::Verdict>,
@@ -172,17 +170,12 @@ pub fn solve(p: &Prepared, req: &Request, stop: &Stop) -> Result<Answer, SolveEr
         )?),
         _ => None,
     };
-    let stopped = match a.outcome {
-        Outcome::Timeout { .. } => Some(stop.reason().unwrap_or(crate::stop::Reason::Deadline)),
-        _ => None,
-    };
     Ok(Answer {
         outcome: a.outcome,
         plan,
         by: a.by,
         search: a.search,
         shortest: a.shortest,
-        stopped,
     })
 }
 

@@ -309,6 +309,10 @@ pub fn run(
         progress: req.progress.unwrap_or(&|_| {}),
         on: req.events.unwrap_or(&|_| {}),
     };
+    if let Some(r) = head_start(&plan, &shared) {
+        return Ok(merge(&plan, &shared, None, Some(r)));
+    }
+    // The SAT session is made only once the head start has not answered.
     let outlet = match plan.backend {
         Some(Backend::Sat) => Some(Box::new(back::sat::SatOutlet::racing(
             stop.deadline(),
@@ -323,9 +327,6 @@ pub fn run(
         None => None,
     };
     let has_bounded = outlet.is_some();
-    if let Some(r) = head_start(&plan, &shared) {
-        return Ok(merge(&plan, &shared, None, Some(r)));
-    }
     let (bounded, heuristic) = std::thread::scope(|sc| {
         let heuristic = plan
             .compiled
@@ -364,24 +365,24 @@ fn head_start(
     }
     if plan.satisficing {
         // No deadline: with one, the greedy search runs in slices of time and gives A*
-        // turns between them, which the clock decides. The cap bounds it instead.
-        // The budget is in the units of a race by work: as many as that many estimates
-        // take, whatever the search does with them (greedy, then the other rounds).
-        let own = shared.stop.child();
-        let estimate = crate::search::work(c, 0, false);
+        // turns between them, which the clock decides. A budget in the units of a race by
+        // work bounds it instead (as many as that many estimates take, whatever the search
+        // does with them), and the first plan ends it (`Lane::finish`).
+        let lane = crate::stop::Race::budget(
+            crate::search::work(c, 0, false) * SATISFICING_HEAD_START_EVALUATIONS as u64,
+        );
         let head = crate::search::Control {
             deadline: None,
-            stop: Some(own.clone()),
-            lane: Some(crate::stop::Race::budget(
-                estimate * SATISFICING_HEAD_START_EVALUATIONS as u64,
-            )),
+            lane: Some(lane.clone()),
             ..shared.ctl.clone()
         };
+        // The first plan is announced (shortened) as any other; `merge` answers with it.
         let mut first = None;
         let (_, stats) = crate::search::satisficing(c, &head, &mut |found, _| {
             if first.is_none() {
-                first = Some(plan.shortened(found));
-                own.cancel();
+                shared.announce(plan, found, Side::Heuristic);
+                first = Some(found.to_vec());
+                lane.finish();
             }
         });
         return first.map(|p| (crate::search::Found::Plan(p), stats));
@@ -551,11 +552,11 @@ fn improve_to_proof<O: Outlet>(
 fn merge(
     plan: &Plan,
     shared: &Shared,
-    bounded: Option<Outcome>,
+    mut bounded: Option<Outcome>,
     heuristic: Option<(crate::search::Found, crate::search::Stats)>,
 ) -> Answered {
     let stats = heuristic.as_ref().map(|h| h.1);
-    let from_search = heuristic.map(|h| match h.0 {
+    let mut from_search = heuristic.map(|h| match h.0 {
         crate::search::Found::Plan(actions) => Outcome::Plan {
             horizon: actions.len(),
             actions,
@@ -580,8 +581,8 @@ fn merge(
     // A race by work: the side that finished with less work.
     if let Some(w) = plan.race.as_ref().and_then(|r| r.winner()) {
         let (out, by) = match w {
-            BOUNDED => (bounded.clone(), Side::Bounded),
-            _ => (from_search.clone(), Side::Heuristic),
+            BOUNDED => (bounded.take(), Side::Bounded),
+            _ => (from_search.take(), Side::Heuristic),
         };
         if let Some(out) = out {
             let out = match out {
