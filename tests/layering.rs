@@ -245,3 +245,32 @@ fn the_checker_fails_on_planted_forbidden_imports() {
     ));
     assert!(violations(&files).is_empty());
 }
+
+/// ARCHITECTURE.md's code map has a paragraph for every module of `src/` (a folder or a
+/// file), so that the map follows the tree.
+#[test]
+fn the_code_map_names_every_module() {
+    let root = common::repo();
+    let map = std::fs::read_to_string(root.join("ARCHITECTURE.md")).expect("ARCHITECTURE.md");
+    let map = &map[map.find("## Code map").expect("a code map")..];
+    let mut missing = Vec::new();
+    for e in std::fs::read_dir(root.join("src")).expect("src").flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if name == "lib.rs" || name == "main.rs" {
+            continue;
+        }
+        let named = if e.path().is_dir() {
+            format!("`src/{name}/`")
+        } else {
+            format!("`src/{name}`")
+        };
+        if !map.contains(&named) {
+            missing.push(named);
+        }
+    }
+    missing.sort();
+    assert!(
+        missing.is_empty(),
+        "no paragraph in the code map for {missing:?}"
+    );
+}

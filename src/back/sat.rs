@@ -78,15 +78,16 @@ pub enum Profile {
     /// them again. And every encoder variable is false until decided otherwise (its solver
     /// variable is negated: CaDiCaL's first phase is true), as in SAT planners'
     /// own solvers: the steps past the horizon checked, and the actions a plan does not
-    /// need, then cost no conflicts. On 16 blocksworld and childsnack tasks, SAT side alone
-    /// (docs/performance.md), the first plan came sooner on 12 and as soon on the others.
+    /// need, then cost no conflicts. On 16 blocksworld and childsnack tasks, SAT side alone,
+    /// the first plan came sooner on 12 and as soon on the others (the commit that chose it
+    /// has the figures).
     ///
     /// Clauses stay where they were allocated (`--arena=0`): CaDiCaL's default moves every
     /// clause kept into a new arena at each collection of learned clauses, and holds both
     /// copies for a while, besides the freed clauses its allocator keeps. The SAT side
     /// alone on blocksworld instance-30 peaks at 43 MiB instead of 56, childsnack
     /// satisficing 10 at 151 MiB instead of 210, with the same plans at about the same
-    /// times (docs/performance.md, 2026-12-24).
+    /// times.
     Interleaved,
 }
 

@@ -70,7 +70,7 @@ pub struct Options {
     /// When to give up.
     pub deadline: Option<Instant>,
     /// How horizons are visited; `None`: linearly for the fewest steps, interleaved when
-    /// any plan will do (a portfolio run with a satisficing [`Want`]).
+    /// any plan will do (a portfolio run with a satisficing [`super::Want`]).
     pub schedule: Option<Schedule>,
 }
 
@@ -106,7 +106,7 @@ pub const MAX_SLICE: u32 = 8_000;
 /// the solver's trail at each turn cost in proportion to the steps' size, and a turn's
 /// conflicts must outweigh them: with 1,000 conflicts per turn, childsnack's steps (90,000
 /// assertions) took the schedule through 43 horizons' encoding while the small ones, where
-/// the plans were, had each had a few turns (docs/performance.md).
+/// the plans were, had each had a few turns.
 pub fn slice_for(per_step: usize) -> u32 {
     let k = per_step.div_ceil(SLICE_STEP).max(1);
     u32::try_from(k)

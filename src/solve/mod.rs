@@ -156,7 +156,7 @@ pub enum SolveError {
 /// Solves `p` as `req` asks within `stop`: the plan is validated by the independent
 /// validator before it is returned.
 pub fn solve(p: &Prepared, req: &Request, stop: &Stop) -> Result<Answer, SolveError> {
-    let bad = check(p, req);
+    let bad = unsupported_request(p, req);
     if !bad.is_empty() {
         return Err(SolveError::Unsupported(bad));
     }
@@ -181,7 +181,7 @@ pub fn solve(p: &Prepared, req: &Request, stop: &Stop) -> Result<Answer, SolveEr
 
 /// What `req` cannot do on `p`, as diagnostics: step-counting constraints with parallel
 /// steps, and the fewest parallel steps from the heuristic search.
-pub fn check(p: &Prepared, req: &Request) -> Vec<Diagnostic> {
+pub fn unsupported_request(p: &Prepared, req: &Request) -> Vec<Diagnostic> {
     let opts = Options {
         semantics: req.semantics,
         ..Options::default()
