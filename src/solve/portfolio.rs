@@ -27,9 +27,10 @@ use std::time::{Duration, Instant};
 /// about 15 ms of LM-cut.
 pub const HEAD_START_EVALUATIONS: usize = 256;
 
-/// The same for a run that wants any plan: the greedy search's estimates (h_FF) are cheap,
-/// a few microseconds each on the paper's tasks, which take tens to hundreds.
-pub const SATISFICING_HEAD_START_EVALUATIONS: usize = 1_024;
+/// The same for a run that wants any plan, in estimates of the greedy search (h_FF): the
+/// Kitchen tasks take tens; a task that needs more pays for them twice (the greedy search
+/// starts anew beside the SAT side), so the budget stays small.
+pub const SATISFICING_HEAD_START_EVALUATIONS: usize = 256;
 
 /// The largest compiled task (in actions) that gets the head start. A* sets up per task (its
 /// relaxation, the LP of the state equation) and an LM-cut walks every action, so on a large
