@@ -15,6 +15,11 @@ fn scratch(tag: &str) -> TempDir {
     tempdir(&format!("hostile-{tag}"))
 }
 
+/// `body` inside `n` nested `exists`, over `?v0` (innermost) to `?v{n-1}` of type `ty`.
+fn nested_exists(n: usize, ty: &str, body: String) -> String {
+    (0..n).fold(body, |g, i| format!("(exists (?v{i} - {ty}) {g})"))
+}
+
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let p = dir.join(name);
     std::fs::write(&p, text).expect("write");
@@ -753,10 +758,7 @@ fn grounding_keeps_the_deadline_and_a_budget() {
     // equalities): 48.8 million expansions, each decided without a fluent, so the time goes
     // and the memory stays small. (A body that reads none of them is ground once: below.)
     let chain: Vec<String> = (1..=10).map(|i| format!("(= ?v{} ?v{i})", i - 1)).collect();
-    let mut goal = format!("(and {} (on a e))", chain.join(" "));
-    for i in 0..11 {
-        goal = format!("(exists (?v{i} - block) {goal})");
-    }
+    let goal = nested_exists(11, "block", format!("(and {} (on a e))", chain.join(" ")));
     let p = write(
         &d,
         "ex11.pddl",
@@ -850,10 +852,7 @@ fn quantifiers_whose_body_reads_none_of_their_variables_are_ground_once() {
     // of one atom (the process aborted at a 6 GB allocation limit, and ten levels took 950
     // MB); each one changes nothing, as the five blocks are there. Under a `forall` too, and
     // beside one that reads its variable.
-    let mut goal = "(on a e)".to_string();
-    for i in 0..12 {
-        goal = format!("(exists (?v{i} - block) {goal})");
-    }
+    let mut goal = nested_exists(12, "block", "(on a e)".to_string());
     for i in 0..4 {
         goal = format!("(forall (?w{i} - block) {goal})");
     }
@@ -1382,17 +1381,10 @@ fn the_smaller_reliability_fixes_hold() {
 fn every_command_that_grounds_keeps_the_budget_and_its_time_limit() {
     let d = scratch("budget-all");
     let goal = |ty: &str, pred: &str| {
-        let mut g = format!(
-            "(and {})",
-            (0..10)
-                .map(|i| format!("({pred} ?v{i})"))
-                .collect::<Vec<_>>()
-                .join(" ")
-        );
-        for i in 0..10 {
-            g = format!("(exists (?v{i} - {ty}) {g})");
-        }
-        g
+        let body = (0..10)
+            .map(|i| format!("({pred} ?v{i})"))
+            .collect::<Vec<_>>();
+        nested_exists(10, ty, format!("(and {})", body.join(" ")))
     };
     let bw = write(
         &d,
