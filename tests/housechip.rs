@@ -138,7 +138,8 @@ fn an_obstacle_behind_the_short_way_forces_the_detour() {
         serde_json::from_str(&std::fs::read_to_string(d.0.join("route.json")).expect("route"))
             .expect("json");
     assert_eq!(r["steps"].as_array().map(Vec::len), Some(10));
-    let lemma = std::fs::read_to_string(d.0.join("lemma-01.svg")).expect("svg");
+    let lemma =
+        std::fs::read_to_string(d.0.join("lemma-01-move-room0-room1-d01.svg")).expect("svg");
     assert!(
         lemma.contains("magenta: blocking") && lemma.contains("stroke=\"#c0c\""),
         "{lemma}"
@@ -147,6 +148,14 @@ fn an_obstacle_behind_the_short_way_forces_the_detour() {
     assert!(
         map.contains("<polyline") && map.contains("stroke-dasharray=\"3,3\""),
         "the path and the visit circle"
+    );
+    // Keys picked up earlier are gone from the map; the first map has every key.
+    let first = std::fs::read_to_string(d.0.join("map-01.svg")).expect("svg");
+    let keys = |s: &str| s.matches("fill=\"gold\"").count();
+    assert_eq!(keys(&first), 5, "every key at the start");
+    assert!(
+        keys(&map) < keys(&first),
+        "keys picked up are not drawn again"
     );
 }
 
@@ -365,4 +374,107 @@ fn the_path_check_catches_planted_faults() {
     let mut m = routes.clone();
     m[1].points[0][0] += 3.0;
     assert!(fails(&m).contains("the robot stands at"));
+}
+
+#[test]
+fn a_split_room_is_entered_by_the_door_that_reaches_its_part() {
+    // A wardrobe across room1: d01 opens onto its west part, its centre lies in the east
+    // part. Visiting room1 after coming in through d01 fails; the lemma says "after coming in
+    // through d01" (sound), and the loop goes round through d13.
+    let o = tamp_run("split.pddl", "split.json", None, &["--format", "json"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+    assert_eq!(v["verdict"], "solved");
+    let plan: Vec<&str> = v["plan"]
+        .as_array()
+        .expect("plan")
+        .iter()
+        .filter_map(|s| s["action"].as_str())
+        .collect();
+    assert!(plan.contains(&"(move room3 room1 d13)"), "{plan:?}");
+    assert_eq!(plan.last(), Some(&"(visit room1)"));
+    let lemmas = v["lemmas"].as_array().expect("lemmas");
+    assert!(!lemmas.is_empty());
+    for l in lemmas {
+        assert_eq!(l["sound"], true, "{l}");
+        assert_eq!(
+            l["history"][0], "the robot last came into `room1` through `d01`",
+            "{l}"
+        );
+    }
+    // The same map with its wardrobe across room0 instead: room2 lies beyond it, and no
+    // other way leads there. A sound "infeasible", not a guess.
+    let d = tempdir("north");
+    let text = std::fs::read_to_string(repo().join(DIR).join("split.json")).expect("scene");
+    let mut scene: serde_json::Value = serde_json::from_str(&text).expect("json");
+    scene["map"]["obstacles"] = serde_json::json!([[0, 16, 20, 18]]);
+    let sc = d.join("north.json");
+    std::fs::write(&sc, scene.to_string()).expect("write");
+    let problem = std::fs::read_to_string(repo().join(DIR).join("split.pddl"))
+        .expect("problem")
+        .replace("(visited room1)", "(visited room2)");
+    let pp = d.join("north.pddl");
+    std::fs::write(&pp, problem).expect("write");
+    let o = castl(&[
+        "tamp",
+        D,
+        pp.to_str().expect("path"),
+        "--scene",
+        sc.to_str().expect("path"),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+    assert_eq!(v["verdict"], "infeasible", "{v}");
+    let l = &v["lemmas"][0];
+    assert_eq!(l["action"], "(unlock d02 k02 room0)");
+    assert_eq!(l["sound"], true);
+    assert!(
+        l["history"][0]
+            .as_str()
+            .is_some_and(|h| h.contains("has not come into `room0` since the start")),
+        "{l}"
+    );
+}
+
+/// `castl gen housechip --class N` keeps its promise on 40 seeds per class: exactly the
+/// class's obstacles, and the No task's first task plan runs into one (it fails in motion, so
+/// Motion differs from Logic), after which the loop finds a motion-checked detour.
+#[test]
+fn generated_maps_keep_their_class_promises() {
+    use castl::generate::{Class, HouseParams, housechip};
+    use castl::pipeline::{Input, Sources, TaskInputs, prepare};
+    for class in [1u8, 2] {
+        for seed in 100..140 {
+            let p = HouseParams::of_class(Class(class), seed);
+            let g = housechip(&p).unwrap_or_else(|e| panic!("class {class} seed {seed}: {e}"));
+            let scene: serde_json::Value = serde_json::from_str(&g.scene).expect("json");
+            let obstacles = scene["map"]["obstacles"].as_array().map(Vec::len);
+            assert_eq!(
+                obstacles,
+                Some(usize::from(class)),
+                "class {class} seed {seed}"
+            );
+            let inputs = TaskInputs {
+                domain: Input::text("domain.pddl", g.domain),
+                problem: Some(Input::text("problem.pddl", g.problem.clone())),
+                spec: None,
+                scene: Some(Input::text("scene.json", g.scene.clone())),
+            };
+            let task = prepare(&mut Sources::new(), &inputs).expect("reads back");
+            let r = tamp::tamp(&task, &tamp::Options::default()).expect("no bug");
+            assert!(
+                matches!(r.verdict, Verdict::Solved { .. }),
+                "class {class} seed {seed}: {:?}",
+                r.verdict
+            );
+            let first = r.lemmas.iter().find(|l| l.attempt == 1);
+            assert!(
+                first.is_some_and(|l| l.cause.contains("obstacle")),
+                "class {class} seed {seed}: the first plan did not meet an obstacle: {:?}",
+                r.lemmas.iter().map(|l| &l.cause).collect::<Vec<_>>()
+            );
+        }
+    }
 }

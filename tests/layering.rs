@@ -48,7 +48,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
             "stop",
         ],
     ),
-    ("generate", &["motion"]),
+    ("generate", &["motion", "pipeline", "tamp"]),
     ("llm", &["pipeline", "check", "ir", "diag"]),
     (
         "evaluate",

@@ -207,3 +207,111 @@ fn a_lemma_turns_symmetry_breaking_off_only_for_the_classes_it_names() {
         assert!(first(true, b).is_some());
     }
 }
+
+/// History lemmas ("never a while the last of these actions was one of those", or "while
+/// none of them has been taken yet") are encoded exactly: on random lemma sets over
+/// blocksworld p01, the shortest plan the encoding finds has the length a breadth-first
+/// search over (state, monitor values) finds, and it keeps every lemma step by step.
+#[test]
+fn history_lemmas_are_exact_against_a_breadth_first_search() {
+    use castl::ground::{Lemma, Since};
+    let c = bundled("blocksworld", "p01.pddl", None, None);
+    let g = grounded(&c);
+    let n = g.actions.len();
+    let mut rng = castl::motion::rng::Rng::new(7);
+    let mut pick = |k: usize| (rng.range(0.0, k as f64) as usize).min(k - 1);
+    let applies = |l: &Lemma, s: &[bool], a: usize, prefix: &[usize]| {
+        l.action == a
+            && l.state.iter().all(|&(f, v)| s[f as usize] == v)
+            && l.since.iter().all(|h| h.holds_after(prefix))
+    };
+    // Lemmas about the actions of a shortest plan, so that they bite.
+    let plain = shortest(&g, 9).expect("p01 has a plan");
+    let mut bit = 0;
+    for round in 0..40 {
+        let mut lemmas = Vec::new();
+        for _ in 0..2 + pick(5) {
+            let mut among: Vec<usize> = (0..2 + pick(5))
+                .map(|k| {
+                    if k % 2 == 0 {
+                        plain[pick(plain.len())]
+                    } else {
+                        pick(n)
+                    }
+                })
+                .collect();
+            among.sort_unstable();
+            among.dedup();
+            let last: Vec<usize> = among.iter().copied().filter(|_| pick(2) == 0).collect();
+            let since = Since {
+                among,
+                last,
+                or_none: pick(2) == 0,
+            };
+            let state = if pick(4) == 0 {
+                vec![(pick(g.fluents.len()) as u32, pick(2) == 0)]
+            } else {
+                Vec::new()
+            };
+            lemmas.push(Lemma {
+                action: plain[pick(plain.len())],
+                state,
+                since: vec![since],
+            });
+        }
+        // Breadth-first over plans, deduplicated by state and monitor values.
+        let max = 9;
+        let mut frontier: Vec<(Vec<bool>, Vec<usize>)> = vec![(g.init.clone(), Vec::new())];
+        let mut seen = std::collections::HashSet::new();
+        let mut bfs = None;
+        'outer: for depth in 0..=max {
+            let mut next = Vec::new();
+            for (s, prefix) in &frontier {
+                if g.goal.holds(s) {
+                    bfs = Some(depth);
+                    break 'outer;
+                }
+                for a in 0..n {
+                    if !g.actions[a].pre.holds(s) || lemmas.iter().any(|l| applies(l, s, a, prefix))
+                    {
+                        continue;
+                    }
+                    let mut t = s.clone();
+                    g.actions[a].apply(&mut t);
+                    let mut p = prefix.clone();
+                    p.push(a);
+                    let monitors: Vec<bool> =
+                        lemmas.iter().map(|l| l.since[0].holds_after(&p)).collect();
+                    if seen.insert((t.clone(), monitors)) {
+                        next.push((t, p));
+                    }
+                }
+            }
+            frontier = next;
+        }
+        bit += usize::from(bfs != Some(plain.len()));
+        for b in backends() {
+            let mut e = Encoder::new(&g, outlet(b));
+            for l in &lemmas {
+                e.add_lemma(l.clone());
+            }
+            let found = (0..=max).find(|&h| e.check(h) == Answer::Sat);
+            assert_eq!(found, bfs, "{b}, round {round}: {lemmas:?}");
+            if let Some(h) = found {
+                let plan = e.plan(h);
+                let mut s = g.init.clone();
+                for (i, &a) in plan.iter().enumerate() {
+                    assert!(
+                        !lemmas.iter().any(|l| applies(l, &s, a, &plan[..i])),
+                        "{b}, round {round}: step {i} breaks a lemma: {lemmas:?} {plan:?}"
+                    );
+                    g.actions[a].apply(&mut s);
+                }
+            }
+        }
+    }
+    assert!(
+        bit >= 3,
+        "only {bit} of 12 lemma sets changed the shortest plan"
+    );
+}

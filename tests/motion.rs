@@ -300,6 +300,7 @@ fn the_motion_check_catches_planted_faults() {
     let r = tamp::tamp(&p, &tamp::Options::default()).expect("no bug");
     let Verdict::Solved {
         motions: tamp::Motions::Arm { motions, .. },
+        text,
         ..
     } = r.verdict
     else {
@@ -310,9 +311,17 @@ fn the_motion_check_catches_planted_faults() {
     let (t0, t1, blue) = (obj(&c, "table0"), obj(&c, "table1"), obj(&c, "blue"));
     let o1 = obj(&c, "orange1");
     let o2 = obj(&c, "orange2");
+    // Green is moved out of the way: to the other table or elsewhere on its own.
+    assert!(text.contains("(pick-up green table0)"), "{text}");
+    let green_on = if text.contains("(put-down green table1)") {
+        t1
+    } else {
+        assert!(text.contains("(put-down green table0)"), "{text}");
+        t0
+    };
     let mut finals = vec![
         (red, Some(t1)),
-        (green, Some(t1)),
+        (green, Some(green_on)),
         (blue, Some(t1)),
         (o1, Some(t0)),
         (o2, Some(t0)),
@@ -363,4 +372,26 @@ fn the_motion_check_catches_planted_faults() {
     let mut m = motions.clone();
     m[1].segments[0].waypoints[0][0] += 0.1;
     assert!(fails(&m, &finals, "gap").contains("starts"));
+}
+
+#[test]
+fn the_reach_bound_holds_for_every_configuration_and_is_not_loose() {
+    let bound = panda::reach_bound();
+    let mut r = Rng::new(11);
+    let base = Isometry3::translation(0.3, -0.2, 0.05);
+    let shoulder = panda::shoulder(&base);
+    let mut far: f64 = 0.0;
+    for _ in 0..200_000 {
+        // Any joint values, inside the limits or not: the bound is geometric.
+        let q: Config =
+            std::array::from_fn(|_| r.range(-std::f64::consts::PI, std::f64::consts::PI));
+        let d = (panda::fk(&base, &q).tcp.translation.vector - shoulder.coords).norm();
+        assert!(d <= bound + 1e-12, "{d} > {bound} at {q:?}");
+        far = far.max(d);
+    }
+    assert!(
+        bound - far < 0.03,
+        "the bound {bound} is {} m above the farthest sample",
+        bound - far
+    );
 }

@@ -308,6 +308,7 @@ fn a_lemma_added_at_horizon_k_holds_at_k_plus_5() {
         e.add_lemma(Lemma {
             action: pick_b,
             state: vec![(ontable_b, true)],
+            since: Vec::new(),
         });
         for h in k + 1..=k + 5 {
             assert_eq!(

@@ -37,7 +37,7 @@ fn fig1_moves_the_green_neighbour_first_and_never_an_orange_block() {
     assert!(!out.contains("(pick-up orange"), "{out}");
     // The direct plan failed in motion, and the lemma says why.
     assert!(
-        out.contains("lemma 1: never (pick-up red table0) while")
+        out.contains("lemma 1 (sound): never (pick-up red table0) while `red`, `orange1`, `orange2`, `green` have not moved since the start")
             && out.contains("puts the fingers into `orange1`, `orange2`, `green`"),
         "{out}"
     );
@@ -66,11 +66,11 @@ fn walled_is_motion_infeasible_under_the_constraint_and_says_why() {
     assert_eq!(o.status.code(), Some(1), "{e}");
     assert!(stdout(&o).is_empty());
     assert!(
-        e.contains("no motion-feasible plan of up to 60 steps: lemma 1 and the constraint `keep-orange` rule out every plan"),
+        e.contains("infeasible: no motion-feasible plan of up to 60 steps (every lemma used is sound): lemma 1 and the constraint `keep-orange` rule out every plan"),
         "{e}"
     );
     assert!(
-        e.contains("lemma 1: never (pick-up red table0) while (on-table orange1 table0)"),
+        e.contains("lemma 1 (sound): never (pick-up red table0) while `red`, `orange1`"),
         "{e}"
     );
     // Without the constraint an orange block may move, and the task is feasible.
@@ -110,7 +110,7 @@ fn same_seed_same_bytes_and_out_writes_trajectories_and_pictures() {
         "step-01.svg",
         "step-04.svg",
         "final.svg",
-        "lemma-01.svg",
+        "lemma-01-pick-up-red-table0.svg",
     ] {
         assert!(
             files.iter().any(|f| f == want),
@@ -138,7 +138,7 @@ fn same_seed_same_bytes_and_out_writes_trajectories_and_pictures() {
         ["transit", "approach", "retreat"]
     );
     assert_eq!(segs[0]["waypoints"][0].as_array().map(Vec::len), Some(7));
-    let lemma = std::fs::read_to_string(a.join("lemma-01.svg")).expect("svg");
+    let lemma = std::fs::read_to_string(a.join("lemma-01-pick-up-red-table0.svg")).expect("svg");
     assert!(
         lemma.starts_with("<svg")
             && lemma.contains("blocked by (magenta): orange1, orange2, green"),
@@ -146,6 +146,12 @@ fn same_seed_same_bytes_and_out_writes_trajectories_and_pictures() {
     );
     let step = std::fs::read_to_string(a.join("step-03.svg")).expect("svg");
     assert!(step.contains("<polyline") && step.contains("step 3: (pick-up red table0)"));
+    // One side view per table, and the arm drawn at the grasp.
+    assert!(
+        step.contains("side of table0") && step.contains("side of table1"),
+        "{step}"
+    );
+    assert!(step.contains("the arm at the grasp"), "{step}");
     // Another seed may sample other motions, but the plan and the lemmas are the same.
     let z = tamp(
         "fig1.pddl",
@@ -187,10 +193,13 @@ fn json_has_the_plan_the_motions_the_lemmas_counts_and_times() {
     assert_eq!(l["kind"], "grasp-blocked");
     assert_eq!(l["action"], "(pick-up red table0)");
     assert_eq!(l["step"], 1);
+    // Every blocker stands where it started: the lemma is sound, stated with the history.
+    assert_eq!(l["sound"], true, "{l}");
+    assert_eq!(l["while"].as_array().map(Vec::len), Some(0), "{l}");
     assert!(
-        l["while"]
-            .as_array()
-            .is_some_and(|w| w.iter().any(|f| f == "(on-table green table0)")),
+        l["history"][0]
+            .as_str()
+            .is_some_and(|h| h.contains("`green`") && h.ends_with("have not moved since the start")),
         "{l}"
     );
     assert!(v["counts"]["task_plans"].as_u64() >= Some(2));
@@ -205,7 +214,8 @@ fn json_has_the_plan_the_motions_the_lemmas_counts_and_times() {
     );
     assert_eq!(o.status.code(), Some(1));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
-    assert_eq!(v["verdict"], "no-plan");
+    assert_eq!(v["verdict"], "infeasible");
+    assert_eq!(v["lemmas"][0]["sound"], true);
     assert_eq!(v["ruled_out_by"]["constraints"][0], "keep-orange");
     assert_eq!(v["ruled_out_by"]["lemmas"][0], 1);
 }
@@ -502,4 +512,238 @@ fn the_readme_first_command_is_the_fig1_tamp_run_and_works() {
         Some("cargo test"),
         "the second command runs the tests"
     );
+}
+
+/// A spec file in `dir`, for a task of the blocksworld-tables fixtures.
+fn spec_file(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).expect("write spec");
+    p.to_str().expect("path").to_string()
+}
+
+/// A copy of a bundled scene with some bodies' `x` changed.
+fn moved_scene(dir: &Path, scene: &str, xs: &[(&str, f64)]) -> String {
+    let text = std::fs::read_to_string(repo().join(DIR).join(scene)).expect("scene");
+    let mut v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    for (name, x) in xs {
+        v["objects"][*name]["geometry"]["pose"][0] = serde_json::json!(x);
+    }
+    let p = dir.join(scene);
+    std::fs::write(&p, serde_json::to_string_pretty(&v).expect("json")).expect("write");
+    p.to_str().expect("path").to_string()
+}
+
+/// The lemma lines of a run's account.
+fn lemma_lines(s: &str) -> Vec<&str> {
+    s.lines()
+        .map(|l| l.trim_start_matches("; "))
+        .filter(|l| l.starts_with("lemma "))
+        .collect()
+}
+
+#[test]
+fn blockers_that_must_stay_on_their_table_are_moved_along_it() {
+    // The blocked grasp is blamed on blockers that have not moved since the start, not on
+    // their table: a plan that sets them down elsewhere on the same table is not lost.
+    let d = tempdir("stay");
+    let cases = [
+        (
+            "fig1.pddl",
+            "fig1.json",
+            "keep-orange: forall ?b: block where color(?b) = orange . never holding(?b)\n\
+             green-stays: never on-table(green, table1) or (exists ?x: block . on(green, ?x))\n",
+            vec!["(put-down green table0)"],
+        ),
+        (
+            "walled.pddl",
+            "walled.json",
+            "stay-home: forall ?b: block where color(?b) = orange . never on-table(?b, table1) or (exists ?x: block . on(?b, ?x))\n",
+            vec![],
+        ),
+    ];
+    for (k, (problem, scene, spec, must)) in cases.iter().enumerate() {
+        let spec = spec_file(&d, &format!("stay{k}.spec"), spec);
+        let (p, sc) = (format!("{DIR}/{problem}"), format!("{DIR}/{scene}"));
+        let o = castl(&["tamp", D, &p, "--scene", &sc, "--spec", &spec]);
+        let out = stdout(&o);
+        assert_eq!(o.status.code(), Some(0), "{problem}: {out}{}", stderr(&o));
+        assert!(out.contains("passed the independent motion check"), "{out}");
+        let plan = steps(&out);
+        assert_eq!(plan.last(), Some(&"(put-down red table1)"), "{out}");
+        for m in must {
+            assert!(plan.contains(m), "{problem}: {m} not in {plan:?}");
+        }
+        // Some blocker was set down again on table0, and every lemma is sound.
+        assert!(
+            plan.iter()
+                .any(|s| s.starts_with("(put-down") && s.ends_with("table0)")),
+            "{plan:?}"
+        );
+        let lemmas = lemma_lines(&out);
+        assert!(!lemmas.is_empty(), "{out}");
+        assert!(lemmas.iter().all(|l| l.contains("(sound)")), "{out}");
+        // The plan is valid, constraints and all.
+        let f = d.join(format!("stay{k}.plan"));
+        std::fs::write(&f, &out).expect("write");
+        let v = castl(&[
+            "validate",
+            D,
+            &p,
+            f.to_str().expect("path"),
+            "--spec",
+            &spec,
+            "--scene",
+            &sc,
+        ]);
+        assert_eq!(v.status.code(), Some(0), "{}", stderr(&v));
+    }
+}
+
+#[test]
+fn bodies_beyond_the_arm_reach_are_named_before_any_plan() {
+    let d = tempdir("reach");
+    // Table1 (and blue on it) 1.4 m out: the goal puts red there.
+    let scene = moved_scene(&d, "fig1.json", &[("table1", 1.7), ("blue", 1.65)]);
+    let p = format!("{DIR}/fig1.pddl");
+    let spec = format!("{DIR}/specs/fig1.spec");
+    let args = ["tamp", D, &p, "--scene", &scene, "--spec", &spec];
+    let o = castl(&args);
+    let e = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{e}");
+    assert!(e.starts_with("infeasible: "), "{e}");
+    assert!(
+        e.contains("0 task plans"),
+        "no task plan is grounded first: {e}"
+    );
+    let reason = lemma_lines(&e)
+        .into_iter()
+        .find(|l| l.contains("never (put-down red table1) (before planning"))
+        .unwrap_or_else(|| panic!("{e}"));
+    assert!(
+        reason.contains("`table1` is out of the arm's reach") && reason.contains("(sound)"),
+        "{reason}"
+    );
+    // The block on it is out of reach while it stands there; the JSON says so too.
+    let mut json = args.to_vec();
+    json.extend(["--format", "json"]);
+    let o = castl(&json);
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+    assert_eq!(v["verdict"], "infeasible");
+    let lemmas = v["lemmas"].as_array().expect("lemmas");
+    assert!(
+        lemmas
+            .iter()
+            .all(|l| l["kind"] == "out-of-reach" && l["sound"] == true)
+    );
+    assert!(lemmas.iter().any(|l| l["action"] == "(pick-up blue table1)"
+        && l["history"][0] == "`blue` has not moved since the start"));
+    assert_eq!(v["counts"]["motion_queries"], 0);
+    // Within reach again, the same task is solved.
+    let near = moved_scene(&d, "fig1.json", &[]);
+    let o = castl(&["tamp", D, &p, "--scene", &near, "--spec", &spec]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}
+
+#[test]
+fn heuristic_lemmas_give_not_found_never_infeasible() {
+    // Table1 at the edge of the workspace: no proof that it is out of reach, but no grasp
+    // there either. The answer is "not found" (exit 5) naming the heuristic lemmas.
+    let d = tempdir("edge");
+    let scene = moved_scene(&d, "fig1.json", &[("table1", 0.95), ("blue", 0.9)]);
+    let p = format!("{DIR}/fig1.pddl");
+    let spec = format!("{DIR}/specs/fig1.spec");
+    let o = castl(&[
+        "tamp",
+        D,
+        &p,
+        "--scene",
+        &scene,
+        "--spec",
+        &spec,
+        "--timeout",
+        "2",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(5), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+    assert_eq!(v["verdict"], "not-found");
+    let heuristic = v["heuristic_in_force"].as_array().expect("list");
+    assert!(!heuristic.is_empty(), "{v}");
+    for id in heuristic {
+        let l = &v["lemmas"][id.as_u64().expect("id") as usize - 1];
+        assert_eq!(l["sound"], false, "{l}");
+        assert_eq!(l["in_force"], true, "{l}");
+    }
+    // Over generated layouts, an "infeasible" verdict rests on sound lemmas only.
+    for seed in 1..=6 {
+        let g = d.join(format!("g{seed}"));
+        let gs = g.to_str().expect("path");
+        let seed = seed.to_string();
+        let o = castl(&[
+            "gen",
+            "blocksworld",
+            "--tables",
+            "3",
+            "--blocks",
+            "10",
+            "--seed",
+            &seed,
+            "-o",
+            gs,
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let (dp, pp, sp) = (
+            g.join("domain.pddl"),
+            g.join("problem.pddl"),
+            g.join("scene.json"),
+        );
+        let o = castl(&[
+            "tamp",
+            dp.to_str().expect("path"),
+            pp.to_str().expect("path"),
+            "--scene",
+            sp.to_str().expect("path"),
+            "--timeout",
+            "20",
+            "--format",
+            "json",
+        ]);
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
+        if v["verdict"] == "infeasible" {
+            for id in v["ruled_out_by"]["lemmas"].as_array().expect("ids") {
+                let l = &v["lemmas"][id.as_u64().expect("id") as usize - 1];
+                assert_eq!(l["sound"], true, "seed {seed}: {l}");
+            }
+        }
+    }
+}
+
+/// `castl gen blocksworld` keeps its promise: the layout's own goal has a motion-feasible plan
+/// (the issue's 20 layouts of 3 tables and 10 blocks, three of which used to be infeasible).
+#[test]
+fn generated_layouts_are_feasible_for_their_own_goal() {
+    use castl::generate::{Params, blocksworld};
+    use castl::pipeline::{Input, Sources, TaskInputs, prepare};
+    for seed in 1..=20 {
+        let p = Params {
+            tables: 3,
+            blocks: 10,
+            seed,
+        };
+        let g = blocksworld(&p).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
+        let inputs = TaskInputs {
+            domain: Input::text("domain.pddl", g.domain),
+            problem: Some(Input::text("problem.pddl", g.problem.clone())),
+            spec: None,
+            scene: Some(Input::text("scene.json", g.scene.clone())),
+        };
+        let task = prepare(&mut Sources::new(), &inputs).expect("reads back");
+        let r = castl::tamp::tamp(&task, &castl::tamp::Options::default()).expect("no bug");
+        assert!(
+            matches!(r.verdict, castl::tamp::Verdict::Solved { .. }),
+            "seed {seed}: {:?}",
+            r.verdict
+        );
+    }
 }

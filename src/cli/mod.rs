@@ -642,10 +642,12 @@ Exit codes: 0 plan (validated), 1 no plan (the planner proved there is none), 2 
 --scene domains/blocksworld-tables/fig1.json --spec domains/blocksworld-tables/fig1.spec\n  \
 castl tamp D P --scene S --spec C --format json --out run/\n\n\
 Prints the plan (IPC format) and `;` lines: counts, times and each lemma with its cause.\n\
---out DIR writes trajectory.json (joint waypoints per step) and SVG pictures: a top and a side\n\
-view per step with the gripper's path, and one per lemma with the blocked grasp marked.\n\
-Exit codes: 0 plan with checked motions, 1 no motion-feasible plan (or time out), 2 bad input,\n\
-3 an internal error (a plan or motion castl's own checks reject)."
+--out DIR writes trajectory.json (joint waypoints per step) and SVG pictures: a top view and a\n\
+side view per table for each step with the gripper's path and the arm at the grasp, and one\n\
+per lemma with the blocked grasp marked.\n\
+Exit codes: 0 plan with checked motions, 1 infeasible (constraints and sound lemmas rule out\n\
+every plan up to the bound), 5 not found within the limits (heuristic lemmas named), 2 bad\n\
+input, 3 an internal error (a plan or motion castl's own checks reject)."
     )]
     Tamp {
         #[command(flatten)]

@@ -67,7 +67,8 @@ pub fn run(t: &TaskArgs, a: &TampArgs) -> u8 {
     }
     let code = match report.verdict {
         Verdict::Solved { .. } => EXIT_OK,
-        _ => EXIT_NEGATIVE,
+        Verdict::Infeasible { .. } | Verdict::MotionFailed { .. } => EXIT_NEGATIVE,
+        Verdict::NotFound { .. } => super::plan::EXIT_TIMEOUT,
     };
     match a.format {
         Format::Json => {
@@ -93,7 +94,7 @@ fn text(r: &Report, a: &TampArgs) {
                 outln!("; {line}");
             }
         }
-        Verdict::NoPlan { .. } | Verdict::Timeout | Verdict::MotionFailed { .. } => {
+        Verdict::Infeasible { .. } | Verdict::NotFound { .. } | Verdict::MotionFailed { .. } => {
             errout!("{summary}");
         }
     }

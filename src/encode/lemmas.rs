@@ -5,7 +5,7 @@
 
 use super::{Answer, Encoder, Expr, Outlet, Semantics, Var};
 
-pub use crate::ground::Lemma;
+pub use crate::ground::{Lemma, Since};
 
 /// The handle of a lemma added to an encoder.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -36,8 +36,11 @@ pub(super) struct LemmaEntry {
     pub(super) lemma: Lemma,
     pub(super) var: Var,
     pub(super) active: bool,
-    /// The objects it names (the action's and its fluents' arguments), sorted.
+    /// The objects it names (the action's, its fluents' and its history actions'
+    /// arguments), sorted.
     pub(super) objects: Vec<crate::ir::ObjId>,
+    /// Per history condition, its monitor at each state encoded so far.
+    pub(super) monitors: Vec<Vec<Var>>,
 }
 
 impl<O: Outlet> Encoder<'_, O> {
@@ -235,13 +238,20 @@ impl<O: Outlet> Encoder<'_, O> {
         for &(f, _) in &l.state {
             objects.extend(self.g.fluents[f as usize].args.iter().copied());
         }
+        for s in &l.since {
+            for &a in &s.among {
+                objects.extend(self.g.actions[a].args.iter().copied());
+            }
+        }
         objects.sort_unstable();
         objects.dedup();
+        let monitors = vec![Vec::new(); l.since.len()];
         self.lemmas.push(LemmaEntry {
             lemma: l,
             var,
             active: true,
             objects,
+            monitors,
         });
         self.out.comment(&format!("lemma {}", id.0));
         for t in 0..self.steps {
@@ -288,13 +298,72 @@ impl<O: Outlet> Encoder<'_, O> {
     }
 
     pub(super) fn assert_lemma(&mut self, i: usize, t: usize) {
+        for k in 0..self.lemmas[i].lemma.since.len() {
+            self.monitor_upto(i, k, t);
+        }
         let l = &self.lemmas[i];
-        let mut parts = vec![Expr::Var(self.action_vars[t][l.lemma.action])];
+        let a = l.lemma.action;
+        let mut parts = vec![Expr::Var(self.action_vars[t][a])];
         for &(f, pos) in &l.lemma.state {
             let x = Expr::Var(self.fluent_vars[t][f as usize]);
             parts.push(if pos { x } else { Expr::negate(x) });
         }
+        for (k, s) in l.lemma.since.iter().enumerate() {
+            parts.push(Expr::Var(l.monitors[k][t]));
+            // In a parallel step another action of `among` may come first: the lemma then
+            // does not apply (it may only ever lose its grip, never block a good plan).
+            if self.semantics.parallel() {
+                for &m in s.among.iter().filter(|&&m| m != a) {
+                    parts.push(Expr::negate(Expr::Var(self.action_vars[t][m])));
+                }
+            }
+        }
         let e = Expr::implies(Expr::Var(l.var), Expr::negate(Expr::and(parts)));
         self.assert(&e);
+    }
+
+    /// Encodes lemma i's k-th history monitor up to state t: `h@0` is `or_none`; `h@t+1`
+    /// holds iff a `last` action is taken at t and no other action of `among` is, or `h@t`
+    /// holds and no action of `among` is taken at t. (In a parallel step holding a `last`
+    /// and another `among` action, `h@t+1` is false: the order is not known.)
+    fn monitor_upto(&mut self, i: usize, k: usize, t: usize) {
+        while self.lemmas[i].monitors[k].len() <= t {
+            let s = self.lemmas[i].monitors[k].len();
+            let v = self.var(|| format!("lemma!{i}.since{k}@{s}"));
+            let since = self.lemmas[i].lemma.since[k].clone();
+            if s == 0 {
+                let x = Expr::Var(v);
+                self.assert(&if since.or_none { x } else { Expr::negate(x) });
+            } else {
+                let prev = Expr::Var(self.lemmas[i].monitors[k][s - 1]);
+                let acts = &self.action_vars[s - 1];
+                let last: Vec<Expr> = since.last.iter().map(|&a| Expr::Var(acts[a])).collect();
+                let others: Vec<Expr> = since
+                    .among
+                    .iter()
+                    .filter(|a| !since.last.contains(a))
+                    .map(|&a| Expr::Var(acts[a]))
+                    .collect();
+                let all: Vec<Expr> = since.among.iter().map(|&a| Expr::Var(acts[a])).collect();
+                let now = Expr::Var(v);
+                // h@s ⇒ (a `last` action at s-1, or h@s-1), and no other action of `among`.
+                let mut why = last.clone();
+                why.push(prev.clone());
+                self.assert(&Expr::implies(now.clone(), Expr::or(why)));
+                for o in &others {
+                    self.assert(&Expr::implies(now.clone(), Expr::negate(o.clone())));
+                }
+                // A `last` action alone sets it; h@s-1 with no `among` action keeps it.
+                for l in &last {
+                    let mut cond = vec![l.clone()];
+                    cond.extend(others.iter().cloned().map(Expr::negate));
+                    self.assert(&Expr::implies(Expr::and(cond), now.clone()));
+                }
+                let mut keep = vec![prev];
+                keep.extend(all.into_iter().map(Expr::negate));
+                self.assert(&Expr::implies(Expr::and(keep), now));
+            }
+            self.lemmas[i].monitors[k].push(v);
+        }
     }
 }

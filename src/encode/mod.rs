@@ -21,7 +21,7 @@ mod parallel;
 mod symmetry;
 
 pub use expr::{Answer, Expr, Outlet, Var};
-pub use lemmas::{Blame, Core, Lemma, LemmaId};
+pub use lemmas::{Blame, Core, Lemma, LemmaId, Since};
 
 use crate::ground::{GroundConstraint, Grounded, Prop};
 use lemmas::LemmaEntry;

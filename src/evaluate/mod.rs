@@ -181,7 +181,7 @@ fn tamp_run(p: &Prepared, opts: &tamp::Options, stop: &Stop) -> Result<Run, RunE
         ),
         // Every task plan the loop tried had a motion failure (it added lemmas), or there
         // was no task plan at all.
-        Verdict::NoPlan { .. } | Verdict::Timeout => (
+        Verdict::Infeasible { .. } | Verdict::NotFound { .. } => (
             false,
             !r.lemmas.is_empty(),
             last,

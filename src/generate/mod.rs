@@ -11,6 +11,8 @@
 //! block onto another.
 
 use crate::motion::rng::Rng;
+
+mod promise;
 use std::f64::consts::PI;
 use std::fmt::Write;
 
@@ -56,7 +58,22 @@ pub enum GenError {
     Crowded(usize),
     #[error("--rooms must be 2 to 30, not {0}")]
     Rooms(usize),
+    #[error(
+        "a map of {rooms} rooms has {max} pairs of neighbours off its spanning tree, so room for {max} obstacles behind extra doors, not {asked}"
+    )]
+    Obstacles {
+        rooms: usize,
+        max: usize,
+        asked: usize,
+    },
+    #[error(
+        "no layout of seed {seed} in {tries} sub-seeds keeps the promise ({what}): try another seed"
+    )]
+    Promise { seed: u64, tries: u64, what: String },
 }
+
+/// How many sub-seeds a generator tries to keep its promise.
+const SUBSEEDS: u64 = 32;
 
 const COLOURS: &[&str] = &["red", "orange", "blue", "green", "yellow", "purple"];
 const TABLE: [f64; 3] = [0.3, 0.3, 0.1];
@@ -105,25 +122,50 @@ fn num(x: f64) -> String {
     if s == "-0" { "0".into() } else { s }
 }
 
+/// A BlocksWorld-on-tables environment from a seed. The promise, checked with the TAMP loop
+/// itself: its own goal has a motion-feasible plan; a layout without one is drawn again from
+/// the next sub-seed (see [`kept_subseed`]).
 pub fn blocksworld(p: &Params) -> Result<Generated, GenError> {
-    generate_blocks(p, None)
+    generate_blocks(p, None, kept_subseed(p)?)
 }
 
 /// Trial `trial` of an environment, as the CaStL paper varies BlocksWorld trials: the same
 /// problem (objects, colours, towers, which block stands close to which, the goal) with the
-/// blocks placed anew on their tables. Trial 0 is [`blocksworld`]'s layout.
+/// blocks placed anew on their tables. Trial 0 is [`blocksworld`]'s layout; the promise holds
+/// for it, not for the trials (whose blocked grasps are the point of the benchmark).
 pub fn blocksworld_trial(p: &Params, trial: u64) -> Result<Generated, GenError> {
-    generate_blocks(p, (trial > 0).then_some(trial))
+    generate_blocks(p, (trial > 0).then_some(trial), kept_subseed(p)?)
 }
 
-fn generate_blocks(p: &Params, trial: Option<u64>) -> Result<Generated, GenError> {
+/// The first sub-seed whose layout keeps [`blocksworld`]'s promise: the TAMP loop solves the
+/// layout's own goal (no constraints) within 30 s, every motion checked.
+fn kept_subseed(p: &Params) -> Result<u64, GenError> {
+    for k in 0..SUBSEEDS {
+        let g = generate_blocks(p, None, k)?;
+        if promise::run(&g).is_some_and(|r| promise::detours(&r, 0)) {
+            return Ok(k);
+        }
+    }
+    Err(GenError::Promise {
+        seed: p.seed,
+        tries: SUBSEEDS,
+        what: "a layout whose own goal the TAMP loop solves".into(),
+    })
+}
+
+/// The layout of sub-seed `k` (0: the seed's own stream), or its trial `trial`.
+fn generate_blocks(p: &Params, trial: Option<u64>, k: u64) -> Result<Generated, GenError> {
     if !(1..=4).contains(&p.tables) {
         return Err(GenError::Tables(p.tables));
     }
     if !(1..=40).contains(&p.blocks) {
         return Err(GenError::Blocks(p.blocks));
     }
-    let mut r = Rng::derive(p.seed, &[p.tables as u64, p.blocks as u64]);
+    let mut r = if k == 0 {
+        Rng::derive(p.seed, &[p.tables as u64, p.blocks as u64])
+    } else {
+        Rng::derive(p.seed, &[p.tables as u64, p.blocks as u64, 0xb10c, k])
+    };
     let radius = if p.tables >= 4 { 0.55 } else { 0.5 };
     let spread = match p.tables {
         1 => 0.0,
@@ -411,11 +453,58 @@ const KINDS: &[&str] = &["kitchen", "bedroom", "bath", "office", "storage"];
 /// locked, its key in a room reachable before it; wardrobes behind some extra doors (never
 /// one the tree needs), so a shortest plan through them fails in motion and a detour exists.
 /// The goal visits two rooms (three from eight rooms up).
+///
+/// The promise, checked with the TAMP loop itself: exactly `obstacles` wardrobes, and the No
+/// task's first (shortest) task plan goes through one of them, so that it fails in motion and
+/// the loop finds the detour (Motion differs from Logic, as in the paper). A draft that
+/// misses the route moves its first wardrobe behind an extra door the plan uses; a draft
+/// whose plan uses none is drawn again from the next sub-seed.
 pub fn housechip(p: &HouseParams) -> Result<Generated, GenError> {
     if !(2..=30).contains(&p.rooms) {
         return Err(GenError::Rooms(p.rooms));
     }
-    let mut r = Rng::derive(p.seed, &[p.rooms as u64, p.obstacles as u64, 0x40]);
+    for k in 0..SUBSEEDS {
+        let (g, extra) = house_draft(p, k, None)?;
+        let Some(report) = promise::run(&g) else {
+            continue;
+        };
+        if promise::detours(&report, p.obstacles) {
+            return Ok(g);
+        }
+        // The doors of the first plan's moves that are extra doors, in plan order.
+        let Some(door) = promise::moves(&report)
+            .into_iter()
+            .find_map(|d| extra.iter().position(|(_, n)| *n == d))
+        else {
+            continue;
+        };
+        let (g, _) = house_draft(p, k, Some(extra[door].0))?;
+        if promise::run(&g).is_some_and(|r| promise::detours(&r, p.obstacles)) {
+            return Ok(g);
+        }
+    }
+    Err(GenError::Promise {
+        seed: p.seed,
+        tries: SUBSEEDS,
+        what: format!(
+            "{} obstacles, one on the No task's shortest plan, and a detour",
+            p.obstacles
+        ),
+    })
+}
+
+/// One draft of [`housechip`] from sub-seed `k` (0: the seed's own stream); `force`: a door
+/// (index) that gets the first wardrobe. Also gives the extra doors, by index and name.
+fn house_draft(
+    p: &HouseParams,
+    k: u64,
+    force: Option<usize>,
+) -> Result<(Generated, Vec<(usize, String)>), GenError> {
+    let mut r = if k == 0 {
+        Rng::derive(p.seed, &[p.rooms as u64, p.obstacles as u64, 0x40])
+    } else {
+        Rng::derive(p.seed, &[p.rooms as u64, p.obstacles as u64, 0x40, k])
+    };
     let n = p.rooms;
     let cols = (n as f64).sqrt().ceil() as usize;
     let pos = |i: usize| (i % cols, i / cols);
@@ -457,12 +546,32 @@ pub fn housechip(p: &HouseParams) -> Result<Generated, GenError> {
         parent[b] = Some(a);
         tree.push((a, b));
     }
-    let extra: Vec<(usize, usize)> = pairs
+    let off_tree: Vec<(usize, usize)> = pairs
         .iter()
         .copied()
         .filter(|&(a, b)| !tree.contains(&(a, b)) && !tree.contains(&(b, a)))
+        .collect();
+    let mut extra: Vec<(usize, usize)> = off_tree
+        .iter()
+        .copied()
         .filter(|_| r.unit() < 0.4)
         .collect();
+    // Exactly as many wardrobes as asked: more extra doors when the draw gave too few.
+    if off_tree.len() < p.obstacles {
+        return Err(GenError::Obstacles {
+            rooms: n,
+            max: off_tree.len(),
+            asked: p.obstacles,
+        });
+    }
+    for &pair in &off_tree {
+        if extra.len() >= p.obstacles {
+            break;
+        }
+        if !extra.contains(&pair) {
+            extra.push(pair);
+        }
+    }
     let ancestors = |mut i: usize| {
         let mut v = vec![i];
         while let Some(pp) = parent[i] {
@@ -505,6 +614,12 @@ pub fn housechip(p: &HouseParams) -> Result<Generated, GenError> {
     let mut picked = Vec::new();
     while picked.len() < p.obstacles && !blocked.is_empty() {
         picked.push(blocked.remove(r.below(blocked.len())));
+    }
+    if let Some(f) = force
+        && !picked.contains(&f)
+        && !picked.is_empty()
+    {
+        picked[0] = f;
     }
     picked.sort_unstable();
     for &d in &picked {
@@ -648,10 +763,19 @@ pub fn housechip(p: &HouseParams) -> Result<Generated, GenError> {
         ));
     }
     let _ = writeln!(sc, "{}\n  }}\n}}", entries.join(",\n"));
-    Ok(Generated {
-        name,
-        domain: HOUSE_DOMAIN,
-        problem: pr,
-        scene: sc,
-    })
+    let extra_doors = doors
+        .iter()
+        .enumerate()
+        .filter(|(_, d)| d.extra)
+        .map(|(i, d)| (i, dname(d)))
+        .collect();
+    Ok((
+        Generated {
+            name,
+            domain: HOUSE_DOMAIN,
+            problem: pr,
+            scene: sc,
+        },
+        extra_doors,
+    ))
 }

@@ -8,12 +8,48 @@ use crate::ir::{ActionId, GroundAtom, ObjId, Task};
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// A lemma: the action (an index into `Grounded::actions`) may not be taken in a state
-/// where all the literals hold. [`Index::lemma`] builds one from facts, deciding the fixed
-/// ones when it is built.
+/// where all the literals hold and every history condition holds. [`Index::lemma`] builds
+/// one from facts, deciding the fixed ones when it is built.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lemma {
     pub action: usize,
     pub state: Vec<(FluentId, bool)>,
+    /// Conditions on the steps before (monitors): all must hold for the lemma to apply.
+    pub since: Vec<Since>,
+}
+
+/// A condition on the plan so far: the last action taken among `among` is one of `last`,
+/// or, when `or_none`, none of `among` has been taken yet. "Green has not moved since the
+/// start" is `among` = the actions that move green, `last` empty, `or_none`; "the robot
+/// last entered the kitchen through door 2" is `among` = the moves into the kitchen,
+/// `last` = those through door 2. Action indices are into `Grounded::actions`, sorted;
+/// `last` is a subset of `among`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Since {
+    pub among: Vec<usize>,
+    pub last: Vec<usize>,
+    pub or_none: bool,
+}
+
+impl Since {
+    /// "None of these actions has been taken yet."
+    pub fn none_of(mut among: Vec<usize>) -> Since {
+        among.sort_unstable();
+        among.dedup();
+        Since {
+            among,
+            last: Vec::new(),
+            or_none: true,
+        }
+    }
+
+    /// Whether it holds after the plan prefix `actions` (the reading the encoding enforces).
+    pub fn holds_after(&self, actions: &[usize]) -> bool {
+        match actions.iter().rev().find(|a| self.among.contains(a)) {
+            Some(a) => self.last.contains(a),
+            None => self.or_none,
+        }
+    }
 }
 
 /// What an atom is in a ground task.
@@ -123,7 +159,11 @@ impl<'a> Index<'a> {
         state.sort_unstable();
         state.dedup();
         debug_assert!(action < self.g.actions.len());
-        Some(Lemma { action, state })
+        Some(Lemma {
+            action,
+            state,
+            since: Vec::new(),
+        })
     }
 }
 

@@ -40,7 +40,7 @@ mod reach;
 mod statics;
 mod task;
 
-pub use index::{Fact, Index, Lemma};
+pub use index::{Fact, Index, Lemma, Since};
 pub use statics::Statics;
 pub use task::*;
 

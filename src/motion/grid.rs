@@ -21,6 +21,12 @@ pub struct NoRoute {
     pub walled: bool,
 }
 
+/// The connected parts of a room's free cells ([`Grid::parts`]).
+#[derive(Debug, Clone, Default)]
+pub struct Parts {
+    label: BTreeMap<Cell, u32>,
+}
+
 /// The grid and what it knows of the map.
 #[derive(Debug, Clone)]
 pub struct Grid {
@@ -202,6 +208,63 @@ impl Grid {
         rooms
             .iter()
             .any(|r| self.rooms.get(r).is_some_and(|r| r.holds(x, y, 0.0)))
+    }
+
+    /// The connected parts of one room's free cells with these doors unlocked (obstacles
+    /// and locked doors as walls; 4-connected, which A*'s eight moves without corner
+    /// cutting equal).
+    pub fn parts(&self, room: ObjId, unlocked: &BTreeSet<ObjId>) -> Parts {
+        let mut label: BTreeMap<Cell, u32> = BTreeMap::new();
+        let Some(r) = self.rooms.get(&room) else {
+            return Parts { label };
+        };
+        let (lo, hi) = (
+            self.cell_of(r.rect[0], r.rect[1]),
+            self.cell_of(r.rect[2], r.rect[3]),
+        );
+        let open = |c: Cell| self.free(c, unlocked, true) && self.in_rooms(c, &[room]);
+        let mut next = 0;
+        for j in lo.1.min(hi.1)..=lo.1.max(hi.1) {
+            for i in lo.0.min(hi.0)..=lo.0.max(hi.0) {
+                if label.contains_key(&(i, j)) || !open((i, j)) {
+                    continue;
+                }
+                label.insert((i, j), next);
+                let mut stack = vec![(i, j)];
+                while let Some((x, y)) = stack.pop() {
+                    for c in [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
+                        if !label.contains_key(&c) && open(c) {
+                            label.insert(c, next);
+                            stack.push(c);
+                        }
+                    }
+                }
+                next += 1;
+            }
+        }
+        Parts { label }
+    }
+
+    /// Every door of the map.
+    pub fn all_doors(&self) -> BTreeSet<ObjId> {
+        self.doors.keys().copied().collect()
+    }
+
+    /// The part a point lies in.
+    pub fn part_at(&self, parts: &Parts, at: [f64; 2]) -> Option<u32> {
+        parts.label.get(&self.cell_of(at[0], at[1])).copied()
+    }
+
+    /// The parts of a room that a door's gap opens onto (its cells and their neighbours).
+    pub fn door_parts(&self, parts: &Parts, door: ObjId) -> BTreeSet<u32> {
+        let mut out = BTreeSet::new();
+        for &k in self.door_cells.get(&door).into_iter().flatten() {
+            let (x, y) = ((k % self.w as usize) as i32, (k / self.w as usize) as i32);
+            for c in [(x, y), (x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
+                out.extend(parts.label.get(&c));
+            }
+        }
+        out
     }
 
     /// The path of an errand from `at`, with these doors unlocked; the last point is where

@@ -45,6 +45,10 @@ pub enum Failure {
     PlaceBlocked { onto: ObjId, by: Vec<ObjId> },
     /// RRT-Connect found no path to the pre-pose within its budget.
     NoPath { iterations: usize },
+    /// Every point of the body (or of the space above it where a block would stand) is
+    /// farther from the shoulder than the arm can reach ([`super::panda::reach_bound`]);
+    /// `mm`: the nearest point's distance in millimetres.
+    OutOfReach { body: ObjId, mm: u32 },
     /// The step does not fit the geometry (a block not where the plan needs it, nothing in the
     /// hand): the plan and the world disagree.
     Inconsistent(String),

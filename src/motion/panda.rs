@@ -109,6 +109,25 @@ fn rot_z(a: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), a)
 }
 
+/// The shoulder: where joints 1 and 2 meet, on the base's axis.
+pub fn shoulder(base: &Isometry3<f64>) -> Point3<f64> {
+    base * Point3::new(0.0, 0.0, DH[0].1)
+}
+
+/// An upper bound on how far the tool centre point can be from the [`shoulder`], for any
+/// joint values: the chain from joint 2 on is three pieces whose two offsets are at right
+/// angles to each other (joint 2 to 4: d3 along z3 and a3 along x3; joint 4 to 5: a4 along x4
+/// and d5 along z5; joint 5 to the tool: a6 along x6 and the flange and tool along z7), so
+/// by the triangle inequality it is the sum of their lengths (0.947 m; the real arm reaches
+/// about 0.855 m to the flange). A point farther than this is out of reach: a proof, not a
+/// sample.
+pub fn reach_bound() -> f64 {
+    let (d3, a3) = (DH[2].1, DH[3].0);
+    let (a4, d5) = (DH[4].0, DH[4].1);
+    let a6 = DH[6].0;
+    d3.hypot(a3) + a4.hypot(d5) + a6.hypot(FLANGE + TCP)
+}
+
 /// Forward kinematics from the base's pose.
 pub fn fk(base: &Isometry3<f64>, q: &Config) -> Frames {
     let mut t = *base;

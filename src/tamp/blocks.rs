@@ -1,9 +1,9 @@
 //! The BlocksWorld-on-tables grounding: each step a pick or a placement of the Panda arm
 //! (`motion`), its failures turned into lemma facts, the result re-checked by `motion_check`.
 
-use super::{Bug, Cause, Grounding, Motions, Namer, Scenery, Snapshot};
+use super::{Bug, Cause, Form, Grounding, Motions, Namer, Scenery, Snapshot};
 use crate::diag::{Diagnostic, Diagnostics, Span, codes};
-use crate::ground::{FluentId, Grounded};
+use crate::ground::{FluentId, Grounded, Since};
 use crate::ir::scene::{BodyKind, Scene};
 use crate::ir::trajectory::StepMotion;
 use crate::ir::{ObjId, Task};
@@ -212,6 +212,12 @@ pub(super) fn describe(n: &Namer, f: &Failure) -> String {
         Failure::NoPath { iterations } => {
             format!("RRT-Connect found no path within {iterations} iterations")
         }
+        Failure::OutOfReach { body, mm } => format!(
+            "`{}` is out of the arm's reach: its nearest point is {:.3} m from the shoulder, and the Panda reaches {:.3} m at most",
+            n.obj(*body),
+            *mm as f64 / 1000.0,
+            motion::panda::reach_bound()
+        ),
         Failure::Inconsistent(why) => why.clone(),
     }
 }
@@ -256,6 +262,8 @@ pub(super) struct Blocks<'a> {
     g: &'a Grounded,
     scene: &'a Scene,
     budget: Budget,
+    /// Budgets × 2^level.
+    level: u32,
     grounder: Grounder,
     saved: Option<Grounder>,
     motions: Vec<StepMotion>,
@@ -275,6 +283,7 @@ impl<'a> Blocks<'a> {
             g,
             scene,
             budget,
+            level: 0,
             grounder,
             saved: None,
             motions: Vec::new(),
@@ -284,12 +293,145 @@ impl<'a> Blocks<'a> {
     }
 }
 
+impl Blocks<'_> {
+    /// The ground actions that lift `block` (`pick-up block ?t`, `unstack block ?c`).
+    fn movers(&self, block: ObjId) -> Vec<usize> {
+        (0..self.g.actions.len())
+            .filter(|&a| {
+                matches!(primitive(self.task, self.g, a), Some(Primitive::Pick { block: b }) if b == block)
+            })
+            .collect()
+    }
+
+    fn movable(&self, o: ObjId) -> bool {
+        self.scene
+            .bodies
+            .get(&o)
+            .is_some_and(|b| b.kind == BodyKind::Block)
+    }
+
+    /// The sound form of a failure fixed by the poses of `fixed` (blocks; tables and
+    /// obstacles never move), if none of them has moved in `prefix`: "never this action
+    /// while these blocks have not moved since the start".
+    fn unmoved(&self, n: &Namer, fixed: &[ObjId], prefix: &[usize], why: &str) -> Option<Form> {
+        let mut blocks: Vec<ObjId> = fixed.iter().copied().filter(|&o| self.movable(o)).collect();
+        blocks.sort();
+        blocks.dedup();
+        let movers: Vec<usize> = blocks.iter().flat_map(|&b| self.movers(b)).collect();
+        if prefix.iter().any(|a| movers.contains(a)) {
+            return None;
+        }
+        let history = if blocks.is_empty() {
+            Vec::new()
+        } else {
+            let verb = if blocks.len() == 1 { "has" } else { "have" };
+            vec![format!(
+                "{} {verb} not moved since the start",
+                n.list(&blocks)
+            )]
+        };
+        Some(Form {
+            state: Vec::new(),
+            since: if blocks.is_empty() {
+                Vec::new()
+            } else {
+                vec![Since::none_of(movers)]
+            },
+            history,
+            sound: true,
+            trust: why.to_string(),
+        })
+    }
+}
+
+impl Blocks<'_> {
+    /// How far the nearest point of `body`'s box, stretched `up` metres above its top, is
+    /// from the shoulder.
+    fn distance(&self, body: ObjId, up: f64) -> Option<f64> {
+        let b = self.scene.bodies.get(&body)?;
+        let (sx, sy, sz) = (b.size[0] / 2.0, b.size[1] / 2.0, b.size[2] / 2.0 + up / 2.0);
+        let centre = nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(b.pose.x, b.pose.y, b.pose.z + up / 2.0),
+            nalgebra::UnitQuaternion::from_axis_angle(&nalgebra::Vector3::z_axis(), b.pose.yaw),
+        );
+        let s = centre.inverse_transform_point(&motion::panda::shoulder(&base_of(self.scene)));
+        let d = nalgebra::Vector3::new(
+            (s.x.abs() - sx).max(0.0),
+            (s.y.abs() - sy).max(0.0),
+            (s.z.abs() - sz).max(0.0),
+        );
+        Some(d.norm())
+    }
+}
+
 impl Grounding for Blocks<'_> {
+    fn prior(&self, n: &Namer) -> Vec<(usize, Form, Cause)> {
+        let reach = motion::panda::reach_bound();
+        let tallest = self
+            .scene
+            .bodies
+            .values()
+            .filter(|b| b.kind == BodyKind::Block)
+            .map(|b| b.size[2])
+            .fold(0.0, f64::max);
+        let mm = |d: f64| (d * 1000.0).floor() as u32;
+        let mut out = Vec::new();
+        for (&o, b) in &self.scene.bodies {
+            // A pick needs the block's own box; a placement on it, the space above it.
+            let far_pick =
+                b.kind == BodyKind::Block && self.distance(o, 0.0).is_some_and(|d| d > reach);
+            let far_place = b.kind != BodyKind::Obstacle
+                && self.distance(o, tallest).is_some_and(|d| d > reach);
+            for a in 0..self.g.actions.len() {
+                let (hit, d) = match primitive(self.task, self.g, a) {
+                    Some(Primitive::Pick { block }) if block == o && far_pick => {
+                        (true, self.distance(o, 0.0))
+                    }
+                    Some(Primitive::Place { onto, .. }) if onto == o && far_place => {
+                        (true, self.distance(o, tallest))
+                    }
+                    _ => (false, None),
+                };
+                if !hit {
+                    continue;
+                }
+                let cause = Cause::Arm(Failure::OutOfReach {
+                    body: o,
+                    mm: mm(d.unwrap_or(reach)),
+                });
+                // A block out of reach stays so while it has not moved; a table always.
+                let form = if b.kind == BodyKind::Block {
+                    let mut f = self
+                        .unmoved(n, &[o], &[], "")
+                        .unwrap_or_else(|| Form::heuristic(Vec::new(), ""));
+                    f.trust = "beyond the arm's reach bound, for any joint values, while it stands where it started".into();
+                    f
+                } else {
+                    Form {
+                        state: Vec::new(),
+                        since: Vec::new(),
+                        history: Vec::new(),
+                        sound: true,
+                        trust: "beyond the arm's reach bound, for any joint values".into(),
+                    }
+                };
+                out.push((a, form, cause));
+            }
+        }
+        out
+    }
     fn begin(&mut self) {
+        let k = 1usize << self.level;
+        let budget = Budget {
+            rrt_iterations: self.budget.rrt_iterations * k,
+            ik_restarts: self.budget.ik_restarts * k,
+            placement_samples: self.budget.placement_samples * k,
+            ..self.budget
+        };
         self.grounder = Grounder::new(
             motion::World::new(base_of(self.scene), &self.scene.bodies),
             home_of(self.scene),
-            self.budget,
+            budget,
         );
         self.motions.clear();
         self.poses = vec![snapshot(&self.grounder.world)];
@@ -324,39 +466,94 @@ impl Grounding for Blocks<'_> {
             )
         )
     }
-    fn facts(&self, c: &Cause, s: &[bool]) -> Option<Vec<FluentId>> {
+    fn random(&self) -> bool {
+        true
+    }
+    fn set_level(&mut self, level: u32) {
+        self.level = level;
+    }
+    fn blame(&self, n: &Namer, c: &Cause, s: &[bool], prefix: &[usize]) -> Form {
         let (task, g) = (self.task, self.g);
-        let movable = |o: &ObjId| {
-            self.scene
-                .bodies
-                .get(o)
-                .is_some_and(|b| b.kind == BodyKind::Block)
-        };
         let of = |os: &[ObjId]| -> Vec<FluentId> {
             os.iter()
-                .filter(|o| movable(o))
+                .filter(|&&o| self.movable(o))
                 .flat_map(|&o| place_facts(task, g, s, o))
                 .collect()
         };
-        let Cause::Arm(f) = c else { return None };
-        Some(match f {
+        let Cause::Arm(f) = c else {
+            return Form::heuristic(self.whole(s), "not an arm failure");
+        };
+        match f {
+            Failure::TooWide { .. } => Form {
+                state: Vec::new(),
+                since: Vec::new(),
+                history: Vec::new(),
+                sound: true,
+                trust: "sizes never change".into(),
+            },
             Failure::GraspBlocked { block, by } => {
-                let v = of(by);
-                if v.is_empty() {
-                    place_facts(task, g, s, *block)
-                } else {
-                    v
-                }
+                let mut fixed = by.clone();
+                fixed.push(*block);
+                self.unmoved(
+                    n,
+                    &fixed,
+                    prefix,
+                    "every grasp is blocked by bodies that stand where they started: the same poses block it again",
+                )
+                .unwrap_or_else(|| {
+                    let v = of(by);
+                    let facts = if v.is_empty() {
+                        place_facts(task, g, s, *block)
+                    } else {
+                        v
+                    };
+                    Form::heuristic(
+                        facts,
+                        "a blocker or the block stands where the plan put it: another placement may free the grasp",
+                    )
+                })
             }
-            Failure::TooWide { .. } => Vec::new(),
-            Failure::NoPlacement { by, .. } => of(by),
             Failure::PlaceBlocked { onto, by } => {
-                let mut v = of(by);
-                v.extend(place_facts(task, g, s, *onto));
-                v
+                let mut fixed = by.clone();
+                fixed.push(*onto);
+                self.unmoved(
+                    n,
+                    &fixed,
+                    prefix,
+                    "every placement on the block below meets bodies that stand where they started",
+                )
+                .unwrap_or_else(|| {
+                    let mut v = of(by);
+                    v.extend(place_facts(task, g, s, *onto));
+                    Form::heuristic(
+                        v,
+                        "a blocker or the block below stands where the plan put it",
+                    )
+                })
             }
-            _ => return None,
-        })
+            Failure::NoPlacement { by, .. } => Form::heuristic(
+                of(by),
+                "the free spots were sampled: more samples may find one",
+            ),
+            Failure::Unreachable { .. } => Form::heuristic(
+                self.whole(s),
+                "inverse kinematics was sampled: more restarts may reach it",
+            ),
+            Failure::NoPath { .. } => Form::heuristic(
+                self.whole(s),
+                "RRT-Connect's budget ran out: a larger one may find a path",
+            ),
+            Failure::Inconsistent(_) => {
+                Form::heuristic(self.whole(s), "the plan and the world disagree")
+            }
+            Failure::OutOfReach { .. } => Form {
+                state: Vec::new(),
+                since: Vec::new(),
+                history: Vec::new(),
+                sound: true,
+                trust: "beyond the arm's reach bound, for any joint values".into(),
+            },
+        }
     }
     fn whole(&self, s: &[bool]) -> Vec<FluentId> {
         let preds: Vec<_> = ["on-table", "on"]

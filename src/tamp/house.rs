@@ -1,9 +1,9 @@
 //! The HouseChip grounding: each step an errand of a mobile robot on the 2-D map (`motion::grid`,
 //! A*), its failures turned into lemmas, the paths re-checked by `motion_check::route`.
 
-use super::{Bug, Cause, Grounding, Motions, Namer, Scenery};
+use super::{Bug, Cause, Form, Grounding, Motions, Namer, Scenery};
 use crate::diag::{Diagnostic, Diagnostics, Span, codes};
-use crate::ground::{FluentId, Grounded};
+use crate::ground::{FluentId, Grounded, Since};
 use crate::ir::scene::{RegionKind, Scene};
 use crate::ir::trajectory::{Errand, Route};
 use crate::ir::{ObjId, Task};
@@ -236,6 +236,133 @@ impl<'a> House<'a> {
     }
 }
 
+impl House<'_> {
+    /// The fluent `(pred args...)`, if grounding kept it.
+    fn fluent(&self, pred: &str, args: &[ObjId]) -> Option<FluentId> {
+        let p = self.task.domain.find_pred(pred)?;
+        self.g
+            .fluents
+            .iter()
+            .position(|a| a.pred == p && a.args == args)
+            .map(|i| i as FluentId)
+    }
+
+    /// The sound form of an errand's failure: a route's existence depends only on the part
+    /// of its room the robot stands in (walls and obstacles split a room into parts; errands
+    /// other than `move` stay inside the room), on the locks of the doors of that room and of
+    /// the room a `move` goes to, and on the static map. The part is pinned by how the robot
+    /// last came into the room: through a door whose gap opens onto that part alone (and
+    /// that is the only door from the room it came from), or not at all when it started in
+    /// that part. `None` when the robot's last entry does not pin its part.
+    fn part_blame(&self, n: &Namer, c: &Cause, s: &[bool], prefix: &[usize]) -> Option<Form> {
+        let (Cause::Base(f), Some(grid), Some(map)) = (c, &self.grid, &self.scene.map) else {
+            return None;
+        };
+        let (task, g) = (self.task, self.g);
+        let at = task.domain.find_pred("at")?;
+        let room = g
+            .fluents
+            .iter()
+            .enumerate()
+            .find(|(i, a)| s[*i] && a.pred == at)
+            .and_then(|(_, a)| a.args.first().copied())?;
+        // A route only gains cells as doors open: if the errand fails with every door open,
+        // no lock matters, and the parts are those of the open map.
+        let all = grid.all_doors();
+        let locks_matter = grid.route(self.state.at, f.errand, &all).is_ok();
+        let parts = grid.parts(
+            room,
+            if locks_matter {
+                &self.state.unlocked
+            } else {
+                &all
+            },
+        );
+        let here = grid.part_at(&parts, self.state.at)?;
+        let connects = task.domain.find_pred("connects")?;
+        let joins: Vec<(ObjId, ObjId, ObjId)> = task
+            .problem
+            .init
+            .iter()
+            .filter(|a| a.pred == connects && a.args.len() == 3)
+            .map(|a| (a.args[0], a.args[1], a.args[2]))
+            .collect();
+        let one_way = |x: ObjId| joins.iter().filter(|j| (j.1, j.2) == (x, room)).count() == 1;
+        let mut among = Vec::new();
+        let mut last = Vec::new();
+        let mut doors: Vec<ObjId> = Vec::new();
+        for a in 0..g.actions.len() {
+            if let Some(Errand::Move { from, to, door }) = errand(task, g, a)
+                && to == room
+            {
+                among.push(a);
+                let only = grid.door_parts(&parts, door);
+                if one_way(from) && only.len() == 1 && only.contains(&here) {
+                    last.push(a);
+                    doors.push(door);
+                }
+            }
+        }
+        doors.sort();
+        doors.dedup();
+        let start_here = grid.part_at(&parts, map.start) == Some(here);
+        let since = Since {
+            among,
+            last,
+            or_none: start_here,
+        };
+        if !since.holds_after(prefix) {
+            return None;
+        }
+        // The locks of the doors of this room and, for a move, of the room it goes to.
+        let mut rooms = vec![room];
+        if let Errand::Move { to, .. } = f.errand {
+            rooms.push(to);
+        }
+        let mut state: Vec<(FluentId, bool)> = joins
+            .iter()
+            .filter(|_| locks_matter)
+            .filter(|j| rooms.contains(&j.1) || rooms.contains(&j.2))
+            .filter_map(|j| self.fluent("locked", &[j.0]))
+            .map(|l| (l, s[l as usize]))
+            .collect();
+        state.sort_unstable();
+        state.dedup();
+        // Every way in leads to this part: the history adds nothing.
+        let trivial = since.last.len() == since.among.len()
+            && grid.part_at(&parts, map.start).is_none_or(|p| p == here);
+        let mut ways: Vec<String> = Vec::new();
+        if !doors.is_empty() {
+            let or: Vec<String> = doors.iter().map(|&d| format!("`{}`", n.obj(d))).collect();
+            ways.push(format!(
+                "last came into `{}` through {}",
+                n.obj(room),
+                or.join(" or ")
+            ));
+        }
+        if start_here {
+            ways.push(format!(
+                "has not come into `{}` since the start",
+                n.obj(room)
+            ));
+        }
+        Some(Form {
+            state,
+            since: if trivial { Vec::new() } else { vec![since] },
+            history: if trivial {
+                Vec::new()
+            } else {
+                vec![format!("the robot {}", ways.join(" or "))]
+            },
+            sound: true,
+            trust: format!(
+                "the robot stands in the part of `{}` that way in reaches, and walls, obstacles and the locks fix the rest",
+                n.obj(room)
+            ),
+        })
+    }
+}
+
 fn initial(scene: &Scene) -> BaseState {
     BaseState {
         at: scene.map.as_ref().map_or([0.0, 0.0], |m| m.start),
@@ -326,10 +453,18 @@ impl Grounding for House<'_> {
         // A* is exact: another try finds the same.
         false
     }
-    fn facts(&self, _: &Cause, _: &[bool]) -> Option<Vec<FluentId>> {
-        // "Never this errand": where in a room the robot stands is not a fluent (see
-        // docs/housechip.md for what that costs).
-        Some(Vec::new())
+    fn random(&self) -> bool {
+        // A* is exact: the same plan fails the same way with any seed or budget.
+        false
+    }
+    fn set_level(&mut self, _: u32) {}
+    fn blame(&self, n: &Namer, c: &Cause, s: &[bool], prefix: &[usize]) -> Form {
+        self.part_blame(n, c, s, prefix).unwrap_or_else(|| {
+            Form::heuristic(
+                Vec::new(),
+                "where in the room the robot stands is not a fluent: another way in may reach it",
+            )
+        })
     }
     fn whole(&self, s: &[bool]) -> Vec<FluentId> {
         (0..self.g.fluents.len())

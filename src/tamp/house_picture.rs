@@ -32,17 +32,27 @@ pub(super) fn files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, Stri
             "route.json".to_string(),
             format!("{}\n", serde_json::to_string_pretty(&j).unwrap_or_default()),
         ));
+        // The keys picked up before a picture's step are gone from it.
+        let fetched = |rs: &[Route]| -> Vec<ObjId> {
+            rs.iter()
+                .filter_map(|r| match r.errand {
+                    Errand::Fetch { key } => Some(key),
+                    _ => None,
+                })
+                .collect()
+        };
         for (i, _) in routes.iter().enumerate() {
             let title = format!("step {}: {}", i + 1, steps.get(i).unwrap_or(&""));
+            let gone = fetched(&routes[..i]);
             out.push((
                 format!("map-{:02}.svg", i + 1),
-                draw(task, scene, &states[i], &routes[..=i], &title, &[]),
+                draw(task, scene, &states[i], &routes[..=i], &title, &[], &gone),
             ));
         }
         if let Some(last) = states.last() {
             out.push((
                 "final.svg".to_string(),
-                draw(task, scene, last, routes, "the end", &[]),
+                draw(task, scene, last, routes, "the end", &[], &fetched(routes)),
             ));
         }
     }
@@ -56,8 +66,8 @@ pub(super) fn files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, Stri
         };
         let title = format!("lemma {}: {} fails: {}", l.id.0 + 1, l.action, l.cause);
         out.push((
-            format!("lemma-{:02}.svg", l.id.0 + 1),
-            draw(task, scene, st, &[], &title, &marked),
+            super::picture::lemma_file(l),
+            draw(task, scene, st, &[], &title, &marked, &[]),
         ));
     }
     out
@@ -81,6 +91,7 @@ fn draw(
     routes: &[Route],
     title: &str,
     marked: &[usize],
+    gone: &[ObjId],
 ) -> String {
     let rooms: Vec<(ObjId, &crate::ir::scene::Region)> = scene
         .regions
@@ -175,7 +186,7 @@ fn draw(
     for (o, key) in scene
         .regions
         .iter()
-        .filter(|(_, r)| r.kind == RegionKind::Key)
+        .filter(|(o, r)| r.kind == RegionKind::Key && !gone.contains(o))
     {
         let _ = writeln!(
             s,

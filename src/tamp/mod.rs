@@ -1,33 +1,33 @@
 //! The TAMP loop (IDTMP's, as the CaStL paper extends it): solve the task with its
-//! constraints, ground the plan's steps in arm motions in order, and on the first step that has
-//! no motion, add a lemma that blocks that action in that situation and ask the same
-//! incremental search again, from the same horizon. Every plan it returns satisfies the
-//! constraints (the plan validator says so) and its motions pass the independent motion check.
+//! constraints, ground the plan's steps in motion in order, and on the first step that has
+//! none, learn a lemma that blocks that action in that situation and ask the same incremental
+//! search again, from the same horizon. Every plan it returns satisfies the constraints (the
+//! plan validator says so) and its motions pass the independent motion check.
 //!
-//! ## Lemmas and how far to trust them
-//! A lemma says "never action `a` in a state where these facts hold". The facts come from the
-//! failure's cause, read off the symbolic state before the step:
-//! - **grasp blocked** by neighbours: the facts that place each movable blocker where it
-//!   stands (`on-table n t` or `on n m`). Sound while the blockers stay where they are; a plan
-//!   that lifts a blocker and sets it back on the same table elsewhere is also ruled out, so
-//!   the lemma is a heuristic there (it may lose plans, never admits a bad one: every plan is
-//!   grounded again before it is returned). Blocked only by tables and obstacles, the lemma
-//!   keeps the block's own place: sound, since the block moves only by this action.
-//! - **too wide** for the gripper: no facts. Sound: sizes never change.
-//! - **no free placement** on a table: the places of the bodies that took every sampled spot.
-//!   A heuristic (sampling may miss a spot; `--retries` samples again first).
-//! - **placement blocked** on a block: the places of the blockers and of the block below.
-//! - **unreachable** and **no path**: sampled again up to `retries` times with fresh seeds;
-//!   then the whole placement of the blocks (every `on`, `on-table` fact that holds): "never
-//!   this action in exactly this arrangement". Sound for the arrangement's geometry as far as
-//!   the sampling budget goes.
+//! ## Lemmas, sound and heuristic
+//! A lemma says "never action `a` where these facts hold and this history holds". Each is
+//! **sound** (the failure recurs wherever the lemma applies: it loses no motion-feasible plan)
+//! or a **heuristic** (it may lose some), and says which and why (docs/motion.md has the
+//! table). A failure fixed by objects still where they started is stated exactly with a
+//! history monitor ("`green` has not moved since the start", [`crate::ground::Since`]); a
+//! failure that rests on a choice the grounding made (where an earlier step put a block, a
+//! sampled grasp or path) is first re-sampled: the whole plan is grounded again with fresh
+//! seeds, a few times, before a heuristic lemma is learnt.
+//!
+//! ## Verdicts
+//! When the lemmas and the constraints leave no task plan up to the bound, the loop reads the
+//! minimal core: with no heuristic lemma in it the answer is [`Verdict::Infeasible`] (a proof,
+//! to the bound); otherwise, while time is left and more sampling may help, it retracts the
+//! heuristic lemmas, doubles the sampling budgets and searches again (probabilistically
+//! complete as IDTMP's and PDDLStream's incremental sampling are); else
+//! [`Verdict::NotFound`], naming the heuristic lemmas that were in force.
 //!
 //! Nothing here weakens the constraints: they are in the encoding throughout, and each task
 //! plan is validated against them before it is grounded.
 
 use crate::diag::{Diagnostic, Diagnostics, Span, codes};
 use crate::encode::{Core, LemmaId};
-use crate::ground::{Fact, FluentId, Grounded, Index};
+use crate::ground::{Fact, FluentId, Grounded, Index, Lemma, Since};
 use crate::ir::scene::Scene;
 use crate::ir::trajectory::{Route, StepMotion};
 use crate::ir::{ObjId, Task};
@@ -131,10 +131,20 @@ pub struct LemmaRecord {
     /// The facts under which the action is blocked, as atoms.
     pub facts: Vec<String>,
     pub failure: Cause,
+    /// The history it also needs, in words ("`red` and `green` have not moved since the
+    /// start").
+    pub history: Vec<String>,
+    /// Whether the lemma loses no motion-feasible plan.
+    pub sound: bool,
+    /// Why it is sound, or why it is only a heuristic.
+    pub trust: String,
     /// The failure in words, with object names.
     pub cause: String,
     /// The scene when the step failed.
     pub scenery: Scenery,
+    /// Whether it is still in force (heuristic lemmas are retracted when they rule out
+    /// every plan and the sampling budget grows).
+    pub in_force: bool,
 }
 
 /// Where every body stands: the pose of each box's centre.
@@ -185,18 +195,35 @@ pub enum Verdict {
         text: String,
         motions: Motions,
     },
-    /// No task plan up to the bound survives the lemmas and the constraints.
-    NoPlan {
+    /// No task plan up to the bound survives the constraints and the sound lemmas: a proof
+    /// to the bound. An empty `core.lemmas` means the constraints alone rule every plan out
+    /// (there is no task plan at all).
+    Infeasible {
         bound: usize,
         core: Core,
         constraint_names: Vec<String>,
     },
-    Timeout,
-    /// A given plan (`Options::plan`) whose step has no motion.
-    MotionFailed {
-        step: usize,
-        why: String,
+    /// No motion-feasible plan found within the limits. `heuristic` are the lemmas in force
+    /// at the end that may have cut off a plan; `bound` is set when the lemmas and the
+    /// constraints left no task plan up to it, `None` when the time ran out first.
+    NotFound {
+        bound: Option<usize>,
+        heuristic: Vec<LemmaId>,
     },
+    /// A given plan (`Options::plan`) whose step has no motion.
+    MotionFailed { step: usize, why: String },
+}
+
+impl Verdict {
+    /// The verdict's name in JSON and tables.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Verdict::Solved { .. } => "solved",
+            Verdict::Infeasible { .. } => "infeasible",
+            Verdict::NotFound { .. } => "not-found",
+            Verdict::MotionFailed { .. } => "motion-failed",
+        }
+    }
 }
 
 /// The loop's account.
@@ -205,6 +232,10 @@ pub struct Report {
     pub kind: Kind,
     pub verdict: Verdict,
     pub attempts: usize,
+    /// How often the heuristic lemmas were retracted and the sampling budgets doubled.
+    pub rounds: usize,
+    /// Whole-plan groundings made again with fresh seeds before a lemma was learnt.
+    pub resamples: usize,
     pub lemmas: Vec<LemmaRecord>,
     /// The motion results of the last plan tried.
     pub steps: Vec<StepResult>,
@@ -320,6 +351,32 @@ fn objects_have_geometry(
     }
 }
 
+/// What a failure tells the task planner: the lemma's state literals and history, and how
+/// far to trust it.
+#[derive(Debug, Clone, PartialEq)]
+struct Form {
+    /// Literals of the state before the step.
+    state: Vec<(FluentId, bool)>,
+    since: Vec<Since>,
+    /// The history in words.
+    history: Vec<String>,
+    sound: bool,
+    /// Why it is sound, or why it is a heuristic.
+    trust: String,
+}
+
+impl Form {
+    fn heuristic(facts: Vec<FluentId>, trust: impl Into<String>) -> Form {
+        Form {
+            state: facts.into_iter().map(|f| (f, true)).collect(),
+            since: Vec::new(),
+            history: Vec::new(),
+            sound: false,
+            trust: trust.into(),
+        }
+    }
+}
+
 /// A domain's motion grounding, step by step, as the loop drives it.
 trait Grounding {
     /// Back to the initial world, for a new task plan.
@@ -328,11 +385,21 @@ trait Grounding {
     /// Back to the last `save`.
     fn restore(&mut self);
     fn step(&mut self, i: usize, action: usize, rng: &mut Rng) -> Result<(), Cause>;
-    /// Whether another seed may succeed.
+    /// Whether another seed for the same step may succeed.
     fn sampled(&self, c: &Cause) -> bool;
-    /// The lemma's facts for a failure in state `s`; `None`: use [`Grounding::whole`].
-    fn facts(&self, c: &Cause, s: &[bool]) -> Option<Vec<FluentId>>;
-    /// "Exactly this situation": the facts a lemma falls back to.
+    /// Whether the grounding draws random choices at all (then grounding a plan again with
+    /// other seeds, or with larger budgets, may succeed where it failed).
+    fn random(&self) -> bool;
+    /// Sampling effort: level 0 is the budgets given, each level doubles them.
+    fn set_level(&mut self, level: u32);
+    /// The lemma a failure at the step after `prefix` (state `s` before it) supports.
+    fn blame(&self, n: &Namer, c: &Cause, s: &[bool], prefix: &[usize]) -> Form;
+    /// Lemmas known before any plan (a body out of the arm's reach): the action, the form
+    /// and the cause.
+    fn prior(&self, _: &Namer) -> Vec<(usize, Form, Cause)> {
+        Vec::new()
+    }
+    /// "Exactly this situation": the facts a heuristic lemma falls back to.
     fn whole(&self, s: &[bool]) -> Vec<FluentId>;
     fn describe(&self, n: &Namer, c: &Cause) -> String;
     fn scenery(&self) -> Scenery;
@@ -401,84 +468,155 @@ pub fn tamp_within(p: &Prepared, opts: &Options, stop: &Stop) -> Result<Report, 
     match kind(&p.task) {
         Some(Kind::Arm) => {
             let mut g = blocks::Blocks::new(&p.task, &p.grounded, &p.scene, budget);
-            run(p, opts, deadline, Kind::Arm, &mut g)
+            Loop::new(p, opts, deadline, Kind::Arm).run(&mut g)
         }
         Some(Kind::Base) => {
             let mut g = house::House::new(&p.task, &p.grounded, &p.scene, deadline);
-            run(p, opts, deadline, Kind::Base, &mut g)
+            Loop::new(p, opts, deadline, Kind::Base).run(&mut g)
         }
         None => Err(Bug::NoMotion),
     }
 }
 
-fn run(
-    p: &Prepared,
-    opts: &Options,
+/// The largest sampling level (budgets × 2^level).
+const MAX_LEVEL: u32 = 6;
+/// Whole-plan groundings with fresh seeds at level 0 before a heuristic lemma is learnt
+/// (doubled at each level).
+const RESAMPLES: usize = 2;
+
+type Search<'g> = solve::HorizonSearch<'g, Box<dyn crate::encode::Outlet>>;
+
+/// The loop's state between task plans.
+struct Loop<'a> {
+    p: &'a Prepared,
+    opts: &'a Options,
     deadline: Option<Instant>,
-    kind: Kind,
-    grounding: &mut dyn Grounding,
-) -> Result<Report, Bug> {
-    let g = &p.grounded;
-    let task = &p.task;
-    let ix = Index::new(task, g);
-    let names = Namer { task, g };
-    let req = solve::Request {
-        max_horizon: Some(opts.max_horizon),
-        ..solve::Request::default()
-    };
-    let stop = Stop::at(deadline);
-    let mut report = Report {
-        kind,
-        verdict: Verdict::Timeout,
-        attempts: 0,
-        lemmas: Vec::new(),
-        steps: Vec::new(),
-        stats: motion::Stats::default(),
-        task_time: Duration::ZERO,
-        motion_time: Duration::ZERO,
-        check_time: Duration::ZERO,
-    };
-    let expired = || deadline.is_some_and(|d| Instant::now() >= d);
-    let t0 = Instant::now();
-    let Ok(mut search) = solve::incremental(g, opts.backend, &req, &stop) else {
-        return Ok(report);
-    };
-    let mut from = search.first_horizon();
-    report.task_time += t0.elapsed();
-    loop {
-        let t0 = Instant::now();
-        let outcome = match &opts.plan {
-            Some(plan) => Outcome::Plan {
-                horizon: plan.len(),
-                actions: plan.clone(),
+    report: Report,
+    level: u32,
+}
+
+impl<'a> Loop<'a> {
+    fn new(p: &'a Prepared, opts: &'a Options, deadline: Option<Instant>, kind: Kind) -> Self {
+        Loop {
+            p,
+            opts,
+            deadline,
+            level: 0,
+            report: Report {
+                kind,
+                verdict: Verdict::NotFound {
+                    bound: None,
+                    heuristic: Vec::new(),
+                },
+                attempts: 0,
+                rounds: 0,
+                resamples: 0,
+                lemmas: Vec::new(),
+                steps: Vec::new(),
+                stats: motion::Stats::default(),
+                task_time: Duration::ZERO,
+                motion_time: Duration::ZERO,
+                check_time: Duration::ZERO,
             },
-            None => search.run(from, &mut |_| {}),
+        }
+    }
+
+    fn expired(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+
+    fn run(mut self, grounding: &mut dyn Grounding) -> Result<Report, Bug> {
+        let g = &self.p.grounded;
+        let req = solve::Request {
+            max_horizon: Some(self.opts.max_horizon),
+            ..solve::Request::default()
         };
-        report.task_time += t0.elapsed();
-        let (horizon, actions) = match outcome {
-            Outcome::Plan { horizon, actions } => (horizon, actions),
-            Outcome::NoPlan { bound, core, .. } => {
-                let constraint_names = core
-                    .constraints
-                    .iter()
-                    .filter_map(|&i| g.constraints.get(i).map(|c| c.name.clone()))
-                    .collect();
-                report.verdict = Verdict::NoPlan {
-                    bound,
-                    core,
-                    constraint_names,
+        let stop = Stop::at(self.deadline);
+        let t0 = Instant::now();
+        let Ok(mut search) = solve::incremental(g, self.opts.backend, &req, &stop) else {
+            return Ok(self.report);
+        };
+        if self.opts.plan.is_none() {
+            let names = Namer {
+                task: &self.p.task,
+                g,
+            };
+            grounding.begin();
+            for (a, form, cause) in grounding.prior(&names) {
+                self.add(a, form, cause, 0, &mut search, grounding);
+            }
+        }
+        let mut from = search.first_horizon();
+        self.report.task_time += t0.elapsed();
+        loop {
+            let t0 = Instant::now();
+            let outcome = match &self.opts.plan {
+                Some(plan) => Outcome::Plan {
+                    horizon: plan.len(),
+                    actions: plan.clone(),
+                },
+                None => search.run(from, &mut |_| {}),
+            };
+            self.report.task_time += t0.elapsed();
+            let (horizon, actions) = match outcome {
+                Outcome::Plan { horizon, actions } => (horizon, actions),
+                Outcome::NoPlan { bound, core, .. } => {
+                    if self.no_plan(bound, core, &mut search, grounding) {
+                        from = search.first_horizon();
+                        continue;
+                    }
+                    break;
+                }
+                // (`Unsolvable` comes from the heuristic search, which the loop does not run.)
+                Outcome::Timeout { .. } | Outcome::Unsolvable => {
+                    self.not_found(None, &search);
+                    break;
+                }
+            };
+            self.report.attempts += 1;
+            let text = self.validated(&actions)?;
+            let t0 = Instant::now();
+            let failed = self.ground(&actions, grounding);
+            self.report.motion_time += t0.elapsed();
+            let Some((i, cause)) = failed else {
+                let t0 = Instant::now();
+                let last = states(g, &actions).pop().unwrap_or_default();
+                let motions = grounding.finish(&last);
+                self.report.check_time += t0.elapsed();
+                self.report.verdict = Verdict::Solved {
+                    actions,
+                    text,
+                    motions: motions?,
                 };
-                report.stats = grounding.stats();
-                return Ok(report);
+                break;
+            };
+            if self.opts.plan.is_some() {
+                let names = Namer {
+                    task: &self.p.task,
+                    g,
+                };
+                self.report.verdict = Verdict::MotionFailed {
+                    step: i,
+                    why: grounding.describe(&names, &cause),
+                };
+                break;
             }
-            // (`Unsolvable` comes from the heuristic search, which the loop does not run.)
-            Outcome::Timeout { .. } | Outcome::Unsolvable => {
-                report.stats = grounding.stats();
-                return Ok(report);
+            if self.expired() {
+                self.not_found(None, &search);
+                break;
             }
-        };
-        report.attempts += 1;
-        let verified = verify(p, &actions).map_err(|v| {
+            self.learn(&actions, i, cause, &mut search, grounding)?;
+            // The lemma removes plans; none shorter than this one appears.
+            from = horizon;
+        }
+        self.report.stats = grounding.stats();
+        Ok(self.report)
+    }
+
+    /// The plan's text, validated against the task and its constraints (a failure is a bug).
+    fn validated(&self, actions: &[usize]) -> Result<String, Bug> {
+        let g = &self.p.grounded;
+        verify(self.p, actions).map(|v| v.text).map_err(|v| {
             let plan: Vec<&str> = actions
                 .iter()
                 .map(|&a| g.actions[a].name.as_str())
@@ -490,108 +628,235 @@ fn run(
                     .map(|f| f.message.clone())
                     .unwrap_or_default(),
             )
-        })?;
-        // Ground every step in order.
-        let t0 = Instant::now();
-        grounding.begin();
-        let mut failed: Option<(usize, Cause)> = None;
-        report.steps.clear();
-        for (i, &a) in actions.iter().enumerate() {
-            let mut tries = 0;
-            let result = loop {
-                tries += 1;
-                let mut rng = Rng::derive(opts.seed, &[i as u64, tries as u64]);
-                grounding.save();
-                match grounding.step(i, a, &mut rng) {
-                    Ok(()) => break Ok(()),
-                    Err(c) => {
-                        grounding.restore();
-                        if !grounding.sampled(&c) || tries > opts.retries || expired() {
-                            break Err(c);
+        })
+    }
+
+    /// Grounds every step in order, each sampled step up to `retries` more times; a failure
+    /// that no sound lemma explains is grounded again from the start with fresh seeds (the
+    /// earlier steps' placements and grasps re-sampled), `RESAMPLES × 2^level` times. The
+    /// last pass's step results are kept; `None` when every step has a motion.
+    fn ground(
+        &mut self,
+        actions: &[usize],
+        grounding: &mut dyn Grounding,
+    ) -> Option<(usize, Cause)> {
+        let g = &self.p.grounded;
+        let names = Namer {
+            task: &self.p.task,
+            g,
+        };
+        let st = states(g, actions);
+        let passes = if grounding.random() && self.opts.plan.is_none() {
+            1 + (RESAMPLES << self.level)
+        } else {
+            1
+        };
+        let retries = self.opts.retries << self.level;
+        let mut failed = None;
+        for pass in 0..passes {
+            grounding.begin();
+            self.report.steps.clear();
+            failed = None;
+            for (i, &a) in actions.iter().enumerate() {
+                let mut tries = 0;
+                let result = loop {
+                    tries += 1;
+                    let mut rng = if pass == 0 && self.level == 0 {
+                        Rng::derive(self.opts.seed, &[i as u64, tries as u64])
+                    } else {
+                        let round = [i as u64, tries as u64, self.level as u64, pass as u64];
+                        Rng::derive(self.opts.seed, &round)
+                    };
+                    grounding.save();
+                    match grounding.step(i, a, &mut rng) {
+                        Ok(()) => break Ok(()),
+                        Err(c) => {
+                            grounding.restore();
+                            if !grounding.sampled(&c) || tries > retries || self.expired() {
+                                break Err(c);
+                            }
                         }
                     }
+                };
+                self.report.steps.push(StepResult {
+                    step: i,
+                    action: g.actions[a].name.clone(),
+                    ok: result.is_ok(),
+                    failure: result.as_ref().err().map(|c| grounding.describe(&names, c)),
+                    tries,
+                });
+                if let Err(c) = result {
+                    failed = Some((i, c));
+                    break;
                 }
-            };
-            report.steps.push(StepResult {
-                step: i,
-                action: g.actions[a].name.clone(),
-                ok: result.is_ok(),
-                failure: result.as_ref().err().map(|c| grounding.describe(&names, c)),
-                tries,
-            });
-            if let Err(c) = result {
-                failed = Some((i, c));
+            }
+            grounding.end_attempt();
+            let Some((i, c)) = &failed else { break };
+            let sound = grounding.blame(&names, c, &st[*i], &actions[..*i]).sound;
+            if sound || self.expired() {
                 break;
             }
+            if pass + 1 < passes {
+                self.report.resamples += 1;
+            }
         }
-        grounding.end_attempt();
-        report.motion_time += t0.elapsed();
-        if expired() && failed.is_some() {
-            report.stats = grounding.stats();
-            return Ok(report);
-        }
-        let Some((i, cause)) = failed else {
-            let t0 = Instant::now();
-            let last = states(g, &actions).pop().unwrap_or_default();
-            let motions = grounding.finish(&last);
-            report.check_time += t0.elapsed();
-            report.stats = grounding.stats();
-            report.verdict = Verdict::Solved {
-                actions,
-                text: verified.text,
-                motions: motions?,
-            };
-            return Ok(report);
+        failed
+    }
+
+    /// Learns the lemma of the failure at step `i`: the grounding's form, or, should that
+    /// repeat a lemma in force, the whole arrangement as a heuristic.
+    fn learn(
+        &mut self,
+        actions: &[usize],
+        i: usize,
+        cause: Cause,
+        search: &mut Search<'_>,
+        grounding: &mut dyn Grounding,
+    ) -> Result<(), Bug> {
+        let g = &self.p.grounded;
+        let ix = Index::new(&self.p.task, g);
+        let names = Namer {
+            task: &self.p.task,
+            g,
         };
-        if opts.plan.is_some() {
-            report.stats = grounding.stats();
-            report.verdict = Verdict::MotionFailed {
-                step: i,
-                why: grounding.describe(&names, &cause),
-            };
-            return Ok(report);
-        }
-        // Block the failed action in its situation.
-        let st = states(g, &actions);
+        let st = states(g, actions);
         let s = &st[i];
         let a = actions[i];
-        let literals = |fs: &[FluentId]| -> Vec<(Fact, bool)> {
-            fs.iter().map(|&f| (Fact::Fluent(f), true)).collect()
+        let in_force = |l: &Lemma, search: &Search<'_>| {
+            search
+                .encoder
+                .lemmas_in_force()
+                .iter()
+                .any(|id| search.encoder.lemma(*id).is_some_and(|(x, _)| x == l))
         };
-        let exists =
-            |l: &crate::ground::Lemma,
-             search: &solve::HorizonSearch<'_, Box<dyn crate::encode::Outlet>>| {
-                search
-                    .encoder
-                    .lemmas_in_force()
-                    .iter()
-                    .any(|id| search.encoder.lemma(*id).is_some_and(|(x, _)| x == l))
-            };
-        let mut facts = grounding
-            .facts(&cause, s)
-            .unwrap_or_else(|| grounding.whole(s));
-        facts.sort_unstable();
-        facts.dedup();
-        let mut lemma = ix.lemma(a, &literals(&facts));
-        if lemma.as_ref().is_none_or(|l| exists(l, &search)) {
-            facts = grounding.whole(s);
-            lemma = ix.lemma(a, &literals(&facts));
+        let build = |f: &Form| {
+            let lits: Vec<(Fact, bool)> =
+                f.state.iter().map(|&(x, v)| (Fact::Fluent(x), v)).collect();
+            ix.lemma(a, &lits).map(|mut l| {
+                l.since = f.since.clone();
+                l
+            })
+        };
+        let mut form = grounding.blame(&names, &cause, s, &actions[..i]);
+        let mut lemma = build(&form);
+        if lemma.as_ref().is_none_or(|l| in_force(l, search)) {
+            form = Form::heuristic(
+                grounding.whole(s),
+                "the whole arrangement, since the first form repeated a lemma in force",
+            );
+            lemma = build(&form);
         }
-        let Some(lemma) = lemma.filter(|l| !exists(l, &search)) else {
+        if lemma.as_ref().is_none_or(|l| in_force(l, search)) {
             return Err(Bug::RepeatedLemma(g.actions[a].name.clone()));
+        }
+        self.add(a, form, cause, i, search, grounding);
+        Ok(())
+    }
+
+    /// Adds the lemma "never action `a` where `form` holds" to the search and the report.
+    fn add(
+        &mut self,
+        a: usize,
+        form: Form,
+        cause: Cause,
+        step: usize,
+        search: &mut Search<'_>,
+        grounding: &dyn Grounding,
+    ) {
+        let g = &self.p.grounded;
+        let ix = Index::new(&self.p.task, g);
+        let names = Namer {
+            task: &self.p.task,
+            g,
         };
+        let lits: Vec<(Fact, bool)> = form
+            .state
+            .iter()
+            .map(|&(x, v)| (Fact::Fluent(x), v))
+            .collect();
+        let Some(mut lemma) = ix.lemma(a, &lits) else {
+            return;
+        };
+        lemma.since = form.since.clone();
         let id = search.encoder.add_lemma(lemma);
-        report.lemmas.push(LemmaRecord {
+        self.report.lemmas.push(LemmaRecord {
             id,
-            attempt: report.attempts,
-            step: i,
+            attempt: self.report.attempts,
+            step,
             action: g.actions[a].name.clone(),
-            facts: facts.iter().map(|&f| names.fluent(f)).collect(),
+            facts: form
+                .state
+                .iter()
+                .map(|&(f, v)| {
+                    if v {
+                        names.fluent(f)
+                    } else {
+                        format!("(not {})", names.fluent(f))
+                    }
+                })
+                .collect(),
+            history: form.history,
+            sound: form.sound,
+            trust: form.trust,
             cause: grounding.describe(&names, &cause),
             failure: cause,
             scenery: grounding.scenery(),
+            in_force: true,
         });
-        // The lemma removes plans; none shorter than this one appears.
-        from = horizon;
+    }
+
+    /// The lemmas and the constraints leave no task plan up to `bound`. True: the heuristic
+    /// lemmas were retracted and the budgets doubled, search again; false: the verdict is set.
+    fn no_plan(
+        &mut self,
+        bound: usize,
+        core: Core,
+        search: &mut Search<'_>,
+        grounding: &mut dyn Grounding,
+    ) -> bool {
+        let sound = |id: &LemmaId| self.report.lemmas.iter().any(|l| l.id == *id && l.sound);
+        if core.lemmas.iter().all(sound) {
+            let g = &self.p.grounded;
+            let constraint_names = core
+                .constraints
+                .iter()
+                .filter_map(|&i| g.constraints.get(i).map(|c| c.name.clone()))
+                .collect();
+            self.report.verdict = Verdict::Infeasible {
+                bound,
+                core,
+                constraint_names,
+            };
+            return false;
+        }
+        if !grounding.random() || self.level >= MAX_LEVEL || self.expired() {
+            self.not_found(Some(bound), search);
+            return false;
+        }
+        for l in self
+            .report
+            .lemmas
+            .iter_mut()
+            .filter(|l| l.in_force && !l.sound)
+        {
+            search.encoder.retract_lemma(l.id);
+            l.in_force = false;
+        }
+        self.level += 1;
+        self.report.rounds += 1;
+        grounding.set_level(self.level);
+        true
+    }
+
+    fn not_found(&mut self, bound: Option<usize>, search: &Search<'_>) {
+        let force = search.encoder.lemmas_in_force();
+        let heuristic = self
+            .report
+            .lemmas
+            .iter()
+            .filter(|l| !l.sound && force.contains(&l.id))
+            .map(|l| l.id)
+            .collect();
+        self.report.verdict = Verdict::NotFound { bound, heuristic };
     }
 }

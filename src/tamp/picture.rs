@@ -1,6 +1,7 @@
 //! What a TAMP run shows a person: the summary text, one JSON object with everything, the
-//! trajectories as JSON, and SVG pictures: a top and a side view of the scene before each step
-//! with the gripper's path, and one per lemma with the blocked grasp marked.
+//! trajectories as JSON, and SVG pictures: a top view and one side view per table before each
+//! step with the gripper's path and the arm at the grasp, and one per lemma with the blocked
+//! grasp marked.
 
 use super::{Cause, Motions, Report, Scenery, Snapshot, Verdict};
 use crate::ir::scene::{AttrValue, BodyKind, Scene};
@@ -24,6 +25,25 @@ pub fn times(r: &Report) -> String {
     )
 }
 
+/// "lemma 1", "lemmas 1 and 4", "lemmas 1, 4 and 7", or for many "lemmas 2 to 18 (17 in
+/// all)".
+fn lemma_list(ids: &[crate::encode::LemmaId]) -> String {
+    let mut ids: Vec<usize> = ids.iter().map(|l| l.0 + 1).collect();
+    ids.sort_unstable();
+    let contiguous = ids.windows(2).all(|w| w[1] == w[0] + 1);
+    match ids.as_slice() {
+        [] => String::new(),
+        [one] => format!("lemma {one}"),
+        [first, .., last] if ids.len() > 8 || (ids.len() > 3 && contiguous) => {
+            format!("lemmas {first} to {last} ({} in all)", ids.len())
+        }
+        [init @ .., last] => {
+            let init: Vec<String> = init.iter().map(usize::to_string).collect();
+            format!("lemmas {} and {last}", init.join(", "))
+        }
+    }
+}
+
 /// The account after the plan (`;` lines when printed with it): the same bytes for the same
 /// input and seed.
 pub fn summary(r: &Report) -> String {
@@ -33,35 +53,34 @@ pub fn summary(r: &Report) -> String {
             "castl tamp: motion-feasible plan; every step's motion ({} steps) passed the independent motion check",
             motions.len()
         ),
-        Verdict::NoPlan {
+        Verdict::Infeasible {
             bound,
+            core,
             constraint_names,
-            ..
         } => {
-            let mut h = format!("no motion-feasible plan of up to {bound} steps");
-            // Many lemmas read as a range (a long loop learns hundreds).
-            let lemmas: Vec<String> = if r.lemmas.len() > 3 {
-                let ids: Vec<usize> = r.lemmas.iter().map(|l| l.id.0 + 1).collect();
-                vec![format!(
-                    "lemmas {} to {} ({} in all)",
-                    ids.iter().min().unwrap_or(&1),
-                    ids.iter().max().unwrap_or(&1),
-                    ids.len()
-                )]
-            } else {
-                r.lemmas
-                    .iter()
-                    .map(|l| format!("lemma {}", l.id.0 + 1))
-                    .collect()
-            };
-            let mut why: Vec<String> = lemmas;
+            let mut why: Vec<String> = Vec::new();
+            if !core.lemmas.is_empty() {
+                why.push(lemma_list(&core.lemmas));
+            }
             why.extend(
                 constraint_names
                     .iter()
                     .map(|c| format!("the constraint `{c}`")),
             );
+            let mut h = if core.lemmas.is_empty() {
+                format!(
+                    "infeasible: no task plan of up to {bound} steps satisfies the goal and the constraints"
+                )
+            } else {
+                format!(
+                    "infeasible: no motion-feasible plan of up to {bound} steps (every lemma used is sound)"
+                )
+            };
             match why.len() {
-                0 => {}
+                0 => h.push_str(": the goal is not reachable within the bound"),
+                1 if core.lemmas.len() > 1 => {
+                    let _ = write!(h, ": {} rule out every plan", why[0]);
+                }
                 1 => {
                     let _ = write!(h, ": {} rules out every plan", why[0]);
                 }
@@ -76,19 +95,49 @@ pub fn summary(r: &Report) -> String {
             }
             h
         }
-        Verdict::Timeout => "no motion-feasible plan found: the time limit ran out".to_string(),
+        Verdict::NotFound { bound, heuristic } => {
+            let mut h = match bound {
+                Some(b) => format!(
+                    "not found: no motion-feasible plan of up to {b} steps found with the largest sampling budgets"
+                ),
+                None => {
+                    "not found: no motion-feasible plan found within the time limit".to_string()
+                }
+            };
+            if !heuristic.is_empty() {
+                let _ = write!(
+                    h,
+                    "; the heuristic {} in force may have cut one off",
+                    lemma_list(heuristic)
+                );
+            }
+            h
+        }
         Verdict::MotionFailed { step, why } => {
             format!("the given plan has no motion at step {}: {why}", step + 1)
         }
     };
     let _ = writeln!(s, "{head}");
-    let plans = format!(
-        "{} task plan{}, {} lemma{}",
+    let sound = r.lemmas.iter().filter(|l| l.sound).count();
+    let mut plans = format!(
+        "{} task plan{}, {} lemma{} ({sound} sound)",
         r.attempts,
         if r.attempts == 1 { "" } else { "s" },
         r.lemmas.len(),
         if r.lemmas.len() == 1 { "" } else { "s" },
     );
+    if r.resamples > 0 {
+        let _ = write!(plans, ", {} groundings re-sampled", r.resamples);
+    }
+    if r.rounds > 0 {
+        let _ = write!(
+            plans,
+            ", heuristic lemmas retracted {} time{} (budgets ×{})",
+            r.rounds,
+            if r.rounds == 1 { "" } else { "s" },
+            1u64 << r.rounds.min(63)
+        );
+    }
     let _ = match r.kind {
         super::Kind::Arm => writeln!(
             s,
@@ -98,18 +147,28 @@ pub fn summary(r: &Report) -> String {
         super::Kind::Base => writeln!(s, "{plans}, {} path searches (A*)", r.stats.queries),
     };
     for l in &r.lemmas {
-        let when = if l.facts.is_empty() {
+        let mut conds = l.facts.clone();
+        conds.extend(l.history.iter().cloned());
+        let when = if conds.is_empty() {
             String::new()
         } else {
-            format!(" while {}", l.facts.join(" and "))
+            format!(" while {}", conds.join(" and "))
+        };
+        let trust = match (l.sound, l.in_force) {
+            (true, _) => "sound",
+            (false, true) => "heuristic",
+            (false, false) => "heuristic, retracted",
+        };
+        let at = if l.attempt == 0 {
+            "before planning".to_string()
+        } else {
+            format!("plan {}, step {}", l.attempt, l.step + 1)
         };
         let _ = writeln!(
             s,
-            "lemma {}: never {}{when} (plan {}, step {}: {})",
+            "lemma {} ({trust}): never {}{when} ({at}: {})",
             l.id.0 + 1,
             l.action,
-            l.attempt,
-            l.step + 1,
             l.cause
         );
     }
@@ -139,12 +198,7 @@ pub(super) fn round(x: f64) -> f64 {
 /// Everything as one object.
 pub fn json(task: &Task, r: &Report) -> Value {
     let name = |o: ObjId| task.object(o).name.clone();
-    let verdict = match &r.verdict {
-        Verdict::Solved { .. } => "solved",
-        Verdict::NoPlan { .. } => "no-plan",
-        Verdict::Timeout => "timeout",
-        Verdict::MotionFailed { .. } => "motion-failed",
-    };
+    let verdict = r.verdict.name();
     let plan: Vec<Value> = match &r.verdict {
         Verdict::Solved { text, motions, .. } => {
             let steps = text.lines().filter(|l| !l.starts_with(';'));
@@ -195,6 +249,10 @@ pub fn json(task: &Task, r: &Report) -> Value {
             "step": l.step + 1,
             "action": l.action,
             "while": l.facts,
+            "history": l.history,
+            "sound": l.sound,
+            "trust": l.trust,
+            "in_force": l.in_force,
             "cause": l.cause,
             "kind": kind(&l.failure),
         })).collect::<Vec<_>>(),
@@ -211,17 +269,26 @@ pub fn json(task: &Task, r: &Report) -> Value {
             "motion_check_s": secs(r.check_time),
         },
     });
-    if let Verdict::NoPlan {
-        bound,
-        constraint_names,
-        ..
-    } = &r.verdict
-    {
-        v["bound"] = json!(bound);
-        v["ruled_out_by"] = json!({
-            "lemmas": r.lemmas.iter().map(|l| l.id.0 + 1).collect::<Vec<_>>(),
-            "constraints": constraint_names,
-        });
+    v["counts"]["sound_lemmas"] = json!(r.lemmas.iter().filter(|l| l.sound).count());
+    v["counts"]["resampled_groundings"] = json!(r.resamples);
+    v["counts"]["retraction_rounds"] = json!(r.rounds);
+    match &r.verdict {
+        Verdict::Infeasible {
+            bound,
+            core,
+            constraint_names,
+        } => {
+            v["bound"] = json!(bound);
+            v["ruled_out_by"] = json!({
+                "lemmas": core.lemmas.iter().map(|l| l.0 + 1).collect::<Vec<_>>(),
+                "constraints": constraint_names,
+            });
+        }
+        Verdict::NotFound { bound, heuristic } => {
+            v["bound"] = json!(bound);
+            v["heuristic_in_force"] = json!(heuristic.iter().map(|l| l.0 + 1).collect::<Vec<_>>());
+        }
+        _ => {}
     }
     v
 }
@@ -240,13 +307,14 @@ fn kind(c: &Cause) -> &'static str {
         NoPlacement { .. } => "no-placement",
         PlaceBlocked { .. } => "placement-blocked",
         NoPath { .. } => "no-path",
+        OutOfReach { .. } => "out-of-reach",
         Inconsistent(_) => "inconsistent",
     }
 }
 
 /// The files `--out` writes: for the arm, `trajectory.json`, `step-NN.svg` per step,
-/// `final.svg` and `lemma-NN.svg` per lemma; for HouseChip, `route.json`, `map-NN.svg` per
-/// step, `final.svg` and `lemma-NN.svg`.
+/// `final.svg` and `lemma-NN-ACTION.svg` per lemma; for HouseChip, `route.json`, `map-NN.svg`
+/// per step, `final.svg` and `lemma-NN-ACTION.svg`.
 pub fn files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, String)> {
     match r.kind {
         super::Kind::Arm => arm_files(task, scene, r),
@@ -287,13 +355,19 @@ fn arm_files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, String)> {
                 })
                 .collect();
             let title = format!("step {}: {}", i + 1, steps.get(i).unwrap_or(&""));
-            let svg = draw(task, scene, &poses[i], &title, &path, None);
+            // The arm where the approach ends: at the grasp or the placement.
+            let at = m
+                .segments
+                .iter()
+                .find(|s| s.phase == crate::ir::trajectory::Phase::Approach)
+                .and_then(|s| s.waypoints.last());
+            let svg = draw(task, scene, &poses[i], &title, &path, None, at);
             out.push((format!("step-{:02}.svg", i + 1), svg));
         }
         if let Some(last) = poses.last() {
             out.push((
                 "final.svg".to_string(),
-                draw(task, scene, last, "the end", &[], None),
+                draw(task, scene, last, "the end", &[], None, None),
             ));
         }
     }
@@ -314,11 +388,28 @@ fn arm_files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, String)> {
         let title = format!("lemma {}: {} fails: {}", l.id.0 + 1, l.action, l.cause);
         let mark = target.map(|t| (t, by));
         out.push((
-            format!("lemma-{:02}.svg", l.id.0 + 1),
-            draw(task, scene, poses, &title, &[], mark.as_ref()),
+            lemma_file(l),
+            draw(task, scene, poses, &title, &[], mark.as_ref(), None),
         ));
     }
     out
+}
+
+/// A lemma's picture file, named after its action: `lemma-01-pick-up-red-table0.svg`.
+pub(super) fn lemma_file(l: &super::LemmaRecord) -> String {
+    let mut action = String::new();
+    for c in l.action.chars() {
+        match c {
+            'a'..='z' | 'A'..='Z' | '0'..='9' | '-' | '_' => action.push(c),
+            ' ' if !action.is_empty() && !action.ends_with('-') => action.push('-'),
+            _ => {}
+        }
+    }
+    format!(
+        "lemma-{:02}-{}.svg",
+        l.id.0 + 1,
+        action.trim_end_matches('-')
+    )
 }
 
 /// An object's `color` attribute when it is a plain colour name (never markup), else `default`.
@@ -340,10 +431,46 @@ fn colour(scene: &Scene, o: ObjId, kind: BodyKind) -> String {
 
 /// The opening of a picture: the canvas, a white ground and the title.
 pub(super) fn svg_open(w: f64, h: f64, title: &str) -> String {
-    format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n<text x=\"10\" y=\"20\" font-size=\"14\">{}</text>\n",
-        esc(title)
-    )
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n"
+    );
+    // The title wrapped to the width (about 7 px a character at 13 px), on two lines at most.
+    let per_line = ((w - 20.0) / 7.0).max(20.0) as usize;
+    let lines = wrap(title, per_line);
+    let size = if lines.len() > 1 { 12 } else { 14 };
+    for (i, line) in lines.iter().take(2).enumerate() {
+        let more = if i == 1 && lines.len() > 2 {
+            " …"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            s,
+            "<text x=\"10\" y=\"{}\" font-size=\"{size}\">{}{more}</text>",
+            16 + 14 * i,
+            esc(line)
+        );
+    }
+    s
+}
+
+/// Words into lines of at most `n` characters (a longer word stands alone).
+fn wrap(text: &str, n: usize) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > n {
+            out.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() || out.is_empty() {
+        out.push(line);
+    }
+    out
 }
 
 pub(super) fn esc(s: &str) -> String {
@@ -353,7 +480,9 @@ pub(super) fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// A top view (x right, y up) beside a side view (x right, z up), 1 px per 2 mm.
+/// A top view (x right, y up, 1 px per 2.5 mm) beside one side view per table (along the
+/// table's own x axis, z up), with the arm at `arm` (a configuration: its links projected,
+/// grey) and the tool's path.
 fn draw(
     task: &Task,
     scene: &Scene,
@@ -361,27 +490,21 @@ fn draw(
     title: &str,
     path: &[[f64; 3]],
     mark: Option<&(ObjId, Vec<ObjId>)>,
+    arm: Option<&panda::Config>,
 ) -> String {
-    // One scale for both views: 400 px per metre.
     let scale = 400.0;
     let (w, h) = (1000.0, 560.0);
     // Top view: x in [-0.1, 1.0] → [20, 460], y in [-0.6, 0.6] → [540, 60] (y up).
     let tx = |x: f64| 20.0 + (x + 0.1) * scale;
     let ty = |y: f64| 300.0 - y * scale;
-    // Side view: x → [520, 960], z in [0, 1.0] → [540, 140].
-    let sx = |x: f64| 520.0 + (x + 0.1) * scale;
-    let sz = |z: f64| 540.0 - z * scale;
     let mut s = svg_open(w, h, title);
     let _ = writeln!(
         s,
-        r##"<text x="10" y="40" fill="#555">top view (x →, y ↑)</text><text x="510" y="40" fill="#555">side view (x →, z ↑)</text>"##
-    );
-    let _ = writeln!(
-        s,
-        r##"<line x1="500" y1="30" x2="500" y2="{h}" stroke="#ddd"/>"##
+        r##"<text x="10" y="48" fill="#555">top view (x →, y ↑)</text><line x1="500" y1="40" x2="500" y2="{h}" stroke="#ddd"/>"##
     );
     // The robot's base.
-    let base = super::base_of(scene).translation.vector;
+    let base_pose = super::base_of(scene);
+    let base = base_pose.translation.vector;
     let _ = writeln!(
         s,
         r##"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="#444"/><text x="{:.1}" y="{:.1}" fill="#444">robot</text>"##,
@@ -391,14 +514,6 @@ fn draw(
         tx(base.x) - 18.0,
         ty(base.y) + 50.0
     );
-    let _ = writeln!(
-        s,
-        r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="#444"/>"##,
-        sx(base.x - 0.09),
-        sz(0.333),
-        0.18 * scale,
-        0.333 * scale
-    );
     let mut order: Vec<(&ObjId, &crate::ir::scene::Body)> = scene.bodies.iter().collect();
     // Tables first, then by height: upper blocks drawn over lower ones.
     order.sort_by(|a, b| {
@@ -406,14 +521,15 @@ fn draw(
         let zb = poses.get(b.0).map_or(0.0, |p| p.z);
         za.total_cmp(&zb)
     });
-    for (&o, b) in order {
+    let style = |o: ObjId| match mark {
+        Some((t, _)) if *t == o => ("#000", 3.0),
+        Some((_, by)) if by.contains(&o) => ("#c0c", 2.5),
+        _ => ("#333", 0.8),
+    };
+    for &(&o, b) in &order {
         let Some(p) = poses.get(&o) else { continue };
         let fill = colour(scene, o, b.kind);
-        let (stroke, sw) = match mark {
-            Some((t, _)) if *t == o => ("#000", 3.0),
-            Some((_, by)) if by.contains(&o) => ("#c0c", 2.5),
-            _ => ("#333", 0.8),
-        };
+        let (stroke, sw) = style(o);
         let (c, si) = (p.yaw.cos(), p.yaw.sin());
         let (hx, hy) = (b.size[0] / 2.0, b.size[1] / 2.0);
         let pts: Vec<String> = [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
@@ -433,16 +549,6 @@ fn draw(
             pts.join(" "),
             esc(name)
         );
-        // Side view: the box's extent along x.
-        let ext = (hx * c).abs() + (hy * si).abs();
-        let _ = writeln!(
-            s,
-            r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{fill}" fill-opacity="0.85" stroke="{stroke}" stroke-width="{sw}"/>"##,
-            sx(p.x - ext),
-            sz(p.z + b.size[2] / 2.0),
-            2.0 * ext * scale,
-            b.size[2] * scale
-        );
         if b.kind == BodyKind::Table {
             let _ = writeln!(
                 s,
@@ -452,6 +558,94 @@ fn draw(
                 esc(name)
             );
         }
+    }
+    // One side view per table: the bodies over its top, along its own x axis.
+    let tables: Vec<(ObjId, &crate::ir::scene::Body)> = scene
+        .bodies
+        .iter()
+        .filter(|(_, b)| b.kind == BodyKind::Table)
+        .map(|(o, b)| (*o, b))
+        .collect();
+    let n = tables.len().max(1) as f64;
+    let pw = 480.0 / n;
+    for (i, (t, tb)) in tables.iter().enumerate() {
+        let Some(tp) = poses.get(t) else { continue };
+        let (c, si) = (tp.yaw.cos(), tp.yaw.sin());
+        let left = 510.0 + i as f64 * pw;
+        let k = (scale).min((pw - 20.0) / (tb.size[0] + 0.1));
+        let mid = left + pw / 2.0;
+        // Along the table's x axis, and whether a point stands over the table (a margin aside).
+        let local = |x: f64, y: f64| {
+            let (dx, dy) = (x - tp.x, y - tp.y);
+            (c * dx + si * dy, -si * dx + c * dy)
+        };
+        let over = |x: f64, y: f64, m: f64| {
+            let (u, v) = local(x, y);
+            u.abs() <= tb.size[0] / 2.0 + m && v.abs() <= tb.size[1] / 2.0 + m
+        };
+        let px = |u: f64| mid + u * k;
+        let pz = |z: f64| 540.0 - z * k.min(400.0);
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.1}" y="48" fill="#555">side of {} (its x →, z ↑)</text>"##,
+            left + 4.0,
+            esc(&task.object(*t).name)
+        );
+        for &(&o, b) in &order {
+            let Some(p) = poses.get(&o) else { continue };
+            if o != *t && (b.kind == BodyKind::Table || !over(p.x, p.y, 0.0)) {
+                continue;
+            }
+            let (u, _) = local(p.x, p.y);
+            let rel = p.yaw - tp.yaw;
+            let ext = (b.size[0] / 2.0 * rel.cos()).abs() + (b.size[1] / 2.0 * rel.sin()).abs();
+            let (stroke, sw) = style(o);
+            let _ = writeln!(
+                s,
+                r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}" fill-opacity="0.85" stroke="{stroke}" stroke-width="{sw}"><title>{}</title></rect>"##,
+                px(u - ext),
+                pz(p.z + b.size[2] / 2.0),
+                2.0 * ext * k,
+                b.size[2] * k.min(400.0),
+                colour(scene, o, b.kind),
+                esc(&task.object(o).name)
+            );
+        }
+        // The tool's path where it is over this table.
+        let near: Vec<String> = path
+            .iter()
+            .filter(|p| over(p[0], p[1], 0.05))
+            .map(|p| format!("{:.1},{:.1}", px(local(p[0], p[1]).0), pz(p[2])))
+            .collect();
+        if near.len() > 1 {
+            let _ = writeln!(
+                s,
+                r##"<polyline points="{}" fill="none" stroke="#06c" stroke-width="1.5"/>"##,
+                near.join(" ")
+            );
+        }
+    }
+    // The arm, its joints and the tool centre point projected on the top view.
+    if let Some(q) = arm {
+        let f = panda::fk(&base_pose, q);
+        let mut pts = vec![f.point(panda::At::Base(0.0))];
+        pts.extend((1..=panda::DOF).map(|j| f.point(panda::At::Joint(j))));
+        pts.push(f.point(panda::At::Flange));
+        pts.push(nalgebra::Point3::from(f.tcp.translation.vector));
+        let line: Vec<String> = pts
+            .iter()
+            .map(|p| format!("{:.1},{:.1}", tx(p.x), ty(p.y)))
+            .collect();
+        let _ = writeln!(
+            s,
+            r##"<polyline points="{}" fill="none" stroke="#888" stroke-width="6" stroke-opacity="0.6" stroke-linejoin="round"/>"##,
+            line.join(" ")
+        );
+        let _ = writeln!(
+            s,
+            r##"<text x="10" y="{:.0}" fill="#888">grey: the arm at the grasp or placement (links projected)</text>"##,
+            h - 44.0
+        );
     }
     if let Some((t, by)) = mark
         && let Some(p) = poses.get(t)
@@ -475,19 +669,10 @@ fn draw(
             .iter()
             .map(|p| format!("{:.1},{:.1}", tx(p[0]), ty(p[1])))
             .collect();
-        let side: Vec<String> = path
-            .iter()
-            .map(|p| format!("{:.1},{:.1}", sx(p[0]), sz(p[2])))
-            .collect();
         let _ = writeln!(
             s,
             r##"<polyline points="{}" fill="none" stroke="#06c" stroke-width="1.5"/>"##,
             top.join(" ")
-        );
-        let _ = writeln!(
-            s,
-            r##"<polyline points="{}" fill="none" stroke="#06c" stroke-width="1.5"/>"##,
-            side.join(" ")
         );
         let _ = writeln!(
             s,
