@@ -32,6 +32,16 @@ fn tamp_run(
     castl(&args)
 }
 
+/// The actions of a `--format json` account's plan.
+fn json_plan(v: &serde_json::Value) -> Vec<&str> {
+    v["plan"]
+        .as_array()
+        .expect("plan")
+        .iter()
+        .filter_map(|s| s["action"].as_str())
+        .collect()
+}
+
 fn index(plan: &[&str], step: &str) -> usize {
     plan.iter()
         .position(|s| *s == step)
@@ -104,12 +114,7 @@ fn an_obstacle_behind_the_short_way_forces_the_detour() {
             .is_some_and(|c| c.contains("obstacle #1")),
         "{l}"
     );
-    let plan: Vec<&str> = v["plan"]
-        .as_array()
-        .expect("plan")
-        .iter()
-        .filter_map(|s| s["action"].as_str())
-        .collect();
+    let plan = json_plan(&v);
     assert!(
         plan.contains(&"(move room0 room2 d02)") && plan.contains(&"(move room3 room1 d13)"),
         "{plan:?}"
@@ -385,12 +390,7 @@ fn a_split_room_is_entered_by_the_door_that_reaches_its_part() {
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("json");
     assert_eq!(v["verdict"], "solved");
-    let plan: Vec<&str> = v["plan"]
-        .as_array()
-        .expect("plan")
-        .iter()
-        .filter_map(|s| s["action"].as_str())
-        .collect();
+    let plan = json_plan(&v);
     assert!(plan.contains(&"(move room3 room1 d13)"), "{plan:?}");
     assert_eq!(plan.last(), Some(&"(visit room1)"));
     let lemmas = v["lemmas"].as_array().expect("lemmas");
@@ -444,7 +444,7 @@ fn a_split_room_is_entered_by_the_door_that_reaches_its_part() {
 #[test]
 fn generated_maps_keep_their_class_promises() {
     use castl::generate::{Class, HouseParams, housechip};
-    use castl::pipeline::{Input, Sources, TaskInputs, prepare};
+    use castl::pipeline::{Sources, prepare};
     for class in [1u8, 2] {
         for seed in 100..140 {
             let p = HouseParams::of_class(Class(class), seed);
@@ -456,13 +456,7 @@ fn generated_maps_keep_their_class_promises() {
                 Some(usize::from(class)),
                 "class {class} seed {seed}"
             );
-            let inputs = TaskInputs {
-                domain: Input::text("domain.pddl", g.domain),
-                problem: Some(Input::text("problem.pddl", g.problem.clone())),
-                spec: None,
-                scene: Some(Input::text("scene.json", g.scene.clone())),
-            };
-            let task = prepare(&mut Sources::new(), &inputs).expect("reads back");
+            let task = prepare(&mut Sources::new(), &g.inputs()).expect("reads back");
             let r = tamp::tamp(&task, &tamp::Options::default()).expect("no bug");
             assert!(
                 matches!(r.verdict, Verdict::Solved { .. }),

@@ -53,7 +53,18 @@ const ALLOWED: &[(&str, &[&str])] = &[
     (
         "evaluate",
         &[
-            "pipeline", "solve", "tamp", "back", "generate", "llm", "ir", "diag", "stop",
+            "pipeline",
+            "solve",
+            "tamp",
+            "back",
+            "generate",
+            "llm",
+            "ir",
+            "diag",
+            "stop",
+            "ground",
+            "motion",
+            "motion_check",
         ],
     ),
     (

@@ -724,7 +724,7 @@ fn heuristic_lemmas_give_not_found_never_infeasible() {
 #[test]
 fn generated_layouts_are_feasible_for_their_own_goal() {
     use castl::generate::{Params, blocksworld};
-    use castl::pipeline::{Input, Sources, TaskInputs, prepare};
+    use castl::pipeline::{Sources, prepare};
     for seed in 1..=20 {
         let p = Params {
             tables: 3,
@@ -732,13 +732,7 @@ fn generated_layouts_are_feasible_for_their_own_goal() {
             seed,
         };
         let g = blocksworld(&p).unwrap_or_else(|e| panic!("seed {seed}: {e}"));
-        let inputs = TaskInputs {
-            domain: Input::text("domain.pddl", g.domain),
-            problem: Some(Input::text("problem.pddl", g.problem.clone())),
-            spec: None,
-            scene: Some(Input::text("scene.json", g.scene.clone())),
-        };
-        let task = prepare(&mut Sources::new(), &inputs).expect("reads back");
+        let task = prepare(&mut Sources::new(), &g.inputs()).expect("reads back");
         let r = castl::tamp::tamp(&task, &castl::tamp::Options::default()).expect("no bug");
         assert!(
             matches!(r.verdict, castl::tamp::Verdict::Solved { .. }),
@@ -746,4 +740,25 @@ fn generated_layouts_are_feasible_for_their_own_goal() {
             r.verdict
         );
     }
+}
+
+#[test]
+fn bench_recall_solves_layouts_feasible_by_construction() {
+    // Two layouts per class: each has a witness plan whose motions passed the independent
+    // check, so the loop must solve every one.
+    let o = castl(&["bench", "recall", "--layouts", "2", "--timeout", "30"]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    let rows: Vec<&str> = out
+        .lines()
+        .filter(|l| l.starts_with('1') || l.starts_with('2'))
+        .collect();
+    assert_eq!(rows.len(), 2, "{out}");
+    for r in rows {
+        let cols: Vec<&str> = r.split_whitespace().collect();
+        assert!(cols[1] != "0", "no layout built: {out}");
+        assert_eq!(cols[1], cols[2], "a feasible layout not solved: {out}");
+        assert_eq!(cols[3], "100%", "{out}");
+    }
+    assert!(!out.contains("miss:"), "{out}");
 }

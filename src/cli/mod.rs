@@ -235,6 +235,23 @@ castl bench table --shard 1/4 --out shard1/   (then: castl bench table merge sha
         #[command(flatten)]
         args: Box<bench::table::TableArgs>,
     },
+    /// The TAMP loop's recall: BlocksWorld layouts feasible by construction (a random walk of
+    /// arm steps, grounded in motion and passed by the independent check, sets the goal),
+    /// the share the loop solves, with times and lemma counts, per class.
+    #[command(
+        after_help = "Example:\n  cargo run --release -- bench recall --layouts 20 --timeout 60"
+    )]
+    Recall {
+        /// Classes: 1 (2 tables, 4-6 blocks), 2 (3 tables, 8-12 blocks).
+        #[arg(long, num_args = 1.., default_values_t = [1u8, 2])]
+        classes: Vec<u8>,
+        /// Layouts per class (seeds 1..=N).
+        #[arg(long, default_value_t = 20)]
+        layouts: u64,
+        /// Seconds for the loop per layout.
+        #[arg(long, default_value_t = 60.0, value_parser = seconds)]
+        timeout: f64,
+    },
     /// Motion planning: castl's RRT-Connect and collision checks against OMPL's RRTConnect
     /// with pybullet's, on the same generated scenes and queries; castl's TAMP loop per case.
     #[command(
@@ -1044,6 +1061,11 @@ pub fn run(cli: Cli) -> u8 {
             merge: Some(TableCommand::Merge { dirs, out }),
             ..
         }) => bench::table::merge(&dirs, out.as_deref()),
+        Command::Bench(BenchCommand::Recall {
+            classes,
+            layouts,
+            timeout,
+        }) => bench::recall::run(&classes, layouts, timeout),
         Command::Bench(BenchCommand::Motion {
             seeds,
             runs,

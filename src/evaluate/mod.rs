@@ -2,6 +2,7 @@
 //! has it), validate, and, for the evaluation, validate the plan against a ground truth that
 //! is not the one it was solved for. `castl run` and `castl bench table` both start here.
 
+pub mod recall;
 pub mod robust;
 pub mod table;
 

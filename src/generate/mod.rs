@@ -100,6 +100,20 @@ pub struct Generated {
     pub scene: String,
 }
 
+impl Generated {
+    /// The environment as the inputs of `pipeline::prepare` (in memory, named as the files
+    /// `castl gen` writes).
+    pub fn inputs(&self) -> crate::pipeline::TaskInputs {
+        use crate::pipeline::Input;
+        crate::pipeline::TaskInputs {
+            domain: Input::text("domain.pddl", self.domain),
+            problem: Some(Input::text("problem.pddl", self.problem.clone())),
+            spec: None,
+            scene: Some(Input::text("scene.json", self.scene.clone())),
+        }
+    }
+}
+
 pub const DOMAIN: &str = include_str!("../../domains/blocksworld-tables/domain.pddl");
 
 /// The 2-D distance between two footprints' nearest points, for same-yaw squares (a bound

@@ -1,19 +1,13 @@
 //! The generators' promises, checked with castl's own TAMP loop on what they wrote.
 
 use super::Generated;
-use crate::pipeline::{self, Input, Sources, TaskInputs};
+use crate::pipeline::{self, Sources};
 use crate::tamp::{self, Report, Verdict};
 
 /// The loop's report on a generated environment's own goal (no constraints), within
 /// `TIMEOUT` seconds; `None` when castl cannot read it back (a generator bug).
 pub(super) fn run(g: &Generated) -> Option<Report> {
-    let inputs = TaskInputs {
-        domain: Input::text("domain.pddl", g.domain),
-        problem: Some(Input::text("problem.pddl", g.problem.clone())),
-        spec: None,
-        scene: Some(Input::text("scene.json", g.scene.clone())),
-    };
-    let p = pipeline::prepare(&mut Sources::new(), &inputs)?;
+    let p = pipeline::prepare(&mut Sources::new(), &g.inputs())?;
     let opts = tamp::Options {
         timeout: Some(TIMEOUT),
         ..tamp::Options::default()

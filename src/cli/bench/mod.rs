@@ -9,6 +9,7 @@ mod frontend;
 mod ground;
 mod memory;
 mod motion;
+pub mod recall;
 mod solve;
 pub mod table;
 mod validate;
