@@ -3,7 +3,6 @@
 
 use super::{EXIT_BAD_INPUT, EXIT_OK, Session};
 use crate::generate::{self, Class, HouseParams, Params};
-use crate::pipeline::{Input, TaskInputs};
 use std::path::{Path, PathBuf};
 
 pub fn blocksworld(
@@ -59,20 +58,11 @@ pub fn housechip(
 }
 
 /// A generated task as the pipeline reads it: the three texts, named as `-o` writes them.
-pub(crate) fn inputs(g: &generate::Generated) -> TaskInputs {
-    TaskInputs {
-        domain: Input::text("domain.pddl", g.domain),
-        problem: Some(Input::text("problem.pddl", g.problem.clone())),
-        spec: None,
-        scene: Some(Input::text("scene.json", g.scene.clone())),
-    }
-}
-
 /// Checks a generated task with castl's own front end and the TAMP checks, then writes it.
 fn write(g: &generate::Generated, out: &Path, what: &str) -> u8 {
     // What castl writes, castl reads without a complaint.
     let mut s = Session::new();
-    let inputs = inputs(g);
+    let inputs = g.inputs();
     let checked = crate::pipeline::check(&mut s, &inputs);
     let task = checked.task();
     let ok = task.as_ref().is_some_and(|t| {

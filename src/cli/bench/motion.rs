@@ -52,7 +52,7 @@ pub fn run_motion(seeds: u64, runs: usize, timeout: f64, python: Option<&str>) -
                 continue;
             };
             let mut src = Sources::new();
-            let inputs = super::super::generate::inputs(&g);
+            let inputs = g.inputs();
             let Some(p) = crate::pipeline::prepare(&mut src, &inputs) else {
                 errln!("error: the generated class-{class} seed-{seed} task does not load");
                 return EXIT_BAD_INPUT;
@@ -285,7 +285,7 @@ fn house(seeds: u64) {
                 continue;
             };
             let mut src = Sources::new();
-            let inputs = super::super::generate::inputs(&g);
+            let inputs = g.inputs();
             let t0 = Instant::now();
             let Some(p) = crate::pipeline::prepare(&mut src, &inputs) else {
                 continue;
