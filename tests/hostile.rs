@@ -1456,3 +1456,42 @@ fn every_command_that_grounds_keeps_the_budget_and_its_time_limit() {
         assert!(secs < 0.3 * 1.1 + 1.0, "{args:?} took {secs:.2} s");
     }
 }
+
+#[test]
+fn gen_never_replaces_other_files_without_force() {
+    let d = scratch("gen-into");
+    let dir = d.to_str().expect("path");
+    let mine = write(&d, "problem.pddl", "; my own problem, not castl's\n");
+    for kind in ["blocksworld", "housechip"] {
+        let o = castl(&["gen", kind, "--class", "1", "--seed", "4", "-o", dir]);
+        let e = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{kind}: {e}");
+        assert!(
+            e.contains("refusing to replace") && e.contains("--force"),
+            "{e}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(&mine).expect("read"),
+            "; my own problem, not castl's\n",
+            "{kind}: the file was replaced"
+        );
+        assert!(!d.join("scene.json").exists(), "{kind}: nothing is written");
+    }
+    // The same files again are no harm; --force replaces what differs.
+    let o = castl(&[
+        "gen",
+        "housechip",
+        "--class",
+        "1",
+        "--seed",
+        "4",
+        "-o",
+        dir,
+        "--force",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let again = castl(&["gen", "housechip", "--class", "1", "--seed", "4", "-o", dir]);
+    assert_eq!(again.status.code(), Some(0), "{}", stderr(&again));
+    let other = castl(&["gen", "housechip", "--class", "1", "--seed", "5", "-o", dir]);
+    assert_eq!(other.status.code(), Some(2), "{}", stderr(&other));
+}

@@ -11,6 +11,7 @@ pub fn blocksworld(
     class: Option<u8>,
     seed: u64,
     out: &Path,
+    force: bool,
 ) -> u8 {
     let base = Params::of_class(Class(class.unwrap_or(1)), seed);
     let p = Params {
@@ -23,6 +24,7 @@ pub fn blocksworld(
             &g,
             out,
             &format!("{} tables, {} blocks", p.tables, p.blocks),
+            force,
         ),
         Err(e) => {
             errln!("error: {e}");
@@ -37,6 +39,7 @@ pub fn housechip(
     class: Option<u8>,
     seed: u64,
     out: &Path,
+    force: bool,
 ) -> u8 {
     let base = HouseParams::of_class(Class(class.unwrap_or(1)), seed);
     let p = HouseParams {
@@ -48,7 +51,8 @@ pub fn housechip(
         Ok(g) => write(
             &g,
             out,
-            &format!("{} rooms, {} obstacles asked", p.rooms, p.obstacles),
+            &format!("{} rooms, {} obstacles", p.rooms, p.obstacles),
+            force,
         ),
         Err(e) => {
             errln!("error: {e}");
@@ -57,9 +61,9 @@ pub fn housechip(
     }
 }
 
-/// A generated task as the pipeline reads it: the three texts, named as `-o` writes them.
-/// Checks a generated task with castl's own front end and the TAMP checks, then writes it.
-fn write(g: &generate::Generated, out: &Path, what: &str) -> u8 {
+/// Checks a generated task with castl's own front end and the TAMP checks, then writes it;
+/// a file of the same name that holds something else is replaced only with `force`.
+fn write(g: &generate::Generated, out: &Path, what: &str, force: bool) -> u8 {
     // What castl writes, castl reads without a complaint.
     let mut s = Session::new();
     let inputs = g.inputs();
@@ -90,6 +94,28 @@ fn write(g: &generate::Generated, out: &Path, what: &str) -> u8 {
         (out.join("problem.pddl"), &g.problem),
         (out.join("scene.json"), &g.scene),
     ];
+    if !force {
+        let differ: Vec<String> = files
+            .iter()
+            .filter(|(p, text)| std::fs::read(p).is_ok_and(|old| old != text.as_bytes()))
+            .map(|(p, _)| crate::pipeline::display_path(p))
+            .collect();
+        if !differ.is_empty() {
+            errln!(
+                "error[E0901]: refusing to replace {}: {} something else",
+                differ.join(", "),
+                if differ.len() == 1 {
+                    "it holds"
+                } else {
+                    "they hold"
+                }
+            );
+            errln!(
+                "  = help: give --force to replace them, or -o a new folder; nothing was written"
+            );
+            return EXIT_BAD_INPUT;
+        }
+    }
     if !super::write_files(&files, &mut s) {
         s.print_diagnostics();
         return EXIT_BAD_INPUT;

@@ -98,6 +98,9 @@ environments); --tables and --blocks override. The same arguments give the same 
         /// The directory to write into.
         #[arg(short, long)]
         output: PathBuf,
+        /// Replace files of the same names that hold something else.
+        #[arg(long)]
+        force: bool,
     },
     /// A HouseChip problem and its map (rooms, locked doors, keys, obstacles) from a seed:
     /// DIR/domain.pddl, DIR/problem.pddl, DIR/scene.json.
@@ -112,7 +115,8 @@ task can do without, so a shortest plan may fail in motion and a detour exists."
         /// The number of rooms (2 to 30).
         #[arg(long)]
         rooms: Option<usize>,
-        /// Wardrobes that block extra doors (as many as there are extra doors, at most).
+        /// Wardrobes that block extra doors (extra doors are added for them when the draw gave
+        /// too few).
         #[arg(long)]
         obstacles: Option<usize>,
         /// The environment class: 1 (4-6 rooms) or 2 (8-12 rooms).
@@ -123,6 +127,9 @@ task can do without, so a shortest plan may fail in motion and a detour exists."
         /// The directory to write into.
         #[arg(short, long)]
         output: PathBuf,
+        /// Replace files of the same names that hold something else.
+        #[arg(long)]
+        force: bool,
     },
 }
 
@@ -882,14 +889,16 @@ pub fn run(cli: Cli) -> u8 {
             class,
             seed,
             output,
-        }) => generate::blocksworld(tables, blocks, class, seed, &output),
+            force,
+        }) => generate::blocksworld(tables, blocks, class, seed, &output, force),
         Command::Gen(GenCommand::Housechip {
             rooms,
             obstacles,
             class,
             seed,
             output,
-        }) => generate::housechip(rooms, obstacles, class, seed, &output),
+            force,
+        }) => generate::housechip(rooms, obstacles, class, seed, &output, force),
         Command::Run {
             args,
             seed,
