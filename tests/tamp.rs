@@ -152,6 +152,7 @@ fn same_seed_same_bytes_and_out_writes_trajectories_and_pictures() {
         "{step}"
     );
     assert!(step.contains("the arm at the grasp"), "{step}");
+    assert!(lemma.contains("the arm at the blocked grasp"), "{lemma}");
     // Another seed may sample other motions, but the plan and the lemmas are the same.
     let z = tamp(
         "fig1.pddl",

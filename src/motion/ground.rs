@@ -23,6 +23,11 @@ const STRAIGHT_STEP: f64 = 0.005;
 /// How close a placed block may stand to another (so that it stays graspable).
 pub const SPACING: f64 = 0.035;
 
+/// How far below a block's top a top grasp closes the fingers, for a block `height` tall.
+pub fn grasp_depth(height: f64) -> f64 {
+    (0.45 * height).min(0.018)
+}
+
 /// A motion request: what a plan step asks of the arm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Primitive {
@@ -262,7 +267,7 @@ impl Grounder {
         let obb = t.obb;
         let support = self.support(block);
         let (c, top, yaw) = (obb.centre(), top_of(&obb), yaw_of(&obb));
-        let depth = (0.45 * 2.0 * obb.half.z).min(0.018);
+        let depth = grasp_depth(2.0 * obb.half.z);
         let mut blocked: Vec<ObjId> = Vec::new();
         let mut grasps = Vec::new();
         for k in 0..4 {

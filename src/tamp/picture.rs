@@ -361,7 +361,8 @@ fn arm_files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, String)> {
                 .iter()
                 .find(|s| s.phase == crate::ir::trajectory::Phase::Approach)
                 .and_then(|s| s.waypoints.last());
-            let svg = draw(task, scene, &poses[i], &title, &path, None, at);
+            let arm = at.map(|q| (q, "at the grasp or placement"));
+            let svg = draw(task, scene, &poses[i], &title, &path, None, arm);
             out.push((format!("step-{:02}.svg", i + 1), svg));
         }
         if let Some(last) = poses.last() {
@@ -387,12 +388,32 @@ fn arm_files(task: &Task, scene: &Scene, r: &Report) -> Vec<(String, String)> {
         };
         let title = format!("lemma {}: {} fails: {}", l.id.0 + 1, l.action, l.cause);
         let mark = target.map(|t| (t, by));
+        // A blocked grasp: the arm where it would take the block (collisions ignored).
+        let blocked = match &l.failure {
+            Cause::Arm(crate::motion::Failure::GraspBlocked { block, .. }) => {
+                blocked_grasp(scene, poses, *block)
+            }
+            _ => None,
+        };
+        let arm = blocked
+            .as_ref()
+            .map(|q| (q, "at the blocked grasp, collisions ignored"));
         out.push((
             lemma_file(l),
-            draw(task, scene, poses, &title, &[], mark.as_ref(), None),
+            draw(task, scene, poses, &title, &[], mark.as_ref(), arm),
         ));
     }
     out
+}
+
+/// An arm configuration at the first top grasp of `block` where it stands in `poses`,
+/// collisions ignored (inverse kinematics from the home configuration).
+fn blocked_grasp(scene: &Scene, poses: &Snapshot, block: ObjId) -> Option<panda::Config> {
+    let (p, b) = (poses.get(&block)?, scene.bodies.get(&block)?);
+    let top = p.z + b.size[2] / 2.0;
+    let depth = crate::motion::ground::grasp_depth(b.size[2]);
+    let tcp = panda::top_grasp(p.x, p.y, top - depth, p.yaw);
+    crate::motion::ik::descend(&super::base_of(scene), &super::home_of(scene), &tcp, 400)
 }
 
 /// A lemma's picture file, named after its action: `lemma-01-pick-up-red-table0.svg`.
@@ -490,7 +511,7 @@ fn draw(
     title: &str,
     path: &[[f64; 3]],
     mark: Option<&(ObjId, Vec<ObjId>)>,
-    arm: Option<&panda::Config>,
+    arm: Option<(&panda::Config, &str)>,
 ) -> String {
     let scale = 400.0;
     let (w, h) = (1000.0, 560.0);
@@ -626,7 +647,7 @@ fn draw(
         }
     }
     // The arm, its joints and the tool centre point projected on the top view.
-    if let Some(q) = arm {
+    if let Some((q, what)) = arm {
         let f = panda::fk(&base_pose, q);
         let mut pts = vec![f.point(panda::At::Base(0.0))];
         pts.extend((1..=panda::DOF).map(|j| f.point(panda::At::Joint(j))));
@@ -643,8 +664,9 @@ fn draw(
         );
         let _ = writeln!(
             s,
-            r##"<text x="10" y="{:.0}" fill="#888">grey: the arm at the grasp or placement (links projected)</text>"##,
-            h - 44.0
+            r##"<text x="10" y="{:.0}" fill="#888">grey: the arm {} (links projected)</text>"##,
+            h - 44.0,
+            esc(what)
         );
     }
     if let Some((t, by)) = mark
