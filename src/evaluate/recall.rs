@@ -45,18 +45,16 @@ fn walk(p: &Prepared, steps: usize, rng: &mut Rng) -> (Vec<usize>, Vec<StepMotio
     let (mut actions, mut motions) = (Vec::new(), Vec::new());
     let mut holding = false;
     while actions.len() < steps || holding {
-        let mut candidates: Vec<usize> = (0..g.actions.len())
-            .filter(|&a| g.actions[a].pre.holds(&s) && tamp::primitive(&p.task, g, a).is_some())
+        let mut candidates: Vec<(usize, Primitive)> = (0..g.actions.len())
+            .filter(|&a| g.actions[a].pre.holds(&s))
+            .filter_map(|a| Some((a, tamp::primitive(&p.task, g, a)?)))
             .collect();
         // A seeded shuffle, then up to eight tries.
         for i in (1..candidates.len()).rev() {
             candidates.swap(i, rng.below(i + 1));
         }
         let mut moved = false;
-        for &a in candidates.iter().take(8) {
-            let Some(prim) = tamp::primitive(&p.task, g, a) else {
-                continue;
-            };
+        for &(a, prim) in candidates.iter().take(8) {
             let saved = grounder.clone();
             match grounder.step(actions.len(), prim, rng) {
                 Ok(m) => {

@@ -9,6 +9,7 @@ use crate::ir::trajectory::StepMotion;
 use crate::ir::{ObjId, Task};
 use crate::motion::rng::Rng;
 use crate::motion::{self, Budget, Failure, Grounder, Primitive};
+use std::collections::BTreeMap;
 
 /// The motion primitive of a ground action, by the blocksworld-tables domain's action names.
 pub fn primitive(task: &Task, g: &Grounded, action: usize) -> Option<Primitive> {
@@ -264,6 +265,10 @@ pub(super) struct Blocks<'a> {
     budget: Budget,
     /// Budgets × 2^level.
     level: u32,
+    /// Per body, the ground actions that pick it up and those that place a block on it, in
+    /// action order.
+    picks: BTreeMap<ObjId, Vec<usize>>,
+    places: BTreeMap<ObjId, Vec<usize>>,
     grounder: Grounder,
     saved: Option<Grounder>,
     motions: Vec<StepMotion>,
@@ -278,12 +283,23 @@ impl<'a> Blocks<'a> {
             home_of(scene),
             budget,
         );
+        let (mut picks, mut places) = (BTreeMap::new(), BTreeMap::new());
+        for a in 0..g.actions.len() {
+            match primitive(task, g, a) {
+                Some(Primitive::Pick { block }) => picks.entry(block).or_insert_with(Vec::new),
+                Some(Primitive::Place { onto, .. }) => places.entry(onto).or_insert_with(Vec::new),
+                None => continue,
+            }
+            .push(a);
+        }
         Blocks {
             task,
             g,
             scene,
             budget,
             level: 0,
+            picks,
+            places,
             grounder,
             saved: None,
             motions: Vec::new(),
@@ -295,12 +311,8 @@ impl<'a> Blocks<'a> {
 
 impl Blocks<'_> {
     /// The ground actions that lift `block` (`pick-up block ?t`, `unstack block ?c`).
-    fn movers(&self, block: ObjId) -> Vec<usize> {
-        (0..self.g.actions.len())
-            .filter(|&a| {
-                matches!(primitive(self.task, self.g, a), Some(Primitive::Pick { block: b }) if b == block)
-            })
-            .collect()
+    fn movers(&self, block: ObjId) -> &[usize] {
+        self.picks.get(&block).map_or(&[], Vec::as_slice)
     }
 
     fn movable(&self, o: ObjId) -> bool {
@@ -317,7 +329,10 @@ impl Blocks<'_> {
         let mut blocks: Vec<ObjId> = fixed.iter().copied().filter(|&o| self.movable(o)).collect();
         blocks.sort();
         blocks.dedup();
-        let movers: Vec<usize> = blocks.iter().flat_map(|&b| self.movers(b)).collect();
+        let movers: Vec<usize> = blocks
+            .iter()
+            .flat_map(|&b| self.movers(b).iter().copied())
+            .collect();
         if prefix.iter().any(|a| movers.contains(a)) {
             return None;
         }
@@ -374,46 +389,42 @@ impl Grounding for Blocks<'_> {
             .filter(|b| b.kind == BodyKind::Block)
             .map(|b| b.size[2])
             .fold(0.0, f64::max);
-        let mm = |d: f64| (d * 1000.0).floor() as u32;
         let mut out = Vec::new();
         for (&o, b) in &self.scene.bodies {
             // A pick needs the block's own box; a placement on it, the space above it.
-            let far_pick =
-                b.kind == BodyKind::Block && self.distance(o, 0.0).is_some_and(|d| d > reach);
-            let far_place = b.kind != BodyKind::Obstacle
-                && self.distance(o, tallest).is_some_and(|d| d > reach);
-            for a in 0..self.g.actions.len() {
-                let (hit, d) = match primitive(self.task, self.g, a) {
-                    Some(Primitive::Pick { block }) if block == o && far_pick => {
-                        (true, self.distance(o, 0.0))
-                    }
-                    Some(Primitive::Place { onto, .. }) if onto == o && far_place => {
-                        (true, self.distance(o, tallest))
-                    }
-                    _ => (false, None),
-                };
-                if !hit {
-                    continue;
-                }
+            let far = |up: f64| self.distance(o, up).filter(|&d| d > reach);
+            let pick = if b.kind == BodyKind::Block {
+                far(0.0)
+            } else {
+                None
+            };
+            let place = if b.kind == BodyKind::Obstacle {
+                None
+            } else {
+                far(tallest)
+            };
+            let picks = self.movers(o).iter().map(|&a| (a, pick));
+            let places = self
+                .places
+                .get(&o)
+                .into_iter()
+                .flatten()
+                .map(|&a| (a, place));
+            let mut uses: Vec<(usize, Option<f64>)> = picks.chain(places).collect();
+            uses.sort_by_key(|&(a, _)| a);
+            for (a, d) in uses {
+                let Some(d) = d else { continue };
                 let cause = Cause::Arm(Failure::OutOfReach {
                     body: o,
-                    mm: mm(d.unwrap_or(reach)),
+                    mm: (d * 1000.0).floor() as u32,
                 });
                 // A block out of reach stays so while it has not moved; a table always.
                 let form = if b.kind == BodyKind::Block {
-                    let mut f = self
-                        .unmoved(n, &[o], &[], "")
-                        .unwrap_or_else(|| Form::heuristic(Vec::new(), ""));
-                    f.trust = "beyond the arm's reach bound, for any joint values, while it stands where it started".into();
-                    f
+                    let why = "beyond the arm's reach bound, for any joint values, while it stands where it started";
+                    self.unmoved(n, &[o], &[], why)
+                        .unwrap_or_else(|| Form::heuristic(Vec::new(), why))
                 } else {
-                    Form {
-                        state: Vec::new(),
-                        since: Vec::new(),
-                        history: Vec::new(),
-                        sound: true,
-                        trust: "beyond the arm's reach bound, for any joint values".into(),
-                    }
+                    Form::sound("beyond the arm's reach bound, for any joint values")
                 };
                 out.push((a, form, cause));
             }
@@ -484,13 +495,7 @@ impl Grounding for Blocks<'_> {
             return Form::heuristic(self.whole(s), "not an arm failure");
         };
         match f {
-            Failure::TooWide { .. } => Form {
-                state: Vec::new(),
-                since: Vec::new(),
-                history: Vec::new(),
-                sound: true,
-                trust: "sizes never change".into(),
-            },
+            Failure::TooWide { .. } => Form::sound("sizes never change"),
             Failure::GraspBlocked { block, by } => {
                 let mut fixed = by.clone();
                 fixed.push(*block);
@@ -546,13 +551,9 @@ impl Grounding for Blocks<'_> {
             Failure::Inconsistent(_) => {
                 Form::heuristic(self.whole(s), "the plan and the world disagree")
             }
-            Failure::OutOfReach { .. } => Form {
-                state: Vec::new(),
-                since: Vec::new(),
-                history: Vec::new(),
-                sound: true,
-                trust: "beyond the arm's reach bound, for any joint values".into(),
-            },
+            Failure::OutOfReach { .. } => {
+                Form::sound("beyond the arm's reach bound, for any joint values")
+            }
         }
     }
     fn whole(&self, s: &[bool]) -> Vec<FluentId> {

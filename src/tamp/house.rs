@@ -3,10 +3,10 @@
 
 use super::{Bug, Cause, Form, Grounding, Motions, Namer, Scenery};
 use crate::diag::{Diagnostic, Diagnostics, Span, codes};
-use crate::ground::{FluentId, Grounded, Since};
+use crate::ground::{Fact, FluentId, Grounded, Index, Since};
 use crate::ir::scene::{RegionKind, Scene};
 use crate::ir::trajectory::{Errand, Route};
-use crate::ir::{ObjId, Task};
+use crate::ir::{GroundAtom, ObjId, Task};
 use crate::motion;
 use crate::motion::grid::{Grid, NoRoute};
 use crate::motion::rng::Rng;
@@ -203,6 +203,7 @@ fn list(os: &[ObjId], name: &dyn Fn(ObjId) -> String) -> String {
 pub(super) struct House<'a> {
     task: &'a Task,
     g: &'a Grounded,
+    ix: Index<'a>,
     scene: &'a Scene,
     grid: Option<Grid>,
     state: BaseState,
@@ -224,6 +225,7 @@ impl<'a> House<'a> {
         House {
             task,
             g,
+            ix: Index::new(task, g),
             scene,
             grid,
             state: initial(scene),
@@ -237,16 +239,6 @@ impl<'a> House<'a> {
 }
 
 impl House<'_> {
-    /// The fluent `(pred args...)`, if grounding kept it.
-    fn fluent(&self, pred: &str, args: &[ObjId]) -> Option<FluentId> {
-        let p = self.task.domain.find_pred(pred)?;
-        self.g
-            .fluents
-            .iter()
-            .position(|a| a.pred == p && a.args == args)
-            .map(|i| i as FluentId)
-    }
-
     /// The sound form of an errand's failure: a route's existence depends only on the part
     /// of its room the robot stands in (walls and obstacles split a room into parts; errands
     /// other than `move` stay inside the room), on the locks of the doors of that room and of
@@ -323,7 +315,16 @@ impl House<'_> {
             .iter()
             .filter(|_| locks_matter)
             .filter(|j| rooms.contains(&j.1) || rooms.contains(&j.2))
-            .filter_map(|j| self.fluent("locked", &[j.0]))
+            .filter_map(|j| {
+                let atom = GroundAtom {
+                    pred: task.domain.find_pred("locked")?,
+                    args: vec![j.0],
+                };
+                match self.ix.fact(&atom) {
+                    Fact::Fluent(f) => Some(f),
+                    Fact::Fixed(_) => None,
+                }
+            })
             .map(|l| (l, s[l as usize]))
             .collect();
         state.sort_unstable();

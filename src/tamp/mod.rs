@@ -366,6 +366,17 @@ struct Form {
 }
 
 impl Form {
+    /// A sound lemma on the action alone: no facts, no history.
+    fn sound(trust: impl Into<String>) -> Form {
+        Form {
+            state: Vec::new(),
+            since: Vec::new(),
+            history: Vec::new(),
+            sound: true,
+            trust: trust.into(),
+        }
+    }
+
     fn heuristic(facts: Vec<FluentId>, trust: impl Into<String>) -> Form {
         Form {
             state: facts.into_iter().map(|f| (f, true)).collect(),
@@ -491,6 +502,8 @@ struct Loop<'a> {
     p: &'a Prepared,
     opts: &'a Options,
     deadline: Option<Instant>,
+    ix: Index<'a>,
+    names: Namer<'a>,
     report: Report,
     level: u32,
 }
@@ -501,6 +514,11 @@ impl<'a> Loop<'a> {
             p,
             opts,
             deadline,
+            ix: Index::new(&p.task, &p.grounded),
+            names: Namer {
+                task: &p.task,
+                g: &p.grounded,
+            },
             level: 0,
             report: Report {
                 kind,
@@ -537,13 +555,11 @@ impl<'a> Loop<'a> {
             return Ok(self.report);
         };
         if self.opts.plan.is_none() {
-            let names = Namer {
-                task: &self.p.task,
-                g,
-            };
             grounding.begin();
-            for (a, form, cause) in grounding.prior(&names) {
-                self.add(a, form, cause, 0, &mut search, grounding);
+            for (a, form, cause) in grounding.prior(&self.names) {
+                if let Some(lemma) = self.lemma_of(a, &form) {
+                    self.add(lemma, form, cause, 0, &mut search, grounding);
+                }
             }
         }
         let mut from = search.first_horizon();
@@ -575,13 +591,13 @@ impl<'a> Loop<'a> {
             };
             self.report.attempts += 1;
             let text = self.validated(&actions)?;
+            let st = states(g, &actions);
             let t0 = Instant::now();
-            let failed = self.ground(&actions, grounding);
+            let failed = self.ground(&actions, &st, grounding);
             self.report.motion_time += t0.elapsed();
-            let Some((i, cause)) = failed else {
+            let Some((i, cause, form)) = failed else {
                 let t0 = Instant::now();
-                let last = states(g, &actions).pop().unwrap_or_default();
-                let motions = grounding.finish(&last);
+                let motions = grounding.finish(st.last().map_or(&[][..], Vec::as_slice));
                 self.report.check_time += t0.elapsed();
                 self.report.verdict = Verdict::Solved {
                     actions,
@@ -591,13 +607,9 @@ impl<'a> Loop<'a> {
                 break;
             };
             if self.opts.plan.is_some() {
-                let names = Namer {
-                    task: &self.p.task,
-                    g,
-                };
                 self.report.verdict = Verdict::MotionFailed {
                     step: i,
-                    why: grounding.describe(&names, &cause),
+                    why: grounding.describe(&self.names, &cause),
                 };
                 break;
             }
@@ -605,7 +617,7 @@ impl<'a> Loop<'a> {
                 self.not_found(None, &search);
                 break;
             }
-            self.learn(&actions, i, cause, &mut search, grounding)?;
+            self.learn(&actions, &st, (i, cause, form), &mut search, grounding)?;
             // The lemma removes plans; none shorter than this one appears.
             from = horizon;
         }
@@ -634,18 +646,15 @@ impl<'a> Loop<'a> {
     /// Grounds every step in order, each sampled step up to `retries` more times; a failure
     /// that no sound lemma explains is grounded again from the start with fresh seeds (the
     /// earlier steps' placements and grasps re-sampled), `RESAMPLES × 2^level` times. The
-    /// last pass's step results are kept; `None` when every step has a motion.
+    /// last pass's step results are kept; `None` when every step has a motion, else the
+    /// failed step, its cause and the lemma form it supports. `st`: the plan's states.
     fn ground(
         &mut self,
         actions: &[usize],
+        st: &[Vec<bool>],
         grounding: &mut dyn Grounding,
-    ) -> Option<(usize, Cause)> {
+    ) -> Option<(usize, Cause, Form)> {
         let g = &self.p.grounded;
-        let names = Namer {
-            task: &self.p.task,
-            g,
-        };
-        let st = states(g, actions);
         let passes = if grounding.random() && self.opts.plan.is_none() {
             1 + (RESAMPLES << self.level)
         } else {
@@ -656,7 +665,7 @@ impl<'a> Loop<'a> {
         for pass in 0..passes {
             grounding.begin();
             self.report.steps.clear();
-            failed = None;
+            let mut broke = None;
             for (i, &a) in actions.iter().enumerate() {
                 let mut tries = 0;
                 let result = loop {
@@ -682,108 +691,96 @@ impl<'a> Loop<'a> {
                     step: i,
                     action: g.actions[a].name.clone(),
                     ok: result.is_ok(),
-                    failure: result.as_ref().err().map(|c| grounding.describe(&names, c)),
+                    failure: result
+                        .as_ref()
+                        .err()
+                        .map(|c| grounding.describe(&self.names, c)),
                     tries,
                 });
                 if let Err(c) = result {
-                    failed = Some((i, c));
+                    broke = Some((i, c));
                     break;
                 }
             }
             grounding.end_attempt();
-            let Some((i, c)) = &failed else { break };
-            let sound = grounding.blame(&names, c, &st[*i], &actions[..*i]).sound;
-            if sound || self.expired() {
+            let (i, c) = broke?;
+            let form = grounding.blame(&self.names, &c, &st[i], &actions[..i]);
+            let last = form.sound || self.expired() || pass + 1 == passes;
+            failed = Some((i, c, form));
+            if last {
                 break;
             }
-            if pass + 1 < passes {
-                self.report.resamples += 1;
-            }
+            self.report.resamples += 1;
         }
         failed
     }
 
-    /// Learns the lemma of the failure at step `i`: the grounding's form, or, should that
-    /// repeat a lemma in force, the whole arrangement as a heuristic.
+    /// The lemma "never action `a` where `form` holds", fixed facts decided; `None` when it
+    /// never applies.
+    fn lemma_of(&self, a: usize, form: &Form) -> Option<Lemma> {
+        let lits: Vec<(Fact, bool)> = form
+            .state
+            .iter()
+            .map(|&(x, v)| (Fact::Fluent(x), v))
+            .collect();
+        let mut lemma = self.ix.lemma(a, &lits)?;
+        lemma.since = form.since.clone();
+        Some(lemma)
+    }
+
+    /// Learns the lemma of the plan's failure at step `i` (`st`: the plan's states): the
+    /// grounding's `form`, or, should that repeat a lemma in force, the whole arrangement
+    /// as a heuristic.
     fn learn(
         &mut self,
         actions: &[usize],
-        i: usize,
-        cause: Cause,
+        st: &[Vec<bool>],
+        (i, cause, form): (usize, Cause, Form),
         search: &mut Search<'_>,
         grounding: &mut dyn Grounding,
     ) -> Result<(), Bug> {
-        let g = &self.p.grounded;
-        let ix = Index::new(&self.p.task, g);
-        let names = Namer {
-            task: &self.p.task,
-            g,
-        };
-        let st = states(g, actions);
-        let s = &st[i];
-        let a = actions[i];
-        let in_force = |l: &Lemma, search: &Search<'_>| {
-            search
+        let (a, s) = (actions[i], &st[i]);
+        let fresh = |l: &Lemma| {
+            !search
                 .encoder
                 .lemmas_in_force()
                 .iter()
                 .any(|id| search.encoder.lemma(*id).is_some_and(|(x, _)| x == l))
         };
-        let build = |f: &Form| {
-            let lits: Vec<(Fact, bool)> =
-                f.state.iter().map(|&(x, v)| (Fact::Fluent(x), v)).collect();
-            ix.lemma(a, &lits).map(|mut l| {
-                l.since = f.since.clone();
-                l
-            })
-        };
-        let mut form = grounding.blame(&names, &cause, s, &actions[..i]);
-        let mut lemma = build(&form);
-        if lemma.as_ref().is_none_or(|l| in_force(l, search)) {
+        let mut form = form;
+        let mut lemma = self.lemma_of(a, &form).filter(fresh);
+        if lemma.is_none() {
             form = Form::heuristic(
                 grounding.whole(s),
                 "the whole arrangement, since the first form repeated a lemma in force",
             );
-            lemma = build(&form);
+            lemma = self.lemma_of(a, &form).filter(fresh);
         }
-        if lemma.as_ref().is_none_or(|l| in_force(l, search)) {
-            return Err(Bug::RepeatedLemma(g.actions[a].name.clone()));
-        }
-        self.add(a, form, cause, i, search, grounding);
+        let Some(lemma) = lemma else {
+            return Err(Bug::RepeatedLemma(self.p.grounded.actions[a].name.clone()));
+        };
+        self.add(lemma, form, cause, i, search, grounding);
         Ok(())
     }
 
-    /// Adds the lemma "never action `a` where `form` holds" to the search and the report.
+    /// Adds `lemma` (of `form`) to the search and the report.
     fn add(
         &mut self,
-        a: usize,
+        lemma: Lemma,
         form: Form,
         cause: Cause,
         step: usize,
         search: &mut Search<'_>,
         grounding: &dyn Grounding,
     ) {
-        let g = &self.p.grounded;
-        let ix = Index::new(&self.p.task, g);
-        let names = Namer {
-            task: &self.p.task,
-            g,
-        };
-        let lits: Vec<(Fact, bool)> = form
-            .state
-            .iter()
-            .map(|&(x, v)| (Fact::Fluent(x), v))
-            .collect();
-        let Some(mut lemma) = ix.lemma(a, &lits) else {
-            return;
-        };
-        lemma.since = form.since.clone();
+        let names = &self.names;
+        let action = self.p.grounded.actions[lemma.action].name.clone();
         let id = search.encoder.add_lemma(lemma);
         self.report.lemmas.push(LemmaRecord {
             id,
             attempt: self.report.attempts,
             step,
-            action: g.actions[a].name.clone(),
+            action,
             facts: form
                 .state
                 .iter()
@@ -798,7 +795,7 @@ impl<'a> Loop<'a> {
             history: form.history,
             sound: form.sound,
             trust: form.trust,
-            cause: grounding.describe(&names, &cause),
+            cause: grounding.describe(names, &cause),
             failure: cause,
             scenery: grounding.scenery(),
             in_force: true,
